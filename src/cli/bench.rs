@@ -1,0 +1,134 @@
+//! `sylva bench`: growth speed (internodes per second) and peak memory for both environments,
+//! growing an unbounded tree until it holds a target number of internodes.
+
+use std::time::Instant;
+
+use clap::{Args, ValueEnum};
+use serde::Serialize;
+
+use super::Failure;
+use crate::model::environment::volume::{GrowthVolume, Shape};
+use crate::model::growth::grow;
+use crate::model::preset::{EnvironmentKind, Preset};
+use crate::model::seed::Seed;
+
+/// Which environment to measure.
+#[derive(Debug, Clone, Copy, ValueEnum, PartialEq, Eq)]
+pub enum BenchEnv {
+    /// Shadow propagation.
+    Shadow,
+    /// Space colonisation.
+    Space,
+}
+
+/// Arguments of `sylva bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Environment to measure.
+    #[arg(long, value_enum, default_value = "shadow")]
+    pub env: BenchEnv,
+    /// Internodes to grow to.
+    #[arg(long, default_value_t = 100_000)]
+    pub internodes: u32,
+    /// Print one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// One measurement.
+#[derive(Debug, Serialize)]
+pub struct BenchResult {
+    /// "shadow" or "space".
+    pub env: String,
+    /// Internodes grown.
+    pub internodes: usize,
+    /// Iterations it took.
+    pub iterations: u32,
+    /// Wall-clock growth time (s).
+    pub grow_secs: f64,
+    /// Internodes per second.
+    pub internodes_per_sec: f64,
+    /// Peak resident memory of the process (bytes, VmHWM).
+    pub peak_rss_bytes: u64,
+    /// Resident memory before growth (bytes).
+    pub baseline_rss_bytes: u64,
+    /// (peak − baseline − environment) / internodes.
+    pub bytes_per_internode: f64,
+    /// Bytes held by the grid or markers at the end.
+    pub environment_bytes: u64,
+    /// Skeleton hash, so runs can be compared.
+    pub skeleton_hash: String,
+}
+
+/// The preset the bench grows: a broad tree in open space (shadow) or in a big box of markers.
+pub fn bench_preset(env: BenchEnv, internodes: u32) -> Preset {
+    let mut p = Preset::default();
+    p.name = format!("bench-{env:?}").to_lowercase();
+    p.growth.iterations = 10_000;
+    p.growth.max_internodes = internodes;
+    p.allocation.lambda_start = 0.5;
+    p.allocation.lambda_end = 0.5;
+    p.shedding.enabled = false;
+    if env == BenchEnv::Space {
+        p.environment.kind = EnvironmentKind::SpaceColonisation;
+        p.environment.markers.density_per_m3 = 1500.0;
+        p.environment.markers.occupancy_radius_internodes = 1.0;
+        let side = (internodes as f32 / 150.0).cbrt().max(1.0) * 1.0;
+        p.volume = Some(GrowthVolume {
+            shapes: vec![Shape::Box {
+                centre_m: glam::Vec3::new(0.0, side, 0.0),
+                half_extents_m: glam::Vec3::splat(side),
+            }],
+            ..Default::default()
+        });
+    }
+    p
+}
+
+/// Reads a `Vm…:` line of /proc/self/status in bytes (0 where unavailable).
+fn proc_status_bytes(key: &str) -> u64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| s.lines().find(|l| l.starts_with(key)).and_then(|l| l.split_whitespace().nth(1)?.parse::<u64>().ok()))
+        .map_or(0, |kb| kb * 1024)
+}
+
+/// Runs `sylva bench`.
+pub fn run(a: &BenchArgs) -> Result<(), Failure> {
+    let preset = bench_preset(a.env, a.internodes);
+    let baseline = proc_status_bytes("VmRSS:");
+    let t0 = Instant::now();
+    let grown = grow(&preset, Seed(1)).map_err(Failure::input)?;
+    let secs = t0.elapsed().as_secs_f64();
+    let peak = proc_status_bytes("VmHWM:");
+    let n = grown.skeleton.len();
+    let env_bytes = grown.report.environment_bytes;
+    let r = BenchResult {
+        env: format!("{:?}", a.env).to_lowercase(),
+        internodes: n,
+        iterations: grown.report.iterations_run,
+        grow_secs: secs,
+        internodes_per_sec: n as f64 / secs.max(1e-9),
+        peak_rss_bytes: peak,
+        baseline_rss_bytes: baseline,
+        bytes_per_internode: (peak.saturating_sub(baseline).saturating_sub(env_bytes)) as f64 / n.max(1) as f64,
+        environment_bytes: env_bytes,
+        skeleton_hash: format!("{:016x}", grown.skeleton.hash()),
+    };
+    if a.json {
+        println!("{}", serde_json::to_string(&r).map_err(Failure::other)?);
+    } else {
+        println!(
+            "{}: {} internodes in {} iterations, {:.3} s, {:.0} internodes/s, peak RSS {:.1} MB, {:.0} B/internode + {:.1} MB environment",
+            r.env,
+            r.internodes,
+            r.iterations,
+            r.grow_secs,
+            r.internodes_per_sec,
+            r.peak_rss_bytes as f64 / 1e6,
+            r.bytes_per_internode,
+            r.environment_bytes as f64 / 1e6
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,142 @@
+//! `sylva grow`: grow one plant and print a summary (text or one JSON object).
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use clap::Args;
+use serde::Serialize;
+
+use super::Failure;
+use crate::model::growth::{GrowthReport, grow};
+use crate::model::preset::{Preset, apply_override};
+use crate::model::seed::Seed;
+
+/// Arguments of `sylva grow`.
+#[derive(Debug, Args)]
+pub struct GrowArgs {
+    /// Preset file (RON).
+    #[arg(long)]
+    pub preset: PathBuf,
+    /// Seed (default: the preset's).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Iterations (default: the preset's growth.iterations).
+    #[arg(long)]
+    pub iterations: Option<u32>,
+    /// Override a preset field, e.g. `--set allocation.lambda_start=0.5` (repeatable).
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub overrides: Vec<String>,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// Also draw the skeleton (front and side views) to this PNG.
+    #[arg(long, value_name = "PNG")]
+    pub sketch: Option<PathBuf>,
+    /// Worker threads (default: all cores). Results are identical for any count.
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+/// The summary printed by `sylva grow --json`.
+#[derive(Debug, Serialize)]
+pub struct GrowSummary {
+    /// Preset file as given.
+    pub preset: String,
+    /// Preset name.
+    pub name: String,
+    /// Seed used.
+    pub seed: u64,
+    /// Iterations run.
+    pub iterations: u32,
+    /// Internodes in the skeleton.
+    pub internodes: usize,
+    /// Live buds.
+    pub buds: usize,
+    /// Height above ground (m).
+    pub height_m: f32,
+    /// Crown width (m).
+    pub crown_width_m: f32,
+    /// Radius at the trunk base (m).
+    pub trunk_radius_m: f32,
+    /// Wall-clock growth time (s).
+    pub grow_secs: f64,
+    /// Stable skeleton hash (16 hex digits).
+    pub skeleton_hash: String,
+    /// Growth details (stop reason, shedding, markers).
+    #[serde(flatten)]
+    pub report: GrowthReport,
+}
+
+/// Loads the preset and applies `--iterations` and `--set`, validating the result.
+pub fn load_with_overrides(path: &std::path::Path, iterations: Option<u32>, overrides: &[String]) -> Result<Preset, Failure> {
+    let mut preset = Preset::load(path).map_err(Failure::input)?;
+    for o in overrides {
+        preset = apply_override(&preset, o).map_err(Failure::input)?;
+    }
+    if let Some(n) = iterations {
+        preset.growth.iterations = n;
+    }
+    preset.validated(path).map_err(Failure::input)
+}
+
+/// Runs `sylva grow`.
+pub fn run(a: &GrowArgs) -> Result<(), Failure> {
+    let preset = load_with_overrides(&a.preset, a.iterations, &a.overrides)?;
+    let seed = Seed(a.seed.unwrap_or(preset.seed));
+    let t0 = Instant::now();
+    let grown = with_threads(a.threads, || grow(&preset, seed))?.map_err(Failure::input)?;
+    let grow_secs = t0.elapsed().as_secs_f64();
+    let stats = grown.skeleton.stats();
+    let summary = GrowSummary {
+        preset: a.preset.display().to_string(),
+        name: preset.name.clone(),
+        seed: seed.0,
+        iterations: grown.report.iterations_run,
+        internodes: stats.internodes,
+        buds: stats.buds,
+        height_m: stats.height_m,
+        crown_width_m: stats.crown_width_m,
+        trunk_radius_m: stats.trunk_radius_m,
+        grow_secs,
+        skeleton_hash: format!("{:016x}", grown.skeleton.hash()),
+        report: grown.report.clone(),
+    };
+    if let Some(png) = &a.sketch {
+        super::sketch::write_sketch(&grown.skeleton, png, 1024).map_err(Failure::other)?;
+    }
+    if a.json {
+        println!("{}", serde_json::to_string(&summary).map_err(Failure::other)?);
+    } else {
+        println!(
+            "{} (seed {}): {} internodes, {} buds after {} iterations ({:?})\n  height {:.2} m, crown width {:.2} m, trunk radius {:.1} mm\n  shed {} internodes; grown in {:.3} s; hash {}",
+            summary.name,
+            summary.seed,
+            summary.internodes,
+            summary.buds,
+            summary.iterations,
+            summary.report.stop_reason,
+            summary.height_m,
+            summary.crown_width_m,
+            summary.trunk_radius_m * 1000.0,
+            summary.report.shed_internodes,
+            summary.grow_secs,
+            summary.skeleton_hash
+        );
+        if summary.report.markers_initial > 0 {
+            println!("  markers: {} of {} consumed", summary.report.markers_initial - summary.report.markers_left, summary.report.markers_initial);
+        }
+    }
+    Ok(())
+}
+
+/// Runs `f` on a pool of `threads` workers (or the global pool).
+pub fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Send) -> Result<T, Failure> {
+    match threads {
+        None => Ok(f()),
+        Some(0) => Err(Failure::input("--threads must be at least 1")),
+        Some(n) => {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(n).build().map_err(Failure::other)?;
+            Ok(pool.install(f))
+        }
+    }
+}

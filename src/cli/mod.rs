@@ -1,0 +1,59 @@
+//! The command line: `sylva grow`, `sylva check`, `sylva bench`. Each command is a plain struct
+//! parsed once; errors carry an exit code (2 for bad input) and a one-line message.
+
+pub mod bench;
+pub mod check;
+pub mod grow;
+pub mod sketch;
+
+use clap::{Parser, Subcommand};
+
+/// Sylva: procedural plants from a self-organising growth engine.
+#[derive(Debug, Parser)]
+#[command(name = "sylva", version, about)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Grow a plant from a preset and print a summary.
+    Grow(grow::GrowArgs),
+    /// Validate presets and report every problem.
+    Check(check::CheckArgs),
+    /// Measure growth speed and memory for both environments.
+    Bench(bench::BenchArgs),
+}
+
+/// A failed command: exit code and a one-line message.
+#[derive(Debug)]
+pub struct Failure {
+    /// Process exit code: 2 for bad input, 1 for anything else.
+    pub code: i32,
+    /// What went wrong and where.
+    pub message: String,
+}
+
+impl Failure {
+    /// Bad input (exit code 2).
+    pub fn input(message: impl std::fmt::Display) -> Self {
+        Self { code: 2, message: message.to_string() }
+    }
+
+    /// Any other failure (exit code 1).
+    pub fn other(message: impl std::fmt::Display) -> Self {
+        Self { code: 1, message: message.to_string() }
+    }
+}
+
+/// Runs a parsed command line.
+pub fn run(cli: Cli) -> Result<(), Failure> {
+    match cli.command {
+        Command::Grow(a) => grow::run(&a),
+        Command::Check(a) => check::run(&a),
+        Command::Bench(a) => bench::run(&a),
+    }
+}

@@ -1,0 +1,94 @@
+//! Environments that give every bud an exposure `Q` and an optimal growth direction `V`.
+
+pub mod markers;
+pub mod shadow_grid;
+pub mod volume;
+
+use glam::Vec3;
+use rayon::prelude::*;
+use thiserror::Error;
+
+use markers::MarkerSet;
+use shadow_grid::ShadowGrid;
+
+/// Failures of an environment, each naming the option to change.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum EnvironmentError {
+    /// The shadow grid would exceed its voxel budget.
+    #[error(
+        "shadow grid would need {voxels} voxels (limit environment.shadow.max_grid_voxels = {max}); \
+         raise environment.shadow.voxel_size_m (now {voxel_size_m} m) or the limit"
+    )]
+    GridTooLarge {
+        /// Voxels needed.
+        voxels: u64,
+        /// The limit.
+        max: u64,
+        /// Current voxel size (m).
+        voxel_size_m: f32,
+    },
+    /// Marker sampling would exceed its budget.
+    #[error(
+        "growth volume would get {markers:.0} markers (limit environment.markers.max_markers = {max}); \
+         lower environment.markers.density_per_m3 or shrink the volume"
+    )]
+    TooManyMarkers {
+        /// Markers needed.
+        markers: f64,
+        /// The limit.
+        max: u64,
+    },
+}
+
+/// The environment a plant grows in.
+#[derive(Clone, Debug)]
+pub enum Environment {
+    /// Shadow propagation.
+    Shadow(ShadowGrid),
+    /// Space colonisation.
+    Markers(MarkerSet),
+}
+
+impl Environment {
+    /// Records a new node at `p` (shadow: casts its pyramid).
+    pub fn node_added(&mut self, p: Vec3) -> Result<(), EnvironmentError> {
+        match self {
+            Environment::Shadow(g) => g.add_node(p),
+            Environment::Markers(_) => Ok(()),
+        }
+    }
+
+    /// Forgets a shed node at `p` (shadow: removes its pyramid exactly).
+    pub fn node_removed(&mut self, p: Vec3) {
+        if let Environment::Shadow(g) = self {
+            g.remove_node(p);
+        }
+    }
+
+    /// Fills `q` and `v` for every bud (`pos`, `dir`), all at once, before any fate is decided.
+    pub fn evaluate(&mut self, pos: &[Vec3], dir: &[Vec3], q: &mut [f32], v: &mut [Vec3]) {
+        match self {
+            Environment::Shadow(g) => {
+                let g = &*g;
+                pos.par_iter()
+                    .zip(dir)
+                    .zip(q.par_iter_mut().zip(v.par_iter_mut()))
+                    .with_min_len(4096)
+                    .for_each(|((p, d), (qo, vo))| {
+                        let (qq, vv) = g.evaluate(*p, *d);
+                        *qo = qq;
+                        *vo = vv;
+                    });
+            }
+            Environment::Markers(m) => m.evaluate(pos, dir, q, v),
+        }
+    }
+
+    /// Bytes held (grid voxels or marker positions).
+    pub fn bytes(&self) -> usize {
+        match self {
+            Environment::Shadow(g) => g.bytes(),
+            Environment::Markers(m) => m.positions.capacity() * std::mem::size_of::<Vec3>(),
+        }
+    }
+}

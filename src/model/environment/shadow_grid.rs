@@ -1,0 +1,325 @@
+//! Shadow propagation (Pałubicki et al. 2009, §4.2) in a voxel grid that grows with the tree.
+//!
+//! Each node adds `a·b^(−q)` to the voxels `(I±p, J−q, K±p)`, `|p| ≤ q ≤ q_max`: a pyramid below
+//! it. Shadow is stored as fixed-point integers (1/65536 units) added and removed with wrapping
+//! arithmetic, so removing a shed branch restores the grid bit for bit (no float drift); the
+//! true sum stays far below 65536 because buds stop growing once their shadow exceeds `C + a`.
+//! Voxel indices are `floor(p / voxel_size)` on a lattice fixed in plant space, so growing the
+//! grid never changes a value: a tree grown in a small grid that expands equals one grown in a
+//! big grid.
+
+use glam::{IVec3, Vec3};
+
+use super::EnvironmentError;
+use crate::model::preset::ShadowOptions;
+
+/// Fixed-point scale of stored shadow values.
+const SCALE: f32 = 65536.0;
+
+/// The shadow grid and its parameters.
+#[derive(Clone, Debug)]
+pub struct ShadowGrid {
+    voxel_size_m: f32,
+    inv_voxel_size: f32,
+    /// Voxel coordinate of `data[0]`.
+    origin: IVec3,
+    /// Extent in voxels.
+    dims: IVec3,
+    data: Vec<u32>,
+    /// Fixed-point shadow added at pyramid layer q.
+    delta: Vec<u32>,
+    q_max: i32,
+    a: f32,
+    full_light: f32,
+    cos_half_angle: f32,
+    /// Neighbour offsets searched for the optimal direction, with unit directions to them.
+    neighbours: Vec<(IVec3, Vec3)>,
+    max_voxels: u64,
+    /// Lowest voxel layer that receives shadow (just below the ground; nothing grows lower).
+    floor_y: i32,
+}
+
+impl ShadowGrid {
+    /// An empty grid (no voxels allocated until the first node).
+    pub fn new(o: &ShadowOptions) -> Self {
+        let delta = (0..=o.q_max)
+            .map(|q| (o.shadow_a * o.shadow_b.powi(-(q as i32)) * SCALE).round() as u32)
+            .collect();
+        let r = o.perception_radius_voxels as i32;
+        let mut neighbours = Vec::new();
+        for y in -r..=r {
+            for z in -r..=r {
+                for x in -r..=r {
+                    let off = IVec3::new(x, y, z);
+                    if off != IVec3::ZERO {
+                        neighbours.push((off, off.as_vec3().normalize()));
+                    }
+                }
+            }
+        }
+        Self {
+            voxel_size_m: o.voxel_size_m,
+            inv_voxel_size: 1.0 / o.voxel_size_m,
+            origin: IVec3::ZERO,
+            dims: IVec3::ZERO,
+            data: Vec::new(),
+            delta,
+            q_max: o.q_max as i32,
+            a: o.shadow_a,
+            full_light: o.full_light,
+            cos_half_angle: o.perception_half_angle_rad.cos(),
+            neighbours,
+            max_voxels: o.max_grid_voxels,
+            floor_y: -1,
+        }
+    }
+
+    /// Voxel containing a plant-space point.
+    #[inline]
+    pub fn voxel_of(&self, p: Vec3) -> IVec3 {
+        (p * self.inv_voxel_size).floor().as_ivec3()
+    }
+
+    /// Voxel edge length (m).
+    pub fn voxel_size_m(&self) -> f32 {
+        self.voxel_size_m
+    }
+
+    /// Allocated voxels.
+    pub fn voxel_count(&self) -> usize {
+        self.data.len()
+    }
+
+    /// Bytes held by the grid.
+    pub fn bytes(&self) -> usize {
+        self.data.capacity() * 4
+    }
+
+    #[inline]
+    fn index(&self, v: IVec3) -> Option<usize> {
+        let l = v - self.origin;
+        if l.cmplt(IVec3::ZERO).any() || l.cmpge(self.dims).any() {
+            return None;
+        }
+        Some(((l.y as usize * self.dims.z as usize) + l.z as usize) * self.dims.x as usize + l.x as usize)
+    }
+
+    /// Shadow value at a voxel (shadow units; 0 outside the allocated grid).
+    pub fn shadow_at(&self, v: IVec3) -> f32 {
+        self.raw(v) as f32 / SCALE
+    }
+
+    #[inline]
+    fn raw(&self, v: IVec3) -> u32 {
+        self.index(v).map_or(0, |i| self.data[i])
+    }
+
+    /// Grows the allocation to cover voxels `lo..=hi`, keeping every value.
+    fn ensure(&mut self, lo: IVec3, hi: IVec3) -> Result<(), EnvironmentError> {
+        let old_hi = self.origin + self.dims - IVec3::ONE;
+        if !self.data.is_empty() && lo.cmpge(self.origin).all() && hi.cmple(old_hi).all() {
+            return Ok(());
+        }
+        // Grow with slack so that a steadily growing tree reallocates O(log n) times.
+        let (new_lo, new_hi) = if self.data.is_empty() {
+            (lo - IVec3::splat(4), hi + IVec3::splat(4))
+        } else {
+            let slack = (self.dims / 2).max(IVec3::splat(4));
+            let mut nl = self.origin;
+            let mut nh = old_hi;
+            for k in 0..3 {
+                if lo[k] < nl[k] {
+                    nl[k] = lo[k] - slack[k];
+                }
+                if hi[k] > nh[k] {
+                    nh[k] = hi[k] + slack[k];
+                }
+            }
+            (nl, nh)
+        };
+        let new_lo = IVec3::new(new_lo.x, new_lo.y.max(self.floor_y), new_lo.z);
+        let dims = (new_hi - new_lo + IVec3::ONE).as_i64vec3();
+        let voxels = dims.x as u64 * dims.y as u64 * dims.z as u64;
+        if voxels > self.max_voxels {
+            return Err(EnvironmentError::GridTooLarge {
+                voxels,
+                max: self.max_voxels,
+                voxel_size_m: self.voxel_size_m,
+            });
+        }
+        let dims = dims.as_ivec3();
+        let mut data = vec![0u32; voxels as usize];
+        if !self.data.is_empty() {
+            let off = self.origin - new_lo;
+            for y in 0..self.dims.y {
+                for z in 0..self.dims.z {
+                    let src = ((y * self.dims.z + z) * self.dims.x) as usize;
+                    let dst = (((y + off.y) * dims.z + z + off.z) * dims.x + off.x) as usize;
+                    data[dst..dst + self.dims.x as usize]
+                        .copy_from_slice(&self.data[src..src + self.dims.x as usize]);
+                }
+            }
+        }
+        self.origin = new_lo;
+        self.dims = dims;
+        self.data = data;
+        Ok(())
+    }
+
+    /// Adds the shadow pyramid of a node at `p` (plant space).
+    pub fn add_node(&mut self, p: Vec3) -> Result<(), EnvironmentError> {
+        let c = self.voxel_of(p);
+        if c.y < self.floor_y {
+            return Ok(());
+        }
+        let q = IVec3::new(self.q_max, 0, self.q_max);
+        let lo = IVec3::new(c.x - self.q_max, (c.y - self.q_max).max(self.floor_y), c.z - self.q_max);
+        self.ensure(lo, c + q)?;
+        self.apply(c, false);
+        Ok(())
+    }
+
+    /// Removes the shadow pyramid of a node at `p` exactly (the inverse of [`Self::add_node`]).
+    pub fn remove_node(&mut self, p: Vec3) {
+        let c = self.voxel_of(p);
+        if c.y < self.floor_y {
+            return;
+        }
+        self.apply(c, true);
+    }
+
+    fn apply(&mut self, c: IVec3, remove: bool) {
+        let dx = self.dims.x as usize;
+        let dz = self.dims.z as usize;
+        for q in 0..=self.q_max {
+            let y = c.y - q;
+            if y < self.floor_y {
+                break;
+            }
+            let d = self.delta[q as usize];
+            let ly = (y - self.origin.y) as usize;
+            let x0 = (c.x - q - self.origin.x) as usize;
+            let n = (2 * q + 1) as usize;
+            for z in (c.z - q)..=(c.z + q) {
+                let lz = (z - self.origin.z) as usize;
+                let start = (ly * dz + lz) * dx + x0;
+                let row = &mut self.data[start..start + n];
+                if remove {
+                    row.iter_mut().for_each(|s| *s = s.wrapping_sub(d));
+                } else {
+                    row.iter_mut().for_each(|s| *s = s.wrapping_add(d));
+                }
+            }
+        }
+    }
+
+    /// Exposure `Q = max(C − s + a, 0)` and optimal direction for a bud at `p` facing `dir`.
+    ///
+    /// The direction is the shadow-weighted mean of the neighbour directions inside the
+    /// perception cone that are less shadowed than the bud's own voxel (its own node's shadow
+    /// discounted): a negative shadow gradient restricted to the cone. `dir` is returned when no
+    /// neighbour is better (open space).
+    pub fn evaluate(&self, p: Vec3, dir: Vec3) -> (f32, Vec3) {
+        let c = self.voxel_of(p);
+        let own = self.raw(c);
+        let s = own as f32 / SCALE;
+        let q = (self.full_light - s + self.a).max(0.0);
+        let reference = own as i64 - self.delta[0] as i64;
+        let mut v = Vec3::ZERO;
+        for &(off, d) in &self.neighbours {
+            if d.dot(dir) >= self.cos_half_angle {
+                let w = reference - self.raw(c + off) as i64;
+                if w > 0 {
+                    v += d * w as f32;
+                }
+            }
+        }
+        (q, v.try_normalize().unwrap_or(dir))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn opts() -> ShadowOptions {
+        ShadowOptions {
+            voxel_size_m: 1.0,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn pyramid_shape_and_count() {
+        let mut g = ShadowGrid::new(&opts());
+        g.add_node(Vec3::new(0.5, 10.5, 0.5)).unwrap();
+        // q_max = 6: Σ (2q+1)² = 455 voxels receive shadow.
+        let touched = g.data.iter().filter(|&&s| s > 0).count();
+        assert_eq!(touched, 455);
+        assert!((g.shadow_at(IVec3::new(0, 10, 0)) - 0.5).abs() < 1e-4);
+        assert!((g.shadow_at(IVec3::new(3, 7, -3)) - 0.5 / 8.0).abs() < 1e-4);
+        assert_eq!(g.shadow_at(IVec3::new(4, 7, 0)), 0.0);
+        assert_eq!(g.shadow_at(IVec3::new(0, 11, 0)), 0.0);
+    }
+
+    #[test]
+    fn removal_is_exact_after_many_operations() {
+        let mut g = ShadowGrid::new(&opts());
+        let pts: Vec<Vec3> = (0..500)
+            .map(|i| Vec3::new((i % 7) as f32 * 0.9, 5.0 + (i % 13) as f32 * 0.7, (i % 5) as f32 * 1.3))
+            .collect();
+        g.add_node(Vec3::new(0.0, 3.0, 0.0)).unwrap();
+        let (origin, dims) = (g.origin, g.dims);
+        let voxels: Vec<IVec3> = (0..dims.y)
+            .flat_map(|y| (0..dims.z).flat_map(move |z| (0..dims.x).map(move |x| origin + IVec3::new(x, y, z))))
+            .collect();
+        let before: Vec<u32> = voxels.iter().map(|&v| g.raw(v)).collect();
+        for p in &pts {
+            g.add_node(*p).unwrap();
+        }
+        assert!(g.data.len() > before.len(), "the grid grew");
+        for p in pts.iter().rev() {
+            g.remove_node(*p);
+        }
+        let after: Vec<u32> = voxels.iter().map(|&v| g.raw(v)).collect();
+        assert_eq!(before, after, "bit-exact restore");
+        let total_before: u64 = before.iter().map(|&s| s as u64).sum();
+        let total_now: u64 = g.data.iter().map(|&s| s as u64).sum();
+        assert_eq!(total_before, total_now, "nothing left behind outside the old region");
+    }
+
+    #[test]
+    fn exposure_cancels_own_shadow_and_direction_avoids_shade() {
+        let mut g = ShadowGrid::new(&opts());
+        let bud = Vec3::new(0.5, 2.5, 0.5);
+        g.add_node(bud).unwrap();
+        let (q, v) = g.evaluate(bud, Vec3::Y);
+        assert!((q - 1.0).abs() < 1e-4, "own shadow cancels: Q = C");
+        assert!((v - Vec3::Y).length() < 1e-6, "open space keeps the default direction");
+        // Shade from a node above and to the +x side pushes the bud toward −x.
+        g.add_node(Vec3::new(1.5, 4.5, 0.5)).unwrap();
+        let (q2, v2) = g.evaluate(bud, Vec3::Y);
+        assert!(q2 < q);
+        assert!(v2.x < 0.0, "{v2}");
+    }
+
+    #[test]
+    fn grid_growth_keeps_values() {
+        let mut g = ShadowGrid::new(&opts());
+        g.add_node(Vec3::new(0.5, 2.5, 0.5)).unwrap();
+        let s = g.shadow_at(IVec3::new(0, 1, 0));
+        g.add_node(Vec3::new(40.5, 60.5, -30.5)).unwrap();
+        assert_eq!(g.shadow_at(IVec3::new(0, 1, 0)), s);
+    }
+
+    #[test]
+    fn grid_limit_is_an_error() {
+        let mut g = ShadowGrid::new(&ShadowOptions {
+            voxel_size_m: 1e-4,
+            max_grid_voxels: 1000,
+            ..Default::default()
+        });
+        let err = g.add_node(Vec3::new(0.0, 1.0, 0.0)).unwrap_err();
+        assert!(err.to_string().contains("voxel_size_m"), "{err}");
+    }
+}

@@ -1,0 +1,205 @@
+//! Bud fate by resource allocation: a basipetal pass gathers light, an acropetal pass shares
+//! resource (extended Borchert–Honda, or the priority model).
+
+use crate::model::skeleton::{NO_NODE, Skeleton};
+
+/// Light gathered per internode by the basipetal pass.
+#[derive(Clone, Debug, Default)]
+pub struct LightSums {
+    /// Light from the axis continuation: terminal bud or main-child subtree.
+    pub main: Vec<f32>,
+    /// Light from the lateral bud or lateral subtree.
+    pub lateral: Vec<f32>,
+    /// Internodes in the subtree from here up (this one included).
+    pub count: Vec<u32>,
+}
+
+impl LightSums {
+    /// Total light of the subtree rooted at `i`.
+    #[inline]
+    pub fn total(&self, i: usize) -> f32 {
+        self.main[i] + self.lateral[i]
+    }
+}
+
+/// Basipetal pass: `q_terminal[i]` and `q_lateral[i]` are the exposures of internode `i`'s live
+/// buds (0 where there is none).
+pub fn gather_light(skel: &Skeleton, q_terminal: &[f32], q_lateral: &[f32], out: &mut LightSums) {
+    let n = skel.len();
+    out.main.clear();
+    out.main.resize(n, 0.0);
+    out.lateral.clear();
+    out.lateral.resize(n, 0.0);
+    out.count.clear();
+    out.count.resize(n, 1);
+    for i in (0..n).rev() {
+        let node = &skel.internodes[i];
+        let (m, l) = (node.main_child, node.lateral_child);
+        out.main[i] = if m == NO_NODE { q_terminal[i] } else { out.total(m as usize) };
+        out.lateral[i] = if l == NO_NODE { q_lateral[i] } else { out.total(l as usize) };
+        let mut c = 1;
+        if m != NO_NODE {
+            c += out.count[m as usize];
+        }
+        if l != NO_NODE {
+            c += out.count[l as usize];
+        }
+        out.count[i] = c;
+    }
+}
+
+/// Extended Borchert–Honda split of resource `v` at a fork: `(main, lateral)`.
+///
+/// `v_m = v·λQ_m / (λQ_m + (1−λ)Q_l)`; when the weighted light is zero (both sides dark, or λ ∈
+/// {0, 1} with the favoured side dark) the split falls back to `λ` and `1 − λ`.
+#[inline]
+pub fn bh_split(v: f32, q_main: f32, q_lateral: f32, lambda: f32) -> (f32, f32) {
+    let wm = lambda * q_main;
+    let wl = (1.0 - lambda) * q_lateral;
+    let denom = wm + wl;
+    let vm = if denom > 0.0 && denom.is_finite() { v * (wm / denom) } else { v * lambda };
+    (vm, (v - vm).max(0.0))
+}
+
+/// Resource reaching each live bud: `(v_terminal, v_lateral)` per internode.
+pub fn allocate_borchert_honda(skel: &Skeleton, light: &LightSums, alpha: f32, lambda: f32, v_terminal: &mut Vec<f32>, v_lateral: &mut Vec<f32>) {
+    let n = skel.len();
+    reset(v_terminal, n);
+    reset(v_lateral, n);
+    if n == 0 {
+        return;
+    }
+    // Resource entering each internode; parents are visited first, so it is set before use.
+    let mut v_in = vec![0.0f32; n];
+    v_in[0] = alpha * light.total(0);
+    for i in 0..n {
+        let node = &skel.internodes[i];
+        let (vm, vl) = bh_split(v_in[i], light.main[i], light.lateral[i], lambda);
+        if node.main_child != NO_NODE {
+            v_in[node.main_child as usize] = vm;
+        } else if node.has_terminal_bud() {
+            v_terminal[i] = vm;
+        }
+        if node.lateral_child != NO_NODE {
+            v_in[node.lateral_child as usize] = vl;
+        } else if node.has_lateral_bud() {
+            v_lateral[i] = vl;
+        }
+    }
+}
+
+/// Parameters of the priority model.
+#[derive(Clone, Copy, Debug)]
+pub struct PriorityParams {
+    /// Weight of the first rank.
+    pub w_max: f32,
+    /// Weight from rank κN on.
+    pub w_min: f32,
+    /// Fraction of ranks over which the weight falls.
+    pub kappa: f32,
+}
+
+/// Weight of rank `r` (0-based) of `n`: linear from `w_max` to `w_min` over the first κN ranks.
+#[inline]
+pub fn priority_weight(r: usize, n: usize, p: PriorityParams) -> f32 {
+    let span = p.kappa * n as f32;
+    if span <= 0.0 || r as f32 >= span {
+        p.w_min
+    } else {
+        p.w_max - (p.w_max - p.w_min) * (r as f32 / span)
+    }
+}
+
+/// Priority model: on every axis the terminal ranks first, the laterals follow by decreasing
+/// light (ties by position along the axis); `v_i = v·Q_i·w_i / Σ Q_j·w_j`.
+pub fn allocate_priority(skel: &Skeleton, light: &LightSums, alpha: f32, params: PriorityParams, v_terminal: &mut Vec<f32>, v_lateral: &mut Vec<f32>) {
+    let n = skel.len();
+    reset(v_terminal, n);
+    reset(v_lateral, n);
+    if n == 0 {
+        return;
+    }
+    let mut v_axis = vec![0.0f32; n];
+    v_axis[0] = alpha * light.total(0);
+    // (light, position on axis, internode, is_terminal)
+    let mut entries: Vec<(f32, u32, u32, bool)> = Vec::new();
+    for start in 0..n {
+        let is_axis_start = start == 0 || skel.internodes[skel.internodes[start].parent as usize].lateral_child == start as u32;
+        if !is_axis_start {
+            continue;
+        }
+        entries.clear();
+        let mut i = start;
+        let mut k = 0u32;
+        loop {
+            let node = &skel.internodes[i];
+            if node.lateral_child != NO_NODE || node.has_lateral_bud() {
+                entries.push((light.lateral[i], k, i as u32, false));
+            }
+            if node.main_child == NO_NODE {
+                if node.has_terminal_bud() {
+                    entries.push((light.main[i], 0, i as u32, true));
+                }
+                break;
+            }
+            i = node.main_child as usize;
+            k += 1;
+        }
+        entries.sort_by(|a, b| b.3.cmp(&a.3).then(b.0.total_cmp(&a.0)).then(a.1.cmp(&b.1)));
+        let count = entries.len();
+        let denom: f32 = entries.iter().enumerate().map(|(r, e)| e.0 * priority_weight(r, count, params)).sum();
+        if !(denom > 0.0) {
+            continue;
+        }
+        let v = v_axis[start];
+        for (r, &(q, _, node, terminal)) in entries.iter().enumerate() {
+            let share = v * q * priority_weight(r, count, params) / denom;
+            let nd = &skel.internodes[node as usize];
+            if terminal {
+                v_terminal[node as usize] = share;
+            } else if nd.lateral_child != NO_NODE {
+                v_axis[nd.lateral_child as usize] = share;
+            } else {
+                v_lateral[node as usize] = share;
+            }
+        }
+    }
+}
+
+fn reset(v: &mut Vec<f32>, n: usize) {
+    v.clear();
+    v.resize(n, 0.0);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bh_split_matches_formula_and_conserves() {
+        let (m, l) = bh_split(10.0, 3.0, 1.0, 0.5);
+        assert!((m - 7.5).abs() < 1e-5 && (l - 2.5).abs() < 1e-5);
+        let (m, l) = bh_split(4.0, 1.0, 1.0, 0.54);
+        assert!((m + l - 4.0).abs() < 1e-6 && (m - 2.16).abs() < 1e-5);
+    }
+
+    #[test]
+    fn bh_split_guards() {
+        assert_eq!(bh_split(2.0, 0.0, 0.0, 0.5), (1.0, 1.0));
+        assert_eq!(bh_split(2.0, 0.0, 5.0, 1.0), (2.0, 0.0), "λ = 1, dark main side");
+        assert_eq!(bh_split(2.0, 5.0, 0.0, 0.0), (0.0, 2.0), "λ = 0, dark lateral side");
+        assert_eq!(bh_split(0.0, 0.0, 0.0, 0.0), (0.0, 0.0));
+        let (m, l) = bh_split(3.0, 1.0, 1.0, 1.0);
+        assert_eq!((m, l), (3.0, 0.0));
+    }
+
+    #[test]
+    fn priority_weights() {
+        let p = PriorityParams { w_max: 1.0, w_min: 0.006, kappa: 0.5 };
+        assert_eq!(priority_weight(0, 10, p), 1.0);
+        assert!((priority_weight(4, 10, p) - (1.0 - 0.994 * 0.8)).abs() < 1e-6);
+        assert_eq!(priority_weight(5, 10, p), 0.006);
+        assert_eq!(priority_weight(9, 10, p), 0.006);
+        assert_eq!(priority_weight(0, 10, PriorityParams { kappa: 0.0, ..p }), 0.006);
+    }
+}

@@ -1,0 +1,196 @@
+//! Shoot extension: a bud with resource `v ≥ 1` grows `n = ⌊v⌋` metamers of `v/n` base lengths,
+//! each heading along default direction + ξ·V + η·up (+ a small seeded deviation).
+//!
+//! Every axis carries its own frame (`frame_ref`), parallel-transported from internode to
+//! internode and rolled by the divergence angle; lateral buds lean along it by the branching
+//! angle. No direction is ever built from a cross product with "up", so vertical shoots are safe.
+
+use glam::{Quat, Vec3};
+
+use crate::model::preset::DirectionOptions;
+use crate::model::seed::{Seed, Stream, hash_draw, unit_vector};
+use crate::model::skeleton::{BudState, Internode, NO_NODE};
+
+/// Default direction and frame of the lateral bud of `node`.
+#[inline]
+pub fn lateral_bud_frame(node: &Internode, branching_angle_rad: f32) -> (Vec3, Vec3) {
+    let (s, c) = branching_angle_rad.sin_cos();
+    let dir = node.direction * c + node.frame_ref * s;
+    let reference = node.frame_ref * c - node.direction * s;
+    (dir, reference)
+}
+
+/// Tropism weight η for an axis of order `order`.
+#[inline]
+pub fn tropism_weight(d: &DirectionOptions, order: u16) -> f32 {
+    if order == 0 {
+        d.trunk_tropism
+    } else {
+        d.branch_tropism + d.branch_tropism_per_order * (order as f32 - 1.0)
+    }
+}
+
+/// Transports `reference` from heading `from` to heading `to` by the minimal rotation and
+/// re-orthonormalises it; falls back to any perpendicular if it collapses.
+#[inline]
+pub fn transport_frame(reference: Vec3, from: Vec3, to: Vec3) -> Vec3 {
+    let r = Quat::from_rotation_arc(from, to) * reference;
+    (r - to * r.dot(to)).try_normalize().unwrap_or_else(|| to.any_orthonormal_vector())
+}
+
+/// Rolls `reference` about unit `axis` by `angle_rad`.
+#[inline]
+pub fn roll(reference: Vec3, axis: Vec3, angle_rad: f32) -> Vec3 {
+    let (s, c) = angle_rad.sin_cos();
+    (reference * c + axis.cross(reference) * s).normalize_or(reference)
+}
+
+/// What a shoot starts from.
+#[derive(Clone, Copy, Debug)]
+pub struct ShootStart {
+    /// Internode whose bud grows.
+    pub parent: u32,
+    /// True for the lateral bud.
+    pub lateral: bool,
+    /// Base position (the parent's tip).
+    pub base: Vec3,
+    /// Default heading of the first metamer.
+    pub heading: Vec3,
+    /// Frame reference perpendicular to `heading`.
+    pub reference: Vec3,
+    /// Axis order of the new shoot.
+    pub order: u16,
+    /// Environment's optimal direction for the bud.
+    pub optimal: Vec3,
+    /// Resource reaching the bud.
+    pub v: f32,
+}
+
+/// Appends the metamers of one shoot to `arena`; returns how many were made.
+///
+/// `budget` is the most internodes this shoot may add (global cap).
+#[allow(clippy::too_many_arguments)]
+pub fn grow_shoot(
+    arena: &mut Vec<Internode>,
+    s: ShootStart,
+    d: &DirectionOptions,
+    internode_length_m: f32,
+    max_metamers: u32,
+    iteration: u32,
+    seed: Seed,
+    budget: usize,
+) -> usize {
+    if !(s.v >= 1.0) {
+        return 0;
+    }
+    let n_raw = s.v.floor();
+    let n = (n_raw as u64).min(max_metamers as u64).min(budget as u64) as usize;
+    let seg_len = internode_length_m * (s.v / n_raw);
+    let eta = tropism_weight(d, s.order);
+    let mut heading = s.heading;
+    let mut reference = s.reference;
+    let mut base = s.base;
+    let mut parent = s.parent;
+    for j in 0..n {
+        let index = arena.len();
+        let jitter = unit_vector(hash_draw(seed, Stream::Direction, index as u64)) * d.random_deviation_rad;
+        let raw = heading + s.optimal * d.environment_weight + Vec3::Y * eta + jitter;
+        let dir = raw.try_normalize().unwrap_or(heading);
+        reference = roll(transport_frame(reference, heading, dir), dir, d.divergence_angle_rad);
+        arena.push(Internode {
+            base_plant_m: base,
+            direction: dir,
+            frame_ref: reference,
+            length_m: seg_len,
+            radius_m: 0.0,
+            light: 0.0,
+            parent,
+            main_child: NO_NODE,
+            lateral_child: NO_NODE,
+            created_iteration: iteration.min(u16::MAX as u32) as u16,
+            axis_order: s.order,
+            terminal_bud: BudState::Alive,
+            lateral_bud: BudState::Alive,
+        });
+        let p = &mut arena[parent as usize];
+        if j == 0 && s.lateral {
+            p.lateral_child = index as u32;
+        } else {
+            p.main_child = index as u32;
+        }
+        base += dir * seg_len;
+        heading = dir;
+        parent = index as u32;
+    }
+    n
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lateral_frame_is_orthonormal() {
+        let node = Internode {
+            base_plant_m: Vec3::ZERO,
+            direction: Vec3::Y,
+            frame_ref: Vec3::X,
+            length_m: 1.0,
+            radius_m: 0.1,
+            light: 0.0,
+            parent: NO_NODE,
+            main_child: NO_NODE,
+            lateral_child: NO_NODE,
+            created_iteration: 0,
+            axis_order: 0,
+            terminal_bud: BudState::Alive,
+            lateral_bud: BudState::Alive,
+        };
+        let (d, r) = lateral_bud_frame(&node, 0.7);
+        assert!((d.length() - 1.0).abs() < 1e-6 && (r.length() - 1.0).abs() < 1e-6);
+        assert!(d.dot(r).abs() < 1e-6);
+        assert!((d.dot(Vec3::Y) - 0.7f32.cos()).abs() < 1e-6);
+    }
+
+    #[test]
+    fn transport_handles_reversal_and_vertical() {
+        let r = transport_frame(Vec3::X, Vec3::Y, -Vec3::Y);
+        assert!(r.is_finite() && r.dot(Vec3::Y).abs() < 1e-5 && (r.length() - 1.0).abs() < 1e-5);
+        let r = transport_frame(Vec3::X, Vec3::Y, Vec3::Y);
+        assert!((r - Vec3::X).length() < 1e-6);
+        let r = roll(Vec3::X, Vec3::Y, std::f32::consts::FRAC_PI_2);
+        assert!((r - (-Vec3::Z)).length() < 1e-6);
+    }
+
+    #[test]
+    fn shoot_lengths_follow_v_over_n() {
+        let mut arena = vec![Internode {
+            base_plant_m: Vec3::ZERO,
+            direction: Vec3::Y,
+            frame_ref: Vec3::X,
+            length_m: 1.0,
+            radius_m: 0.1,
+            light: 0.0,
+            parent: NO_NODE,
+            main_child: NO_NODE,
+            lateral_child: NO_NODE,
+            created_iteration: 0,
+            axis_order: 0,
+            terminal_bud: BudState::Alive,
+            lateral_bud: BudState::Alive,
+        }];
+        let d = DirectionOptions { random_deviation_rad: 0.0, environment_weight: 0.0, trunk_tropism: 0.0, ..Default::default() };
+        let start = ShootStart { parent: 0, lateral: false, base: Vec3::Y, heading: Vec3::Y, reference: Vec3::X, order: 0, optimal: Vec3::Y, v: 2.5 };
+        assert_eq!(grow_shoot(&mut arena, start, &d, 0.1, 8, 1, Seed(1), usize::MAX), 2);
+        assert!((arena[1].length_m - 0.125).abs() < 1e-6);
+        assert_eq!(arena[0].main_child, 1);
+        assert_eq!(arena[1].main_child, 2);
+        assert_eq!(grow_shoot(&mut arena, ShootStart { v: 0.99, ..start }, &d, 0.1, 8, 1, Seed(1), usize::MAX), 0);
+        assert_eq!(grow_shoot(&mut arena, ShootStart { v: f32::NAN, ..start }, &d, 0.1, 8, 1, Seed(1), usize::MAX), 0);
+        // Opposing environment direction cancelling the heading keeps the heading.
+        let d2 = DirectionOptions { environment_weight: 1.0, ..d };
+        let mut a2 = arena[..1].to_vec();
+        grow_shoot(&mut a2, ShootStart { optimal: -Vec3::Y, v: 1.0, ..start }, &d2, 0.1, 8, 1, Seed(1), usize::MAX);
+        assert_eq!(a2[1].direction, Vec3::Y);
+    }
+}

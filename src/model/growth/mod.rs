@@ -1,0 +1,359 @@
+//! The growth loop of Pałubicki et al. 2009. One iteration:
+//!
+//! 1. environment: `Q` and `V` for every bud, all computed before any fate (order-independent);
+//! 2. bud fate: basipetal light pass, acropetal resource pass (Borchert–Honda or priority);
+//! 3. shoot extension: `⌊v⌋` metamers of `v/⌊v⌋` base lengths per bud;
+//! 4. shedding of branches with too little light per internode;
+//! 5. radii by the pipe model.
+//!
+//! Shedding is decided on this iteration's light (step 2) and the doomed branches get no new
+//! shoots: the same result as the paper's append-then-shed without growing wood that is dropped.
+
+pub mod allocation;
+pub mod extension;
+pub mod pipe;
+pub mod shedding;
+
+use glam::{DVec3, Vec3};
+use rayon::prelude::*;
+use serde::Serialize;
+use thiserror::Error;
+
+use crate::model::environment::markers::MarkerSet;
+use crate::model::environment::shadow_grid::ShadowGrid;
+use crate::model::environment::{Environment, EnvironmentError};
+use crate::model::preset::{AllocationModel, EnvironmentKind, Preset};
+use crate::model::seed::Seed;
+use crate::model::skeleton::{BudState, Internode, NO_NODE, Skeleton};
+use allocation::{LightSums, PriorityParams};
+use extension::{ShootStart, grow_shoot, lateral_bud_frame};
+
+/// Why growth cannot proceed.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum GrowthError {
+    /// The environment ran out of its budget.
+    #[error(transparent)]
+    Environment(#[from] EnvironmentError),
+    /// Space colonisation without a volume to place markers in.
+    #[error("environment.kind = SpaceColonisation needs a growth volume (set `volume`)")]
+    NeedsVolume,
+}
+
+/// Why the loop ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum StopReason {
+    /// All requested iterations ran.
+    Completed,
+    /// `growth.max_internodes` was reached.
+    MaxInternodes,
+    /// Space colonisation: every marker was consumed (the volume is full).
+    VolumeFilled,
+    /// Space colonisation: no bud perceives any remaining marker.
+    NoMarkersPerceived,
+}
+
+/// What a growth run did, beyond the skeleton.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct GrowthReport {
+    /// Iterations actually run.
+    pub iterations_run: u32,
+    /// Why the loop ended.
+    pub stop_reason: StopReason,
+    /// Internodes removed by shedding over the whole run.
+    pub shed_internodes: u64,
+    /// Markers at the start (space colonisation; 0 otherwise).
+    pub markers_initial: u64,
+    /// Markers left at the end.
+    pub markers_left: u64,
+    /// Bytes held by the environment at the end (grid or markers).
+    pub environment_bytes: u64,
+}
+
+/// A grown plant and its report.
+#[derive(Clone, Debug)]
+pub struct Grown {
+    /// The skeleton.
+    pub skeleton: Skeleton,
+    /// What happened.
+    pub report: GrowthReport,
+}
+
+/// Growth state, stepped one iteration at a time (the editor's regrow job drives `step`).
+pub struct Grower {
+    preset: Preset,
+    seed: Seed,
+    skeleton: Skeleton,
+    env: Environment,
+    iteration: u32,
+    stop: Option<StopReason>,
+    shed_total: u64,
+    markers_initial: u64,
+    scratch: Scratch,
+}
+
+/// Per-iteration buffers, kept to avoid reallocating.
+#[derive(Default)]
+struct Scratch {
+    buds: Vec<u32>,
+    pos: Vec<Vec3>,
+    dir: Vec<Vec3>,
+    q: Vec<f32>,
+    v: Vec<Vec3>,
+    q_terminal: Vec<f32>,
+    q_lateral: Vec<f32>,
+    light: LightSums,
+    v_terminal: Vec<f32>,
+    v_lateral: Vec<f32>,
+    shed: Vec<bool>,
+}
+
+impl Grower {
+    /// Starts a plant: the seedling (one internode, iteration 0) and its environment.
+    ///
+    /// The preset must already be valid ([`crate::model::preset::validate`]).
+    pub fn new(preset: &Preset, seed: Seed) -> Result<Self, GrowthError> {
+        let g = &preset.growth;
+        let l = g.internode_length_m;
+        let env = match preset.environment.kind {
+            EnvironmentKind::ShadowPropagation => Environment::Shadow(ShadowGrid::new(&preset.environment.shadow)),
+            EnvironmentKind::SpaceColonisation => {
+                let m = &preset.environment.markers;
+                let volume = preset.volume.as_ref().ok_or(GrowthError::NeedsVolume)?;
+                let positions = MarkerSet::sample_positions(volume, m.density_per_m3, m.max_markers, seed)?;
+                Environment::Markers(MarkerSet::new(
+                    positions,
+                    m.occupancy_radius_internodes * l,
+                    m.perception_radius_internodes * l,
+                    m.perception_half_angle_rad,
+                ))
+            }
+        };
+        let markers_initial = match &env {
+            Environment::Markers(m) => m.len() as u64,
+            Environment::Shadow(_) => 0,
+        };
+        let mut grower = Self {
+            preset: preset.clone(),
+            seed,
+            skeleton: Skeleton {
+                internodes: Vec::new(),
+                origin_world_m: DVec3::from_array(g.origin_world_m),
+                iterations: 0,
+            },
+            env,
+            iteration: 0,
+            stop: None,
+            shed_total: 0,
+            markers_initial,
+            scratch: Scratch::default(),
+        };
+        let seedling = Internode {
+            base_plant_m: Vec3::ZERO,
+            direction: Vec3::Y,
+            frame_ref: Vec3::X,
+            length_m: l,
+            radius_m: preset.pipe.tip_radius_m,
+            light: 0.0,
+            parent: NO_NODE,
+            main_child: NO_NODE,
+            lateral_child: NO_NODE,
+            created_iteration: 0,
+            axis_order: 0,
+            terminal_bud: BudState::Alive,
+            lateral_bud: BudState::Alive,
+        };
+        grower.env.node_added(seedling.tip_plant_m())?;
+        grower.skeleton.internodes.push(seedling);
+        Ok(grower)
+    }
+
+    /// Iterations run so far.
+    pub fn iteration(&self) -> u32 {
+        self.iteration
+    }
+
+    /// Why growth stopped, once it has.
+    pub fn stopped(&self) -> Option<StopReason> {
+        self.stop
+    }
+
+    /// The skeleton as grown so far.
+    pub fn skeleton(&self) -> &Skeleton {
+        &self.skeleton
+    }
+
+    /// Runs one iteration; returns false (and does nothing) once growth has stopped.
+    pub fn step(&mut self) -> Result<bool, GrowthError> {
+        if self.stop.is_none() && self.iteration >= self.preset.growth.iterations {
+            self.stop = Some(StopReason::Completed);
+        }
+        if self.stop.is_some() {
+            return Ok(false);
+        }
+        self.iteration += 1;
+        let iter = self.iteration;
+        let p = &self.preset;
+        let s = &mut self.scratch;
+        let skel = &mut self.skeleton;
+
+        // 1. Environment, for all buds at once.
+        collect_buds(skel, p.direction.branching_angle_rad, s);
+        s.q.clear();
+        s.q.resize(s.buds.len(), 0.0);
+        s.v.clear();
+        s.v.resize(s.buds.len(), Vec3::ZERO);
+        self.env.evaluate(&s.pos, &s.dir, &mut s.q, &mut s.v);
+        if let Environment::Markers(m) = &self.env {
+            if s.q.iter().all(|&q| q == 0.0) {
+                self.stop = Some(if m.is_empty() { StopReason::VolumeFilled } else { StopReason::NoMarkersPerceived });
+                self.iteration -= 1;
+                return Ok(false);
+            }
+        }
+        // Buds underground, or outside the volume (shadow mode), get no light.
+        let volume = if p.environment.kind == EnvironmentKind::ShadowPropagation { p.volume.as_ref() } else { None };
+        s.q.par_iter_mut().zip(&s.pos).for_each(|(q, pos)| {
+            if pos.y < 0.0 || volume.is_some_and(|vol| !vol.contains(*pos)) {
+                *q = 0.0;
+            }
+        });
+
+        // 2. Bud fate.
+        s.q_terminal.clear();
+        s.q_terminal.resize(skel.len(), 0.0);
+        s.q_lateral.clear();
+        s.q_lateral.resize(skel.len(), 0.0);
+        for (&b, &q) in s.buds.iter().zip(&s.q) {
+            if b & 1 == 0 {
+                s.q_terminal[(b >> 1) as usize] = q;
+            } else {
+                s.q_lateral[(b >> 1) as usize] = q;
+            }
+        }
+        allocation::gather_light(skel, &s.q_terminal, &s.q_lateral, &mut s.light);
+        for (i, node) in skel.internodes.iter_mut().enumerate() {
+            node.light = s.light.total(i);
+        }
+        let a = &p.allocation;
+        match a.model {
+            AllocationModel::BorchertHonda => {
+                let n = p.growth.iterations.max(1);
+                let t = if n > 1 { (iter - 1) as f32 / (n - 1) as f32 } else { 0.0 };
+                let lambda = a.lambda_start + (a.lambda_end - a.lambda_start) * t;
+                allocation::allocate_borchert_honda(skel, &s.light, a.alpha, lambda, &mut s.v_terminal, &mut s.v_lateral);
+            }
+            AllocationModel::Priority => {
+                let params = PriorityParams { w_max: a.priority_w_max, w_min: a.priority_w_min, kappa: a.priority_kappa };
+                allocation::allocate_priority(skel, &s.light, a.alpha, params, &mut s.v_terminal, &mut s.v_lateral);
+            }
+        }
+        let shedding = &p.shedding;
+        let marked = if shedding.enabled {
+            shedding::mark_shed(skel, &s.light, shedding.light_per_internode_threshold, shedding.min_age_iterations, iter, &mut s.shed)
+        } else {
+            0
+        };
+
+        // 3. Shoot extension, buds in index order (terminal before lateral).
+        let max_n = p.growth.max_internodes as usize;
+        for (k, &b) in s.buds.iter().enumerate() {
+            let node_i = (b >> 1) as usize;
+            let lateral = b & 1 == 1;
+            let v = if lateral { s.v_lateral[node_i] } else { s.v_terminal[node_i] };
+            if v < 1.0 || (marked > 0 && s.shed[node_i]) {
+                continue;
+            }
+            let budget = max_n.saturating_sub(skel.len());
+            if budget == 0 {
+                self.stop = Some(StopReason::MaxInternodes);
+                break;
+            }
+            let node = skel.internodes[node_i];
+            let order = node.axis_order + lateral as u16;
+            let start = ShootStart {
+                parent: node_i as u32,
+                lateral,
+                base: s.pos[k],
+                heading: s.dir[k],
+                reference: if lateral { lateral_bud_frame(&node, p.direction.branching_angle_rad).1 } else { node.frame_ref },
+                order,
+                optimal: s.v[k],
+                v,
+            };
+            let first = skel.len();
+            grow_shoot(&mut skel.internodes, start, &p.direction, p.growth.internode_length_m, p.growth.max_metamers_per_shoot, iter, self.seed, budget);
+            for i in first..skel.len() {
+                self.env.node_added(skel.internodes[i].tip_plant_m())?;
+            }
+        }
+        if skel.len() >= max_n && self.stop.is_none() {
+            self.stop = Some(StopReason::MaxInternodes);
+        }
+
+        // 4. Shedding (new shoots are never marked: their parents were not).
+        if marked > 0 {
+            s.shed.resize(skel.len(), false);
+            shedding::remove_shed(skel, &s.shed, &mut self.env);
+            self.shed_total += marked as u64;
+        }
+
+        // 5. Pipe model.
+        pipe::update_radii(skel, p.pipe.exponent, p.pipe.tip_radius_m);
+        skel.iterations = iter;
+        Ok(true)
+    }
+
+    /// Runs to the end and returns the plant.
+    pub fn run(mut self) -> Result<Grown, GrowthError> {
+        while self.step()? {}
+        Ok(self.finish())
+    }
+
+    /// Ends growth where it stands.
+    pub fn finish(self) -> Grown {
+        let markers_left = match &self.env {
+            Environment::Markers(m) => m.len() as u64,
+            Environment::Shadow(_) => 0,
+        };
+        Grown {
+            report: GrowthReport {
+                iterations_run: self.iteration,
+                stop_reason: self.stop.unwrap_or(StopReason::Completed),
+                shed_internodes: self.shed_total,
+                markers_initial: self.markers_initial,
+                markers_left,
+                environment_bytes: self.env.bytes() as u64,
+            },
+            skeleton: self.skeleton,
+        }
+    }
+}
+
+/// Grows `preset` from `seed` to the end.
+pub fn grow(preset: &Preset, seed: Seed) -> Result<Grown, GrowthError> {
+    Grower::new(preset, seed)?.run()
+}
+
+/// Lists live buds as `node << 1 | lateral`, with positions and default directions.
+fn collect_buds(skel: &Skeleton, branching_angle_rad: f32, s: &mut Scratch) {
+    s.buds.clear();
+    for (i, n) in skel.internodes.iter().enumerate() {
+        if n.has_terminal_bud() {
+            s.buds.push((i as u32) << 1);
+        }
+        if n.has_lateral_bud() {
+            s.buds.push((i as u32) << 1 | 1);
+        }
+    }
+    s.pos.clear();
+    s.dir.clear();
+    s.buds
+        .par_iter()
+        .with_min_len(4096)
+        .map(|&b| {
+            let n = &skel.internodes[(b >> 1) as usize];
+            let dir = if b & 1 == 1 { lateral_bud_frame(n, branching_angle_rad).0 } else { n.direction };
+            (n.tip_plant_m(), dir)
+        })
+        .unzip_into_vecs(&mut s.pos, &mut s.dir);
+}

@@ -1,0 +1,7 @@
+//! The pure model: presets, growth, environments and the skeleton. No GPU or GUI code here.
+
+pub mod environment;
+pub mod growth;
+pub mod preset;
+pub mod seed;
+pub mod skeleton;

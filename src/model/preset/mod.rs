@@ -1,0 +1,140 @@
+//! Presets: one species per RON file, with `format_version`, loaded with field-path errors,
+//! overridden with `--set path=value`, validated against documented ranges, saved atomically.
+
+mod options;
+mod overrides;
+mod validate;
+
+pub use options::*;
+pub use overrides::apply_override;
+pub use validate::{FieldProblem, validate};
+
+use std::path::{Path, PathBuf};
+
+use thiserror::Error;
+
+/// Why a preset could not be loaded, changed or saved. File paths come last in messages.
+#[derive(Debug, Error)]
+pub enum PresetError {
+    /// The file could not be read or written.
+    #[error("{action} failed: {source}: {path}")]
+    Io {
+        /// What was being done ("read", "write", "rename").
+        action: &'static str,
+        /// The OS error.
+        source: std::io::Error,
+        /// The file.
+        path: PathBuf,
+    },
+    /// Malformed RON, an unknown field or a wrong type.
+    #[error("{location}: {field}{message}: {path}")]
+    Parse {
+        /// `line:column` in the file.
+        location: String,
+        /// Field path ("environment.shadow.q_max: "), or empty when unknown.
+        field: String,
+        /// What was wrong.
+        message: String,
+        /// The file.
+        path: PathBuf,
+    },
+    /// Values outside their documented ranges (all of them, not just the first).
+    #[error("{}: {path}", problems.iter().map(|p| p.to_string()).collect::<Vec<_>>().join("; "))]
+    Invalid {
+        /// Every problem found.
+        problems: Vec<FieldProblem>,
+        /// The file (or "<preset>" when built in memory).
+        path: PathBuf,
+    },
+    /// A `--set path=value` override that does not fit the preset.
+    #[error("--set {assignment}: {message}")]
+    Override {
+        /// The override as given.
+        assignment: String,
+        /// What was wrong.
+        message: String,
+    },
+    /// The preset could not be written as RON.
+    #[error("could not serialise preset: {0}")]
+    Serialise(String),
+}
+
+impl Preset {
+    /// Parses RON text; `path` is only used in messages. Does not validate ranges.
+    pub fn from_ron_str(text: &str, path: &Path) -> Result<Self, PresetError> {
+        let parse_err = |location: String, field: String, message: String| PresetError::Parse {
+            location,
+            field,
+            message,
+            path: path.to_path_buf(),
+        };
+        let mut de = ron::Deserializer::from_str(text).map_err(|e| parse_err(format!("{}", e.span.start), String::new(), e.code.to_string()))?;
+        let result: Result<Preset, _> = serde_path_to_error::deserialize(&mut de);
+        match result {
+            Ok(p) => {
+                de.end().map_err(|e| parse_err(de_position(&de), String::new(), e.to_string()))?;
+                Ok(p)
+            }
+            Err(e) => {
+                let field = e.path().to_string();
+                let field = if field == "." || field.is_empty() { String::new() } else { format!("{field}: ") };
+                let inner = e.into_inner();
+                let message = inner.to_string();
+                Err(parse_err(de_position(&de), field, message))
+            }
+        }
+    }
+
+    /// Reads, parses and validates a preset file.
+    pub fn load(path: &Path) -> Result<Self, PresetError> {
+        let text = std::fs::read_to_string(path).map_err(|source| PresetError::Io { action: "read", source, path: path.to_path_buf() })?;
+        let preset = Self::from_ron_str(&text, path)?;
+        preset.validated(path)
+    }
+
+    /// Returns the preset if every value is in range, else every problem.
+    pub fn validated(self, path: &Path) -> Result<Self, PresetError> {
+        let problems = validate(&self);
+        if problems.is_empty() {
+            Ok(self)
+        } else {
+            Err(PresetError::Invalid { problems, path: path.to_path_buf() })
+        }
+    }
+
+    /// The preset as pretty RON.
+    pub fn to_ron_string(&self) -> Result<String, PresetError> {
+        let config = ron::ser::PrettyConfig::new().struct_names(false).indentor("    ".to_string());
+        ron::ser::to_string_pretty(self, config).map_err(|e| PresetError::Serialise(e.to_string()))
+    }
+
+    /// Writes the preset to a temporary file beside `path`, then renames it over `path`: a
+    /// failure never leaves a half-written file or clobbers a good one.
+    pub fn save(&self, path: &Path) -> Result<(), PresetError> {
+        let text = self.to_ron_string()?;
+        write_atomically(path, text.as_bytes()).map_err(|(action, source)| PresetError::Io { action, source, path: path.to_path_buf() })
+    }
+}
+
+/// Line and column where the deserializer stopped, for messages.
+fn de_position(de: &ron::Deserializer<'_>) -> String {
+    de.span_error(ron::Error::Fmt).span.start.to_string()
+}
+
+/// Writes `bytes` to `path` through a temporary sibling and a rename.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), (&'static str, std::io::Error)> {
+    use std::io::Write;
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp).map_err(|e| ("write", e))?;
+        f.write_all(bytes).map_err(|e| ("write", e))?;
+        f.sync_all().map_err(|e| ("write", e))?;
+        std::fs::rename(&tmp, path).map_err(|e| ("rename", e))
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
