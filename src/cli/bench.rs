@@ -73,7 +73,9 @@ pub fn bench_preset(env: BenchEnv, internodes: u32) -> Preset {
         p.environment.kind = EnvironmentKind::SpaceColonisation;
         p.environment.markers.density_per_m3 = 1500.0;
         p.environment.markers.occupancy_radius_internodes = 1.0;
-        let side = (internodes as f32 / 150.0).cbrt().max(1.0) * 1.0;
+        // A box holding about ten markers per internode wanted.
+        let half_side_m = (10.0 * internodes as f32 / (8.0 * 1500.0)).cbrt().max(0.5);
+        let side = half_side_m;
         p.volume = Some(GrowthVolume {
             shapes: vec![Shape::Box {
                 centre_m: glam::Vec3::new(0.0, side, 0.0),

@@ -4,14 +4,15 @@
 //! Per iteration every marker inside any bud's occupancy sphere is deleted; each remaining marker
 //! goes to the closest bud whose perception cone (half-angle θ, radius r) contains it, ties broken
 //! by the lower bud index. A bud with markers has `Q = 1` and `V` = the normalised sum of unit
-//! vectors to them. Queries use a uniform grid hash of the buds (cell = the larger radius), which
-//! has none of a kd-tree's trouble with many buds sharing a coordinate on a straight trunk.
+//! vectors to them. Queries use uniform grids (markers bucketed by cells of the perception radius,
+//! buds counting-sorted into a dense grid of half that), which have none of a kd-tree's trouble
+//! with many buds sharing a coordinate on a straight trunk; only marker cells within reach of a
+//! bud are visited, so markers far from the crown cost nothing until the plant reaches them.
 //! Markers are processed in parallel and reduced in marker order, so the result is identical for
 //! any thread count.
 
 use glam::{IVec3, Vec3};
 use rayon::prelude::*;
-use rustc_hash::FxHashMap;
 
 use super::EnvironmentError;
 use crate::model::environment::volume::GrowthVolume;
@@ -22,11 +23,19 @@ const KILLED: u32 = u32::MAX - 1;
 /// Marker result: perceived by no bud.
 const UNCLAIMED: u32 = u32::MAX;
 
-/// The live markers and the query radii (m).
+/// The markers, bucketed by cells of the perception radius, and the query radii (m).
 #[derive(Clone, Debug)]
 pub struct MarkerSet {
-    /// Live marker positions (plant space, m).
-    pub positions: Vec<Vec3>,
+    /// Marker positions (plant space, m), sorted by cell; dead ones stay until compaction.
+    positions: Vec<Vec3>,
+    alive: Vec<bool>,
+    /// True when the marker was perceived by no bud at its last evaluation: it can only change
+    /// fate when a new bud appears within reach (old buds never move, only disappear).
+    settled: Vec<bool>,
+    live: usize,
+    /// Non-empty cells in key order: (cell, first marker, end).
+    cells: Vec<(IVec3, u32, u32)>,
+    cell_m: f32,
     occupancy_m: f32,
     perception_m: f32,
     cos_half_angle: f32,
@@ -35,11 +44,54 @@ pub struct MarkerSet {
 impl MarkerSet {
     /// A marker set from explicit positions.
     pub fn new(positions: Vec<Vec3>, occupancy_m: f32, perception_m: f32, half_angle_rad: f32) -> Self {
-        Self {
-            positions,
+        let cell_m = perception_m.max(occupancy_m).max(1e-6);
+        let inv = 1.0 / cell_m;
+        let mut keyed: Vec<((i32, i32, i32), u32, Vec3)> = positions.into_iter().enumerate().map(|(i, p)| (key(cell_of(p, inv)), i as u32, p)).collect();
+        // (cell, original index) is unique, so an unstable sort is as repeatable as a stable one.
+        keyed.par_sort_unstable_by_key(|&(k, i, _)| (k, i));
+        let mut set = Self {
+            positions: keyed.into_iter().map(|(_, _, p)| p).collect(),
+            alive: Vec::new(),
+            settled: Vec::new(),
+            live: 0,
+            cells: Vec::new(),
+            cell_m,
             occupancy_m,
             perception_m,
             cos_half_angle: half_angle_rad.cos(),
+        };
+        set.alive = vec![true; set.positions.len()];
+        set.settled = vec![false; set.positions.len()];
+        set.rebuild();
+        set
+    }
+
+    /// Drops dead markers and rebuilds the cell index (order is kept).
+    fn rebuild(&mut self) {
+        let alive = &self.alive;
+        let mut k = 0;
+        self.positions.retain(|_| {
+            k += 1;
+            alive[k - 1]
+        });
+        let mut k = 0;
+        self.settled.retain(|_| {
+            k += 1;
+            alive[k - 1]
+        });
+        self.alive = vec![true; self.positions.len()];
+        self.live = self.positions.len();
+        self.cells.clear();
+        let inv = 1.0 / self.cell_m;
+        let mut start = 0;
+        while start < self.positions.len() {
+            let c = cell_of(self.positions[start], inv);
+            let mut end = start + 1;
+            while end < self.positions.len() && cell_of(self.positions[end], inv) == c {
+                end += 1;
+            }
+            self.cells.push((c, start as u32, end as u32));
+            start = end;
         }
     }
 
@@ -76,58 +128,83 @@ impl MarkerSet {
 
     /// Live marker count.
     pub fn len(&self) -> usize {
-        self.positions.len()
+        self.live
     }
 
     /// True when every marker has been consumed.
     pub fn is_empty(&self) -> bool {
-        self.positions.is_empty()
+        self.live == 0
+    }
+
+    /// Bytes held.
+    pub fn bytes(&self) -> usize {
+        self.positions.capacity() * 13 + self.cells.capacity() * 20
+    }
+
+    /// Positions of the live markers.
+    pub fn live_positions(&self) -> impl Iterator<Item = Vec3> + '_ {
+        self.positions.iter().zip(&self.alive).filter(|(_, a)| **a).map(|(p, _)| *p)
     }
 
     /// Deletes occupied markers, assigns the rest, and fills `q` (0 or 1) and `v` (unit, or the
     /// bud's own direction when it perceives nothing) for buds at `pos` facing `dir`.
-    pub fn evaluate(&mut self, pos: &[Vec3], dir: &[Vec3], q: &mut [f32], v: &mut [Vec3]) {
-        let cell = self.perception_m.max(self.occupancy_m).max(1e-6);
-        let grid = BudGrid::new(pos, cell);
+    ///
+    /// `fresh[b]` says bud `b` appeared since the previous call: a marker no bud perceived last
+    /// time is only looked at again when a fresh bud is within reach.
+    pub fn evaluate(&mut self, pos: &[Vec3], dir: &[Vec3], fresh: &[bool], q: &mut [f32], v: &mut [Vec3]) {
+        q.iter_mut().for_each(|x| *x = 0.0);
+        v.iter_mut().for_each(|x| *x = Vec3::ZERO);
+        let reach = self.perception_m.max(self.occupancy_m);
+        let Some(grid) = BudGrid::new(pos, dir, 0.5 * reach, reach) else {
+            return;
+        };
+        let (fresh_pos, fresh_dir): (Vec<Vec3>, Vec<Vec3>) = (0..pos.len()).filter(|&b| fresh[b]).map(|b| (pos[b], dir[b])).unzip();
+        let fresh_grid = BudGrid::new(&fresh_pos, &fresh_dir, 0.5 * reach, reach);
+        // Live markers in cells that some bud can reach, in cell order.
+        let cell_m = self.cell_m;
+        // (cell, whether a fresh bud can reach it): settled markers in cells no fresh bud can
+        // reach keep their fate without a look.
+        let near: Vec<(usize, bool)> = (0..self.cells.len())
+            .into_par_iter()
+            .with_min_len(256)
+            .filter_map(|i| {
+                let lo = self.cells[i].0.as_vec3() * cell_m;
+                let (lo, hi) = (lo - reach, lo + cell_m + reach);
+                grid.any_bud_near_box(lo, hi).then(|| (i, fresh_grid.as_ref().is_some_and(|g| g.any_bud_near_box(lo, hi))))
+            })
+            .collect();
+        let positions = &self.positions;
+        let settled = &self.settled;
+        let alive = &self.alive;
+        let cells = &self.cells;
+        let candidates: Vec<u32> = near
+            .par_iter()
+            .with_min_len(64)
+            .flat_map_iter(|&(i, fresh_near)| {
+                let (_, s, e) = cells[i];
+                let fresh_grid = fresh_grid.as_ref();
+                (s..e).filter(move |&m| {
+                    let m = m as usize;
+                    alive[m] && (!settled[m] || (fresh_near && fresh_grid.is_some_and(|g| g.any_bud_within(positions[m], reach))))
+                })
+            })
+            .collect();
         let occ2 = self.occupancy_m * self.occupancy_m;
         let per2 = self.perception_m * self.perception_m;
         let cos_t = self.cos_half_angle;
-        let claims: Vec<u32> = self
-            .positions
+        let claims: Vec<u32> = candidates
             .par_iter()
-            .with_min_len(1024)
-            .map(|&m| {
-                let mut best = UNCLAIMED;
-                let mut best_d2 = f32::INFINITY;
-                let c = grid.cell_of(m);
-                for dz in -1..=1 {
-                    for dy in -1..=1 {
-                        for dx in -1..=1 {
-                            for &b in grid.bucket(c + IVec3::new(dx, dy, dz)) {
-                                let off = m - pos[b as usize];
-                                let d2 = off.length_squared();
-                                if d2 <= occ2 {
-                                    return KILLED;
-                                }
-                                if d2 <= per2
-                                    && off.dot(dir[b as usize]) >= cos_t * d2.sqrt()
-                                    && (d2 < best_d2 || (d2 == best_d2 && b < best))
-                                {
-                                    best = b;
-                                    best_d2 = d2;
-                                }
-                            }
-                        }
-                    }
-                }
-                best
-            })
+            .with_min_len(512)
+            .map(|&mi| grid.closest_in_cone(positions[mi as usize], occ2, per2, cos_t))
             .collect();
-        q.iter_mut().for_each(|x| *x = 0.0);
-        v.iter_mut().for_each(|x| *x = Vec3::ZERO);
-        for (m, &b) in self.positions.iter().zip(&claims) {
-            if b < KILLED {
-                let off = *m - pos[b as usize];
+        let mut killed = 0;
+        for (&mi, &b) in candidates.iter().zip(&claims) {
+            self.settled[mi as usize] = b == UNCLAIMED;
+            if b == KILLED {
+                self.alive[mi as usize] = false;
+                killed += 1;
+            } else if b != UNCLAIMED {
+                let off = self.positions[mi as usize] - pos[b as usize];
                 // d2 > occupancy² ≥ 0 here, so the offset is non-zero.
                 v[b as usize] += off.normalize_or_zero();
                 q[b as usize] = 1.0;
@@ -136,57 +213,176 @@ impl MarkerSet {
         for (vi, &d) in v.iter_mut().zip(dir) {
             *vi = vi.try_normalize().unwrap_or(d);
         }
-        let mut k = 0;
-        self.positions.retain(|_| {
-            let keep = claims[k] != KILLED;
-            k += 1;
-            keep
-        });
+        self.live -= killed;
+        if self.live < self.positions.len() - self.live {
+            self.rebuild();
+        }
     }
 }
 
-/// Buds bucketed by a uniform grid; buckets hold bud indices in ascending order.
+#[inline]
+fn cell_of(p: Vec3, inv_cell: f32) -> IVec3 {
+    (p * inv_cell).floor().as_ivec3()
+}
+
+/// Sort key for a cell: x, then y, then z.
+#[inline]
+fn key(c: IVec3) -> (i32, i32, i32) {
+    (c.x, c.y, c.z)
+}
+
+/// Buds counting-sorted into a dense grid over their bounds; each cell lists its buds in
+/// ascending index order.
 struct BudGrid {
+    lo: Vec3,
+    cell_m: f32,
     inv_cell: f32,
+    dims: IVec3,
+    /// Prefix sums: buds of cell c are `order[starts[c]..starts[c + 1]]`.
+    starts: Vec<u32>,
     order: Vec<u32>,
-    buckets: FxHashMap<IVec3, (u32, u32)>,
+    /// Bud positions and directions in `order` (cell order), for cache-friendly scans.
+    slot_pos: Vec<Vec3>,
+    slot_dir: Vec<Vec3>,
+    /// Cell offsets within reach, with a lower bound of the squared distance from any point of
+    /// the home cell to that cell, nearest first.
+    offsets: Vec<(IVec3, f32)>,
 }
 
 impl BudGrid {
-    fn new(pos: &[Vec3], cell: f32) -> Self {
-        let inv_cell = 1.0 / cell;
-        let cell_of = |p: Vec3| (p * inv_cell).floor().as_ivec3();
-        let mut keyed: Vec<(IVec3, u32)> = pos.iter().enumerate().map(|(i, &p)| (cell_of(p), i as u32)).collect();
-        keyed.par_sort_unstable_by_key(|&(c, i)| (c.x, c.y, c.z, i));
-        let mut buckets = FxHashMap::default();
-        let mut start = 0;
-        while start < keyed.len() {
-            let c = keyed[start].0;
-            let mut end = start + 1;
-            while end < keyed.len() && keyed[end].0 == c {
-                end += 1;
+    /// Most cells per bud the grid may use before its cells are made coarser.
+    const CELLS_PER_BUD: usize = 8;
+
+    fn new(pos: &[Vec3], dir: &[Vec3], cell_m: f32, reach_m: f32) -> Option<Self> {
+        if pos.is_empty() {
+            return None;
+        }
+        let (lo, hi) = pos.iter().fold((Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)), |(a, b), &p| (a.min(p), b.max(p)));
+        let mut cell_m = cell_m.max(1e-6);
+        let budget = (pos.len() * Self::CELLS_PER_BUD).max(1 << 16);
+        let dims = loop {
+            let d = ((hi - lo) / cell_m).floor().as_ivec3() + IVec3::ONE;
+            if (d.x as usize) * (d.y as usize) * (d.z as usize) <= budget {
+                break d;
             }
-            buckets.insert(c, (start as u32, end as u32));
-            start = end;
+            cell_m *= 2.0;
+        };
+        let inv_cell = 1.0 / cell_m;
+        let cells = (dims.x * dims.y * dims.z) as usize;
+        let index = |p: Vec3| {
+            let c = ((p - lo) * inv_cell).floor().as_ivec3().clamp(IVec3::ZERO, dims - IVec3::ONE);
+            ((c.z * dims.y + c.y) * dims.x + c.x) as usize
+        };
+        let mut starts = vec![0u32; cells + 1];
+        let idx: Vec<u32> = pos.iter().map(|&p| index(p) as u32).collect();
+        for &c in &idx {
+            starts[c as usize + 1] += 1;
         }
-        Self {
-            inv_cell,
-            order: keyed.into_iter().map(|(_, i)| i).collect(),
-            buckets,
+        for c in 0..cells {
+            starts[c + 1] += starts[c];
         }
+        let mut fill = starts.clone();
+        let mut order = vec![0u32; pos.len()];
+        for (b, &c) in idx.iter().enumerate() {
+            order[fill[c as usize] as usize] = b as u32;
+            fill[c as usize] += 1;
+        }
+        let k = (reach_m / cell_m).ceil() as i32;
+        let mut offsets = Vec::with_capacity(((2 * k + 1) as usize).pow(3));
+        for z in -k..=k {
+            for y in -k..=k {
+                for x in -k..=k {
+                    let o = IVec3::new(x, y, z);
+                    let gap = ((o.abs() - IVec3::ONE).max(IVec3::ZERO)).as_vec3() * cell_m;
+                    offsets.push((o, gap.length_squared()));
+                }
+            }
+        }
+        offsets.sort_by(|a, b| a.1.total_cmp(&b.1).then(key(a.0).cmp(&key(b.0))));
+        let slot_pos = order.iter().map(|&b| pos[b as usize]).collect();
+        let slot_dir = order.iter().map(|&b| dir[b as usize]).collect();
+        Some(Self { lo, cell_m, inv_cell, dims, starts, order, slot_pos, slot_dir, offsets })
     }
 
+    /// Cell range covering the box `lo..hi`, clipped to the grid; `None` if outside it.
     #[inline]
-    fn cell_of(&self, p: Vec3) -> IVec3 {
-        (p * self.inv_cell).floor().as_ivec3()
+    fn cell_range(&self, lo: Vec3, hi: Vec3) -> Option<(IVec3, IVec3)> {
+        let a = ((lo - self.lo) * self.inv_cell).floor().as_ivec3().max(IVec3::ZERO);
+        let b = ((hi - self.lo) * self.inv_cell).floor().as_ivec3().min(self.dims - IVec3::ONE);
+        a.cmple(b).all().then_some((a, b))
     }
 
-    #[inline]
-    fn bucket(&self, c: IVec3) -> &[u32] {
-        match self.buckets.get(&c) {
-            Some(&(s, e)) => &self.order[s as usize..e as usize],
-            None => &[],
+    fn any_bud_near_box(&self, lo: Vec3, hi: Vec3) -> bool {
+        let Some((a, b)) = self.cell_range(lo, hi) else {
+            return false;
+        };
+        for z in a.z..=b.z {
+            for y in a.y..=b.y {
+                let row = ((z * self.dims.y + y) * self.dims.x) as usize;
+                if self.starts[row + a.x as usize] != self.starts[row + b.x as usize + 1] {
+                    return true;
+                }
+            }
         }
+        false
+    }
+
+    /// True if some bud lies within `r` of `p`.
+    fn any_bud_within(&self, p: Vec3, r: f32) -> bool {
+        let Some((a, b)) = self.cell_range(p - r, p + r) else {
+            return false;
+        };
+        let r2 = r * r;
+        for z in a.z..=b.z {
+            for y in a.y..=b.y {
+                for x in a.x..=b.x {
+                    let ci = ((z * self.dims.y + y) * self.dims.x + x) as usize;
+                    let (s, e) = (self.starts[ci] as usize, self.starts[ci + 1] as usize);
+                    if s != e && self.slot_pos[s..e].iter().any(|b| b.distance_squared(p) <= r2) {
+                        return true;
+                    }
+                }
+            }
+        }
+        false
+    }
+
+    /// The marker's fate: [`KILLED`] if a bud is within the occupancy radius, else the closest
+    /// bud within the perception radius whose cone contains it (ties: lower index), else
+    /// [`UNCLAIMED`]. Cells are visited nearest first and the search stops once no unvisited
+    /// cell can hold a closer bud.
+    #[inline]
+    fn closest_in_cone(&self, m: Vec3, occ2: f32, per2: f32, cos_t: f32) -> u32 {
+        let home = ((m - self.lo) * self.inv_cell).floor().as_ivec3();
+        let mut best = UNCLAIMED;
+        let mut best_d2 = per2;
+        for &(off, lower_bound2) in &self.offsets {
+            if lower_bound2 > best_d2 {
+                break;
+            }
+            let c = home + off;
+            if c.cmplt(IVec3::ZERO).any() || c.cmpge(self.dims).any() {
+                continue;
+            }
+            let cell_lo = self.lo + c.as_vec3() * self.cell_m;
+            if m.clamp(cell_lo, cell_lo + self.cell_m).distance_squared(m) > best_d2 {
+                continue;
+            }
+            let ci = ((c.z * self.dims.y + c.y) * self.dims.x + c.x) as usize;
+            for slot in self.starts[ci] as usize..self.starts[ci + 1] as usize {
+                let off = m - self.slot_pos[slot];
+                let d2 = off.length_squared();
+                if d2 <= occ2 {
+                    return KILLED;
+                }
+                let b = self.order[slot];
+                if d2 <= best_d2 && (d2 < best_d2 || b < best) && off.dot(self.slot_dir[slot]) >= cos_t * d2.sqrt() {
+                    best = b;
+                    best_d2 = d2;
+                }
+            }
+        }
+        best
     }
 }
 
@@ -201,7 +397,7 @@ mod tests {
         let dir = [Vec3::X, -Vec3::X, Vec3::Y];
         let mut q = [0.0; 3];
         let mut v = [Vec3::ZERO; 3];
-        m.evaluate(&pos, &dir, &mut q, &mut v);
+        m.evaluate(&pos, &dir, &[true; 3], &mut q, &mut v);
         // Marker 0 is equidistant from buds 0 and 1: bud 0 wins by index.
         assert_eq!(q, [1.0, 0.0, 1.0]);
         assert!((v[0] - Vec3::X).length() < 1e-6);
@@ -220,7 +416,7 @@ mod tests {
         );
         let mut q = [0.0];
         let mut v = [Vec3::ZERO];
-        m.evaluate(&[Vec3::ZERO], &[Vec3::Y], &mut q, &mut v);
+        m.evaluate(&[Vec3::ZERO], &[Vec3::Y], &[true], &mut q, &mut v);
         assert_eq!(m.len(), 2, "the marker exactly on the bud is deleted");
         assert_eq!(q, [1.0]);
         assert!((v[0] - Vec3::Y).length() < 1e-6, "the marker behind the bud is outside its cone");
@@ -231,7 +427,7 @@ mod tests {
         let mut m = MarkerSet::new(vec![Vec3::ONE], 0.0, 2.0, 1.0);
         let mut q = [0.0];
         let mut v = [Vec3::ZERO];
-        m.evaluate(&[Vec3::ONE], &[Vec3::Y], &mut q, &mut v);
+        m.evaluate(&[Vec3::ONE], &[Vec3::Y], &[true], &mut q, &mut v);
         assert!(m.is_empty());
         assert!(v[0].is_finite());
     }

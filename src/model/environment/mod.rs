@@ -65,22 +65,34 @@ impl Environment {
         }
     }
 
-    /// Fills `q` and `v` for every bud (`pos`, `dir`), all at once, before any fate is decided.
-    pub fn evaluate(&mut self, pos: &[Vec3], dir: &[Vec3], q: &mut [f32], v: &mut [Vec3]) {
+    /// Fills `q` for every bud (`pos`, `dir`), all at once, before any fate is decided.
+    ///
+    /// Space colonisation fills `v` too (it falls out of the marker assignment); for shadow
+    /// propagation `v` is left alone and [`Self::fill_directions`] computes it afterwards, only
+    /// for the buds that grow, from the same unchanged grid.
+    /// `fresh[b]` marks buds that appeared since the previous call (markers use it to skip work).
+    pub fn evaluate(&mut self, pos: &[Vec3], dir: &[Vec3], fresh: &[bool], q: &mut [f32], v: &mut [Vec3]) {
         match self {
             Environment::Shadow(g) => {
                 let g = &*g;
-                pos.par_iter()
-                    .zip(dir)
-                    .zip(q.par_iter_mut().zip(v.par_iter_mut()))
-                    .with_min_len(4096)
-                    .for_each(|((p, d), (qo, vo))| {
-                        let (qq, vv) = g.evaluate(*p, *d);
-                        *qo = qq;
-                        *vo = vv;
-                    });
+                pos.par_iter().zip(q.par_iter_mut()).with_min_len(8192).for_each(|(p, qo)| *qo = g.exposure(*p));
             }
-            Environment::Markers(m) => m.evaluate(pos, dir, q, v),
+            Environment::Markers(m) => m.evaluate(pos, dir, fresh, q, v),
+        }
+    }
+
+    /// Optimal directions for the buds listed in `which` (indices into `pos`/`dir`/`v`).
+    /// Must run before any node of this iteration is added, so results do not depend on order.
+    pub fn fill_directions(&self, pos: &[Vec3], dir: &[Vec3], which: &[u32], v: &mut [Vec3]) {
+        if let Environment::Shadow(g) = self {
+            let out: Vec<Vec3> = which
+                .par_iter()
+                .with_min_len(1024)
+                .map(|&k| g.optimal_direction(pos[k as usize], dir[k as usize]))
+                .collect();
+            for (&k, d) in which.iter().zip(out) {
+                v[k as usize] = d;
+            }
         }
     }
 
@@ -88,7 +100,7 @@ impl Environment {
     pub fn bytes(&self) -> usize {
         match self {
             Environment::Shadow(g) => g.bytes(),
-            Environment::Markers(m) => m.positions.capacity() * std::mem::size_of::<Vec3>(),
+            Environment::Markers(m) => m.bytes(),
         }
     }
 }

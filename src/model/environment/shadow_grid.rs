@@ -213,17 +213,22 @@ impl ShadowGrid {
         }
     }
 
-    /// Exposure `Q = max(C − s + a, 0)` and optimal direction for a bud at `p` facing `dir`.
+    /// Exposure `Q = max(C − s + a, 0)` of a bud at `p` (`a` cancels its own node's shadow).
+    #[inline]
+    pub fn exposure(&self, p: Vec3) -> f32 {
+        let s = self.raw(self.voxel_of(p)) as f32 / SCALE;
+        (self.full_light - s + self.a).max(0.0)
+    }
+
+    /// Optimal growth direction for a bud at `p` facing `dir`.
     ///
-    /// The direction is the shadow-weighted mean of the neighbour directions inside the
-    /// perception cone that are less shadowed than the bud's own voxel (its own node's shadow
-    /// discounted): a negative shadow gradient restricted to the cone. `dir` is returned when no
-    /// neighbour is better (open space).
-    pub fn evaluate(&self, p: Vec3, dir: Vec3) -> (f32, Vec3) {
+    /// The shadow-weighted mean of the neighbour directions inside the perception cone that are
+    /// less shadowed than the bud's own voxel (its own node's shadow discounted): a negative
+    /// shadow gradient restricted to the cone. `dir` is returned when no neighbour is better
+    /// (open space).
+    pub fn optimal_direction(&self, p: Vec3, dir: Vec3) -> Vec3 {
         let c = self.voxel_of(p);
         let own = self.raw(c);
-        let s = own as f32 / SCALE;
-        let q = (self.full_light - s + self.a).max(0.0);
         let reference = own as i64 - self.delta[0] as i64;
         let mut v = Vec3::ZERO;
         for &(off, d) in &self.neighbours {
@@ -234,7 +239,12 @@ impl ShadowGrid {
                 }
             }
         }
-        (q, v.try_normalize().unwrap_or(dir))
+        v.try_normalize().unwrap_or(dir)
+    }
+
+    /// Exposure and optimal direction together (see [`Self::exposure`], [`Self::optimal_direction`]).
+    pub fn evaluate(&self, p: Vec3, dir: Vec3) -> (f32, Vec3) {
+        (self.exposure(p), self.optimal_direction(p, dir))
     }
 }
 

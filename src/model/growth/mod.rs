@@ -105,6 +105,10 @@ struct Scratch {
     v_terminal: Vec<f32>,
     v_lateral: Vec<f32>,
     shed: Vec<bool>,
+    growing: Vec<u32>,
+    fresh: Vec<bool>,
+    pipe_pow: Vec<f32>,
+    dirty: Vec<bool>,
 }
 
 impl Grower {
@@ -202,7 +206,9 @@ impl Grower {
         s.q.resize(s.buds.len(), 0.0);
         s.v.clear();
         s.v.resize(s.buds.len(), Vec3::ZERO);
-        self.env.evaluate(&s.pos, &s.dir, &mut s.q, &mut s.v);
+        s.fresh.clear();
+        s.fresh.extend(s.buds.iter().map(|&b| skel.internodes[(b >> 1) as usize].created_iteration as u32 + 1 >= iter));
+        self.env.evaluate(&s.pos, &s.dir, &s.fresh, &mut s.q, &mut s.v);
         if let Environment::Markers(m) = &self.env {
             if s.q.iter().all(|&q| q == 0.0) {
                 self.stop = Some(if m.is_empty() { StopReason::VolumeFilled } else { StopReason::NoMarkersPerceived });
@@ -254,15 +260,24 @@ impl Grower {
             0
         };
 
-        // 3. Shoot extension, buds in index order (terminal before lateral).
-        let max_n = p.growth.max_internodes as usize;
+        // 3. Shoot extension, buds in index order (terminal before lateral). Directions are
+        // computed first, for the growing buds only, from the grid as it stands.
+        s.growing.clear();
         for (k, &b) in s.buds.iter().enumerate() {
+            let node_i = (b >> 1) as usize;
+            let v = if b & 1 == 1 { s.v_lateral[node_i] } else { s.v_terminal[node_i] };
+            if v >= 1.0 && !(marked > 0 && s.shed[node_i]) {
+                s.growing.push(k as u32);
+            }
+        }
+        self.env.fill_directions(&s.pos, &s.dir, &s.growing, &mut s.v);
+        let max_n = p.growth.max_internodes as usize;
+        for &k in &s.growing {
+            let k = k as usize;
+            let b = s.buds[k];
             let node_i = (b >> 1) as usize;
             let lateral = b & 1 == 1;
             let v = if lateral { s.v_lateral[node_i] } else { s.v_terminal[node_i] };
-            if v < 1.0 || (marked > 0 && s.shed[node_i]) {
-                continue;
-            }
             let budget = max_n.saturating_sub(skel.len());
             if budget == 0 {
                 self.stop = Some(StopReason::MaxInternodes);
@@ -294,11 +309,12 @@ impl Grower {
         if marked > 0 {
             s.shed.resize(skel.len(), false);
             shedding::remove_shed(skel, &s.shed, &mut self.env);
+            s.pipe_pow.clear();
             self.shed_total += marked as u64;
         }
 
         // 5. Pipe model.
-        pipe::update_radii(skel, p.pipe.exponent, p.pipe.tip_radius_m);
+        pipe::update_radii(skel, p.pipe.exponent, p.pipe.tip_radius_m, &mut s.pipe_pow, &mut s.dirty);
         skel.iterations = iter;
         Ok(true)
     }
@@ -336,6 +352,7 @@ pub fn grow(preset: &Preset, seed: Seed) -> Result<Grown, GrowthError> {
 
 /// Lists live buds as `node << 1 | lateral`, with positions and default directions.
 fn collect_buds(skel: &Skeleton, branching_angle_rad: f32, s: &mut Scratch) {
+    let (sin_b, cos_b) = branching_angle_rad.sin_cos();
     s.buds.clear();
     for (i, n) in skel.internodes.iter().enumerate() {
         if n.has_terminal_bud() {
@@ -352,7 +369,7 @@ fn collect_buds(skel: &Skeleton, branching_angle_rad: f32, s: &mut Scratch) {
         .with_min_len(4096)
         .map(|&b| {
             let n = &skel.internodes[(b >> 1) as usize];
-            let dir = if b & 1 == 1 { lateral_bud_frame(n, branching_angle_rad).0 } else { n.direction };
+            let dir = if b & 1 == 1 { n.direction * cos_b + n.frame_ref * sin_b } else { n.direction };
             (n.tip_plant_m(), dir)
         })
         .unzip_into_vecs(&mut s.pos, &mut s.dir);

@@ -1,25 +1,56 @@
 //! Branch radii by the pipe model: `r^n = Σ r_child^n`, tips at a fixed radius.
 //!
-//! Radii only ever grow: each internode keeps the largest radius it has had, so shedding a
-//! branch leaves the wood that carried it (the memory of shed children).
+//! Radii only ever grow: each internode keeps the largest `r^n` it has had, so shedding a branch
+//! leaves the wood that carried it (the memory of shed children). Only internodes whose subtree
+//! changed (new nodes and their ancestors) are recomputed; `r^n` is cached per internode.
 
 use crate::model::skeleton::{NO_NODE, Skeleton};
 
-/// Recomputes every radius in one basipetal pass.
-pub fn update_radii(skel: &mut Skeleton, exponent: f32, tip_radius_m: f32) {
+/// Brings every radius up to date in one basipetal pass.
+///
+/// `pow` caches `r^n` per internode and `dirty` is scratch; the caller keeps both between calls
+/// and clears `pow` whenever the arena is compacted (indices move). An internode is recomputed
+/// when it is new (beyond the cache) or a child changed.
+pub fn update_radii(skel: &mut Skeleton, exponent: f32, tip_radius_m: f32, pow: &mut Vec<f32>, dirty: &mut Vec<bool>) {
     let n = skel.len();
-    // Σ r^n of the children, accumulated into each parent as we walk down.
-    let mut sum_pow = vec![0.0f64; n];
-    let e = exponent as f64;
+    let inv = 1.0 / exponent;
+    let tip_pow = tip_radius_m.powf(exponent);
+    if pow.len() > n {
+        pow.clear();
+    }
+    let fresh_from = pow.len();
+    pow.resize(n, 0.0);
+    dirty.clear();
+    dirty.resize(n, false);
     for i in (0..n).rev() {
+        if i >= fresh_from {
+            dirty[i] = true;
+        }
+        if !dirty[i] {
+            continue;
+        }
         let node = &skel.internodes[i];
         let has_children = node.main_child != NO_NODE || node.lateral_child != NO_NODE;
-        let r_new = if has_children { sum_pow[i].powf(1.0 / e) as f32 } else { tip_radius_m };
-        let r = skel.internodes[i].radius_m.max(r_new);
-        skel.internodes[i].radius_m = r;
-        let parent = skel.internodes[i].parent;
-        if parent != NO_NODE {
-            sum_pow[parent as usize] += (r as f64).powf(e);
+        let mut sum = 0.0f32;
+        if has_children {
+            for c in [node.main_child, node.lateral_child] {
+                if c != NO_NODE {
+                    sum += pow[c as usize];
+                }
+            }
+        } else {
+            sum = tip_pow;
+        }
+        // Never shrink: keep the largest r^n, including the stored radius after compaction.
+        let kept = sum.max(pow[i]).max(if i >= fresh_from { node.radius_m.powf(exponent) } else { 0.0 });
+        let changed = kept != pow[i] || i >= fresh_from;
+        pow[i] = kept;
+        if changed {
+            skel.internodes[i].radius_m = kept.powf(inv);
+            let parent = skel.internodes[i].parent;
+            if parent != NO_NODE {
+                dirty[parent as usize] = true;
+            }
         }
     }
 }
