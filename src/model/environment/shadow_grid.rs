@@ -166,6 +166,11 @@ impl ShadowGrid {
         Ok(())
     }
 
+    /// Allocates voxels covering the plant-space box `lo_m..hi_m` (values are unaffected).
+    pub fn reserve(&mut self, lo_m: Vec3, hi_m: Vec3) -> Result<(), EnvironmentError> {
+        self.ensure(self.voxel_of(lo_m), self.voxel_of(hi_m))
+    }
+
     /// Adds the shadow pyramid of a node at `p` (plant space).
     pub fn add_node(&mut self, p: Vec3) -> Result<(), EnvironmentError> {
         let c = self.voxel_of(p);

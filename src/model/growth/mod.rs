@@ -171,6 +171,24 @@ impl Grower {
         Ok(grower)
     }
 
+    /// Pre-allocates the shadow grid to cover `lo_m..hi_m` (plant space). Growth results never
+    /// depend on it (voxels sit on a lattice fixed in plant space); it only saves regrowing the
+    /// grid when the final size is known. No effect for space colonisation.
+    pub fn reserve_shadow_grid(&mut self, lo_m: Vec3, hi_m: Vec3) -> Result<(), GrowthError> {
+        if let Environment::Shadow(g) = &mut self.env {
+            g.reserve(lo_m, hi_m)?;
+        }
+        Ok(())
+    }
+
+    /// Voxels allocated by the shadow grid (0 for space colonisation).
+    pub fn shadow_grid_voxels(&self) -> usize {
+        match &self.env {
+            Environment::Shadow(g) => g.voxel_count(),
+            Environment::Markers(_) => 0,
+        }
+    }
+
     /// Iterations run so far.
     pub fn iteration(&self) -> u32 {
         self.iteration

@@ -1,0 +1,68 @@
+//! Shared fixtures for the integration tests.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+
+use sylva::model::growth::{Grown, grow};
+use sylva::model::preset::Preset;
+use sylva::model::seed::Seed;
+use sylva::model::skeleton::{NO_NODE, Skeleton};
+
+/// The repository's presets folder.
+pub fn presets_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("presets")
+}
+
+/// Every shipped preset, sorted by file name.
+pub fn all_presets() -> Vec<(PathBuf, Preset)> {
+    let mut paths: Vec<PathBuf> = std::fs::read_dir(presets_dir())
+        .expect("presets folder")
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
+        .collect();
+    paths.sort();
+    paths
+        .into_iter()
+        .map(|p| {
+            let preset = Preset::load(&p).unwrap_or_else(|e| panic!("{e}"));
+            (p, preset)
+        })
+        .collect()
+}
+
+/// Loads one shipped preset by file stem.
+pub fn preset(stem: &str) -> Preset {
+    Preset::load(&presets_dir().join(format!("{stem}.ron"))).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Grows and unwraps.
+pub fn grown(p: &Preset, seed: u64) -> Grown {
+    grow(p, Seed(seed)).unwrap_or_else(|e| panic!("{}: {e}", p.name))
+}
+
+/// A small, quick shadow-propagation preset.
+pub fn small_preset(iterations: u32) -> Preset {
+    let mut p = Preset::default();
+    p.name = "small".into();
+    p.growth.iterations = iterations;
+    p
+}
+
+/// Asserts the skeleton's structure, finiteness and pipe-model radii.
+pub fn assert_sane(skel: &Skeleton, exponent: f32, context: &str) {
+    assert!(!skel.is_empty(), "{context}: empty skeleton");
+    let errors = skel.structure_errors();
+    assert!(errors.is_empty(), "{context}: {:?}", &errors[..errors.len().min(5)]);
+    for (i, n) in skel.internodes.iter().enumerate() {
+        let mut sum = 0.0f64;
+        for c in [n.main_child, n.lateral_child] {
+            if c != NO_NODE {
+                let rc = skel.internodes[c as usize].radius_m;
+                assert!(rc <= n.radius_m * (1.0 + 1e-5), "{context}: internode {i} thinner than child {c}");
+                sum += (rc as f64).powf(exponent as f64);
+            }
+        }
+        let own = (n.radius_m as f64).powf(exponent as f64);
+        assert!(own >= sum * (1.0 - 1e-4), "{context}: internode {i} r^n {own} < Σ children {sum}");
+    }
+}
