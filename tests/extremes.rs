@@ -1,0 +1,196 @@
+//! Numerical stability at the extremes: each either grows a sane tree or fails with a clear error.
+
+mod support;
+
+use glam::Vec3;
+use sylva::model::environment::markers::MarkerSet;
+use sylva::model::environment::volume::{GrowthVolume, Shape};
+use sylva::model::growth::{GrowthError, Grower, StopReason, grow};
+use sylva::model::preset::{EnvironmentKind, Preset};
+use sylva::model::seed::Seed;
+
+fn sane(p: &Preset) -> sylva::model::growth::Grown {
+    let g = support::grown(p, 1);
+    support::assert_sane(&g.skeleton, p.pipe.exponent, &p.name);
+    g
+}
+
+fn space_colonisation(volume: GrowthVolume) -> Preset {
+    let mut p = support::preset("topiary");
+    p.volume = Some(volume);
+    p
+}
+
+#[test]
+fn apical_control_zero_and_one() {
+    for lambda in [0.0, 1.0] {
+        let mut p = support::small_preset(15);
+        p.allocation.lambda_start = lambda;
+        p.allocation.lambda_end = lambda;
+        let g = sane(&p);
+        assert!(g.skeleton.len() > 1, "λ = {lambda} still grows");
+    }
+    // λ = 1 sends everything up the leader: no lateral ever grows.
+    let mut p = support::small_preset(15);
+    p.allocation.lambda_start = 1.0;
+    p.allocation.lambda_end = 1.0;
+    let g = sane(&p);
+    assert!(g.skeleton.internodes.iter().all(|n| n.axis_order == 0));
+}
+
+#[test]
+fn alpha_tiny_and_huge() {
+    let mut p = support::small_preset(10);
+    p.allocation.alpha = 1e-3;
+    let g = sane(&p);
+    assert_eq!(g.skeleton.len(), 1, "too little resource: the seedling stays a seedling");
+    p.allocation.alpha = 1000.0;
+    p.growth.max_internodes = 200_000;
+    let g = sane(&p);
+    assert!(g.skeleton.len() <= 200_000);
+    let max_len = g.skeleton.internodes.iter().map(|n| n.length_m).fold(0.0, f32::max);
+    assert!(max_len < 2.0 * p.growth.internode_length_m, "v/n stays in [1, 2) base lengths");
+}
+
+#[test]
+fn zero_and_one_iteration() {
+    let p = support::small_preset(0);
+    let g = sane(&p);
+    assert_eq!((g.skeleton.len(), g.report.iterations_run), (1, 0));
+    assert_eq!(g.report.stop_reason, StopReason::Completed);
+    let g = sane(&support::small_preset(1));
+    assert!(g.skeleton.len() > 1);
+    assert_eq!(g.report.iterations_run, 1);
+}
+
+#[test]
+fn volume_smaller_than_one_internode() {
+    let tiny = GrowthVolume { shapes: vec![Shape::Sphere { centre_m: Vec3::new(0.0, 0.05, 0.0), radius_m: 0.005 }], ..Default::default() };
+    // Space colonisation: a handful of markers at most; growth stops, the seedling is sane.
+    let g = sane(&space_colonisation(tiny.clone()));
+    assert!(g.report.iterations_run <= 2 && g.skeleton.len() < 10);
+    // Shadow propagation: every bud is outside the volume, so nothing grows.
+    let mut p = support::small_preset(10);
+    p.volume = Some(tiny);
+    assert_eq!(sane(&p).skeleton.len(), 1);
+}
+
+#[test]
+fn empty_volume() {
+    let g = sane(&space_colonisation(GrowthVolume::default()));
+    assert_eq!(g.report.markers_initial, 0);
+    assert_eq!(g.report.stop_reason, StopReason::VolumeFilled);
+    let mut p = support::small_preset(10);
+    p.volume = Some(GrowthVolume::default());
+    assert_eq!(sane(&p).skeleton.len(), 1);
+    // Erasing everything that was painted is an empty volume too.
+    let mut v = GrowthVolume { shapes: vec![Shape::Sphere { centre_m: Vec3::Y, radius_m: 1.0 }], ..Default::default() };
+    v.add_stamp(sylva::model::environment::volume::BrushStamp { centre_m: Vec3::Y, radius_m: 2.0, mode: sylva::model::environment::volume::StrokeMode::Erase });
+    let g = sane(&space_colonisation(v));
+    assert_eq!(g.report.markers_initial, 0);
+    // No volume at all is an error that says what to set.
+    let mut p = support::preset("topiary");
+    p.volume = None;
+    let e = grow(&p, Seed(1)).unwrap_err();
+    assert_eq!(e, GrowthError::NeedsVolume);
+    assert!(e.to_string().contains("volume"), "{e}");
+}
+
+#[test]
+fn markers_exactly_on_buds_and_many_buds_on_one_line() {
+    // 100 buds sharing x and z (a straight trunk: the case that breaks kd-trees), markers on
+    // every bud and between them, occupancy radius 0.
+    let pos: Vec<Vec3> = (0..100).map(|i| Vec3::new(1.0, i as f32 * 0.1, 1.0)).collect();
+    let dir = vec![Vec3::Y; 100];
+    let mut markers: Vec<Vec3> = pos.clone();
+    markers.extend(pos.iter().map(|p| *p + Vec3::new(0.0, 0.05, 0.0)));
+    let mut set = MarkerSet::new(markers, 0.0, 0.3, 0.8);
+    let mut q = vec![0.0; 100];
+    let mut v = vec![Vec3::ZERO; 100];
+    set.evaluate(&pos, &dir, &[true; 100], &mut q, &mut v);
+    assert_eq!(set.len(), 100, "markers on buds are deleted, the others stay");
+    assert!(v.iter().all(|d| d.is_finite() && (d.length() - 1.0).abs() < 1e-5));
+    // Each in-between marker goes to the bud just below it (closest, inside its cone).
+    assert_eq!(q.iter().filter(|&&x| x == 1.0).count(), 100);
+}
+
+#[test]
+fn all_light_blocked() {
+    let mut p = support::small_preset(10);
+    p.environment.shadow.full_light = 0.0;
+    assert_eq!(sane(&p).skeleton.len(), 1);
+    // An obstacle over the seedling: the volume is the space under a roof minus the roof.
+    let mut p = support::small_preset(10);
+    p.volume = Some(GrowthVolume {
+        shapes: vec![Shape::Box { centre_m: Vec3::ZERO, half_extents_m: Vec3::splat(5.0) }],
+        obstacles: vec![Shape::Box { centre_m: Vec3::new(0.0, 0.35, 0.0), half_extents_m: Vec3::new(5.0, 0.1, 5.0) }],
+        ..Default::default()
+    });
+    let g = sane(&p);
+    assert!(g.skeleton.internodes.iter().all(|n| n.tip_plant_m().y < 0.35), "nothing grows through the roof");
+}
+
+#[test]
+fn q_max_zero_and_large() {
+    for q_max in [0, 32] {
+        let mut p = support::small_preset(if q_max == 0 { 12 } else { 8 });
+        p.environment.shadow.q_max = q_max;
+        let g = sane(&p);
+        assert!(g.skeleton.len() > 10, "q_max {q_max}");
+    }
+}
+
+#[test]
+fn voxel_size_tiny_and_huge() {
+    let mut p = support::small_preset(10);
+    p.environment.shadow.voxel_size_m = 1e-4;
+    let e = grow(&p, Seed(1)).unwrap_err();
+    let msg = e.to_string();
+    assert!(msg.contains("voxel_size_m") && msg.contains("max_grid_voxels"), "{msg}");
+    p.environment.shadow.voxel_size_m = 100.0;
+    let g = sane(&p);
+    assert!(g.skeleton.len() >= 1);
+}
+
+#[test]
+fn tree_grows_past_its_grid_with_identical_results() {
+    let p = support::small_preset(25);
+    let small_start = grow(&p, Seed(5)).unwrap();
+    let mut g = Grower::new(&p, Seed(5)).unwrap();
+    let start_voxels = g.shadow_grid_voxels();
+    g.reserve_shadow_grid(Vec3::new(-20.0, -1.0, -20.0), Vec3::new(20.0, 20.0, 20.0)).unwrap();
+    let reserved = g.run().unwrap();
+    assert_eq!(small_start.skeleton.hash(), reserved.skeleton.hash(), "grid growth must not change results");
+    assert!(small_start.report.environment_bytes as usize > 100 * start_voxels * 4, "the grid grew many times over");
+}
+
+#[test]
+fn coordinates_far_from_the_origin_keep_precision() {
+    let near = support::small_preset(20);
+    let mut far = near.clone();
+    far.growth.origin_world_m = [10_000.0, 250.0, -10_000.0];
+    let a = grow(&near, Seed(2)).unwrap().skeleton;
+    let b = grow(&far, Seed(2)).unwrap().skeleton;
+    assert_eq!(a.hash(), b.hash(), "growth happens in plant space");
+    for i in 1..b.len() {
+        let parent = b.internodes[i].parent as usize;
+        let d = (b.tip_world_m(i) - b.tip_world_m(parent)).length();
+        let l = b.internodes[i].length_m as f64;
+        assert!((d - l).abs() < 1e-6, "internode {i}: world length {d} vs {l}");
+    }
+    let off = b.tip_world_m(0) - a.tip_world_m(0);
+    assert_eq!(off, glam::DVec3::new(10_000.0, 250.0, -10_000.0));
+}
+
+#[test]
+fn space_colonisation_at_parameter_extremes() {
+    let mut p = support::preset("topiary");
+    p.environment.markers.occupancy_radius_internodes = 0.0;
+    sane(&p);
+    p.environment.markers.perception_radius_internodes = 0.01;
+    sane(&p);
+    p.environment.markers.density_per_m3 = 1e9;
+    let e = grow(&p, Seed(1)).unwrap_err().to_string();
+    assert!(e.contains("density_per_m3"), "{e}");
+    assert_eq!(p.environment.kind, EnvironmentKind::SpaceColonisation);
+}
