@@ -3,7 +3,11 @@
 use std::process::{Command, Output};
 
 fn sylva(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sylva")).args(args).current_dir(env!("CARGO_MANIFEST_DIR")).output().unwrap()
+    Command::new(env!("CARGO_BIN_EXE_sylva"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap()
 }
 
 fn stderr(o: &Output) -> String {
@@ -12,12 +16,32 @@ fn stderr(o: &Output) -> String {
 
 #[test]
 fn grow_json_has_the_summary_fields() {
-    let o = sylva(&["grow", "--preset", "presets/oak.ron", "--seed", "3", "--iterations", "12", "--json"]);
+    let o = sylva(&[
+        "grow",
+        "--preset",
+        "presets/oak.ron",
+        "--seed",
+        "3",
+        "--iterations",
+        "12",
+        "--json",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let stdout = String::from_utf8(o.stdout).unwrap();
     assert_eq!(stdout.lines().count(), 1, "one JSON object");
     let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
-    for key in ["preset", "seed", "iterations", "internodes", "buds", "height_m", "crown_width_m", "trunk_radius_m", "grow_secs", "skeleton_hash"] {
+    for key in [
+        "preset",
+        "seed",
+        "iterations",
+        "internodes",
+        "buds",
+        "height_m",
+        "crown_width_m",
+        "trunk_radius_m",
+        "grow_secs",
+        "skeleton_hash",
+    ] {
         assert!(v.get(key).is_some(), "missing {key}: {stdout}");
     }
     assert_eq!(v["seed"], 3);
@@ -28,7 +52,14 @@ fn grow_json_has_the_summary_fields() {
 #[test]
 fn same_command_same_hash_and_threads_do_not_matter() {
     let run = |threads: &str| {
-        let o = sylva(&["grow", "--preset", "presets/topiary.ron", "--json", "--threads", threads]);
+        let o = sylva(&[
+            "grow",
+            "--preset",
+            "presets/topiary.ron",
+            "--json",
+            "--threads",
+            threads,
+        ]);
         assert!(o.status.success(), "{}", stderr(&o));
         let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
         v["skeleton_hash"].as_str().unwrap().to_string()
@@ -38,7 +69,16 @@ fn same_command_same_hash_and_threads_do_not_matter() {
 
 #[test]
 fn set_overrides_apply() {
-    let o = sylva(&["grow", "--preset", "presets/oak.ron", "--set", "growth.iterations=3", "--set", "allocation.lambda_start=0.5", "--json"]);
+    let o = sylva(&[
+        "grow",
+        "--preset",
+        "presets/oak.ron",
+        "--set",
+        "growth.iterations=3",
+        "--set",
+        "allocation.lambda_start=0.5",
+        "--json",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["iterations"], 3);
@@ -52,11 +92,38 @@ fn bad_input_exits_2_with_one_line() {
     let cases: Vec<(Vec<&str>, &str)> = vec![
         (vec!["grow", "--preset", "presets/nope.ron"], "presets/nope.ron"),
         (vec!["grow", "--preset", &bad], "sylva-cli-"),
-        (vec!["grow", "--preset", "presets/oak.ron", "--set", "allocation.lamda=1"], "lamda"),
-        (vec!["grow", "--preset", "presets/oak.ron", "--set", "allocation.lambda_start=2"], "allocation.lambda_start = 2"),
-        (vec!["grow", "--preset", "presets/oak.ron", "--set", "nonsense"], "path.to.field=VALUE"),
-        (vec!["grow", "--preset", "presets/oak.ron", "--set", "environment.shadow.voxel_size_m=0.0001"], "voxel_size_m"),
-        (vec!["grow", "--preset", "presets/oak.ron", "--threads", "0"], "--threads"),
+        (
+            vec!["grow", "--preset", "presets/oak.ron", "--set", "allocation.lamda=1"],
+            "lamda",
+        ),
+        (
+            vec![
+                "grow",
+                "--preset",
+                "presets/oak.ron",
+                "--set",
+                "allocation.lambda_start=2",
+            ],
+            "allocation.lambda_start = 2",
+        ),
+        (
+            vec!["grow", "--preset", "presets/oak.ron", "--set", "nonsense"],
+            "path.to.field=VALUE",
+        ),
+        (
+            vec![
+                "grow",
+                "--preset",
+                "presets/oak.ron",
+                "--set",
+                "environment.shadow.voxel_size_m=0.0001",
+            ],
+            "voxel_size_m",
+        ),
+        (
+            vec!["grow", "--preset", "presets/oak.ron", "--threads", "0"],
+            "--threads",
+        ),
     ];
     for (args, needle) in cases {
         let o = sylva(&args);
@@ -73,21 +140,36 @@ fn check_reports_every_preset() {
     let o = sylva(&["check", "presets/oak.ron", "presets/conifer.ron"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let bad = std::env::temp_dir().join(format!("sylva-check-{}.ron", std::process::id()));
-    std::fs::write(&bad, "(format_version: 1, allocation: (lambda_start: 3.0), pipe: (exponent: 0.0))").unwrap();
+    std::fs::write(
+        &bad,
+        "(format_version: 1, allocation: (lambda_start: 3.0), pipe: (exponent: 0.0))",
+    )
+    .unwrap();
     let o = sylva(&["check", "presets/oak.ron", bad.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(out.contains("ok: presets/oak.ron"), "{out}");
-    assert!(out.contains("allocation.lambda_start = 3") && out.contains("pipe.exponent = 0"), "{out}");
+    assert!(
+        out.contains("allocation.lambda_start = 3") && out.contains("pipe.exponent = 0"),
+        "{out}"
+    );
 }
 
 #[test]
 fn sketch_writes_a_png() {
     let png = std::env::temp_dir().join(format!("sylva-sketch-{}.png", std::process::id()));
-    let o = sylva(&["grow", "--preset", "presets/shrub.ron", "--iterations", "8", "--sketch", png.to_str().unwrap()]);
+    let o = sylva(&[
+        "grow",
+        "--preset",
+        "presets/shrub.ron",
+        "--iterations",
+        "8",
+        "--sketch",
+        png.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let img = image::open(&png).unwrap().to_rgb8();
-    assert_eq!((img.width(), img.height()), (2048, 1024));
+    assert_eq!((img.width(), img.height()), (1024, 512));
     let dark = img.pixels().filter(|p| p.0[0] < 200).count();
     assert!(dark > 100, "the sketch shows branches");
 }

@@ -24,7 +24,12 @@ fn same_seed_same_hash_for_one_and_two_threads() {
 #[test]
 fn different_seeds_differ() {
     for (path, p) in support::all_presets() {
-        assert_ne!(hash_with_threads(&p, 1, 2), hash_with_threads(&p, 2, 2), "{}", path.display());
+        assert_ne!(
+            hash_with_threads(&p, 1, 2),
+            hash_with_threads(&p, 2, 2),
+            "{}",
+            path.display()
+        );
     }
 }
 

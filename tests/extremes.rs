@@ -5,7 +5,7 @@ mod support;
 use glam::Vec3;
 use sylva::model::environment::markers::MarkerSet;
 use sylva::model::environment::volume::{GrowthVolume, Shape};
-use sylva::model::growth::{GrowthError, Grower, StopReason, grow};
+use sylva::model::growth::{Grower, GrowthError, StopReason, grow};
 use sylva::model::preset::{EnvironmentKind, Preset};
 use sylva::model::seed::Seed;
 
@@ -43,13 +43,20 @@ fn alpha_tiny_and_huge() {
     let mut p = support::small_preset(10);
     p.allocation.alpha = 1e-3;
     let g = sane(&p);
-    assert_eq!(g.skeleton.len(), 1, "too little resource: the seedling stays a seedling");
+    assert_eq!(
+        g.skeleton.len(),
+        1,
+        "too little resource: the seedling stays a seedling"
+    );
     p.allocation.alpha = 1000.0;
     p.growth.max_internodes = 200_000;
     let g = sane(&p);
     assert!(g.skeleton.len() <= 200_000);
     let max_len = g.skeleton.internodes.iter().map(|n| n.length_m).fold(0.0, f32::max);
-    assert!(max_len < 2.0 * p.growth.internode_length_m, "v/n stays in [1, 2) base lengths");
+    assert!(
+        max_len < 2.0 * p.growth.internode_length_m,
+        "v/n stays in [1, 2) base lengths"
+    );
 }
 
 #[test]
@@ -65,7 +72,13 @@ fn zero_and_one_iteration() {
 
 #[test]
 fn volume_smaller_than_one_internode() {
-    let tiny = GrowthVolume { shapes: vec![Shape::Sphere { centre_m: Vec3::new(0.0, 0.05, 0.0), radius_m: 0.005 }], ..Default::default() };
+    let tiny = GrowthVolume {
+        shapes: vec![Shape::Sphere {
+            centre_m: Vec3::new(0.0, 0.05, 0.0),
+            radius_m: 0.005,
+        }],
+        ..Default::default()
+    };
     // Space colonisation: a handful of markers at most; growth stops, the seedling is sane.
     let g = sane(&space_colonisation(tiny.clone()));
     assert!(g.report.iterations_run <= 2 && g.skeleton.len() < 10);
@@ -84,8 +97,18 @@ fn empty_volume() {
     p.volume = Some(GrowthVolume::default());
     assert_eq!(sane(&p).skeleton.len(), 1);
     // Erasing everything that was painted is an empty volume too.
-    let mut v = GrowthVolume { shapes: vec![Shape::Sphere { centre_m: Vec3::Y, radius_m: 1.0 }], ..Default::default() };
-    v.add_stamp(sylva::model::environment::volume::BrushStamp { centre_m: Vec3::Y, radius_m: 2.0, mode: sylva::model::environment::volume::StrokeMode::Erase });
+    let mut v = GrowthVolume {
+        shapes: vec![Shape::Sphere {
+            centre_m: Vec3::Y,
+            radius_m: 1.0,
+        }],
+        ..Default::default()
+    };
+    v.add_stamp(sylva::model::environment::volume::BrushStamp {
+        centre_m: Vec3::Y,
+        radius_m: 2.0,
+        mode: sylva::model::environment::volume::StrokeMode::Erase,
+    });
     let g = sane(&space_colonisation(v));
     assert_eq!(g.report.markers_initial, 0);
     // No volume at all is an error that says what to set.
@@ -122,12 +145,21 @@ fn all_light_blocked() {
     // An obstacle over the seedling: the volume is the space under a roof minus the roof.
     let mut p = support::small_preset(10);
     p.volume = Some(GrowthVolume {
-        shapes: vec![Shape::Box { centre_m: Vec3::ZERO, half_extents_m: Vec3::splat(5.0) }],
-        obstacles: vec![Shape::Box { centre_m: Vec3::new(0.0, 0.35, 0.0), half_extents_m: Vec3::new(5.0, 0.1, 5.0) }],
+        shapes: vec![Shape::Box {
+            centre_m: Vec3::ZERO,
+            half_extents_m: Vec3::splat(5.0),
+        }],
+        obstacles: vec![Shape::Box {
+            centre_m: Vec3::new(0.0, 0.35, 0.0),
+            half_extents_m: Vec3::new(5.0, 0.1, 5.0),
+        }],
         ..Default::default()
     });
     let g = sane(&p);
-    assert!(g.skeleton.internodes.iter().all(|n| n.tip_plant_m().y < 0.35), "nothing grows through the roof");
+    assert!(
+        g.skeleton.internodes.iter().all(|n| n.tip_plant_m().y < 0.35),
+        "nothing grows through the roof"
+    );
 }
 
 #[test]
@@ -148,8 +180,9 @@ fn voxel_size_tiny_and_huge() {
     let msg = e.to_string();
     assert!(msg.contains("voxel_size_m") && msg.contains("max_grid_voxels"), "{msg}");
     p.environment.shadow.voxel_size_m = 100.0;
+    // One voxel holds the whole plant: a few nodes shade it fully and growth stops, sanely.
     let g = sane(&p);
-    assert!(g.skeleton.len() >= 1);
+    assert!(g.skeleton.len() > 1 && g.skeleton.len() < 50, "{}", g.skeleton.len());
 }
 
 #[test]
@@ -158,10 +191,18 @@ fn tree_grows_past_its_grid_with_identical_results() {
     let small_start = grow(&p, Seed(5)).unwrap();
     let mut g = Grower::new(&p, Seed(5)).unwrap();
     let start_voxels = g.shadow_grid_voxels();
-    g.reserve_shadow_grid(Vec3::new(-20.0, -1.0, -20.0), Vec3::new(20.0, 20.0, 20.0)).unwrap();
+    g.reserve_shadow_grid(Vec3::new(-20.0, -1.0, -20.0), Vec3::new(20.0, 20.0, 20.0))
+        .unwrap();
     let reserved = g.run().unwrap();
-    assert_eq!(small_start.skeleton.hash(), reserved.skeleton.hash(), "grid growth must not change results");
-    assert!(small_start.report.environment_bytes as usize > 100 * start_voxels * 4, "the grid grew many times over");
+    assert_eq!(
+        small_start.skeleton.hash(),
+        reserved.skeleton.hash(),
+        "grid growth must not change results"
+    );
+    assert!(
+        small_start.report.environment_bytes as usize > 100 * start_voxels * 4,
+        "the grid grew many times over"
+    );
 }
 
 #[test]

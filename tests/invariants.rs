@@ -49,9 +49,18 @@ fn presets_differ_in_habit() {
     // Weeping: most branch tips hang below the node they grew from.
     let w = support::preset("weeping");
     let g = support::grown(&w, w.seed);
-    let tips: Vec<_> = g.skeleton.internodes.iter().filter(|n| n.axis_order >= 2 && n.main_child == NO_NODE).collect();
+    let tips: Vec<_> = g
+        .skeleton
+        .internodes
+        .iter()
+        .filter(|n| n.axis_order >= 2 && n.main_child == NO_NODE)
+        .collect();
     let hanging = tips.iter().filter(|n| n.direction.y < 0.0).count();
-    assert!(hanging * 2 > tips.len(), "weeping: {hanging} of {} twig tips point down", tips.len());
+    assert!(
+        hanging * 2 > tips.len(),
+        "weeping: {hanging} of {} twig tips point down",
+        tips.len()
+    );
 }
 
 #[test]
@@ -88,7 +97,10 @@ fn apical_control_sweep_follows_fig7() {
 /// Branch internodes (order ≥ 1) in the lowest quarter of the tree's height.
 fn low_branch_internodes(skel: &sylva::model::skeleton::Skeleton) -> usize {
     let cut = 0.25 * skel.stats().height_m;
-    skel.internodes.iter().filter(|n| n.axis_order >= 1 && n.base_plant_m.y < cut).count()
+    skel.internodes
+        .iter()
+        .filter(|n| n.axis_order >= 1 && n.base_plant_m.y < cut)
+        .count()
 }
 
 #[test]
@@ -99,9 +111,15 @@ fn shedding_clears_the_lower_trunk() {
         p.shedding.enabled = true;
         let shed = support::grown(&p, p.seed);
         assert!(shed.report.shed_internodes > 0);
-        let (low_kept, low_shed) = (low_branch_internodes(&kept.skeleton), low_branch_internodes(&shed.skeleton));
+        let (low_kept, low_shed) = (
+            low_branch_internodes(&kept.skeleton),
+            low_branch_internodes(&shed.skeleton),
+        );
         println!("{stem}: {low_kept} low branch internodes without shedding, {low_shed} with");
-        assert!(low_shed * 3 < low_kept, "{stem}: {low_kept} low branch internodes without shedding, {low_shed} with");
+        assert!(
+            low_shed * 3 < low_kept,
+            "{stem}: {low_kept} low branch internodes without shedding, {low_shed} with"
+        );
         // The trunk remembers the wood of what it shed: its base is no thinner for shedding.
         assert!(shed.skeleton.internodes[0].radius_m >= 0.5 * kept.skeleton.internodes[0].radius_m);
     }
@@ -115,14 +133,30 @@ fn space_colonisation_fills_the_volume_and_stops() {
     let r = &g.report;
     let consumed = 1.0 - r.markers_left as f64 / r.markers_initial as f64;
     assert!(consumed > 0.95, "only {:.1} % of markers consumed", consumed * 100.0);
-    assert!(matches!(r.stop_reason, StopReason::VolumeFilled | StopReason::NoMarkersPerceived), "{:?}", r.stop_reason);
-    assert!(r.iterations_run < p.growth.iterations, "stopped early: {} of {}", r.iterations_run, p.growth.iterations);
+    assert!(
+        matches!(r.stop_reason, StopReason::VolumeFilled | StopReason::NoMarkersPerceived),
+        "{:?}",
+        r.stop_reason
+    );
+    assert!(
+        r.iterations_run < p.growth.iterations,
+        "stopped early: {} of {}",
+        r.iterations_run,
+        p.growth.iterations
+    );
     // A larger volume takes longer to fill and grows more.
     let mut big = p.clone();
     big.volume = Some(GrowthVolume {
         shapes: vec![
-            Shape::Cylinder { base_centre_m: glam::Vec3::ZERO, radius_m: 0.06, height_m: 1.3 },
-            Shape::Sphere { centre_m: glam::Vec3::new(0.0, 1.9, 0.0), radius_m: 0.8 },
+            Shape::Cylinder {
+                base_centre_m: glam::Vec3::ZERO,
+                radius_m: 0.06,
+                height_m: 1.3,
+            },
+            Shape::Sphere {
+                centre_m: glam::Vec3::new(0.0, 1.9, 0.0),
+                radius_m: 0.8,
+            },
         ],
         ..Default::default()
     });

@@ -27,7 +27,9 @@ fn rand_suffix() -> u64 {
 
 #[test]
 fn unknown_field_names_path_and_file() {
-    let e = load_text("(format_version: 1, allocation: (lamda_start: 0.5))").unwrap_err().to_string();
+    let e = load_text("(format_version: 1, allocation: (lamda_start: 0.5))")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("allocation"), "{e}");
     assert!(e.contains("lamda_start"), "{e}");
     assert!(e.contains("species.ron"), "{e}");
@@ -36,7 +38,9 @@ fn unknown_field_names_path_and_file() {
 
 #[test]
 fn wrong_type_names_path() {
-    let e = load_text("(format_version: 1, growth: (iterations: \"many\"))").unwrap_err().to_string();
+    let e = load_text("(format_version: 1, growth: (iterations: \"many\"))")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("growth.iterations"), "{e}");
     assert!(e.contains("species.ron"), "{e}");
 }
@@ -50,18 +54,27 @@ fn malformed_ron() {
 
 #[test]
 fn out_of_range_reports_every_problem_with_value_and_range() {
-    let e = load_text("(format_version: 1, allocation: (lambda_start: 1.5, alpha: -1.0), pipe: (exponent: 9.0))").unwrap_err();
-    let PresetError::Invalid { problems, .. } = &e else { panic!("{e}") };
+    let e = load_text("(format_version: 1, allocation: (lambda_start: 1.5, alpha: -1.0), pipe: (exponent: 9.0))")
+        .unwrap_err();
+    let PresetError::Invalid { problems, .. } = &e else {
+        panic!("{e}")
+    };
     let paths: Vec<&str> = problems.iter().map(|p| p.path.as_str()).collect();
     assert_eq!(paths, ["allocation.alpha", "allocation.lambda_start", "pipe.exponent"]);
     let msg = e.to_string();
-    assert!(msg.contains("allocation.lambda_start = 1.5 is out of range (expected 0 to 1)"), "{msg}");
+    assert!(
+        msg.contains("allocation.lambda_start = 1.5 is out of range (expected 0 to 1)"),
+        "{msg}"
+    );
     assert!(msg.ends_with("species.ron"), "file last: {msg}");
 }
 
 #[test]
 fn wrong_format_version_and_bad_shapes() {
-    let e = load_text("(format_version: 7, volume: Some((shapes: [Sphere(centre_m: (0.0, 1.0, 0.0), radius_m: -2.0)])))").unwrap_err().to_string();
+    let e =
+        load_text("(format_version: 7, volume: Some((shapes: [Sphere(centre_m: (0.0, 1.0, 0.0), radius_m: -2.0)])))")
+            .unwrap_err()
+            .to_string();
     assert!(e.contains("format_version = 7"), "{e}");
     assert!(e.contains("volume.shapes[0].radius_m = -2"), "{e}");
 }
@@ -75,7 +88,13 @@ fn missing_file() {
 #[test]
 fn old_files_keep_loading_with_defaults() {
     let p = load_text("(format_version: 1)").unwrap();
-    assert_eq!(p, Preset { format_version: 1, ..Preset::default() });
+    assert_eq!(
+        p,
+        Preset {
+            format_version: 1,
+            ..Preset::default()
+        }
+    );
 }
 
 #[test]
@@ -87,7 +106,11 @@ fn every_preset_round_trips_through_save() {
         assert_eq!(Preset::load(&out).unwrap(), p, "{}", path.display());
         assert!(!p.description.is_empty(), "{} has a description", path.display());
     }
-    let leftovers: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).filter(|n| n.to_string_lossy().contains(".tmp")).collect();
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .filter(|n| n.to_string_lossy().contains(".tmp"))
+        .collect();
     assert!(leftovers.is_empty(), "{leftovers:?}");
 }
 
@@ -107,7 +130,10 @@ fn failed_save_loses_nothing() {
     assert!(e.contains("blocked.ron"), "{e}");
     assert_eq!(std::fs::read(&good).unwrap(), before);
     assert!(blocked.join("keep").exists());
-    let names: Vec<String> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    let names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
     assert!(names.iter().all(|n| !n.contains(".tmp")), "{names:?}");
     // Saving into a folder that does not exist fails cleanly too.
     assert!(p.save(&dir.join("no/such/folder.ron")).is_err());

@@ -62,8 +62,10 @@ pub struct BenchResult {
 
 /// The preset the bench grows: a broad tree in open space (shadow) or in a big box of markers.
 pub fn bench_preset(env: BenchEnv, internodes: u32) -> Preset {
-    let mut p = Preset::default();
-    p.name = format!("bench-{env:?}").to_lowercase();
+    let mut p = Preset {
+        name: format!("bench-{env:?}").to_lowercase(),
+        ..Default::default()
+    };
     p.growth.iterations = 10_000;
     p.growth.max_internodes = internodes;
     p.allocation.lambda_start = 0.5;
@@ -91,7 +93,11 @@ pub fn bench_preset(env: BenchEnv, internodes: u32) -> Preset {
 fn proc_status_bytes(key: &str) -> u64 {
     std::fs::read_to_string("/proc/self/status")
         .ok()
-        .and_then(|s| s.lines().find(|l| l.starts_with(key)).and_then(|l| l.split_whitespace().nth(1)?.parse::<u64>().ok()))
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with(key))
+                .and_then(|l| l.split_whitespace().nth(1)?.parse::<u64>().ok())
+        })
         .map_or(0, |kb| kb * 1024)
 }
 

@@ -28,7 +28,10 @@ pub fn run(a: &CheckArgs) -> Result<(), Failure> {
         }
     }
     if bad > 0 {
-        Err(Failure::input(format!("{bad} of {} presets have problems", a.presets.len())))
+        Err(Failure::input(format!(
+            "{bad} of {} presets have problems",
+            a.presets.len()
+        )))
     } else {
         Ok(())
     }

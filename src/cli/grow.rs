@@ -32,6 +32,9 @@ pub struct GrowArgs {
     /// Also draw the skeleton (front and side views) to this PNG.
     #[arg(long, value_name = "PNG")]
     pub sketch: Option<PathBuf>,
+    /// Height of each sketch view in pixels (the PNG is twice as wide).
+    #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(16..=8192))]
+    pub sketch_size: u32,
     /// Worker threads (default: all cores). Results are identical for any count.
     #[arg(long)]
     pub threads: Option<usize>,
@@ -68,7 +71,11 @@ pub struct GrowSummary {
 }
 
 /// Loads the preset and applies `--iterations` and `--set`, validating the result.
-pub fn load_with_overrides(path: &std::path::Path, iterations: Option<u32>, overrides: &[String]) -> Result<Preset, Failure> {
+pub fn load_with_overrides(
+    path: &std::path::Path,
+    iterations: Option<u32>,
+    overrides: &[String],
+) -> Result<Preset, Failure> {
     let mut preset = Preset::load(path).map_err(Failure::input)?;
     for o in overrides {
         preset = apply_override(&preset, o).map_err(Failure::input)?;
@@ -102,7 +109,7 @@ pub fn run(a: &GrowArgs) -> Result<(), Failure> {
         report: grown.report.clone(),
     };
     if let Some(png) = &a.sketch {
-        super::sketch::write_sketch(&grown.skeleton, png, 1024).map_err(Failure::other)?;
+        super::sketch::write_sketch(&grown.skeleton, png, a.sketch_size).map_err(Failure::other)?;
     }
     if a.json {
         println!("{}", serde_json::to_string(&summary).map_err(Failure::other)?);
@@ -123,7 +130,11 @@ pub fn run(a: &GrowArgs) -> Result<(), Failure> {
             summary.skeleton_hash
         );
         if summary.report.markers_initial > 0 {
-            println!("  markers: {} of {} consumed", summary.report.markers_initial - summary.report.markers_left, summary.report.markers_initial);
+            println!(
+                "  markers: {} of {} consumed",
+                summary.report.markers_initial - summary.report.markers_left,
+                summary.report.markers_initial
+            );
         }
     }
     Ok(())
@@ -135,7 +146,10 @@ pub fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Sen
         None => Ok(f()),
         Some(0) => Err(Failure::input("--threads must be at least 1")),
         Some(n) => {
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(n).build().map_err(Failure::other)?;
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .map_err(Failure::other)?;
             Ok(pool.install(f))
         }
     }

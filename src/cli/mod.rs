@@ -40,12 +40,18 @@ pub struct Failure {
 impl Failure {
     /// Bad input (exit code 2).
     pub fn input(message: impl std::fmt::Display) -> Self {
-        Self { code: 2, message: message.to_string() }
+        Self {
+            code: 2,
+            message: message.to_string(),
+        }
     }
 
     /// Any other failure (exit code 1).
     pub fn other(message: impl std::fmt::Display) -> Self {
-        Self { code: 1, message: message.to_string() }
+        Self {
+            code: 1,
+            message: message.to_string(),
+        }
     }
 }
 

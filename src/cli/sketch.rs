@@ -14,7 +14,8 @@ pub fn write_sketch(skel: &Skeleton, path: &Path, size: u32) -> Result<(), Strin
     let mut bytes = Vec::new();
     img.write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
         .map_err(|e| format!("could not encode PNG: {e}"))?;
-    crate::model::preset::write_atomically(path, &bytes).map_err(|(what, e)| format!("{what} failed: {e}: {}", path.display()))
+    crate::model::preset::write_atomically(path, &bytes)
+        .map_err(|(what, e)| format!("{what} failed: {e}: {}", path.display()))
 }
 
 /// Renders the two views.
@@ -42,7 +43,10 @@ pub fn draw(skel: &Skeleton, size: u32) -> RgbImage {
     for (view, offset) in [(0usize, 0.0f32), (1, size as f32)] {
         let to_px = |p: glam::Vec3| {
             let h = if view == 0 { p.x - centre.x } else { p.z - centre.z };
-            Vec2::new(offset + 0.5 * size as f32 + h * scale, size as f32 - margin - (p.y - lo.y) * scale)
+            Vec2::new(
+                offset + 0.5 * size as f32 + h * scale,
+                size as f32 - margin - (p.y - lo.y) * scale,
+            )
         };
         for n in &skel.internodes {
             let shade = (40 + 30 * n.axis_order.min(5) as u32) as u8;

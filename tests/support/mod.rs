@@ -42,8 +42,10 @@ pub fn grown(p: &Preset, seed: u64) -> Grown {
 
 /// A small, quick shadow-propagation preset.
 pub fn small_preset(iterations: u32) -> Preset {
-    let mut p = Preset::default();
-    p.name = "small".into();
+    let mut p = Preset {
+        name: "small".into(),
+        ..Default::default()
+    };
     p.growth.iterations = iterations;
     p
 }
@@ -58,11 +60,17 @@ pub fn assert_sane(skel: &Skeleton, exponent: f32, context: &str) {
         for c in [n.main_child, n.lateral_child] {
             if c != NO_NODE {
                 let rc = skel.internodes[c as usize].radius_m;
-                assert!(rc <= n.radius_m * (1.0 + 1e-5), "{context}: internode {i} thinner than child {c}");
+                assert!(
+                    rc <= n.radius_m * (1.0 + 1e-5),
+                    "{context}: internode {i} thinner than child {c}"
+                );
                 sum += (rc as f64).powf(exponent as f64);
             }
         }
         let own = (n.radius_m as f64).powf(exponent as f64);
-        assert!(own >= sum * (1.0 - 1e-4), "{context}: internode {i} r^n {own} < Σ children {sum}");
+        assert!(
+            own >= sum * (1.0 - 1e-4),
+            "{context}: internode {i} r^n {own} < Σ children {sum}"
+        );
     }
 }

@@ -46,7 +46,11 @@ impl MarkerSet {
     pub fn new(positions: Vec<Vec3>, occupancy_m: f32, perception_m: f32, half_angle_rad: f32) -> Self {
         let cell_m = perception_m.max(occupancy_m).max(1e-6);
         let inv = 1.0 / cell_m;
-        let mut keyed: Vec<((i32, i32, i32), u32, Vec3)> = positions.into_iter().enumerate().map(|(i, p)| (key(cell_of(p, inv)), i as u32, p)).collect();
+        let mut keyed: Vec<((i32, i32, i32), u32, Vec3)> = positions
+            .into_iter()
+            .enumerate()
+            .map(|(i, p)| (key(cell_of(p, inv)), i as u32, p))
+            .collect();
         // (cell, original index) is unique, so an unstable sort is as repeatable as a stable one.
         keyed.par_sort_unstable_by_key(|&(k, i, _)| (k, i));
         let mut set = Self {
@@ -143,7 +147,11 @@ impl MarkerSet {
 
     /// Positions of the live markers.
     pub fn live_positions(&self) -> impl Iterator<Item = Vec3> + '_ {
-        self.positions.iter().zip(&self.alive).filter(|(_, a)| **a).map(|(p, _)| *p)
+        self.positions
+            .iter()
+            .zip(&self.alive)
+            .filter(|(_, a)| **a)
+            .map(|(p, _)| *p)
     }
 
     /// Deletes occupied markers, assigns the rest, and fills `q` (0 or 1) and `v` (unit, or the
@@ -158,7 +166,8 @@ impl MarkerSet {
         let Some(grid) = BudGrid::new(pos, dir, 0.5 * reach, reach) else {
             return;
         };
-        let (fresh_pos, fresh_dir): (Vec<Vec3>, Vec<Vec3>) = (0..pos.len()).filter(|&b| fresh[b]).map(|b| (pos[b], dir[b])).unzip();
+        let (fresh_pos, fresh_dir): (Vec<Vec3>, Vec<Vec3>) =
+            (0..pos.len()).filter(|&b| fresh[b]).map(|b| (pos[b], dir[b])).unzip();
         let fresh_grid = BudGrid::new(&fresh_pos, &fresh_dir, 0.5 * reach, reach);
         // Live markers in cells that some bud can reach, in cell order.
         let cell_m = self.cell_m;
@@ -170,7 +179,8 @@ impl MarkerSet {
             .filter_map(|i| {
                 let lo = self.cells[i].0.as_vec3() * cell_m;
                 let (lo, hi) = (lo - reach, lo + cell_m + reach);
-                grid.any_bud_near_box(lo, hi).then(|| (i, fresh_grid.as_ref().is_some_and(|g| g.any_bud_near_box(lo, hi))))
+                grid.any_bud_near_box(lo, hi)
+                    .then(|| (i, fresh_grid.as_ref().is_some_and(|g| g.any_bud_near_box(lo, hi))))
             })
             .collect();
         let positions = &self.positions;
@@ -185,7 +195,9 @@ impl MarkerSet {
                 let fresh_grid = fresh_grid.as_ref();
                 (s..e).filter(move |&m| {
                     let m = m as usize;
-                    alive[m] && (!settled[m] || (fresh_near && fresh_grid.is_some_and(|g| g.any_bud_within(positions[m], reach))))
+                    alive[m]
+                        && (!settled[m]
+                            || (fresh_near && fresh_grid.is_some_and(|g| g.any_bud_within(positions[m], reach))))
                 })
             })
             .collect();
@@ -257,7 +269,10 @@ impl BudGrid {
         if pos.is_empty() {
             return None;
         }
-        let (lo, hi) = pos.iter().fold((Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)), |(a, b), &p| (a.min(p), b.max(p)));
+        let (lo, hi) = pos.iter().fold(
+            (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+            |(a, b), &p| (a.min(p), b.max(p)),
+        );
         let mut cell_m = cell_m.max(1e-6);
         let budget = (pos.len() * Self::CELLS_PER_BUD).max(1 << 16);
         let dims = loop {
@@ -270,7 +285,10 @@ impl BudGrid {
         let inv_cell = 1.0 / cell_m;
         let cells = (dims.x * dims.y * dims.z) as usize;
         let index = |p: Vec3| {
-            let c = ((p - lo) * inv_cell).floor().as_ivec3().clamp(IVec3::ZERO, dims - IVec3::ONE);
+            let c = ((p - lo) * inv_cell)
+                .floor()
+                .as_ivec3()
+                .clamp(IVec3::ZERO, dims - IVec3::ONE);
             ((c.z * dims.y + c.y) * dims.x + c.x) as usize
         };
         let mut starts = vec![0u32; cells + 1];
@@ -301,14 +319,27 @@ impl BudGrid {
         offsets.sort_by(|a, b| a.1.total_cmp(&b.1).then(key(a.0).cmp(&key(b.0))));
         let slot_pos = order.iter().map(|&b| pos[b as usize]).collect();
         let slot_dir = order.iter().map(|&b| dir[b as usize]).collect();
-        Some(Self { lo, cell_m, inv_cell, dims, starts, order, slot_pos, slot_dir, offsets })
+        Some(Self {
+            lo,
+            cell_m,
+            inv_cell,
+            dims,
+            starts,
+            order,
+            slot_pos,
+            slot_dir,
+            offsets,
+        })
     }
 
     /// Cell range covering the box `lo..hi`, clipped to the grid; `None` if outside it.
     #[inline]
     fn cell_range(&self, lo: Vec3, hi: Vec3) -> Option<(IVec3, IVec3)> {
         let a = ((lo - self.lo) * self.inv_cell).floor().as_ivec3().max(IVec3::ZERO);
-        let b = ((hi - self.lo) * self.inv_cell).floor().as_ivec3().min(self.dims - IVec3::ONE);
+        let b = ((hi - self.lo) * self.inv_cell)
+            .floor()
+            .as_ivec3()
+            .min(self.dims - IVec3::ONE);
         a.cmple(b).all().then_some((a, b))
     }
 
@@ -393,7 +424,11 @@ mod tests {
     #[test]
     fn closest_bud_wins_ties_by_index() {
         let mut m = MarkerSet::new(vec![Vec3::new(0.0, 1.0, 0.0), Vec3::new(3.0, 1.0, 0.0)], 0.1, 5.0, 1.5);
-        let pos = [Vec3::new(-1.0, 1.0, 0.0), Vec3::new(1.0, 1.0, 0.0), Vec3::new(3.0, 0.0, 0.0)];
+        let pos = [
+            Vec3::new(-1.0, 1.0, 0.0),
+            Vec3::new(1.0, 1.0, 0.0),
+            Vec3::new(3.0, 0.0, 0.0),
+        ];
         let dir = [Vec3::X, -Vec3::X, Vec3::Y];
         let mut q = [0.0; 3];
         let mut v = [Vec3::ZERO; 3];
@@ -419,7 +454,10 @@ mod tests {
         m.evaluate(&[Vec3::ZERO], &[Vec3::Y], &[true], &mut q, &mut v);
         assert_eq!(m.len(), 2, "the marker exactly on the bud is deleted");
         assert_eq!(q, [1.0]);
-        assert!((v[0] - Vec3::Y).length() < 1e-6, "the marker behind the bud is outside its cone");
+        assert!(
+            (v[0] - Vec3::Y).length() < 1e-6,
+            "the marker behind the bud is outside its cone"
+        );
     }
 
     #[test]

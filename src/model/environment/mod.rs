@@ -75,7 +75,10 @@ impl Environment {
         match self {
             Environment::Shadow(g) => {
                 let g = &*g;
-                pos.par_iter().zip(q.par_iter_mut()).with_min_len(8192).for_each(|(p, qo)| *qo = g.exposure(*p));
+                pos.par_iter()
+                    .zip(q.par_iter_mut())
+                    .with_min_len(8192)
+                    .for_each(|(p, qo)| *qo = g.exposure(*p));
             }
             Environment::Markers(m) => m.evaluate(pos, dir, fresh, q, v),
         }

@@ -155,8 +155,7 @@ impl ShadowGrid {
                 for z in 0..self.dims.z {
                     let src = ((y * self.dims.z + z) * self.dims.x) as usize;
                     let dst = (((y + off.y) * dims.z + z + off.z) * dims.x + off.x) as usize;
-                    data[dst..dst + self.dims.x as usize]
-                        .copy_from_slice(&self.data[src..src + self.dims.x as usize]);
+                    data[dst..dst + self.dims.x as usize].copy_from_slice(&self.data[src..src + self.dims.x as usize]);
                 }
             }
         }

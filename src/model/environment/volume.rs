@@ -223,11 +223,28 @@ mod tests {
     #[test]
     fn shapes_inside_outside() {
         let shapes = [
-            Shape::Sphere { centre_m: Vec3::Y, radius_m: 1.0 },
-            Shape::Ellipsoid { centre_m: Vec3::Y, radii_m: Vec3::new(1.0, 0.5, 2.0) },
-            Shape::Box { centre_m: Vec3::Y, half_extents_m: Vec3::splat(0.5) },
-            Shape::Cylinder { base_centre_m: Vec3::ZERO, radius_m: 0.5, height_m: 2.0 },
-            Shape::Cone { base_centre_m: Vec3::ZERO, radius_m: 1.0, height_m: 2.0 },
+            Shape::Sphere {
+                centre_m: Vec3::Y,
+                radius_m: 1.0,
+            },
+            Shape::Ellipsoid {
+                centre_m: Vec3::Y,
+                radii_m: Vec3::new(1.0, 0.5, 2.0),
+            },
+            Shape::Box {
+                centre_m: Vec3::Y,
+                half_extents_m: Vec3::splat(0.5),
+            },
+            Shape::Cylinder {
+                base_centre_m: Vec3::ZERO,
+                radius_m: 0.5,
+                height_m: 2.0,
+            },
+            Shape::Cone {
+                base_centre_m: Vec3::ZERO,
+                radius_m: 1.0,
+                height_m: 2.0,
+            },
         ];
         for s in &shapes {
             assert!(s.signed_distance_m(Vec3::new(0.0, 0.9, 0.0)) < 0.0, "{s:?}");
@@ -245,18 +262,36 @@ mod tests {
     #[test]
     fn strokes_apply_in_order_and_obstacles_last() {
         let mut v = GrowthVolume {
-            shapes: vec![Shape::Sphere { centre_m: Vec3::ZERO, radius_m: 1.0 }],
+            shapes: vec![Shape::Sphere {
+                centre_m: Vec3::ZERO,
+                radius_m: 1.0,
+            }],
             ..Default::default()
         };
         assert!(v.contains(Vec3::ZERO));
-        v.add_stamp(BrushStamp { centre_m: Vec3::ZERO, radius_m: 0.5, mode: StrokeMode::Erase });
+        v.add_stamp(BrushStamp {
+            centre_m: Vec3::ZERO,
+            radius_m: 0.5,
+            mode: StrokeMode::Erase,
+        });
         assert!(!v.contains(Vec3::ZERO));
         assert!(v.contains(Vec3::new(0.8, 0.0, 0.0)));
-        v.add_stamp(BrushStamp { centre_m: Vec3::ZERO, radius_m: 0.2, mode: StrokeMode::Add });
+        v.add_stamp(BrushStamp {
+            centre_m: Vec3::ZERO,
+            radius_m: 0.2,
+            mode: StrokeMode::Add,
+        });
         assert!(v.contains(Vec3::ZERO));
-        v.add_stamp(BrushStamp { centre_m: Vec3::X * 3.0, radius_m: 0.5, mode: StrokeMode::Add });
+        v.add_stamp(BrushStamp {
+            centre_m: Vec3::X * 3.0,
+            radius_m: 0.5,
+            mode: StrokeMode::Add,
+        });
         assert!(v.contains(Vec3::X * 3.0));
-        v.obstacles.push(Shape::Box { centre_m: Vec3::ZERO, half_extents_m: Vec3::splat(0.1) });
+        v.obstacles.push(Shape::Box {
+            centre_m: Vec3::ZERO,
+            half_extents_m: Vec3::splat(0.1),
+        });
         assert!(!v.contains(Vec3::ZERO));
         let (lo, hi) = v.bounds_m().unwrap();
         assert_eq!(lo, Vec3::splat(-1.0));

@@ -35,8 +35,16 @@ pub fn gather_light(skel: &Skeleton, q_terminal: &[f32], q_lateral: &[f32], out:
     for i in (0..n).rev() {
         let node = &skel.internodes[i];
         let (m, l) = (node.main_child, node.lateral_child);
-        out.main[i] = if m == NO_NODE { q_terminal[i] } else { out.total(m as usize) };
-        out.lateral[i] = if l == NO_NODE { q_lateral[i] } else { out.total(l as usize) };
+        out.main[i] = if m == NO_NODE {
+            q_terminal[i]
+        } else {
+            out.total(m as usize)
+        };
+        out.lateral[i] = if l == NO_NODE {
+            q_lateral[i]
+        } else {
+            out.total(l as usize)
+        };
         let mut c = 1;
         if m != NO_NODE {
             c += out.count[m as usize];
@@ -57,12 +65,23 @@ pub fn bh_split(v: f32, q_main: f32, q_lateral: f32, lambda: f32) -> (f32, f32) 
     let wm = lambda * q_main;
     let wl = (1.0 - lambda) * q_lateral;
     let denom = wm + wl;
-    let vm = if denom > 0.0 && denom.is_finite() { v * (wm / denom) } else { v * lambda };
+    let vm = if denom > 0.0 && denom.is_finite() {
+        v * (wm / denom)
+    } else {
+        v * lambda
+    };
     (vm, (v - vm).max(0.0))
 }
 
 /// Resource reaching each live bud: `(v_terminal, v_lateral)` per internode.
-pub fn allocate_borchert_honda(skel: &Skeleton, light: &LightSums, alpha: f32, lambda: f32, v_terminal: &mut Vec<f32>, v_lateral: &mut Vec<f32>) {
+pub fn allocate_borchert_honda(
+    skel: &Skeleton,
+    light: &LightSums,
+    alpha: f32,
+    lambda: f32,
+    v_terminal: &mut Vec<f32>,
+    v_lateral: &mut Vec<f32>,
+) {
     let n = skel.len();
     reset(v_terminal, n);
     reset(v_lateral, n);
@@ -112,7 +131,14 @@ pub fn priority_weight(r: usize, n: usize, p: PriorityParams) -> f32 {
 
 /// Priority model: on every axis the terminal ranks first, the laterals follow by decreasing
 /// light (ties by position along the axis); `v_i = v·Q_i·w_i / Σ Q_j·w_j`.
-pub fn allocate_priority(skel: &Skeleton, light: &LightSums, alpha: f32, params: PriorityParams, v_terminal: &mut Vec<f32>, v_lateral: &mut Vec<f32>) {
+pub fn allocate_priority(
+    skel: &Skeleton,
+    light: &LightSums,
+    alpha: f32,
+    params: PriorityParams,
+    v_terminal: &mut Vec<f32>,
+    v_lateral: &mut Vec<f32>,
+) {
     let n = skel.len();
     reset(v_terminal, n);
     reset(v_lateral, n);
@@ -124,7 +150,8 @@ pub fn allocate_priority(skel: &Skeleton, light: &LightSums, alpha: f32, params:
     // (light, position on axis, internode, is_terminal)
     let mut entries: Vec<(f32, u32, u32, bool)> = Vec::new();
     for start in 0..n {
-        let is_axis_start = start == 0 || skel.internodes[skel.internodes[start].parent as usize].lateral_child == start as u32;
+        let is_axis_start =
+            start == 0 || skel.internodes[skel.internodes[start].parent as usize].lateral_child == start as u32;
         if !is_axis_start {
             continue;
         }
@@ -147,7 +174,11 @@ pub fn allocate_priority(skel: &Skeleton, light: &LightSums, alpha: f32, params:
         }
         entries.sort_by(|a, b| b.3.cmp(&a.3).then(b.0.total_cmp(&a.0)).then(a.1.cmp(&b.1)));
         let count = entries.len();
-        let denom: f32 = entries.iter().enumerate().map(|(r, e)| e.0 * priority_weight(r, count, params)).sum();
+        let denom: f32 = entries
+            .iter()
+            .enumerate()
+            .map(|(r, e)| e.0 * priority_weight(r, count, params))
+            .sum();
         if !(denom > 0.0) {
             continue;
         }
@@ -195,7 +226,11 @@ mod tests {
 
     #[test]
     fn priority_weights() {
-        let p = PriorityParams { w_max: 1.0, w_min: 0.006, kappa: 0.5 };
+        let p = PriorityParams {
+            w_max: 1.0,
+            w_min: 0.006,
+            kappa: 0.5,
+        };
         assert_eq!(priority_weight(0, 10, p), 1.0);
         assert!((priority_weight(4, 10, p) - (1.0 - 0.994 * 0.8)).abs() < 1e-6);
         assert_eq!(priority_weight(5, 10, p), 0.006);

@@ -35,7 +35,9 @@ pub fn tropism_weight(d: &DirectionOptions, order: u16) -> f32 {
 #[inline]
 pub fn transport_frame(reference: Vec3, from: Vec3, to: Vec3) -> Vec3 {
     let r = Quat::from_rotation_arc(from, to) * reference;
-    (r - to * r.dot(to)).try_normalize().unwrap_or_else(|| to.any_orthonormal_vector())
+    (r - to * r.dot(to))
+        .try_normalize()
+        .unwrap_or_else(|| to.any_orthonormal_vector())
 }
 
 /// Rolls `reference` about unit `axis` by `angle_rad`.
@@ -179,18 +181,72 @@ mod tests {
             terminal_bud: BudState::Alive,
             lateral_bud: BudState::Alive,
         }];
-        let d = DirectionOptions { random_deviation_rad: 0.0, environment_weight: 0.0, trunk_tropism: 0.0, ..Default::default() };
-        let start = ShootStart { parent: 0, lateral: false, base: Vec3::Y, heading: Vec3::Y, reference: Vec3::X, order: 0, optimal: Vec3::Y, v: 2.5 };
+        let d = DirectionOptions {
+            random_deviation_rad: 0.0,
+            environment_weight: 0.0,
+            trunk_tropism: 0.0,
+            ..Default::default()
+        };
+        let start = ShootStart {
+            parent: 0,
+            lateral: false,
+            base: Vec3::Y,
+            heading: Vec3::Y,
+            reference: Vec3::X,
+            order: 0,
+            optimal: Vec3::Y,
+            v: 2.5,
+        };
         assert_eq!(grow_shoot(&mut arena, start, &d, 0.1, 8, 1, Seed(1), usize::MAX), 2);
         assert!((arena[1].length_m - 0.125).abs() < 1e-6);
         assert_eq!(arena[0].main_child, 1);
         assert_eq!(arena[1].main_child, 2);
-        assert_eq!(grow_shoot(&mut arena, ShootStart { v: 0.99, ..start }, &d, 0.1, 8, 1, Seed(1), usize::MAX), 0);
-        assert_eq!(grow_shoot(&mut arena, ShootStart { v: f32::NAN, ..start }, &d, 0.1, 8, 1, Seed(1), usize::MAX), 0);
+        assert_eq!(
+            grow_shoot(
+                &mut arena,
+                ShootStart { v: 0.99, ..start },
+                &d,
+                0.1,
+                8,
+                1,
+                Seed(1),
+                usize::MAX
+            ),
+            0
+        );
+        assert_eq!(
+            grow_shoot(
+                &mut arena,
+                ShootStart { v: f32::NAN, ..start },
+                &d,
+                0.1,
+                8,
+                1,
+                Seed(1),
+                usize::MAX
+            ),
+            0
+        );
         // Opposing environment direction cancelling the heading keeps the heading.
-        let d2 = DirectionOptions { environment_weight: 1.0, ..d };
+        let d2 = DirectionOptions {
+            environment_weight: 1.0,
+            ..d
+        };
         let mut a2 = arena[..1].to_vec();
-        grow_shoot(&mut a2, ShootStart { optimal: -Vec3::Y, v: 1.0, ..start }, &d2, 0.1, 8, 1, Seed(1), usize::MAX);
+        grow_shoot(
+            &mut a2,
+            ShootStart {
+                optimal: -Vec3::Y,
+                v: 1.0,
+                ..start
+            },
+            &d2,
+            0.1,
+            8,
+            1,
+            Seed(1),
+            usize::MAX,
+        );
         assert_eq!(a2[1].direction, Vec3::Y);
     }
 }

@@ -225,17 +225,30 @@ impl Grower {
         s.v.clear();
         s.v.resize(s.buds.len(), Vec3::ZERO);
         s.fresh.clear();
-        s.fresh.extend(s.buds.iter().map(|&b| skel.internodes[(b >> 1) as usize].created_iteration as u32 + 1 >= iter));
+        s.fresh.extend(
+            s.buds
+                .iter()
+                .map(|&b| skel.internodes[(b >> 1) as usize].created_iteration as u32 + 1 >= iter),
+        );
         self.env.evaluate(&s.pos, &s.dir, &s.fresh, &mut s.q, &mut s.v);
-        if let Environment::Markers(m) = &self.env {
-            if s.q.iter().all(|&q| q == 0.0) {
-                self.stop = Some(if m.is_empty() { StopReason::VolumeFilled } else { StopReason::NoMarkersPerceived });
-                self.iteration -= 1;
-                return Ok(false);
-            }
+        // Space colonisation stops once no bud perceives a marker: the volume is full.
+        if let Environment::Markers(m) = &self.env
+            && s.q.iter().all(|&q| q == 0.0)
+        {
+            self.stop = Some(if m.is_empty() {
+                StopReason::VolumeFilled
+            } else {
+                StopReason::NoMarkersPerceived
+            });
+            self.iteration -= 1;
+            return Ok(false);
         }
         // Buds underground, or outside the volume (shadow mode), get no light.
-        let volume = if p.environment.kind == EnvironmentKind::ShadowPropagation { p.volume.as_ref() } else { None };
+        let volume = if p.environment.kind == EnvironmentKind::ShadowPropagation {
+            p.volume.as_ref()
+        } else {
+            None
+        };
         s.q.par_iter_mut().zip(&s.pos).for_each(|(q, pos)| {
             if pos.y < 0.0 || volume.is_some_and(|vol| !vol.contains(*pos)) {
                 *q = 0.0;
@@ -264,16 +277,34 @@ impl Grower {
                 let n = p.growth.iterations.max(1);
                 let t = if n > 1 { (iter - 1) as f32 / (n - 1) as f32 } else { 0.0 };
                 let lambda = a.lambda_start + (a.lambda_end - a.lambda_start) * t;
-                allocation::allocate_borchert_honda(skel, &s.light, a.alpha, lambda, &mut s.v_terminal, &mut s.v_lateral);
+                allocation::allocate_borchert_honda(
+                    skel,
+                    &s.light,
+                    a.alpha,
+                    lambda,
+                    &mut s.v_terminal,
+                    &mut s.v_lateral,
+                );
             }
             AllocationModel::Priority => {
-                let params = PriorityParams { w_max: a.priority_w_max, w_min: a.priority_w_min, kappa: a.priority_kappa };
+                let params = PriorityParams {
+                    w_max: a.priority_w_max,
+                    w_min: a.priority_w_min,
+                    kappa: a.priority_kappa,
+                };
                 allocation::allocate_priority(skel, &s.light, a.alpha, params, &mut s.v_terminal, &mut s.v_lateral);
             }
         }
         let shedding = &p.shedding;
         let marked = if shedding.enabled {
-            shedding::mark_shed(skel, &s.light, shedding.light_per_internode_threshold, shedding.min_age_iterations, iter, &mut s.shed)
+            shedding::mark_shed(
+                skel,
+                &s.light,
+                shedding.light_per_internode_threshold,
+                shedding.min_age_iterations,
+                iter,
+                &mut s.shed,
+            )
         } else {
             0
         };
@@ -283,7 +314,11 @@ impl Grower {
         s.growing.clear();
         for (k, &b) in s.buds.iter().enumerate() {
             let node_i = (b >> 1) as usize;
-            let v = if b & 1 == 1 { s.v_lateral[node_i] } else { s.v_terminal[node_i] };
+            let v = if b & 1 == 1 {
+                s.v_lateral[node_i]
+            } else {
+                s.v_terminal[node_i]
+            };
             if v >= 1.0 && !(marked > 0 && s.shed[node_i]) {
                 s.growing.push(k as u32);
             }
@@ -295,7 +330,11 @@ impl Grower {
             let b = s.buds[k];
             let node_i = (b >> 1) as usize;
             let lateral = b & 1 == 1;
-            let v = if lateral { s.v_lateral[node_i] } else { s.v_terminal[node_i] };
+            let v = if lateral {
+                s.v_lateral[node_i]
+            } else {
+                s.v_terminal[node_i]
+            };
             let budget = max_n.saturating_sub(skel.len());
             if budget == 0 {
                 self.stop = Some(StopReason::MaxInternodes);
@@ -308,13 +347,26 @@ impl Grower {
                 lateral,
                 base: s.pos[k],
                 heading: s.dir[k],
-                reference: if lateral { lateral_bud_frame(&node, p.direction.branching_angle_rad).1 } else { node.frame_ref },
+                reference: if lateral {
+                    lateral_bud_frame(&node, p.direction.branching_angle_rad).1
+                } else {
+                    node.frame_ref
+                },
                 order,
                 optimal: s.v[k],
                 v,
             };
             let first = skel.len();
-            grow_shoot(&mut skel.internodes, start, &p.direction, p.growth.internode_length_m, p.growth.max_metamers_per_shoot, iter, self.seed, budget);
+            grow_shoot(
+                &mut skel.internodes,
+                start,
+                &p.direction,
+                p.growth.internode_length_m,
+                p.growth.max_metamers_per_shoot,
+                iter,
+                self.seed,
+                budget,
+            );
             for i in first..skel.len() {
                 self.env.node_added(skel.internodes[i].tip_plant_m())?;
             }
@@ -332,7 +384,13 @@ impl Grower {
         }
 
         // 5. Pipe model.
-        pipe::update_radii(skel, p.pipe.exponent, p.pipe.tip_radius_m, &mut s.pipe_pow, &mut s.dirty);
+        pipe::update_radii(
+            skel,
+            p.pipe.exponent,
+            p.pipe.tip_radius_m,
+            &mut s.pipe_pow,
+            &mut s.dirty,
+        );
         skel.iterations = iter;
         Ok(true)
     }
@@ -387,7 +445,11 @@ fn collect_buds(skel: &Skeleton, branching_angle_rad: f32, s: &mut Scratch) {
         .with_min_len(4096)
         .map(|&b| {
             let n = &skel.internodes[(b >> 1) as usize];
-            let dir = if b & 1 == 1 { n.direction * cos_b + n.frame_ref * sin_b } else { n.direction };
+            let dir = if b & 1 == 1 {
+                n.direction * cos_b + n.frame_ref * sin_b
+            } else {
+                n.direction
+            };
             (n.tip_plant_m(), dir)
         })
         .unzip_into_vecs(&mut s.pos, &mut s.dir);

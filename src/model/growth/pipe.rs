@@ -42,7 +42,11 @@ pub fn update_radii(skel: &mut Skeleton, exponent: f32, tip_radius_m: f32, pow: 
             sum = tip_pow;
         }
         // Never shrink: keep the largest r^n, including the stored radius after compaction.
-        let kept = sum.max(pow[i]).max(if i >= fresh_from { node.radius_m.powf(exponent) } else { 0.0 });
+        let kept = sum.max(pow[i]).max(if i >= fresh_from {
+            node.radius_m.powf(exponent)
+        } else {
+            0.0
+        });
         let changed = kept != pow[i] || i >= fresh_from;
         pow[i] = kept;
         if changed {

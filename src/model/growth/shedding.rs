@@ -8,7 +8,14 @@ use crate::model::skeleton::{BudState, NO_NODE, Skeleton};
 /// Marks the internodes to shed: every lateral branch (an internode that is its parent's
 /// `lateral_child`) older than `min_age` iterations with `light / internodes < threshold`, and
 /// everything above it. Returns the number marked.
-pub fn mark_shed(skel: &Skeleton, light: &LightSums, threshold: f32, min_age: u32, iteration: u32, shed: &mut Vec<bool>) -> usize {
+pub fn mark_shed(
+    skel: &Skeleton,
+    light: &LightSums,
+    threshold: f32,
+    min_age: u32,
+    iteration: u32,
+    shed: &mut Vec<bool>,
+) -> usize {
     let n = skel.len();
     shed.clear();
     shed.resize(n, false);
@@ -17,7 +24,10 @@ pub fn mark_shed(skel: &Skeleton, light: &LightSums, threshold: f32, min_age: u3
         let node = &skel.internodes[i];
         let parent = node.parent as usize;
         let mut s = shed[parent];
-        if !s && skel.internodes[parent].lateral_child == i as u32 && node.created_iteration as u32 + min_age <= iteration {
+        if !s
+            && skel.internodes[parent].lateral_child == i as u32
+            && node.created_iteration as u32 + min_age <= iteration
+        {
             s = light.total(i) / (light.count[i] as f32) < threshold;
         }
         shed[i] = s;

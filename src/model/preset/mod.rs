@@ -68,16 +68,22 @@ impl Preset {
             message,
             path: path.to_path_buf(),
         };
-        let mut de = ron::Deserializer::from_str(text).map_err(|e| parse_err(format!("{}", e.span.start), String::new(), e.code.to_string()))?;
+        let mut de = ron::Deserializer::from_str(text)
+            .map_err(|e| parse_err(format!("{}", e.span.start), String::new(), e.code.to_string()))?;
         let result: Result<Preset, _> = serde_path_to_error::deserialize(&mut de);
         match result {
             Ok(p) => {
-                de.end().map_err(|e| parse_err(de_position(&de), String::new(), e.to_string()))?;
+                de.end()
+                    .map_err(|e| parse_err(de_position(&de), String::new(), e.to_string()))?;
                 Ok(p)
             }
             Err(e) => {
                 let field = e.path().to_string();
-                let field = if field == "." || field.is_empty() { String::new() } else { format!("{field}: ") };
+                let field = if field == "." || field == "?" || field.is_empty() {
+                    String::new()
+                } else {
+                    format!("{field}: ")
+                };
                 let inner = e.into_inner();
                 let message = inner.to_string();
                 Err(parse_err(de_position(&de), field, message))
@@ -87,7 +93,11 @@ impl Preset {
 
     /// Reads, parses and validates a preset file.
     pub fn load(path: &Path) -> Result<Self, PresetError> {
-        let text = std::fs::read_to_string(path).map_err(|source| PresetError::Io { action: "read", source, path: path.to_path_buf() })?;
+        let text = std::fs::read_to_string(path).map_err(|source| PresetError::Io {
+            action: "read",
+            source,
+            path: path.to_path_buf(),
+        })?;
         let preset = Self::from_ron_str(&text, path)?;
         preset.validated(path)
     }
@@ -98,13 +108,18 @@ impl Preset {
         if problems.is_empty() {
             Ok(self)
         } else {
-            Err(PresetError::Invalid { problems, path: path.to_path_buf() })
+            Err(PresetError::Invalid {
+                problems,
+                path: path.to_path_buf(),
+            })
         }
     }
 
     /// The preset as pretty RON.
     pub fn to_ron_string(&self) -> Result<String, PresetError> {
-        let config = ron::ser::PrettyConfig::new().struct_names(false).indentor("    ".to_string());
+        let config = ron::ser::PrettyConfig::new()
+            .struct_names(false)
+            .indentor("    ".to_string());
         ron::ser::to_string_pretty(self, config).map_err(|e| PresetError::Serialise(e.to_string()))
     }
 
@@ -112,7 +127,11 @@ impl Preset {
     /// failure never leaves a half-written file or clobbers a good one.
     pub fn save(&self, path: &Path) -> Result<(), PresetError> {
         let text = self.to_ron_string()?;
-        write_atomically(path, text.as_bytes()).map_err(|(action, source)| PresetError::Io { action, source, path: path.to_path_buf() })
+        write_atomically(path, text.as_bytes()).map_err(|(action, source)| PresetError::Io {
+            action,
+            source,
+            path: path.to_path_buf(),
+        })
     }
 }
 
@@ -124,8 +143,14 @@ fn de_position(de: &ron::Deserializer<'_>) -> String {
 /// Writes `bytes` to `path` through a temporary sibling and a rename.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), (&'static str, std::io::Error)> {
     use std::io::Write;
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
     let result = (|| {
         let mut f = std::fs::File::create(&tmp).map_err(|e| ("write", e))?;

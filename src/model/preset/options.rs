@@ -14,13 +14,13 @@ pub const FORMAT_VERSION: u32 = 1;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Preset {
-    /// Preset file format version; must be 1. Default 1.
+    /// Preset file format version. Range 1–1 (this build reads version 1 only), default 1.
     pub format_version: u32,
     /// Human-readable species name. Default "Untitled".
     pub name: String,
     /// Free-text description. Default empty.
     pub description: String,
-    /// Default seed when none is given on the command line. Default 1.
+    /// Seed used when none is given on the command line. Range 0–2⁶⁴−1, default 1.
     pub seed: u64,
     /// Iteration count, plant size, safety caps.
     pub growth: GrowthOptions,

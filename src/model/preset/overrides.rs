@@ -12,8 +12,13 @@ use super::options::Preset;
 
 /// Returns `preset` with one `path=value` assignment applied (ranges not yet validated).
 pub fn apply_override(preset: &Preset, assignment: &str) -> Result<Preset, PresetError> {
-    let err = |message: String| PresetError::Override { assignment: assignment.to_string(), message };
-    let (path, raw) = assignment.split_once('=').ok_or_else(|| err("expected path.to.field=VALUE".into()))?;
+    let err = |message: String| PresetError::Override {
+        assignment: assignment.to_string(),
+        message,
+    };
+    let (path, raw) = assignment
+        .split_once('=')
+        .ok_or_else(|| err("expected path.to.field=VALUE".into()))?;
     let path = path.trim();
     if path.is_empty() {
         return Err(err("empty field path".into()));
@@ -22,19 +27,29 @@ pub fn apply_override(preset: &Preset, assignment: &str) -> Result<Preset, Prese
     let mut slot = &mut tree;
     let mut walked = String::new();
     for key in path.split('.') {
-        let here = if walked.is_empty() { "the preset".to_string() } else { format!("`{walked}`") };
+        let here = if walked.is_empty() {
+            "the preset".to_string()
+        } else {
+            format!("`{walked}`")
+        };
         slot = match slot {
             Value::Object(map) => {
                 if !map.contains_key(key) {
                     let known: Vec<&str> = map.keys().map(String::as_str).collect();
-                    return Err(err(format!("no field `{key}` in {here} (fields: {})", known.join(", "))));
+                    return Err(err(format!(
+                        "no field `{key}` in {here} (fields: {})",
+                        known.join(", ")
+                    )));
                 }
                 map.get_mut(key).expect("checked above")
             }
             Value::Array(list) => {
                 let len = list.len();
-                let i: usize = key.parse().map_err(|_| err(format!("{here} is a list: expected an index, got `{key}`")))?;
-                list.get_mut(i).ok_or_else(|| err(format!("index {i} out of range for {here} (length {len})")))?
+                let i: usize = key
+                    .parse()
+                    .map_err(|_| err(format!("{here} is a list: expected an index, got `{key}`")))?;
+                list.get_mut(i)
+                    .ok_or_else(|| err(format!("index {i} out of range for {here} (length {len})")))?
             }
             _ => return Err(err(format!("{here} is a value, not a group: cannot select `{key}`"))),
         };

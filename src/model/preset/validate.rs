@@ -18,26 +18,53 @@ pub struct FieldProblem {
 
 impl fmt::Display for FieldProblem {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{} = {} is out of range (expected {})", self.path, self.value, self.expected)
+        write!(
+            f,
+            "{} = {} is out of range (expected {})",
+            self.path, self.value, self.expected
+        )
     }
 }
 
 struct Checker(Vec<FieldProblem>);
 
 impl Checker {
-    fn range(&mut self, path: &str, v: f64, lo: f64, hi: f64) {
-        if !(v >= lo && v <= hi) {
-            self.0.push(FieldProblem { path: path.into(), value: format!("{v}"), expected: format!("{lo} to {hi}") });
+    /// An f32 option: compared and shown in f32, so a documented bound such as 1e-4 is itself valid.
+    fn range(&mut self, path: &str, v: f32, lo: f64, hi: f64) {
+        if !(v >= lo as f32 && v <= hi as f32) {
+            self.0.push(FieldProblem {
+                path: path.into(),
+                value: format!("{v}"),
+                expected: format!("{lo} to {hi}"),
+            });
         }
     }
-    fn positive(&mut self, path: &str, v: f64, hi: f64) {
-        if !(v > 0.0 && v <= hi) {
-            self.0.push(FieldProblem { path: path.into(), value: format!("{v}"), expected: format!("greater than 0, at most {hi}") });
+    /// An integer or f64 option.
+    fn range64(&mut self, path: &str, v: f64, lo: f64, hi: f64) {
+        if !(v >= lo && v <= hi) {
+            self.0.push(FieldProblem {
+                path: path.into(),
+                value: format!("{v}"),
+                expected: format!("{lo} to {hi}"),
+            });
+        }
+    }
+    fn positive(&mut self, path: &str, v: f32, hi: f64) {
+        if !(v > 0.0 && v <= hi as f32) {
+            self.0.push(FieldProblem {
+                path: path.into(),
+                value: format!("{v}"),
+                expected: format!("greater than 0, at most {hi}"),
+            });
         }
     }
     fn finite3(&mut self, path: &str, v: [f64; 3], limit: f64) {
         if v.iter().any(|x| !(x.abs() <= limit)) {
-            self.0.push(FieldProblem { path: path.into(), value: format!("{v:?}"), expected: format!("finite, |x| ≤ {limit}") });
+            self.0.push(FieldProblem {
+                path: path.into(),
+                value: format!("{v:?}"),
+                expected: format!("finite, |x| ≤ {limit}"),
+            });
         }
     }
 }
@@ -54,52 +81,97 @@ pub fn validate(p: &Preset) -> Vec<FieldProblem> {
         });
     }
     let g = &p.growth;
-    c.range("growth.iterations", g.iterations as f64, 0.0, 10_000.0);
-    c.range("growth.internode_length_m", g.internode_length_m as f64, 1e-4, 100.0);
-    c.range("growth.max_internodes", g.max_internodes as f64, 1.0, 50_000_000.0);
-    c.range("growth.max_metamers_per_shoot", g.max_metamers_per_shoot as f64, 1.0, 1000.0);
+    c.range64("growth.iterations", g.iterations as f64, 0.0, 10_000.0);
+    c.range("growth.internode_length_m", g.internode_length_m, 1e-4, 100.0);
+    c.range64("growth.max_internodes", g.max_internodes as f64, 1.0, 50_000_000.0);
+    c.range64(
+        "growth.max_metamers_per_shoot",
+        g.max_metamers_per_shoot as f64,
+        1.0,
+        1000.0,
+    );
     c.finite3("growth.origin_world_m", g.origin_world_m, 1e9);
 
     let s = &p.environment.shadow;
-    c.range("environment.shadow.voxel_size_m", s.voxel_size_m as f64, 1e-4, 100.0);
-    c.range("environment.shadow.shadow_a", s.shadow_a as f64, 1e-4, 100.0);
-    c.range("environment.shadow.shadow_b", s.shadow_b as f64, 1.0001, 100.0);
-    c.range("environment.shadow.q_max", s.q_max as f64, 0.0, 32.0);
-    c.range("environment.shadow.full_light", s.full_light as f64, 0.0, 100.0);
-    c.range("environment.shadow.perception_radius_voxels", s.perception_radius_voxels as f64, 1.0, 4.0);
-    c.range("environment.shadow.perception_half_angle_rad", s.perception_half_angle_rad as f64, 0.01, PI);
-    c.range("environment.shadow.max_grid_voxels", s.max_grid_voxels as f64, 1.0, 1e9);
+    c.range("environment.shadow.voxel_size_m", s.voxel_size_m, 1e-4, 100.0);
+    c.range("environment.shadow.shadow_a", s.shadow_a, 1e-4, 100.0);
+    c.range("environment.shadow.shadow_b", s.shadow_b, 1.0001, 100.0);
+    c.range64("environment.shadow.q_max", s.q_max as f64, 0.0, 32.0);
+    c.range("environment.shadow.full_light", s.full_light, 0.0, 100.0);
+    c.range64(
+        "environment.shadow.perception_radius_voxels",
+        s.perception_radius_voxels as f64,
+        1.0,
+        4.0,
+    );
+    c.range(
+        "environment.shadow.perception_half_angle_rad",
+        s.perception_half_angle_rad,
+        0.01,
+        PI,
+    );
+    c.range64("environment.shadow.max_grid_voxels", s.max_grid_voxels as f64, 1.0, 1e9);
 
     let m = &p.environment.markers;
-    c.range("environment.markers.density_per_m3", m.density_per_m3, 0.0, 1e9);
-    c.range("environment.markers.occupancy_radius_internodes", m.occupancy_radius_internodes as f64, 0.0, 100.0);
-    c.range("environment.markers.perception_radius_internodes", m.perception_radius_internodes as f64, 0.01, 100.0);
-    c.range("environment.markers.perception_half_angle_rad", m.perception_half_angle_rad as f64, 0.01, PI);
-    c.range("environment.markers.max_markers", m.max_markers as f64, 1.0, 2e8);
+    c.range64("environment.markers.density_per_m3", m.density_per_m3, 0.0, 1e9);
+    c.range(
+        "environment.markers.occupancy_radius_internodes",
+        m.occupancy_radius_internodes,
+        0.0,
+        100.0,
+    );
+    c.range(
+        "environment.markers.perception_radius_internodes",
+        m.perception_radius_internodes,
+        0.01,
+        100.0,
+    );
+    c.range(
+        "environment.markers.perception_half_angle_rad",
+        m.perception_half_angle_rad,
+        0.01,
+        PI,
+    );
+    c.range64("environment.markers.max_markers", m.max_markers as f64, 1.0, 2e8);
 
     let a = &p.allocation;
-    c.range("allocation.alpha", a.alpha as f64, 0.0, 1000.0);
-    c.range("allocation.lambda_start", a.lambda_start as f64, 0.0, 1.0);
-    c.range("allocation.lambda_end", a.lambda_end as f64, 0.0, 1.0);
-    c.range("allocation.priority_w_max", a.priority_w_max as f64, 0.0, 1000.0);
-    c.range("allocation.priority_w_min", a.priority_w_min as f64, 0.0, 1000.0);
-    c.range("allocation.priority_kappa", a.priority_kappa as f64, 0.0, 1.0);
+    c.range("allocation.alpha", a.alpha, 0.0, 1000.0);
+    c.range("allocation.lambda_start", a.lambda_start, 0.0, 1.0);
+    c.range("allocation.lambda_end", a.lambda_end, 0.0, 1.0);
+    c.range("allocation.priority_w_max", a.priority_w_max, 0.0, 1000.0);
+    c.range("allocation.priority_w_min", a.priority_w_min, 0.0, 1000.0);
+    c.range("allocation.priority_kappa", a.priority_kappa, 0.0, 1.0);
 
     let d = &p.direction;
-    c.range("direction.environment_weight", d.environment_weight as f64, 0.0, 100.0);
-    c.range("direction.trunk_tropism", d.trunk_tropism as f64, -100.0, 100.0);
-    c.range("direction.branch_tropism", d.branch_tropism as f64, -100.0, 100.0);
-    c.range("direction.branch_tropism_per_order", d.branch_tropism_per_order as f64, -100.0, 100.0);
-    c.range("direction.branching_angle_rad", d.branching_angle_rad as f64, 0.0, PI);
-    c.range("direction.divergence_angle_rad", d.divergence_angle_rad as f64, 0.0, TAU);
-    c.range("direction.random_deviation_rad", d.random_deviation_rad as f64, 0.0, 1.0);
+    c.range("direction.environment_weight", d.environment_weight, 0.0, 100.0);
+    c.range("direction.trunk_tropism", d.trunk_tropism, -100.0, 100.0);
+    c.range("direction.branch_tropism", d.branch_tropism, -100.0, 100.0);
+    c.range(
+        "direction.branch_tropism_per_order",
+        d.branch_tropism_per_order,
+        -100.0,
+        100.0,
+    );
+    c.range("direction.branching_angle_rad", d.branching_angle_rad, 0.0, PI);
+    c.range("direction.divergence_angle_rad", d.divergence_angle_rad, 0.0, TAU);
+    c.range("direction.random_deviation_rad", d.random_deviation_rad, 0.0, 1.0);
 
     let sh = &p.shedding;
-    c.range("shedding.light_per_internode_threshold", sh.light_per_internode_threshold as f64, 0.0, 100.0);
-    c.range("shedding.min_age_iterations", sh.min_age_iterations as f64, 0.0, 10_000.0);
+    c.range(
+        "shedding.light_per_internode_threshold",
+        sh.light_per_internode_threshold,
+        0.0,
+        100.0,
+    );
+    c.range64(
+        "shedding.min_age_iterations",
+        sh.min_age_iterations as f64,
+        0.0,
+        10_000.0,
+    );
 
-    c.range("pipe.exponent", p.pipe.exponent as f64, 1.0, 4.0);
-    c.range("pipe.tip_radius_m", p.pipe.tip_radius_m as f64, 1e-6, 10.0);
+    c.range("pipe.exponent", p.pipe.exponent, 1.0, 4.0);
+    c.range("pipe.tip_radius_m", p.pipe.tip_radius_m, 1e-6, 10.0);
 
     if let Some(v) = &p.volume {
         let lim = 1e5;
@@ -112,7 +184,7 @@ pub fn validate(p: &Preset) -> Vec<FieldProblem> {
         for (i, s) in v.strokes.iter().enumerate() {
             let path = format!("volume.strokes[{i}]");
             c.finite3(&format!("{path}.centre_m"), s.centre_m.as_dvec3().to_array(), lim);
-            c.positive(&format!("{path}.radius_m"), s.radius_m as f64, lim);
+            c.positive(&format!("{path}.radius_m"), s.radius_m, lim);
         }
     }
     c.0
@@ -123,24 +195,36 @@ fn check_shape(c: &mut Checker, path: &str, s: &Shape, lim: f64) {
     match s {
         Shape::Sphere { centre_m, radius_m } => {
             c.finite3(&format!("{path}.centre_m"), v3(*centre_m), lim);
-            c.positive(&format!("{path}.radius_m"), *radius_m as f64, lim);
+            c.positive(&format!("{path}.radius_m"), *radius_m, lim);
         }
         Shape::Ellipsoid { centre_m, radii_m } => {
             c.finite3(&format!("{path}.centre_m"), v3(*centre_m), lim);
             for (k, r) in radii_m.to_array().iter().enumerate() {
-                c.positive(&format!("{path}.radii_m[{k}]"), *r as f64, lim);
+                c.positive(&format!("{path}.radii_m[{k}]"), *r, lim);
             }
         }
-        Shape::Box { centre_m, half_extents_m } => {
+        Shape::Box {
+            centre_m,
+            half_extents_m,
+        } => {
             c.finite3(&format!("{path}.centre_m"), v3(*centre_m), lim);
             for (k, r) in half_extents_m.to_array().iter().enumerate() {
-                c.positive(&format!("{path}.half_extents_m[{k}]"), *r as f64, lim);
+                c.positive(&format!("{path}.half_extents_m[{k}]"), *r, lim);
             }
         }
-        Shape::Cylinder { base_centre_m, radius_m, height_m } | Shape::Cone { base_centre_m, radius_m, height_m } => {
+        Shape::Cylinder {
+            base_centre_m,
+            radius_m,
+            height_m,
+        }
+        | Shape::Cone {
+            base_centre_m,
+            radius_m,
+            height_m,
+        } => {
             c.finite3(&format!("{path}.base_centre_m"), v3(*base_centre_m), lim);
-            c.positive(&format!("{path}.radius_m"), *radius_m as f64, lim);
-            c.positive(&format!("{path}.height_m"), *height_m as f64, lim);
+            c.positive(&format!("{path}.radius_m"), *radius_m, lim);
+            c.positive(&format!("{path}.height_m"), *height_m, lim);
         }
     }
 }
