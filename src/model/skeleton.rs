@@ -55,6 +55,25 @@ pub struct Internode {
 }
 
 impl Internode {
+    /// The first internode of a plant: from the origin straight up, both buds alive.
+    pub fn seedling(length_m: f32, radius_m: f32) -> Self {
+        Self {
+            base_plant_m: Vec3::ZERO,
+            direction: Vec3::Y,
+            frame_ref: Vec3::X,
+            length_m,
+            radius_m,
+            light: 0.0,
+            parent: NO_NODE,
+            main_child: NO_NODE,
+            lateral_child: NO_NODE,
+            created_iteration: 0,
+            axis_order: 0,
+            terminal_bud: BudState::Alive,
+            lateral_bud: BudState::Alive,
+        }
+    }
+
     /// Distal end (the node) in plant space (m).
     #[inline]
     pub fn tip_plant_m(&self) -> Vec3 {

@@ -56,6 +56,25 @@ pub fn gather_light(skel: &Skeleton, q_terminal: &[f32], q_lateral: &[f32], out:
     }
 }
 
+/// Resource reaching each live bud, per internode (0 where there is no live bud).
+#[derive(Clone, Debug, Default)]
+pub struct BudResource {
+    /// Resource for the terminal bud of each internode.
+    pub terminal: Vec<f32>,
+    /// Resource for the lateral bud of each internode.
+    pub lateral: Vec<f32>,
+}
+
+impl BudResource {
+    /// Zeroes both lists at length `n`.
+    fn reset(&mut self, n: usize) {
+        for v in [&mut self.terminal, &mut self.lateral] {
+            v.clear();
+            v.resize(n, 0.0);
+        }
+    }
+}
+
 /// Extended Borchert–Honda split of resource `v` at a fork: `(main, lateral)`.
 ///
 /// `v_m = v·λQ_m / (λQ_m + (1−λ)Q_l)`; when the weighted light is zero (both sides dark, or λ ∈
@@ -73,18 +92,10 @@ pub fn bh_split(v: f32, q_main: f32, q_lateral: f32, lambda: f32) -> (f32, f32) 
     (vm, (v - vm).max(0.0))
 }
 
-/// Resource reaching each live bud: `(v_terminal, v_lateral)` per internode.
-pub fn allocate_borchert_honda(
-    skel: &Skeleton,
-    light: &LightSums,
-    alpha: f32,
-    lambda: f32,
-    v_terminal: &mut Vec<f32>,
-    v_lateral: &mut Vec<f32>,
-) {
+/// Extended Borchert–Honda: resource `α·Q` at the base, split at every fork by [`bh_split`].
+pub fn allocate_borchert_honda(skel: &Skeleton, light: &LightSums, alpha: f32, lambda: f32, out: &mut BudResource) {
     let n = skel.len();
-    reset(v_terminal, n);
-    reset(v_lateral, n);
+    out.reset(n);
     if n == 0 {
         return;
     }
@@ -97,12 +108,12 @@ pub fn allocate_borchert_honda(
         if node.main_child != NO_NODE {
             v_in[node.main_child as usize] = vm;
         } else if node.has_terminal_bud() {
-            v_terminal[i] = vm;
+            out.terminal[i] = vm;
         }
         if node.lateral_child != NO_NODE {
             v_in[node.lateral_child as usize] = vl;
         } else if node.has_lateral_bud() {
-            v_lateral[i] = vl;
+            out.lateral[i] = vl;
         }
     }
 }
@@ -136,12 +147,10 @@ pub fn allocate_priority(
     light: &LightSums,
     alpha: f32,
     params: PriorityParams,
-    v_terminal: &mut Vec<f32>,
-    v_lateral: &mut Vec<f32>,
+    out: &mut BudResource,
 ) {
     let n = skel.len();
-    reset(v_terminal, n);
-    reset(v_lateral, n);
+    out.reset(n);
     if n == 0 {
         return;
     }
@@ -187,19 +196,14 @@ pub fn allocate_priority(
             let share = v * q * priority_weight(r, count, params) / denom;
             let nd = &skel.internodes[node as usize];
             if terminal {
-                v_terminal[node as usize] = share;
+                out.terminal[node as usize] = share;
             } else if nd.lateral_child != NO_NODE {
                 v_axis[nd.lateral_child as usize] = share;
             } else {
-                v_lateral[node as usize] = share;
+                out.lateral[node as usize] = share;
             }
         }
     }
-}
-
-fn reset(v: &mut Vec<f32>, n: usize) {
-    v.clear();
-    v.resize(n, 0.0);
 }
 
 #[cfg(test)]

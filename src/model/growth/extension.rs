@@ -133,21 +133,7 @@ mod tests {
 
     #[test]
     fn lateral_frame_is_orthonormal() {
-        let node = Internode {
-            base_plant_m: Vec3::ZERO,
-            direction: Vec3::Y,
-            frame_ref: Vec3::X,
-            length_m: 1.0,
-            radius_m: 0.1,
-            light: 0.0,
-            parent: NO_NODE,
-            main_child: NO_NODE,
-            lateral_child: NO_NODE,
-            created_iteration: 0,
-            axis_order: 0,
-            terminal_bud: BudState::Alive,
-            lateral_bud: BudState::Alive,
-        };
+        let node = Internode::seedling(1.0, 0.1);
         let (d, r) = lateral_bud_frame(&node, 0.7);
         assert!((d.length() - 1.0).abs() < 1e-6 && (r.length() - 1.0).abs() < 1e-6);
         assert!(d.dot(r).abs() < 1e-6);
@@ -166,21 +152,7 @@ mod tests {
 
     #[test]
     fn shoot_lengths_follow_v_over_n() {
-        let mut arena = vec![Internode {
-            base_plant_m: Vec3::ZERO,
-            direction: Vec3::Y,
-            frame_ref: Vec3::X,
-            length_m: 1.0,
-            radius_m: 0.1,
-            light: 0.0,
-            parent: NO_NODE,
-            main_child: NO_NODE,
-            lateral_child: NO_NODE,
-            created_iteration: 0,
-            axis_order: 0,
-            terminal_bud: BudState::Alive,
-            lateral_bud: BudState::Alive,
-        }];
+        let mut arena = vec![Internode::seedling(1.0, 0.1)];
         let d = DirectionOptions {
             random_deviation_rad: 0.0,
             environment_weight: 0.0,

@@ -24,7 +24,7 @@ use crate::model::environment::shadow_grid::ShadowGrid;
 use crate::model::environment::{Environment, EnvironmentError};
 use crate::model::preset::{AllocationModel, EnvironmentKind, Preset};
 use crate::model::seed::Seed;
-use crate::model::skeleton::{BudState, Internode, NO_NODE, Skeleton};
+use crate::model::skeleton::{Internode, Skeleton};
 use allocation::{LightSums, PriorityParams};
 use extension::{ShootStart, grow_shoot, lateral_bud_frame};
 
@@ -102,8 +102,7 @@ struct Scratch {
     q_terminal: Vec<f32>,
     q_lateral: Vec<f32>,
     light: LightSums,
-    v_terminal: Vec<f32>,
-    v_lateral: Vec<f32>,
+    resource: allocation::BudResource,
     shed: Vec<bool>,
     growing: Vec<u32>,
     fresh: Vec<bool>,
@@ -151,21 +150,7 @@ impl Grower {
             markers_initial,
             scratch: Scratch::default(),
         };
-        let seedling = Internode {
-            base_plant_m: Vec3::ZERO,
-            direction: Vec3::Y,
-            frame_ref: Vec3::X,
-            length_m: l,
-            radius_m: preset.pipe.tip_radius_m,
-            light: 0.0,
-            parent: NO_NODE,
-            main_child: NO_NODE,
-            lateral_child: NO_NODE,
-            created_iteration: 0,
-            axis_order: 0,
-            terminal_bud: BudState::Alive,
-            lateral_bud: BudState::Alive,
-        };
+        let seedling = Internode::seedling(l, preset.pipe.tip_radius_m);
         grower.env.node_added(seedling.tip_plant_m())?;
         grower.skeleton.internodes.push(seedling);
         Ok(grower)
@@ -277,14 +262,7 @@ impl Grower {
                 let n = p.growth.iterations.max(1);
                 let t = if n > 1 { (iter - 1) as f32 / (n - 1) as f32 } else { 0.0 };
                 let lambda = a.lambda_start + (a.lambda_end - a.lambda_start) * t;
-                allocation::allocate_borchert_honda(
-                    skel,
-                    &s.light,
-                    a.alpha,
-                    lambda,
-                    &mut s.v_terminal,
-                    &mut s.v_lateral,
-                );
+                allocation::allocate_borchert_honda(skel, &s.light, a.alpha, lambda, &mut s.resource);
             }
             AllocationModel::Priority => {
                 let params = PriorityParams {
@@ -292,7 +270,7 @@ impl Grower {
                     w_min: a.priority_w_min,
                     kappa: a.priority_kappa,
                 };
-                allocation::allocate_priority(skel, &s.light, a.alpha, params, &mut s.v_terminal, &mut s.v_lateral);
+                allocation::allocate_priority(skel, &s.light, a.alpha, params, &mut s.resource);
             }
         }
         let shedding = &p.shedding;
@@ -315,9 +293,9 @@ impl Grower {
         for (k, &b) in s.buds.iter().enumerate() {
             let node_i = (b >> 1) as usize;
             let v = if b & 1 == 1 {
-                s.v_lateral[node_i]
+                s.resource.lateral[node_i]
             } else {
-                s.v_terminal[node_i]
+                s.resource.terminal[node_i]
             };
             if v >= 1.0 && !(marked > 0 && s.shed[node_i]) {
                 s.growing.push(k as u32);
@@ -331,9 +309,9 @@ impl Grower {
             let node_i = (b >> 1) as usize;
             let lateral = b & 1 == 1;
             let v = if lateral {
-                s.v_lateral[node_i]
+                s.resource.lateral[node_i]
             } else {
-                s.v_terminal[node_i]
+                s.resource.terminal[node_i]
             };
             let budget = max_n.saturating_sub(skel.len());
             if budget == 0 {
