@@ -226,8 +226,12 @@ fn coordinates_far_from_the_origin_keep_precision() {
 #[test]
 fn space_colonisation_at_parameter_extremes() {
     let mut p = support::preset("topiary");
+    // Occupancy 0: markers are only consumed when a bud lands exactly on one, so the volume never
+    // fills and growth runs to the iteration cap; keep the cap small here.
+    p.growth.iterations = 25;
     p.environment.markers.occupancy_radius_internodes = 0.0;
-    sane(&p);
+    let g = sane(&p);
+    assert_eq!(g.report.iterations_run, 25);
     p.environment.markers.perception_radius_internodes = 0.01;
     sane(&p);
     p.environment.markers.density_per_m3 = 1e9;
