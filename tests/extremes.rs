@@ -4,7 +4,7 @@ mod support;
 
 use glam::Vec3;
 use sylva::model::environment::markers::MarkerSet;
-use sylva::model::environment::volume::{GrowthVolume, Shape};
+use sylva::model::environment::volume::{BrushStamp, GrowthVolume, Shape, StrokeMode};
 use sylva::model::growth::{Grower, GrowthError, StopReason, grow};
 use sylva::model::preset::{EnvironmentKind, Preset};
 use sylva::model::seed::Seed;
@@ -72,51 +72,50 @@ fn zero_and_one_iteration() {
 
 #[test]
 fn volume_smaller_than_one_internode() {
-    let tiny = GrowthVolume {
-        shapes: vec![Shape::Sphere {
-            centre_m: Vec3::new(0.0, 0.05, 0.0),
-            radius_m: 0.005,
-        }],
-        ..Default::default()
-    };
-    // Space colonisation: a handful of markers at most; growth stops, the seedling is sane.
-    let g = sane(&space_colonisation(tiny.clone()));
-    assert!(g.report.iterations_run <= 2 && g.skeleton.len() < 10);
-    // Shadow propagation: every bud is outside the volume, so nothing grows.
+    let tiny = GrowthVolume { shapes: vec![Shape::Sphere { centre_m: Vec3::new(0.0, 0.05, 0.0), radius_m: 0.005 }], ..Default::default() };
+    // Space colonisation: too small to hold a marker at the preset's density: a clear error.
+    let e = grow(&space_colonisation(tiny.clone()), Seed(1)).unwrap_err();
+    assert!(matches!(e, GrowthError::EmptyVolume { .. }), "{e}");
+    assert!(e.to_string().contains("density_per_m3"), "{e}");
+    // At a density that puts a few markers in it, the plant takes them and stops, sanely.
+    let mut dense = space_colonisation(tiny.clone());
+    dense.environment.markers.density_per_m3 = 2e7;
+    let g = sane(&dense);
+    assert!(g.report.markers_initial > 0 && g.report.iterations_run < 5, "{:?}", g.report);
+    // Shadow propagation: the seedling's buds are outside, nothing could ever grow: an error.
     let mut p = support::small_preset(10);
     p.volume = Some(tiny);
-    assert_eq!(sane(&p).skeleton.len(), 1);
+    let e = grow(&p, Seed(1)).unwrap_err();
+    assert!(matches!(e, GrowthError::SeedlingOutsideVolume { .. }), "{e}");
 }
 
 #[test]
 fn empty_volume() {
-    let g = sane(&space_colonisation(GrowthVolume::default()));
-    assert_eq!(g.report.markers_initial, 0);
-    assert_eq!(g.report.stop_reason, StopReason::VolumeFilled);
+    let e = grow(&space_colonisation(GrowthVolume::default()), Seed(1)).unwrap_err();
+    assert!(matches!(e, GrowthError::EmptyVolume { .. }), "{e}");
     let mut p = support::small_preset(10);
     p.volume = Some(GrowthVolume::default());
-    assert_eq!(sane(&p).skeleton.len(), 1);
+    assert!(matches!(grow(&p, Seed(1)), Err(GrowthError::SeedlingOutsideVolume { .. })));
     // Erasing everything that was painted is an empty volume too.
-    let mut v = GrowthVolume {
-        shapes: vec![Shape::Sphere {
-            centre_m: Vec3::Y,
-            radius_m: 1.0,
-        }],
-        ..Default::default()
-    };
-    v.add_stamp(sylva::model::environment::volume::BrushStamp {
-        centre_m: Vec3::Y,
-        radius_m: 2.0,
-        mode: sylva::model::environment::volume::StrokeMode::Erase,
-    });
-    let g = sane(&space_colonisation(v));
-    assert_eq!(g.report.markers_initial, 0);
+    let mut v = GrowthVolume { shapes: vec![Shape::Sphere { centre_m: Vec3::Y, radius_m: 1.0 }], ..Default::default() };
+    v.add_stamp(BrushStamp { centre_m: Vec3::Y, radius_m: 2.0, mode: StrokeMode::Erase });
+    assert!(matches!(grow(&space_colonisation(v), Seed(1)), Err(GrowthError::EmptyVolume { .. })));
     // No volume at all is an error that says what to set.
     let mut p = support::preset("topiary");
     p.volume = None;
     let e = grow(&p, Seed(1)).unwrap_err();
     assert_eq!(e, GrowthError::NeedsVolume);
     assert!(e.to_string().contains("volume"), "{e}");
+}
+
+#[test]
+fn markers_out_of_reach_stop_growth_at_once() {
+    // Markers exist but no bud can perceive them: growth stops, the seedling stays sane.
+    let far = GrowthVolume { shapes: vec![Shape::Sphere { centre_m: Vec3::new(0.0, 5.0, 0.0), radius_m: 0.5 }], ..Default::default() };
+    let g = sane(&space_colonisation(far));
+    assert_eq!(g.report.stop_reason, StopReason::NoMarkersPerceived);
+    assert_eq!((g.skeleton.len(), g.report.iterations_run), (1, 0));
+    assert_eq!(g.report.markers_left, g.report.markers_initial);
 }
 
 #[test]
@@ -226,14 +225,21 @@ fn coordinates_far_from_the_origin_keep_precision() {
 #[test]
 fn space_colonisation_at_parameter_extremes() {
     let mut p = support::preset("topiary");
-    // Occupancy 0: markers are only consumed when a bud lands exactly on one, so the volume never
-    // fills and growth runs to the iteration cap; keep the cap small here.
-    p.growth.iterations = 25;
-    p.environment.markers.occupancy_radius_internodes = 0.0;
+    // The smallest occupancy allowed (half an internode) still fills the volume; the last few
+    // markers may be circled until the iteration cap (Runions et al. 2007), so growth is bounded.
+    p.environment.markers.occupancy_radius_internodes = 0.5;
     let g = sane(&p);
-    assert_eq!(g.report.iterations_run, 25);
+    assert!(g.report.markers_left * 100 < g.report.markers_initial, "{:?}", g.report);
+    // Below it markers approached head-on can survive forever: rejected with the field named.
+    p.environment.markers.occupancy_radius_internodes = 0.0;
+    let problems = sylva::model::preset::validate(&p);
+    assert_eq!(problems.len(), 1);
+    assert_eq!(problems[0].path, "environment.markers.occupancy_radius_internodes");
+    p.environment.markers.occupancy_radius_internodes = 2.0;
+    // A perception radius smaller than the occupancy radius: markers die before they attract.
     p.environment.markers.perception_radius_internodes = 0.01;
-    sane(&p);
+    let g = sane(&p);
+    assert_eq!(g.report.stop_reason, StopReason::NoMarkersPerceived);
     p.environment.markers.density_per_m3 = 1e9;
     let e = grow(&p, Seed(1)).unwrap_err().to_string();
     assert!(e.contains("density_per_m3"), "{e}");

@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 
 /// One primitive, axis-aligned, Y up, plant space (m).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum Shape {
     /// A ball.
     Sphere {
@@ -149,6 +150,7 @@ pub enum StrokeMode {
 
 /// One painted brush stamp: a ball that adds or erases.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct BrushStamp {
     /// Centre (m, plant space).
     pub centre_m: Vec3,

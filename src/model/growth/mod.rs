@@ -37,6 +37,24 @@ pub enum GrowthError {
     /// Space colonisation without a volume to place markers in.
     #[error("environment.kind = SpaceColonisation needs a growth volume (set `volume`)")]
     NeedsVolume,
+    /// Space colonisation in a volume that got no markers.
+    #[error(
+        "the growth volume holds no markers: it is empty or fully erased, or \
+         environment.markers.density_per_m3 ({density_per_m3}) is too low for its size"
+    )]
+    EmptyVolume {
+        /// The density used.
+        density_per_m3: f64,
+    },
+    /// Shadow propagation in a volume that excludes the seedling: nothing could ever grow.
+    #[error(
+        "the growth volume does not contain the seedling's buds at (0, {tip_height_m}, 0) m: plants start \
+         at the plant-space origin, so the volume must include the base of the trunk"
+    )]
+    SeedlingOutsideVolume {
+        /// Height of the seedling's tip (m).
+        tip_height_m: f32,
+    },
 }
 
 /// Why the loop ended.
@@ -123,6 +141,9 @@ impl Grower {
                 let m = &preset.environment.markers;
                 let volume = preset.volume.as_ref().ok_or(GrowthError::NeedsVolume)?;
                 let positions = MarkerSet::sample_positions(volume, m.density_per_m3, m.max_markers, seed)?;
+                if positions.is_empty() {
+                    return Err(GrowthError::EmptyVolume { density_per_m3: m.density_per_m3 });
+                }
                 Environment::Markers(MarkerSet::new(
                     positions,
                     m.occupancy_radius_internodes * l,
@@ -151,6 +172,12 @@ impl Grower {
             scratch: Scratch::default(),
         };
         let seedling = Internode::seedling(l, preset.pipe.tip_radius_m);
+        if preset.environment.kind == EnvironmentKind::ShadowPropagation
+            && let Some(volume) = &preset.volume
+            && !volume.contains(seedling.tip_plant_m())
+        {
+            return Err(GrowthError::SeedlingOutsideVolume { tip_height_m: l });
+        }
         grower.env.node_added(seedling.tip_plant_m())?;
         grower.skeleton.internodes.push(seedling);
         Ok(grower)

@@ -162,10 +162,11 @@ impl Default for ShadowOptions {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct MarkerOptions {
-    /// Markers per cubic metre of growth volume. Range 0–1e9, default 2000.
+    /// Markers per cubic metre of growth volume. Range 1e-3–1e9, default 2000.
     pub density_per_m3: f64,
-    /// Occupancy radius ρ (internode lengths): markers this close to a bud are removed.
-    /// Range 0–100, default 2.
+    /// Occupancy radius ρ (internode lengths): markers this close to a bud are removed. At least
+    /// half an internode, so a marker approached head-on always dies (Runions et al. 2007) and a
+    /// volume can fill. Range 0.5–100, default 2.
     pub occupancy_radius_internodes: f32,
     /// Perception radius r (internode lengths). Range 0.01–100, default 4.
     pub perception_radius_internodes: f32,

@@ -113,11 +113,11 @@ pub fn validate(p: &Preset) -> Vec<FieldProblem> {
     c.range64("environment.shadow.max_grid_voxels", s.max_grid_voxels as f64, 1.0, 1e9);
 
     let m = &p.environment.markers;
-    c.range64("environment.markers.density_per_m3", m.density_per_m3, 0.0, 1e9);
+    c.range64("environment.markers.density_per_m3", m.density_per_m3, 1e-3, 1e9);
     c.range(
         "environment.markers.occupancy_radius_internodes",
         m.occupancy_radius_internodes,
-        0.0,
+        0.5,
         100.0,
     );
     c.range(
