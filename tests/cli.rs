@@ -89,6 +89,10 @@ fn bad_input_exits_2_with_one_line() {
     let bad = std::env::temp_dir().join(format!("sylva-cli-{}.ron", std::process::id()));
     std::fs::write(&bad, "(format_version: 1, growth: (iterations: 3)").unwrap();
     let bad = bad.to_string_lossy().into_owned();
+    let typo = std::env::temp_dir().join(format!("sylva-cli-typo-{}.ron", std::process::id()));
+    let text = "(format_version: 1, volume: Some((shapes: [Cylinder(base_centre_m: (0.0, 0.0, 0.0), radius_m: 1.0, height_m: 2.0, heigth_m: 5.0)])))";
+    std::fs::write(&typo, text).unwrap();
+    let shape_typo = typo.to_string_lossy().into_owned();
     let cases: Vec<(Vec<&str>, &str)> = vec![
         (vec!["grow", "--preset", "presets/nope.ron"], "presets/nope.ron"),
         (vec!["grow", "--preset", &bad], "sylva-cli-"),
@@ -124,6 +128,26 @@ fn bad_input_exits_2_with_one_line() {
             vec!["grow", "--preset", "presets/oak.ron", "--threads", "0"],
             "--threads",
         ),
+        (
+            vec!["grow", "--preset", "presets/oak.ron", "--threads", "100000"],
+            "--threads",
+        ),
+        (vec!["grow", "--preset", "presets/oak.ron", "--iterations", "-1"], "-1"),
+        (
+            vec!["grow", "--preset", "presets/oak.ron", "--iterations", "10001"],
+            "(set on the command line)",
+        ),
+        (
+            vec!["grow", "--preset", "presets/oak.ron", "--sketch", "tree.jpg"],
+            ".png",
+        ),
+        (
+            vec!["grow", "--preset", "presets/topiary.ron", "--set", "volume=None"],
+            "presets/topiary.ron",
+        ),
+        (vec!["grow", "--preset", &shape_typo], "heigth_m"),
+        (vec!["grow", "--preset", "presets/oak.ron", "--bogus"], "--bogus"),
+        (vec!["bench", "--internodes", "0"], "--internodes"),
     ];
     for (args, needle) in cases {
         let o = sylva(&args);
@@ -133,6 +157,28 @@ fn bad_input_exits_2_with_one_line() {
         assert_eq!(e.trim_end().lines().count(), 1, "{args:?}: one line: {e}");
         assert!(!e.contains("panicked"), "{e}");
     }
+}
+
+#[test]
+fn set_takes_json_values_for_whole_groups() {
+    let volume = r#"volume={"shapes": [{"Sphere": {"centre_m": [0, 1, 0], "radius_m": 1.5}}]}"#;
+    let o = sylva(&[
+        "grow",
+        "--preset",
+        "presets/oak.ron",
+        "--iterations",
+        "6",
+        "--set",
+        volume,
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(
+        v["height_m"].as_f64().unwrap() < 2.6,
+        "the sphere bounds the crown: {v}"
+    );
+    assert_eq!(v["iterations_requested"], 6);
 }
 
 #[test]

@@ -72,7 +72,13 @@ fn zero_and_one_iteration() {
 
 #[test]
 fn volume_smaller_than_one_internode() {
-    let tiny = GrowthVolume { shapes: vec![Shape::Sphere { centre_m: Vec3::new(0.0, 0.05, 0.0), radius_m: 0.005 }], ..Default::default() };
+    let tiny = GrowthVolume {
+        shapes: vec![Shape::Sphere {
+            centre_m: Vec3::new(0.0, 0.05, 0.0),
+            radius_m: 0.005,
+        }],
+        ..Default::default()
+    };
     // Space colonisation: too small to hold a marker at the preset's density: a clear error.
     let e = grow(&space_colonisation(tiny.clone()), Seed(1)).unwrap_err();
     assert!(matches!(e, GrowthError::EmptyVolume { .. }), "{e}");
@@ -81,7 +87,11 @@ fn volume_smaller_than_one_internode() {
     let mut dense = space_colonisation(tiny.clone());
     dense.environment.markers.density_per_m3 = 2e7;
     let g = sane(&dense);
-    assert!(g.report.markers_initial > 0 && g.report.iterations_run < 5, "{:?}", g.report);
+    assert!(
+        g.report.markers_initial > 0 && g.report.iterations_run < 5,
+        "{:?}",
+        g.report
+    );
     // Shadow propagation: the seedling's buds are outside, nothing could ever grow: an error.
     let mut p = support::small_preset(10);
     p.volume = Some(tiny);
@@ -95,11 +105,27 @@ fn empty_volume() {
     assert!(matches!(e, GrowthError::EmptyVolume { .. }), "{e}");
     let mut p = support::small_preset(10);
     p.volume = Some(GrowthVolume::default());
-    assert!(matches!(grow(&p, Seed(1)), Err(GrowthError::SeedlingOutsideVolume { .. })));
+    assert!(matches!(
+        grow(&p, Seed(1)),
+        Err(GrowthError::SeedlingOutsideVolume { .. })
+    ));
     // Erasing everything that was painted is an empty volume too.
-    let mut v = GrowthVolume { shapes: vec![Shape::Sphere { centre_m: Vec3::Y, radius_m: 1.0 }], ..Default::default() };
-    v.add_stamp(BrushStamp { centre_m: Vec3::Y, radius_m: 2.0, mode: StrokeMode::Erase });
-    assert!(matches!(grow(&space_colonisation(v), Seed(1)), Err(GrowthError::EmptyVolume { .. })));
+    let mut v = GrowthVolume {
+        shapes: vec![Shape::Sphere {
+            centre_m: Vec3::Y,
+            radius_m: 1.0,
+        }],
+        ..Default::default()
+    };
+    v.add_stamp(BrushStamp {
+        centre_m: Vec3::Y,
+        radius_m: 2.0,
+        mode: StrokeMode::Erase,
+    });
+    assert!(matches!(
+        grow(&space_colonisation(v), Seed(1)),
+        Err(GrowthError::EmptyVolume { .. })
+    ));
     // No volume at all is an error that says what to set.
     let mut p = support::preset("topiary");
     p.volume = None;
@@ -111,7 +137,13 @@ fn empty_volume() {
 #[test]
 fn markers_out_of_reach_stop_growth_at_once() {
     // Markers exist but no bud can perceive them: growth stops, the seedling stays sane.
-    let far = GrowthVolume { shapes: vec![Shape::Sphere { centre_m: Vec3::new(0.0, 5.0, 0.0), radius_m: 0.5 }], ..Default::default() };
+    let far = GrowthVolume {
+        shapes: vec![Shape::Sphere {
+            centre_m: Vec3::new(0.0, 5.0, 0.0),
+            radius_m: 0.5,
+        }],
+        ..Default::default()
+    };
     let g = sane(&space_colonisation(far));
     assert_eq!(g.report.stop_reason, StopReason::NoMarkersPerceived);
     assert_eq!((g.skeleton.len(), g.report.iterations_run), (1, 0));

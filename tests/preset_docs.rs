@@ -67,10 +67,13 @@ fn render(structs: &[(String, String, Vec<Field>)]) -> String {
         "\n## volume\n\n`volume: Some((shapes: [...], strokes: [...], obstacles: [...]))`, in plant space (m), Y up, \
          see `src/model/environment/volume.rs`. Shapes: `Sphere(centre_m, radius_m)`, `Ellipsoid(centre_m, radii_m)`, \
          `Box(centre_m, half_extents_m)`, `Cylinder(base_centre_m, radius_m, height_m)`, \
-         `Cone(base_centre_m, radius_m, height_m)` (vertical, apex up). Strokes are brush stamps \
-         `(centre_m, radius_m, mode: Add | Erase)` applied in order over the union of the shapes; obstacles are \
-         subtracted last. Shadow propagation grows only buds inside the volume; space colonisation places its \
-         markers in it.\n",
+         `Cone(base_centre_m, radius_m, height_m)` (vertical, apex up); fields are named, e.g. \
+         `Sphere(centre_m: (0.0, 2.0, 0.0), radius_m: 1.5)`, all required, sizes greater than 0 and at most 1e5 m, \
+         centres finite with |x| ≤ 1e5 m. Strokes are brush stamps \
+         `(centre_m: (x, y, z), radius_m: r, mode: Add)` (or `mode: Erase`, all three fields required) applied in \
+         order over the union of the shapes; obstacles are subtracted last. `shapes`, `strokes` and `obstacles` \
+         may each be left out (empty). Unknown fields are errors here too. Shadow propagation grows only buds \
+         inside the volume (so it must contain the trunk base); space colonisation places its markers in it.\n",
     );
     md
 }

@@ -27,8 +27,8 @@ pub struct BenchArgs {
     /// Environment to measure.
     #[arg(long, value_enum, default_value = "shadow")]
     pub env: BenchEnv,
-    /// Internodes to grow to.
-    #[arg(long, default_value_t = 100_000)]
+    /// Internodes to grow to (1–50,000,000).
+    #[arg(long, default_value_t = 100_000, value_parser = clap::value_parser!(u32).range(1..=50_000_000))]
     pub internodes: u32,
     /// Print one JSON object.
     #[arg(long)]

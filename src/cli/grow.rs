@@ -8,7 +8,7 @@ use serde::Serialize;
 
 use super::Failure;
 use crate::model::growth::{GrowthReport, grow};
-use crate::model::preset::{Preset, apply_override};
+use crate::model::preset::{Preset, apply_override, validate};
 use crate::model::seed::Seed;
 
 /// Arguments of `sylva grow`.
@@ -35,9 +35,9 @@ pub struct GrowArgs {
     /// Height of each sketch view in pixels (the PNG is twice as wide).
     #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(16..=8192))]
     pub sketch_size: u32,
-    /// Worker threads (default: all cores). Results are identical for any count.
-    #[arg(long)]
-    pub threads: Option<usize>,
+    /// Worker threads, 1–256 (default: all cores). Results are identical for any count.
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..=256))]
+    pub threads: Option<u16>,
 }
 
 /// The summary printed by `sylva grow --json`.
@@ -49,8 +49,10 @@ pub struct GrowSummary {
     pub name: String,
     /// Seed used.
     pub seed: u64,
-    /// Iterations run.
+    /// Iterations run (space colonisation may stop before the requested count).
     pub iterations: u32,
+    /// Iterations requested (the preset's or `--iterations`).
+    pub iterations_requested: u32,
     /// Internodes in the skeleton.
     pub internodes: usize,
     /// Live buds.
@@ -70,7 +72,8 @@ pub struct GrowSummary {
     pub report: GrowthReport,
 }
 
-/// Loads the preset and applies `--iterations` and `--set`, validating the result.
+/// Loads the preset and applies `--iterations` and `--set`, validating the result. Problems that
+/// only the overrides introduced are blamed on the command line, not on the file.
 pub fn load_with_overrides(
     path: &std::path::Path,
     iterations: Option<u32>,
@@ -83,7 +86,16 @@ pub fn load_with_overrides(
     if let Some(n) = iterations {
         preset.growth.iterations = n;
     }
-    preset.validated(path).map_err(Failure::input)
+    let problems = validate(&preset);
+    if problems.is_empty() {
+        return Ok(preset);
+    }
+    let list: Vec<String> = problems.iter().map(|p| p.to_string()).collect();
+    Err(Failure::input(format!(
+        "{} (set on the command line): {}",
+        list.join("; "),
+        path.display()
+    )))
 }
 
 /// Runs `sylva grow`.
@@ -91,7 +103,14 @@ pub fn run(a: &GrowArgs) -> Result<(), Failure> {
     let preset = load_with_overrides(&a.preset, a.iterations, &a.overrides)?;
     let seed = Seed(a.seed.unwrap_or(preset.seed));
     let t0 = Instant::now();
-    let grown = with_threads(a.threads, || grow(&preset, seed))?.map_err(Failure::input)?;
+    if let Some(png) = &a.sketch
+        && !png.extension().is_some_and(|e| e.eq_ignore_ascii_case("png"))
+    {
+        let msg = format!("--sketch writes PNG: the file name must end in .png: {}", png.display());
+        return Err(Failure::input(msg));
+    }
+    let grown = with_threads(a.threads, || grow(&preset, seed))?
+        .map_err(|e| Failure::input(format!("{e}: {}", a.preset.display())))?;
     let grow_secs = t0.elapsed().as_secs_f64();
     let stats = grown.skeleton.stats();
     let summary = GrowSummary {
@@ -99,6 +118,7 @@ pub fn run(a: &GrowArgs) -> Result<(), Failure> {
         name: preset.name.clone(),
         seed: seed.0,
         iterations: grown.report.iterations_run,
+        iterations_requested: preset.growth.iterations,
         internodes: stats.internodes,
         buds: stats.buds,
         height_m: stats.height_m,
@@ -109,7 +129,7 @@ pub fn run(a: &GrowArgs) -> Result<(), Failure> {
         report: grown.report.clone(),
     };
     if let Some(png) = &a.sketch {
-        super::sketch::write_sketch(&grown.skeleton, png, a.sketch_size).map_err(Failure::other)?;
+        super::sketch::write_sketch(&grown.skeleton, png, a.sketch_size).map_err(Failure::input)?;
     }
     if a.json {
         println!("{}", serde_json::to_string(&summary).map_err(Failure::other)?);
@@ -141,13 +161,13 @@ pub fn run(a: &GrowArgs) -> Result<(), Failure> {
 }
 
 /// Runs `f` on a pool of `threads` workers (or the global pool).
-pub fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Send) -> Result<T, Failure> {
+pub fn with_threads<T: Send>(threads: Option<u16>, f: impl FnOnce() -> T + Send) -> Result<T, Failure> {
     match threads {
         None => Ok(f()),
         Some(0) => Err(Failure::input("--threads must be at least 1")),
         Some(n) => {
             let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(n)
+                .num_threads(n as usize)
                 .build()
                 .map_err(Failure::other)?;
             Ok(pool.install(f))

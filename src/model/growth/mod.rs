@@ -142,7 +142,9 @@ impl Grower {
                 let volume = preset.volume.as_ref().ok_or(GrowthError::NeedsVolume)?;
                 let positions = MarkerSet::sample_positions(volume, m.density_per_m3, m.max_markers, seed)?;
                 if positions.is_empty() {
-                    return Err(GrowthError::EmptyVolume { density_per_m3: m.density_per_m3 });
+                    return Err(GrowthError::EmptyVolume {
+                        density_per_m3: m.density_per_m3,
+                    });
                 }
                 Environment::Markers(MarkerSet::new(
                     positions,

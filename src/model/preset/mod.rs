@@ -78,7 +78,8 @@ impl Preset {
                 Ok(p)
             }
             Err(e) => {
-                let field = e.path().to_string();
+                // serde_path_to_error marks segments it could not name with "?".
+                let field = e.path().to_string().trim_end_matches(".?").to_string();
                 let field = if field == "." || field == "?" || field.is_empty() {
                     String::new()
                 } else {

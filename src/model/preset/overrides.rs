@@ -1,9 +1,10 @@
 //! `--set path.to.field=VALUE` overrides.
 //!
 //! The preset goes through a generic JSON tree: the path walks object keys (and list indices),
-//! the value is parsed as JSON (numbers, booleans, `null`, lists) or else taken as a string (enum
-//! variants such as `SpaceColonisation`), and the tree is read back with field-path errors, so an
-//! override is checked exactly as a file would be.
+//! the value is parsed as JSON (numbers, booleans, `null`, lists, objects such as a whole volume
+//! `{"shapes": [{"Sphere": {"centre_m": [0, 2, 0], "radius_m": 1}}]}`), `None` means `null`, and
+//! anything else is taken as a string (enum variants such as `SpaceColonisation`). The tree is read
+//! back with field-path errors, so an override is checked exactly as a file would be.
 
 use serde_json::Value;
 
@@ -59,7 +60,11 @@ pub fn apply_override(preset: &Preset, assignment: &str) -> Result<Preset, Prese
         walked.push_str(key);
     }
     let raw = raw.trim();
-    *slot = serde_json::from_str(raw).unwrap_or_else(|_| Value::String(raw.to_string()));
+    *slot = if raw == "None" {
+        Value::Null
+    } else {
+        serde_json::from_str(raw).unwrap_or_else(|_| Value::String(raw.to_string()))
+    };
     serde_path_to_error::deserialize::<_, Preset>(tree).map_err(|e| {
         let inner = e.inner().to_string();
         err(format!("{}: {inner}", e.path()))
