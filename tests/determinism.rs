@@ -36,14 +36,17 @@ fn different_seeds_differ() {
 #[test]
 fn pinned_hashes() {
     // Pins today's output; an intended change to growth updates these values in the same commit.
-    let oak = support::preset("oak");
-    let topiary = support::preset("topiary");
-    let got = [
-        format!("{:016x}", grow(&oak, Seed(3)).unwrap().skeleton.hash()),
-        format!("{:016x}", grow(&topiary, Seed(4)).unwrap().skeleton.hash()),
-    ];
-    assert_eq!(got, [PINNED_OAK, PINNED_TOPIARY]);
+    // One preset per code path: Borchert–Honda in shadow, space colonisation, priority model.
+    let got: Vec<String> = [("oak", 3), ("topiary", 4), ("birch", 9)]
+        .iter()
+        .map(|&(stem, seed)| {
+            format!(
+                "{:016x}",
+                grow(&support::preset(stem), Seed(seed)).unwrap().skeleton.hash()
+            )
+        })
+        .collect();
+    assert_eq!(got, PINNED);
 }
 
-const PINNED_OAK: &str = "3c1da8d12554b5b0";
-const PINNED_TOPIARY: &str = "c2936edfb7067f9e";
+const PINNED: [&str; 3] = ["c552d2a20fd8b0f8", "988b739959668154", "d963d85966f19254"];

@@ -204,6 +204,28 @@ fn q_max_zero_and_large() {
 }
 
 #[test]
+fn shadow_overflow_is_a_clear_error_and_stops_the_grower() {
+    // b close to 1 with a long pyramid and full light far above: shade piles past 65536 units.
+    let mut p = support::preset("oak");
+    p.environment.shadow.shadow_b = 1.0001;
+    p.environment.shadow.q_max = 32;
+    p.environment.shadow.full_light = 100.0;
+    p.growth.iterations = 14;
+    let mut g = Grower::new(&p, Seed(3)).unwrap();
+    let err = loop {
+        match g.step() {
+            Ok(true) => continue,
+            Ok(false) => panic!("expected an overflow error"),
+            Err(e) => break e,
+        }
+    };
+    assert!(err.to_string().contains("shadow_b"), "{err}");
+    assert_eq!(g.stopped(), Some(StopReason::Failed));
+    assert!(!g.step().unwrap(), "a failed grower does nothing more");
+    support::assert_sane(g.skeleton(), p.pipe.exponent, "after overflow");
+}
+
+#[test]
 fn voxel_size_tiny_and_huge() {
     let mut p = support::small_preset(10);
     p.environment.shadow.voxel_size_m = 1e-4;
@@ -268,8 +290,17 @@ fn space_colonisation_at_parameter_extremes() {
     assert_eq!(problems.len(), 1);
     assert_eq!(problems[0].path, "environment.markers.occupancy_radius_internodes");
     p.environment.markers.occupancy_radius_internodes = 2.0;
-    // A perception radius smaller than the occupancy radius: markers die before they attract.
+    // A perception radius within the occupancy radius: every marker a bud could see would die
+    // first. Rejected, naming both fields.
     p.environment.markers.perception_radius_internodes = 0.01;
+    let problems = sylva::model::preset::validate(&p);
+    assert_eq!(problems.len(), 1, "{problems:?}");
+    assert!(
+        problems[0].to_string().contains("perception_radius_internodes"),
+        "{}",
+        problems[0]
+    );
+    // The engine itself (unvalidated input) still grows nothing, sanely.
     let g = sane(&p);
     assert_eq!(g.report.stop_reason, StopReason::NoMarkersPerceived);
     p.environment.markers.density_per_m3 = 1e9;

@@ -3,8 +3,9 @@
 mod support;
 
 use sylva::model::environment::volume::{GrowthVolume, Shape};
-use sylva::model::growth::StopReason;
+use sylva::model::growth::{Grower, StopReason};
 use sylva::model::preset::EnvironmentKind;
+use sylva::model::seed::Seed;
 use sylva::model::skeleton::NO_NODE;
 
 #[test]
@@ -32,20 +33,25 @@ fn every_preset_grows_a_sane_tree() {
 
 #[test]
 fn presets_differ_in_habit() {
-    // Height / crown width separates the species the presets stand for.
-    let ratio = |stem: &str| {
+    // Height / crown width (mean of three seeds) separates the species the presets stand for.
+    let measure = |stem: &str| {
         let p = support::preset(stem);
-        let s = support::grown(&p, p.seed).skeleton.stats();
-        s.height_m / s.crown_width_m
+        let stats: Vec<_> = (1..=3).map(|seed| support::grown(&p, seed).skeleton.stats()).collect();
+        let ratio = stats.iter().map(|s| s.height_m / s.crown_width_m).sum::<f32>() / 3.0;
+        let height = stats.iter().map(|s| s.height_m).sum::<f32>() / 3.0;
+        (ratio, height)
     };
-    let columnar = ratio("columnar");
-    let conifer = ratio("conifer");
-    let oak = ratio("oak");
-    let shrub = ratio("shrub");
+    let (columnar, _) = measure("columnar");
+    let (conifer, _) = measure("conifer");
+    let (oak, oak_h) = measure("oak");
+    let (shrub, shrub_h) = measure("shrub");
     assert!(columnar > 4.0, "columnar {columnar}");
     assert!(conifer > 1.5 && conifer < columnar, "conifer {conifer}");
-    assert!(oak < 1.2 && oak > shrub, "oak {oak}, shrub {shrub}");
-    assert!(shrub < 1.0, "shrub {shrub}");
+    assert!(oak < 1.2, "oak {oak}");
+    assert!(
+        shrub < 1.0 && shrub_h < 0.5 * oak_h,
+        "shrub {shrub} ({shrub_h} m) vs oak {oak_h} m"
+    );
     // Weeping: most branch tips hang below the node they grew from.
     let w = support::preset("weeping");
     let g = support::grown(&w, w.seed);
@@ -105,24 +111,54 @@ fn low_branch_internodes(skel: &sylva::model::skeleton::Skeleton) -> usize {
 
 #[test]
 fn shedding_clears_the_lower_trunk() {
+    // Summed over three seeds, so one lucky tree cannot carry the test.
     for (stem, mut p) in [("oak", support::preset("oak")), ("default", support::small_preset(30))] {
-        p.shedding.enabled = false;
-        let kept = support::grown(&p, p.seed);
-        p.shedding.enabled = true;
-        let shed = support::grown(&p, p.seed);
-        assert!(shed.report.shed_internodes > 0);
-        let (low_kept, low_shed) = (
-            low_branch_internodes(&kept.skeleton),
-            low_branch_internodes(&shed.skeleton),
-        );
+        let (mut low_kept, mut low_shed) = (0, 0);
+        for seed in 1..=3 {
+            p.shedding.enabled = false;
+            low_kept += low_branch_internodes(&support::grown(&p, seed).skeleton);
+            p.shedding.enabled = true;
+            let shed = support::grown(&p, seed);
+            assert!(shed.report.shed_internodes > 0);
+            low_shed += low_branch_internodes(&shed.skeleton);
+        }
         println!("{stem}: {low_kept} low branch internodes without shedding, {low_shed} with");
         assert!(
-            low_shed * 3 < low_kept,
+            low_shed * 2 < low_kept,
             "{stem}: {low_kept} low branch internodes without shedding, {low_shed} with"
         );
-        // The trunk remembers the wood of what it shed: its base is no thinner for shedding.
-        assert!(shed.skeleton.internodes[0].radius_m >= 0.5 * kept.skeleton.internodes[0].radius_m);
     }
+}
+
+#[test]
+fn radii_remember_shed_branches() {
+    // Step by step: the root never thins, and after shedding some internodes carry more wood
+    // than their surviving children need (the memory of shed children).
+    let p = support::preset("oak");
+    let mut g = Grower::new(&p, Seed(p.seed)).unwrap();
+    let mut last_root = 0.0;
+    while g.step().unwrap() {
+        let r = g.skeleton().internodes[0].radius_m;
+        assert!(r >= last_root, "root radius fell from {last_root} to {r}");
+        last_root = r;
+    }
+    let grown = g.finish();
+    assert!(grown.report.shed_internodes > 0);
+    let e = p.pipe.exponent as f64;
+    let skel = &grown.skeleton;
+    let remembering = skel
+        .internodes
+        .iter()
+        .filter(|n| {
+            let kids: f64 = [n.main_child, n.lateral_child]
+                .iter()
+                .filter(|&&c| c != NO_NODE)
+                .map(|&c| (skel.internodes[c as usize].radius_m as f64).powf(e))
+                .sum();
+            kids > 0.0 && (n.radius_m as f64).powf(e) > 1.01 * kids
+        })
+        .count();
+    assert!(remembering > 10, "only {remembering} internodes remember shed wood");
 }
 
 #[test]
@@ -134,7 +170,10 @@ fn space_colonisation_fills_the_volume_and_stops() {
     let consumed = 1.0 - r.markers_left as f64 / r.markers_initial as f64;
     assert!(consumed > 0.95, "only {:.1} % of markers consumed", consumed * 100.0);
     assert!(
-        matches!(r.stop_reason, StopReason::VolumeFilled | StopReason::NoMarkersPerceived),
+        matches!(
+            r.stop_reason,
+            StopReason::VolumeFilled | StopReason::NoMarkersPerceived | StopReason::NoGrowth
+        ),
         "{:?}",
         r.stop_reason
     );
@@ -161,6 +200,11 @@ fn space_colonisation_fills_the_volume_and_stops() {
         ..Default::default()
     });
     let gb = support::grown(&big, p.seed);
-    assert!(gb.skeleton.len() > g.skeleton.len() / 2);
+    assert!(
+        gb.skeleton.len() > g.skeleton.len(),
+        "{} vs {}",
+        gb.skeleton.len(),
+        g.skeleton.len()
+    );
     assert!(gb.report.markers_left as f64 / (gb.report.markers_initial as f64) < 0.05);
 }

@@ -103,9 +103,12 @@ mod tests {
         // Pins the generator: a change here changes every tree ever grown.
         assert_eq!(mix64(0), 0xE220_A839_7B1D_CDAF);
         let mut r = Rng::new(Seed(1), Stream::Markers);
-        let first = r.next_u64();
-        assert_eq!(first, Rng::new(Seed(1), Stream::Markers).next_u64());
+        assert_eq!([r.next_u64(), r.next_u64()], PINNED_STREAM);
+        assert_eq!(hash_draw(Seed(1), Stream::Direction, 7), PINNED_DRAW);
     }
+
+    const PINNED_STREAM: [u64; 2] = [11240987831504082782, 17305543337887993434];
+    const PINNED_DRAW: u64 = 12208021366527502841;
 
     #[test]
     fn unit_range() {

@@ -276,9 +276,10 @@ impl BudGrid {
         let mut cell_m = cell_m.max(1e-6);
         let budget = (pos.len() * Self::CELLS_PER_BUD).max(1 << 16);
         let dims = loop {
-            let d = ((hi - lo) / cell_m).floor().as_ivec3() + IVec3::ONE;
-            if (d.x as usize) * (d.y as usize) * (d.z as usize) <= budget {
-                break d;
+            // Cell counts in f64: a huge spread over a tiny cell must not overflow an integer.
+            let d = ((hi - lo) / cell_m).floor().as_dvec3() + glam::DVec3::ONE;
+            if d.x * d.y * d.z <= budget as f64 {
+                break d.as_ivec3();
             }
             cell_m *= 2.0;
         };
@@ -387,8 +388,11 @@ impl BudGrid {
         let home = ((m - self.lo) * self.inv_cell).floor().as_ivec3();
         let mut best = UNCLAIMED;
         let mut best_d2 = per2;
+        // Cells are pruned against the farther of the two radii, so no killing bud is skipped
+        // (validation keeps occupancy below perception; the API does not).
+        let mut reach2 = per2.max(occ2);
         for &(off, lower_bound2) in &self.offsets {
-            if lower_bound2 > best_d2 {
+            if lower_bound2 > reach2 {
                 break;
             }
             let c = home + off;
@@ -396,7 +400,7 @@ impl BudGrid {
                 continue;
             }
             let cell_lo = self.lo + c.as_vec3() * self.cell_m;
-            if m.clamp(cell_lo, cell_lo + self.cell_m).distance_squared(m) > best_d2 {
+            if m.clamp(cell_lo, cell_lo + self.cell_m).distance_squared(m) > reach2 {
                 continue;
             }
             let ci = ((c.z * self.dims.y + c.y) * self.dims.x + c.x) as usize;
@@ -410,6 +414,7 @@ impl BudGrid {
                 if d2 <= best_d2 && (d2 < best_d2 || b < best) && off.dot(self.slot_dir[slot]) >= cos_t * d2.sqrt() {
                     best = b;
                     best_d2 = d2;
+                    reach2 = best_d2.max(occ2);
                 }
             }
         }
@@ -439,6 +444,28 @@ mod tests {
         assert_eq!(v[1], -Vec3::X, "no markers: default direction");
         assert!((v[2] - Vec3::Y).length() < 1e-6);
         assert_eq!(m.len(), 2);
+    }
+
+    #[test]
+    fn equidistant_buds_in_different_cells_go_to_the_lower_index() {
+        // Bud 1 sits in the cell visited first (offset −1), bud 0 in a later one (offset +1):
+        // "first found wins" would pick bud 1.
+        let pos = [Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 0.0, 0.0)];
+        let dir = [-Vec3::X, Vec3::X];
+        let mut m = MarkerSet::new(vec![Vec3::new(0.5, 0.0, 0.0)], 0.01, 1.0, 0.5);
+        let mut q = [0.0; 2];
+        let mut v = [Vec3::ZERO; 2];
+        m.evaluate(&pos, &dir, &[true; 2], &mut q, &mut v);
+        assert_eq!(q, [1.0, 0.0]);
+    }
+
+    #[test]
+    fn occupancy_beyond_perception_still_kills() {
+        let mut m = MarkerSet::new(vec![Vec3::new(7.0, 0.0, 0.0)], 8.0, 1.0, 1.0);
+        let mut q = [0.0];
+        let mut v = [Vec3::ZERO];
+        m.evaluate(&[Vec3::ZERO], &[Vec3::X], &[true], &mut q, &mut v);
+        assert!(m.is_empty());
     }
 
     #[test]

@@ -27,6 +27,15 @@ pub enum EnvironmentError {
         /// Current voxel size (m).
         voxel_size_m: f32,
     },
+    /// A voxel's shadow passed the largest value the grid stores.
+    #[error(
+        "shadow in one voxel passed {max:.0} units: lower environment.shadow.shadow_a or q_max, or raise \
+         environment.shadow.shadow_b (each node adds a·b^(−q) to every voxel of its pyramid)"
+    )]
+    ShadowOverflow {
+        /// Largest storable shadow.
+        max: f64,
+    },
     /// Marker sampling would exceed its budget.
     #[error(
         "growth volume would get {markers:.0} markers (limit environment.markers.max_markers = {max}); \
@@ -96,6 +105,14 @@ impl Environment {
             for (&k, d) in which.iter().zip(out) {
                 v[k as usize] = d;
             }
+        }
+    }
+
+    /// Live markers (0 for shadow propagation).
+    pub fn marker_count(&self) -> usize {
+        match self {
+            Environment::Shadow(_) => 0,
+            Environment::Markers(m) => m.len(),
         }
     }
 

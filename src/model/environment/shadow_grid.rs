@@ -1,9 +1,12 @@
 //! Shadow propagation (Pałubicki et al. 2009, §4.2) in a voxel grid that grows with the tree.
 //!
 //! Each node adds `a·b^(−q)` to the voxels `(I±p, J−q, K±p)`, `|p| ≤ q ≤ q_max`: a pyramid below
-//! it. Shadow is stored as fixed-point integers (1/65536 units) added and removed with wrapping
-//! arithmetic, so removing a shed branch restores the grid bit for bit (no float drift); the
-//! true sum stays far below 65536 because buds stop growing once their shadow exceeds `C + a`.
+//! it. Shadow is stored as 32-bit fixed-point integers (2⁻¹⁶ units) added and removed exactly, so
+//! removing a shed branch restores the grid bit for bit (no float drift). A voxel's shadow is not
+//! bounded by `C + a` (every node above it adds shade, whether or not its buds grow), so an add
+//! that would pass 65536 shadow units fails with a clear error instead of wrapping. The shipped
+//! presets peak below 10; only extreme pyramids (`b` near 1 with a large `q_max` and `a`) get
+//! there. 32 bits rather than 64 keep the 1M-internode tree at 3.9 s instead of 5.0 s.
 //! Voxel indices are `floor(p / voxel_size)` on a lattice fixed in plant space, so growing the
 //! grid never changes a value: a tree grown in a small grid that expands equals one grown in a
 //! big grid.
@@ -13,8 +16,11 @@ use glam::{IVec3, Vec3};
 use super::EnvironmentError;
 use crate::model::preset::ShadowOptions;
 
-/// Fixed-point scale of stored shadow values.
-const SCALE: f32 = 65536.0;
+/// Stored shadow: fixed point, [`SCALE`] units per shadow unit.
+type Fixed = u32;
+
+/// Fixed-point scale of stored shadow values (2¹⁶).
+const SCALE: f64 = 65_536.0;
 
 /// The shadow grid and its parameters.
 #[derive(Clone, Debug)]
@@ -25,11 +31,10 @@ pub struct ShadowGrid {
     origin: IVec3,
     /// Extent in voxels.
     dims: IVec3,
-    data: Vec<u32>,
+    data: Vec<Fixed>,
     /// Fixed-point shadow added at pyramid layer q.
-    delta: Vec<u32>,
+    delta: Vec<Fixed>,
     q_max: i32,
-    a: f32,
     full_light: f32,
     cos_half_angle: f32,
     /// Neighbour offsets searched for the optimal direction, with unit directions to them.
@@ -43,7 +48,7 @@ impl ShadowGrid {
     /// An empty grid (no voxels allocated until the first node).
     pub fn new(o: &ShadowOptions) -> Self {
         let delta = (0..=o.q_max)
-            .map(|q| (o.shadow_a * o.shadow_b.powi(-(q as i32)) * SCALE).round() as u32)
+            .map(|q| (o.shadow_a as f64 * (o.shadow_b as f64).powi(-(q as i32)) * SCALE).round() as Fixed)
             .collect();
         let r = o.perception_radius_voxels as i32;
         let mut neighbours = Vec::new();
@@ -65,7 +70,6 @@ impl ShadowGrid {
             data: Vec::new(),
             delta,
             q_max: o.q_max as i32,
-            a: o.shadow_a,
             full_light: o.full_light,
             cos_half_angle: o.perception_half_angle_rad.cos(),
             neighbours,
@@ -92,7 +96,7 @@ impl ShadowGrid {
 
     /// Bytes held by the grid.
     pub fn bytes(&self) -> usize {
-        self.data.capacity() * 4
+        self.data.capacity() * std::mem::size_of::<Fixed>()
     }
 
     #[inline]
@@ -106,11 +110,11 @@ impl ShadowGrid {
 
     /// Shadow value at a voxel (shadow units; 0 outside the allocated grid).
     pub fn shadow_at(&self, v: IVec3) -> f32 {
-        self.raw(v) as f32 / SCALE
+        (self.raw(v) as f64 / SCALE) as f32
     }
 
     #[inline]
-    fn raw(&self, v: IVec3) -> u32 {
+    fn raw(&self, v: IVec3) -> Fixed {
         self.index(v).map_or(0, |i| self.data[i])
     }
 
@@ -148,7 +152,7 @@ impl ShadowGrid {
             });
         }
         let dims = dims.as_ivec3();
-        let mut data = vec![0u32; voxels as usize];
+        let mut data = vec![0 as Fixed; voxels as usize];
         if !self.data.is_empty() {
             let off = self.origin - new_lo;
             for y in 0..self.dims.y {
@@ -179,8 +183,13 @@ impl ShadowGrid {
         let q = IVec3::new(self.q_max, 0, self.q_max);
         let lo = IVec3::new(c.x - self.q_max, (c.y - self.q_max).max(self.floor_y), c.z - self.q_max);
         self.ensure(lo, c + q)?;
-        self.apply(c, false);
-        Ok(())
+        if self.apply(c, false) {
+            Ok(())
+        } else {
+            Err(EnvironmentError::ShadowOverflow {
+                max: Fixed::MAX as f64 / SCALE,
+            })
+        }
     }
 
     /// Removes the shadow pyramid of a node at `p` exactly (the inverse of [`Self::add_node`]).
@@ -189,10 +198,13 @@ impl ShadowGrid {
         if c.y < self.floor_y {
             return;
         }
+        // Removing only subtracts what an earlier add put there: it cannot underflow.
         self.apply(c, true);
     }
 
-    fn apply(&mut self, c: IVec3, remove: bool) {
+    /// Adds (or removes) the pyramid at voxel `c`; false if an add overflowed a voxel.
+    fn apply(&mut self, c: IVec3, remove: bool) -> bool {
+        let mut overflow = false;
         let dx = self.dims.x as usize;
         let dz = self.dims.z as usize;
         for q in 0..=self.q_max {
@@ -211,17 +223,23 @@ impl ShadowGrid {
                 if remove {
                     row.iter_mut().for_each(|s| *s = s.wrapping_sub(d));
                 } else {
-                    row.iter_mut().for_each(|s| *s = s.wrapping_add(d));
+                    for s in row.iter_mut() {
+                        let (v, o) = s.overflowing_add(d);
+                        *s = v;
+                        overflow |= o;
+                    }
                 }
             }
         }
+        !overflow
     }
 
-    /// Exposure `Q = max(C − s + a, 0)` of a bud at `p` (`a` cancels its own node's shadow).
+    /// Exposure `Q = max(C − s + a, 0)` of a bud at `p` (`a` cancels its own node's shadow; the
+    /// cancel is done in fixed point, so it removes exactly what the node added).
     #[inline]
     pub fn exposure(&self, p: Vec3) -> f32 {
-        let s = self.raw(self.voxel_of(p)) as f32 / SCALE;
-        (self.full_light - s + self.a).max(0.0)
+        let others = self.raw(self.voxel_of(p)).saturating_sub(self.delta[0]);
+        (self.full_light - (others as f64 / SCALE) as f32).max(0.0)
     }
 
     /// Optimal growth direction for a bud at `p` facing `dir`.
@@ -287,7 +305,7 @@ mod tests {
         let voxels: Vec<IVec3> = (0..dims.y)
             .flat_map(|y| (0..dims.z).flat_map(move |z| (0..dims.x).map(move |x| origin + IVec3::new(x, y, z))))
             .collect();
-        let before: Vec<u32> = voxels.iter().map(|&v| g.raw(v)).collect();
+        let before: Vec<Fixed> = voxels.iter().map(|&v| g.raw(v)).collect();
         for p in &pts {
             g.add_node(*p).unwrap();
         }
@@ -295,7 +313,7 @@ mod tests {
         for p in pts.iter().rev() {
             g.remove_node(*p);
         }
-        let after: Vec<u32> = voxels.iter().map(|&v| g.raw(v)).collect();
+        let after: Vec<Fixed> = voxels.iter().map(|&v| g.raw(v)).collect();
         assert_eq!(before, after, "bit-exact restore");
         let total_before: u64 = before.iter().map(|&s| s as u64).sum();
         let total_now: u64 = g.data.iter().map(|&s| s as u64).sum();

@@ -1,6 +1,7 @@
 //! Bud fate by resource allocation: a basipetal pass gathers light, an acropetal pass shares
 //! resource (extended Borchert–Honda, or the priority model).
 
+use crate::model::preset::AllocationOptions;
 use crate::model::skeleton::{NO_NODE, Skeleton};
 
 /// Light gathered per internode by the basipetal pass.
@@ -73,6 +74,17 @@ impl BudResource {
             v.resize(n, 0.0);
         }
     }
+}
+
+/// Apical control λ for iteration `iteration` (1-based) of `iterations`: `lambda_start` at the
+/// first, `lambda_end` at the last, linear in between.
+pub fn apical_control_at(a: &AllocationOptions, iteration: u32, iterations: u32) -> f32 {
+    let t = if iterations > 1 {
+        (iteration.saturating_sub(1) as f32 / (iterations - 1) as f32).min(1.0)
+    } else {
+        0.0
+    };
+    a.lambda_start + (a.lambda_end - a.lambda_start) * t
 }
 
 /// Extended Borchert–Honda split of resource `v` at a fork: `(main, lateral)`.
@@ -226,6 +238,76 @@ mod tests {
         assert_eq!(bh_split(0.0, 0.0, 0.0, 0.0), (0.0, 0.0));
         let (m, l) = bh_split(3.0, 1.0, 1.0, 1.0);
         assert_eq!((m, l), (3.0, 0.0));
+    }
+
+    #[test]
+    fn lambda_schedule_endpoints() {
+        let a = AllocationOptions {
+            lambda_start: 0.6,
+            lambda_end: 0.5,
+            ..Default::default()
+        };
+        assert_eq!(apical_control_at(&a, 1, 11), 0.6);
+        assert!((apical_control_at(&a, 6, 11) - 0.55).abs() < 1e-6);
+        assert_eq!(apical_control_at(&a, 11, 11), 0.5);
+        assert_eq!(apical_control_at(&a, 1, 1), 0.6);
+        assert_eq!(apical_control_at(&a, 1, 0), 0.6);
+    }
+
+    /// Root 0 → 1 → 2 along one axis, every lateral bud alive, the terminal bud on 2.
+    fn three_node_axis() -> Skeleton {
+        let mut s = Skeleton::default();
+        for i in 0..3u32 {
+            let mut n = crate::model::skeleton::Internode::seedling(0.1, 0.01);
+            n.parent = if i == 0 { NO_NODE } else { i - 1 };
+            n.main_child = if i < 2 { i + 1 } else { NO_NODE };
+            s.internodes.push(n);
+        }
+        s
+    }
+
+    #[test]
+    fn priority_model_ranks_terminal_first_then_laterals_by_light() {
+        let skel = three_node_axis();
+        // Laterals: 3 on node 0, 1 on node 1, 2 on node 2; terminal 5. Sums are consistent.
+        let light = LightSums {
+            main: vec![8.0, 7.0, 5.0],
+            lateral: vec![3.0, 1.0, 2.0],
+            count: vec![3, 2, 1],
+        };
+        let p = PriorityParams {
+            w_max: 1.0,
+            w_min: 0.006,
+            kappa: 0.5,
+        };
+        let mut out = BudResource::default();
+        allocate_priority(&skel, &light, 1.0, p, &mut out);
+        // Ranks: terminal (w 1), lateral 0 (w 0.503), lateral 2 (w_min), lateral 1 (w_min).
+        let denom = 5.0 + 3.0 * 0.503 + 2.0 * 0.006 + 1.0 * 0.006;
+        let v = 11.0;
+        assert!((out.terminal[2] - v * 5.0 / denom).abs() < 1e-4, "{:?}", out);
+        assert!((out.lateral[0] - v * 3.0 * 0.503 / denom).abs() < 1e-4, "{:?}", out);
+        assert!((out.lateral[2] - v * 2.0 * 0.006 / denom).abs() < 1e-5, "{:?}", out);
+        assert!((out.lateral[1] - v * 1.0 * 0.006 / denom).abs() < 1e-5, "{:?}", out);
+        assert_eq!(out.terminal[0] + out.terminal[1], 0.0, "no terminal buds there");
+        let total: f32 = out.terminal.iter().chain(&out.lateral).sum();
+        assert!((total - v).abs() < 1e-4, "resource is conserved: {total}");
+    }
+
+    #[test]
+    fn borchert_honda_on_an_axis_conserves_resource() {
+        let skel = three_node_axis();
+        let light = LightSums {
+            main: vec![8.0, 7.0, 5.0],
+            lateral: vec![3.0, 1.0, 2.0],
+            count: vec![3, 2, 1],
+        };
+        let mut out = BudResource::default();
+        allocate_borchert_honda(&skel, &light, 2.0, 0.5, &mut out);
+        let total: f32 = out.terminal.iter().chain(&out.lateral).sum();
+        assert!((total - 22.0).abs() < 1e-4);
+        // At λ = 0.5 the first fork splits 8 : 3.
+        assert!((out.lateral[0] - 22.0 * 3.0 / 11.0).abs() < 1e-4);
     }
 
     #[test]

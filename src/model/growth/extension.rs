@@ -95,7 +95,10 @@ pub fn grow_shoot(
     let mut parent = s.parent;
     for j in 0..n {
         let index = arena.len();
-        let jitter = unit_vector(hash_draw(seed, Stream::Direction, index as u64)) * d.random_deviation_rad;
+        // Keyed by iteration and arena index: unique per new internode, and an index reused after
+        // shedding gets a fresh draw.
+        let key = (iteration as u64) << 32 | index as u64;
+        let jitter = unit_vector(hash_draw(seed, Stream::Direction, key)) * d.random_deviation_rad;
         let raw = heading + s.optimal * d.environment_weight + Vec3::Y * eta + jitter;
         let dir = raw.try_normalize().unwrap_or(heading);
         reference = roll(transport_frame(reference, heading, dir), dir, d.divergence_angle_rad);

@@ -68,6 +68,12 @@ pub enum StopReason {
     VolumeFilled,
     /// Space colonisation: no bud perceives any remaining marker.
     NoMarkersPerceived,
+    /// An iteration grew, shed and consumed nothing with a fixed allocation schedule: the plant
+    /// has reached a fixed point.
+    NoGrowth,
+    /// An error (returned by [`Grower::step`]) stopped growth part-way; radii are still brought
+    /// up to date, so the skeleton stays usable.
+    Failed,
 }
 
 /// What a growth run did, beyond the skeleton.
@@ -219,7 +225,26 @@ impl Grower {
     }
 
     /// Runs one iteration; returns false (and does nothing) once growth has stopped.
+    ///
+    /// After an error the grower is stopped ([`StopReason::Failed`]) and further steps do nothing.
     pub fn step(&mut self) -> Result<bool, GrowthError> {
+        let result = self.step_inner();
+        if result.is_err() {
+            self.stop = Some(StopReason::Failed);
+            let p = &self.preset.pipe;
+            let s = &mut self.scratch;
+            pipe::update_radii(
+                &mut self.skeleton,
+                p.exponent,
+                p.tip_radius_m,
+                &mut s.pipe_pow,
+                &mut s.dirty,
+            );
+        }
+        result
+    }
+
+    fn step_inner(&mut self) -> Result<bool, GrowthError> {
         if self.stop.is_none() && self.iteration >= self.preset.growth.iterations {
             self.stop = Some(StopReason::Completed);
         }
@@ -244,7 +269,9 @@ impl Grower {
                 .iter()
                 .map(|&b| skel.internodes[(b >> 1) as usize].created_iteration as u32 + 1 >= iter),
         );
+        let markers_before = self.env.marker_count();
         self.env.evaluate(&s.pos, &s.dir, &s.fresh, &mut s.q, &mut s.v);
+        let markers_consumed = markers_before != self.env.marker_count();
         // Space colonisation stops once no bud perceives a marker: the volume is full.
         if let Environment::Markers(m) = &self.env
             && s.q.iter().all(|&q| q == 0.0)
@@ -288,9 +315,7 @@ impl Grower {
         let a = &p.allocation;
         match a.model {
             AllocationModel::BorchertHonda => {
-                let n = p.growth.iterations.max(1);
-                let t = if n > 1 { (iter - 1) as f32 / (n - 1) as f32 } else { 0.0 };
-                let lambda = a.lambda_start + (a.lambda_end - a.lambda_start) * t;
+                let lambda = allocation::apical_control_at(a, iter, p.growth.iterations);
                 allocation::allocate_borchert_honda(skel, &s.light, a.alpha, lambda, &mut s.resource);
             }
             AllocationModel::Priority => {
@@ -332,6 +357,7 @@ impl Grower {
         }
         self.env.fill_directions(&s.pos, &s.dir, &s.growing, &mut s.v);
         let max_n = p.growth.max_internodes as usize;
+        let grown_from = skel.len();
         for &k in &s.growing {
             let k = k as usize;
             let b = s.buds[k];
@@ -399,6 +425,14 @@ impl Grower {
             &mut s.dirty,
         );
         skel.iterations = iter;
+
+        // Nothing grew, was shed or consumed, and allocation will not change: every later
+        // iteration would repeat this one, so stop (e.g. buds circling the last few markers with
+        // too little resource to reach them).
+        let schedule_fixed = a.model == AllocationModel::Priority || a.lambda_start == a.lambda_end;
+        if self.stop.is_none() && skel.len() == grown_from && marked == 0 && !markers_consumed && schedule_fixed {
+            self.stop = Some(StopReason::NoGrowth);
+        }
         Ok(true)
     }
 

@@ -114,6 +114,18 @@ pub fn validate(p: &Preset) -> Vec<FieldProblem> {
 
     let m = &p.environment.markers;
     c.range64("environment.markers.density_per_m3", m.density_per_m3, 1e-3, 1e9);
+    // Runions et al. 2007: the kill distance must be below the influence radius, or every marker
+    // a bud could perceive is deleted first and nothing grows.
+    if m.occupancy_radius_internodes >= m.perception_radius_internodes {
+        c.0.push(FieldProblem {
+            path: "environment.markers.occupancy_radius_internodes".into(),
+            value: m.occupancy_radius_internodes.to_string(),
+            expected: format!(
+                "less than environment.markers.perception_radius_internodes = {}",
+                m.perception_radius_internodes
+            ),
+        });
+    }
     c.range(
         "environment.markers.occupancy_radius_internodes",
         m.occupancy_radius_internodes,
