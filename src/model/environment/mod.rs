@@ -79,7 +79,8 @@ impl Environment {
     /// Space colonisation fills `v` too (it falls out of the marker assignment); for shadow
     /// propagation `v` is left alone and [`Self::fill_directions`] computes it afterwards, only
     /// for the buds that grow, from the same unchanged grid.
-    /// `fresh[b]` marks buds that appeared since the previous call (markers use it to skip work).
+    /// `fresh[b]` marks buds that appeared since the previous call (only markers use it, to skip
+    /// work; shadow propagation accepts an empty slice).
     pub fn evaluate(&mut self, pos: &[Vec3], dir: &[Vec3], fresh: &[bool], q: &mut [f32], v: &mut [Vec3]) {
         match self {
             Environment::Shadow(g) => {

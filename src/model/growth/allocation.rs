@@ -23,10 +23,12 @@ impl LightSums {
     }
 }
 
-/// Basipetal pass: `q_terminal[i]` and `q_lateral[i]` are the exposures of internode `i`'s live
-/// buds (0 where there is none).
-pub fn gather_light(skel: &Skeleton, q_terminal: &[f32], q_lateral: &[f32], out: &mut LightSums) {
+/// Basipetal pass: `buds` lists the live buds as `node << 1 | lateral` in ascending order and
+/// `q` their exposures. Also stores each internode's subtree light in `Internode::light`.
+pub fn gather_light(skel: &mut Skeleton, buds: &[u32], q: &[f32], out: &mut LightSums) {
     let n = skel.len();
+    // Walk the buds backwards alongside the internodes: no per-internode scatter arrays.
+    let mut k = buds.len();
     out.main.clear();
     out.main.resize(n, 0.0);
     out.lateral.clear();
@@ -34,18 +36,24 @@ pub fn gather_light(skel: &Skeleton, q_terminal: &[f32], q_lateral: &[f32], out:
     out.count.clear();
     out.count.resize(n, 1);
     for i in (0..n).rev() {
+        let (mut q_terminal, mut q_lateral) = (0.0, 0.0);
+        while k > 0 && (buds[k - 1] >> 1) as usize == i {
+            k -= 1;
+            if buds[k] & 1 == 1 {
+                q_lateral = q[k];
+            } else {
+                q_terminal = q[k];
+            }
+        }
         let node = &skel.internodes[i];
         let (m, l) = (node.main_child, node.lateral_child);
         out.main[i] = if m == NO_NODE {
-            q_terminal[i]
+            q_terminal
         } else {
             out.total(m as usize)
         };
-        out.lateral[i] = if l == NO_NODE {
-            q_lateral[i]
-        } else {
-            out.total(l as usize)
-        };
+        out.lateral[i] = if l == NO_NODE { q_lateral } else { out.total(l as usize) };
+        skel.internodes[i].light = out.main[i] + out.lateral[i];
         let mut c = 1;
         if m != NO_NODE {
             c += out.count[m as usize];
@@ -64,12 +72,14 @@ pub struct BudResource {
     pub terminal: Vec<f32>,
     /// Resource for the lateral bud of each internode.
     pub lateral: Vec<f32>,
+    /// Resource entering each internode (BH) or axis (priority), kept to avoid reallocating.
+    incoming: Vec<f32>,
 }
 
 impl BudResource {
     /// Zeroes both lists at length `n`.
     fn reset(&mut self, n: usize) {
-        for v in [&mut self.terminal, &mut self.lateral] {
+        for v in [&mut self.terminal, &mut self.lateral, &mut self.incoming] {
             v.clear();
             v.resize(n, 0.0);
         }
@@ -112,7 +122,7 @@ pub fn allocate_borchert_honda(skel: &Skeleton, light: &LightSums, alpha: f32, l
         return;
     }
     // Resource entering each internode; parents are visited first, so it is set before use.
-    let mut v_in = vec![0.0f32; n];
+    let v_in = &mut out.incoming;
     v_in[0] = alpha * light.total(0);
     for i in 0..n {
         let node = &skel.internodes[i];
@@ -166,7 +176,7 @@ pub fn allocate_priority(
     if n == 0 {
         return;
     }
-    let mut v_axis = vec![0.0f32; n];
+    let mut v_axis = std::mem::take(&mut out.incoming);
     v_axis[0] = alpha * light.total(0);
     // (light, position on axis, internode, is_terminal)
     let mut entries: Vec<(f32, u32, u32, bool)> = Vec::new();
@@ -216,6 +226,7 @@ pub fn allocate_priority(
             }
         }
     }
+    out.incoming = v_axis;
 }
 
 #[cfg(test)]

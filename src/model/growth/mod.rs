@@ -123,8 +123,6 @@ struct Scratch {
     dir: Vec<Vec3>,
     q: Vec<f32>,
     v: Vec<Vec3>,
-    q_terminal: Vec<f32>,
-    q_lateral: Vec<f32>,
     light: LightSums,
     resource: allocation::BudResource,
     shed: Vec<bool>,
@@ -264,11 +262,13 @@ impl Grower {
         s.v.clear();
         s.v.resize(s.buds.len(), Vec3::ZERO);
         s.fresh.clear();
-        s.fresh.extend(
-            s.buds
-                .iter()
-                .map(|&b| skel.internodes[(b >> 1) as usize].created_iteration as u32 + 1 >= iter),
-        );
+        if let Environment::Markers(_) = &self.env {
+            s.fresh.extend(
+                s.buds
+                    .iter()
+                    .map(|&b| skel.internodes[(b >> 1) as usize].created_iteration as u32 + 1 >= iter),
+            );
+        }
         let markers_before = self.env.marker_count();
         self.env.evaluate(&s.pos, &s.dir, &s.fresh, &mut s.q, &mut s.v);
         let markers_consumed = markers_before != self.env.marker_count();
@@ -297,21 +297,7 @@ impl Grower {
         });
 
         // 2. Bud fate.
-        s.q_terminal.clear();
-        s.q_terminal.resize(skel.len(), 0.0);
-        s.q_lateral.clear();
-        s.q_lateral.resize(skel.len(), 0.0);
-        for (&b, &q) in s.buds.iter().zip(&s.q) {
-            if b & 1 == 0 {
-                s.q_terminal[(b >> 1) as usize] = q;
-            } else {
-                s.q_lateral[(b >> 1) as usize] = q;
-            }
-        }
-        allocation::gather_light(skel, &s.q_terminal, &s.q_lateral, &mut s.light);
-        for (i, node) in skel.internodes.iter_mut().enumerate() {
-            node.light = s.light.total(i);
-        }
+        allocation::gather_light(skel, &s.buds, &s.q, &mut s.light);
         let a = &p.allocation;
         match a.model {
             AllocationModel::BorchertHonda => {
