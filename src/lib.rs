@@ -13,6 +13,7 @@
 
 // `!(x >= lo)` is how this crate rejects NaN along with out-of-range values; keep it.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
+#![warn(missing_docs)]
 
 pub mod cli;
 pub mod model;
