@@ -447,6 +447,36 @@ mod tests {
     }
 
     #[test]
+    fn sampling_stays_inside_the_volume_at_the_requested_density() {
+        use crate::model::environment::volume::{BrushStamp, Shape, StrokeMode};
+        let mut volume = GrowthVolume {
+            shapes: vec![Shape::Sphere {
+                centre_m: Vec3::Y,
+                radius_m: 1.0,
+            }],
+            ..Default::default()
+        };
+        volume.add_stamp(BrushStamp {
+            centre_m: Vec3::Y,
+            radius_m: 0.5,
+            mode: StrokeMode::Erase,
+        });
+        let pts = MarkerSet::sample_positions(&volume, 5000.0, 1_000_000, Seed(3)).unwrap();
+        assert!(pts.iter().all(|&p| volume.contains(p)));
+        // Ball minus inner ball: 4/3·π·(1 − 0.125) m³ ≈ 3.665 m³ → ≈ 18,326 markers.
+        let expected = 5000.0 * 4.0 / 3.0 * std::f64::consts::PI * 0.875;
+        assert!(
+            (pts.len() as f64 - expected).abs() < 0.03 * expected,
+            "{} vs {expected}",
+            pts.len()
+        );
+        assert_eq!(
+            pts,
+            MarkerSet::sample_positions(&volume, 5000.0, 1_000_000, Seed(3)).unwrap()
+        );
+    }
+
+    #[test]
     fn equidistant_buds_in_different_cells_go_to_the_lower_index() {
         // Bud 1 sits in the cell visited first (offset −1), bud 0 in a later one (offset +1):
         // "first found wins" would pick bud 1.
