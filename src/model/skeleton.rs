@@ -100,8 +100,6 @@ pub struct Skeleton {
     pub internodes: Vec<Internode>,
     /// World position of the plant-space origin (m, f64 so far-away plants keep precision).
     pub origin_world_m: DVec3,
-    /// Growth iterations that produced this skeleton.
-    pub iterations: u32,
 }
 
 /// Summary measures of a skeleton.

@@ -1,6 +1,7 @@
 //! Bud fate by resource allocation: a basipetal pass gathers light, an acropetal pass shares
 //! resource (extended Borchert–Honda, or the priority model).
 
+use super::buds::BudId;
 use crate::model::preset::AllocationOptions;
 use crate::model::skeleton::{NO_NODE, Skeleton};
 
@@ -23,9 +24,9 @@ impl LightSums {
     }
 }
 
-/// Basipetal pass: `buds` lists the live buds as `node << 1 | lateral` in ascending order and
-/// `q` their exposures. Also stores each internode's subtree light in `Internode::light`.
-pub fn gather_light(skel: &mut Skeleton, buds: &[u32], q: &[f32], out: &mut LightSums) {
+/// Basipetal pass: `buds` lists the live buds in ascending order and `q` their exposures. Also
+/// stores each internode's subtree light in `Internode::light`.
+pub fn gather_light(skel: &mut Skeleton, buds: &[BudId], q: &[f32], out: &mut LightSums) {
     let n = skel.len();
     // Walk the buds backwards alongside the internodes: no per-internode scatter arrays.
     let mut k = buds.len();
@@ -37,9 +38,9 @@ pub fn gather_light(skel: &mut Skeleton, buds: &[u32], q: &[f32], out: &mut Ligh
     out.count.resize(n, 1);
     for i in (0..n).rev() {
         let (mut q_terminal, mut q_lateral) = (0.0, 0.0);
-        while k > 0 && (buds[k - 1] >> 1) as usize == i {
+        while k > 0 && buds[k - 1].internode() == i {
             k -= 1;
-            if buds[k] & 1 == 1 {
+            if buds[k].is_lateral() {
                 q_lateral = q[k];
             } else {
                 q_terminal = q[k];
@@ -77,6 +78,16 @@ pub struct BudResource {
 }
 
 impl BudResource {
+    /// Resource reaching bud `b`.
+    #[inline]
+    pub fn of(&self, b: BudId) -> f32 {
+        if b.is_lateral() {
+            self.lateral[b.internode()]
+        } else {
+            self.terminal[b.internode()]
+        }
+    }
+
     /// Zeroes both lists at length `n`.
     fn reset(&mut self, n: usize) {
         for v in [&mut self.terminal, &mut self.lateral, &mut self.incoming] {

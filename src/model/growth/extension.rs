@@ -11,13 +11,33 @@ use crate::model::preset::DirectionOptions;
 use crate::model::seed::{Seed, Stream, hash_draw, unit_vector};
 use crate::model::skeleton::{BudState, Internode, NO_NODE};
 
-/// Default direction and frame of the lateral bud of `node`.
-#[inline]
-pub fn lateral_bud_frame(node: &Internode, branching_angle_rad: f32) -> (Vec3, Vec3) {
-    let (s, c) = branching_angle_rad.sin_cos();
-    let dir = node.direction * c + node.frame_ref * s;
-    let reference = node.frame_ref * c - node.direction * s;
-    (dir, reference)
+/// The branching angle between a lateral bud and its internode, with its sine and cosine worked
+/// out once (every bud of every iteration uses them).
+#[derive(Clone, Copy, Debug)]
+pub struct BranchingAngle {
+    sin: f32,
+    cos: f32,
+}
+
+impl BranchingAngle {
+    /// The angle `rad` (radians).
+    pub fn new(rad: f32) -> Self {
+        let (sin, cos) = rad.sin_cos();
+        Self { sin, cos }
+    }
+
+    /// Default direction of the lateral bud of `node`: leaning from its direction toward its frame.
+    #[inline]
+    pub fn lateral_direction(self, node: &Internode) -> Vec3 {
+        node.direction * self.cos + node.frame_ref * self.sin
+    }
+
+    /// Default direction and frame reference (perpendicular to it) of the lateral bud of `node`.
+    #[inline]
+    pub fn lateral_frame(self, node: &Internode) -> (Vec3, Vec3) {
+        let reference = node.frame_ref * self.cos - node.direction * self.sin;
+        (self.lateral_direction(node), reference)
+    }
 }
 
 /// Tropism weight η for an axis of order `order`.
@@ -137,7 +157,7 @@ mod tests {
     #[test]
     fn lateral_frame_is_orthonormal() {
         let node = Internode::seedling(1.0, 0.1);
-        let (d, r) = lateral_bud_frame(&node, 0.7);
+        let (d, r) = BranchingAngle::new(0.7).lateral_frame(&node);
         assert!((d.length() - 1.0).abs() < 1e-6 && (r.length() - 1.0).abs() < 1e-6);
         assert!(d.dot(r).abs() < 1e-6);
         assert!((d.dot(Vec3::Y) - 0.7f32.cos()).abs() < 1e-6);

@@ -10,6 +10,7 @@
 //! shoots: the same result as the paper's append-then-shed without growing wood that is dropped.
 
 pub mod allocation;
+pub mod buds;
 pub mod extension;
 pub mod pipe;
 pub mod shedding;
@@ -26,7 +27,8 @@ use crate::model::preset::{AllocationModel, EnvironmentKind, Preset};
 use crate::model::seed::Seed;
 use crate::model::skeleton::{Internode, Skeleton};
 use allocation::{LightSums, PriorityParams};
-use extension::{ShootStart, grow_shoot, lateral_bud_frame};
+use buds::BudList;
+use extension::{BranchingAngle, ShootStart, grow_shoot};
 
 /// Why growth cannot proceed.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -118,9 +120,7 @@ pub struct Grower {
 /// Per-iteration buffers, kept to avoid reallocating.
 #[derive(Default)]
 struct Scratch {
-    buds: Vec<u32>,
-    pos: Vec<Vec3>,
-    dir: Vec<Vec3>,
+    buds: BudList,
     q: Vec<f32>,
     v: Vec<Vec3>,
     light: LightSums,
@@ -130,6 +130,19 @@ struct Scratch {
     fresh: Vec<bool>,
     pipe_pow: Vec<f32>,
     dirty: Vec<bool>,
+}
+
+impl Scratch {
+    /// Step 5: radii by the pipe model, reusing the cached `r^n`.
+    fn update_radii(&mut self, skel: &mut Skeleton, p: &Preset) {
+        pipe::update_radii(
+            skel,
+            p.pipe.exponent,
+            p.pipe.tip_radius_m,
+            &mut self.pipe_pow,
+            &mut self.dirty,
+        );
+    }
 }
 
 impl Grower {
@@ -158,17 +171,13 @@ impl Grower {
                 ))
             }
         };
-        let markers_initial = match &env {
-            Environment::Markers(m) => m.len() as u64,
-            Environment::Shadow(_) => 0,
-        };
+        let markers_initial = env.marker_count() as u64;
         let mut grower = Self {
             preset: preset.clone(),
             seed,
             skeleton: Skeleton {
                 internodes: Vec::new(),
                 origin_world_m: DVec3::from_array(g.origin_world_m),
-                iterations: 0,
             },
             env,
             iteration: 0,
@@ -229,15 +238,7 @@ impl Grower {
         let result = self.step_inner();
         if result.is_err() {
             self.stop = Some(StopReason::Failed);
-            let p = &self.preset.pipe;
-            let s = &mut self.scratch;
-            pipe::update_radii(
-                &mut self.skeleton,
-                p.exponent,
-                p.tip_radius_m,
-                &mut s.pipe_pow,
-                &mut s.dirty,
-            );
+            self.scratch.update_radii(&mut self.skeleton, &self.preset);
         }
         result
     }
@@ -256,21 +257,23 @@ impl Grower {
         let skel = &mut self.skeleton;
 
         // 1. Environment, for all buds at once.
-        collect_buds(skel, p.direction.branching_angle_rad, s);
+        s.buds
+            .collect(skel, BranchingAngle::new(p.direction.branching_angle_rad));
+        let buds = &s.buds;
         s.q.clear();
-        s.q.resize(s.buds.len(), 0.0);
+        s.q.resize(buds.len(), 0.0);
         s.v.clear();
-        s.v.resize(s.buds.len(), Vec3::ZERO);
+        s.v.resize(buds.len(), Vec3::ZERO);
         s.fresh.clear();
         if let Environment::Markers(_) = &self.env {
-            s.fresh.extend(
-                s.buds
-                    .iter()
-                    .map(|&b| skel.internodes[(b >> 1) as usize].created_iteration as u32 + 1 >= iter),
-            );
+            let fresh = buds
+                .ids
+                .iter()
+                .map(|b| skel.internodes[b.internode()].created_iteration as u32 + 1 >= iter);
+            s.fresh.extend(fresh);
         }
         let markers_before = self.env.marker_count();
-        self.env.evaluate(&s.pos, &s.dir, &s.fresh, &mut s.q, &mut s.v);
+        self.env.evaluate(&buds.pos, &buds.dir, &s.fresh, &mut s.q, &mut s.v);
         let markers_consumed = markers_before != self.env.marker_count();
         // Space colonisation stops once no bud perceives a marker: the volume is full.
         if let Environment::Markers(m) = &self.env
@@ -284,20 +287,21 @@ impl Grower {
             self.iteration -= 1;
             return Ok(false);
         }
+
         // Buds underground, or outside the volume (shadow mode), get no light.
         let volume = if p.environment.kind == EnvironmentKind::ShadowPropagation {
             p.volume.as_ref()
         } else {
             None
         };
-        s.q.par_iter_mut().zip(&s.pos).for_each(|(q, pos)| {
+        s.q.par_iter_mut().zip(&buds.pos).for_each(|(q, pos)| {
             if pos.y < 0.0 || volume.is_some_and(|vol| !vol.contains(*pos)) {
                 *q = 0.0;
             }
         });
 
         // 2. Bud fate.
-        allocation::gather_light(skel, &s.buds, &s.q, &mut s.light);
+        allocation::gather_light(skel, &buds.ids, &s.q, &mut s.light);
         let a = &p.allocation;
         match a.model {
             AllocationModel::BorchertHonda => {
@@ -330,50 +334,38 @@ impl Grower {
         // 3. Shoot extension, buds in index order (terminal before lateral). Directions are
         // computed first, for the growing buds only, from the grid as it stands.
         s.growing.clear();
-        for (k, &b) in s.buds.iter().enumerate() {
-            let node_i = (b >> 1) as usize;
-            let v = if b & 1 == 1 {
-                s.resource.lateral[node_i]
-            } else {
-                s.resource.terminal[node_i]
-            };
-            if v >= 1.0 && !(marked > 0 && s.shed[node_i]) {
+        for (k, &b) in buds.ids.iter().enumerate() {
+            if s.resource.of(b) >= 1.0 && !(marked > 0 && s.shed[b.internode()]) {
                 s.growing.push(k as u32);
             }
         }
-        self.env.fill_directions(&s.pos, &s.dir, &s.growing, &mut s.v);
+        self.env.fill_directions(&buds.pos, &buds.dir, &s.growing, &mut s.v);
+        let angle = BranchingAngle::new(p.direction.branching_angle_rad);
+
         let max_n = p.growth.max_internodes as usize;
         let grown_from = skel.len();
         for &k in &s.growing {
             let k = k as usize;
-            let b = s.buds[k];
-            let node_i = (b >> 1) as usize;
-            let lateral = b & 1 == 1;
-            let v = if lateral {
-                s.resource.lateral[node_i]
-            } else {
-                s.resource.terminal[node_i]
-            };
+            let b = buds.ids[k];
             let budget = max_n.saturating_sub(skel.len());
             if budget == 0 {
                 self.stop = Some(StopReason::MaxInternodes);
                 break;
             }
-            let node = skel.internodes[node_i];
-            let order = node.axis_order + lateral as u16;
+            let node = skel.internodes[b.internode()];
             let start = ShootStart {
-                parent: node_i as u32,
-                lateral,
-                base: s.pos[k],
-                heading: s.dir[k],
-                reference: if lateral {
-                    lateral_bud_frame(&node, p.direction.branching_angle_rad).1
+                parent: b.internode() as u32,
+                lateral: b.is_lateral(),
+                base: buds.pos[k],
+                heading: buds.dir[k],
+                reference: if b.is_lateral() {
+                    angle.lateral_frame(&node).1
                 } else {
                     node.frame_ref
                 },
-                order,
+                order: node.axis_order + b.is_lateral() as u16,
                 optimal: s.v[k],
-                v,
+                v: s.resource.of(b),
             };
             let first = skel.len();
             grow_shoot(
@@ -386,8 +378,8 @@ impl Grower {
                 self.seed,
                 budget,
             );
-            for i in first..skel.len() {
-                self.env.node_added(skel.internodes[i].tip_plant_m())?;
+            for node in &skel.internodes[first..] {
+                self.env.node_added(node.tip_plant_m())?;
             }
         }
         if skel.len() >= max_n && self.stop.is_none() {
@@ -403,14 +395,7 @@ impl Grower {
         }
 
         // 5. Pipe model.
-        pipe::update_radii(
-            skel,
-            p.pipe.exponent,
-            p.pipe.tip_radius_m,
-            &mut s.pipe_pow,
-            &mut s.dirty,
-        );
-        skel.iterations = iter;
+        s.update_radii(skel, p);
 
         // Nothing grew, was shed or consumed, and allocation will not change: every later
         // iteration would repeat this one, so stop (e.g. buds circling the last few markers with
@@ -451,33 +436,4 @@ impl Grower {
 /// Grows `preset` from `seed` to the end.
 pub fn grow(preset: &Preset, seed: Seed) -> Result<Grown, GrowthError> {
     Grower::new(preset, seed)?.run()
-}
-
-/// Lists live buds as `node << 1 | lateral`, with positions and default directions.
-fn collect_buds(skel: &Skeleton, branching_angle_rad: f32, s: &mut Scratch) {
-    let (sin_b, cos_b) = branching_angle_rad.sin_cos();
-    s.buds.clear();
-    for (i, n) in skel.internodes.iter().enumerate() {
-        if n.has_terminal_bud() {
-            s.buds.push((i as u32) << 1);
-        }
-        if n.has_lateral_bud() {
-            s.buds.push((i as u32) << 1 | 1);
-        }
-    }
-    s.pos.clear();
-    s.dir.clear();
-    s.buds
-        .par_iter()
-        .with_min_len(4096)
-        .map(|&b| {
-            let n = &skel.internodes[(b >> 1) as usize];
-            let dir = if b & 1 == 1 {
-                n.direction * cos_b + n.frame_ref * sin_b
-            } else {
-                n.direction
-            };
-            (n.tip_plant_m(), dir)
-        })
-        .unzip_into_vecs(&mut s.pos, &mut s.dir);
 }

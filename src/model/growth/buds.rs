@@ -1,0 +1,83 @@
+//! The live buds of a skeleton, listed once per iteration with their positions and default
+//! directions. A bud is named by its internode and whether it is the lateral one.
+
+use glam::Vec3;
+use rayon::prelude::*;
+
+use super::extension::BranchingAngle;
+use crate::model::skeleton::Skeleton;
+
+/// A bud: `internode << 1 | lateral`. Sorting by id sorts by internode, terminal first.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub struct BudId(u32);
+
+impl BudId {
+    /// The terminal (`lateral = false`) or lateral bud of `internode`.
+    #[inline]
+    pub fn new(internode: usize, lateral: bool) -> Self {
+        Self((internode as u32) << 1 | lateral as u32)
+    }
+
+    /// Index of the internode the bud sits on (at its tip).
+    #[inline]
+    pub fn internode(self) -> usize {
+        (self.0 >> 1) as usize
+    }
+
+    /// True for the lateral bud.
+    #[inline]
+    pub fn is_lateral(self) -> bool {
+        self.0 & 1 == 1
+    }
+}
+
+/// Every live bud, in ascending id order, with its position and default direction.
+#[derive(Clone, Debug, Default)]
+pub struct BudList {
+    /// Bud ids, ascending.
+    pub ids: Vec<BudId>,
+    /// Position of each bud (its internode's tip, plant space, m).
+    pub pos: Vec<Vec3>,
+    /// Default growth direction of each bud (unit).
+    pub dir: Vec<Vec3>,
+}
+
+impl BudList {
+    /// Number of buds.
+    pub fn len(&self) -> usize {
+        self.ids.len()
+    }
+
+    /// True when no bud is alive.
+    pub fn is_empty(&self) -> bool {
+        self.ids.is_empty()
+    }
+
+    /// Refills the list from `skel`.
+    pub fn collect(&mut self, skel: &Skeleton, angle: BranchingAngle) {
+        self.ids.clear();
+        for (i, n) in skel.internodes.iter().enumerate() {
+            if n.has_terminal_bud() {
+                self.ids.push(BudId::new(i, false));
+            }
+            if n.has_lateral_bud() {
+                self.ids.push(BudId::new(i, true));
+            }
+        }
+        self.pos.clear();
+        self.dir.clear();
+        self.ids
+            .par_iter()
+            .with_min_len(4096)
+            .map(|&b| {
+                let n = &skel.internodes[b.internode()];
+                let dir = if b.is_lateral() {
+                    angle.lateral_direction(n)
+                } else {
+                    n.direction
+                };
+                (n.tip_plant_m(), dir)
+            })
+            .unzip_into_vecs(&mut self.pos, &mut self.dir);
+    }
+}
