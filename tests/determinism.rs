@@ -49,4 +49,4 @@ fn pinned_hashes() {
     assert_eq!(got, PINNED);
 }
 
-const PINNED: [&str; 3] = ["c552d2a20fd8b0f8", "988b739959668154", "d963d85966f19254"];
+const PINNED: [&str; 3] = ["c552d2a20fd8b0f8", "63e799ca5a9d15d1", "d963d85966f19254"];

@@ -39,6 +39,31 @@ fn apical_control_zero_and_one() {
 }
 
 #[test]
+fn full_apical_control_stops_at_the_volume_boundary() {
+    // λ = 1 gives the leader everything, even when it is dark: a leader whose buds left the volume
+    // must not keep growing on that resource.
+    let mut p = support::small_preset(30);
+    p.allocation.lambda_start = 1.0;
+    p.allocation.lambda_end = 1.0;
+    p.volume = Some(GrowthVolume {
+        shapes: vec![Shape::Box {
+            centre_m: Vec3::new(0.0, 0.5, 0.0),
+            half_extents_m: Vec3::new(0.3, 0.5, 0.3),
+        }],
+        ..Default::default()
+    });
+    let g = sane(&p);
+    let l = p.growth.internode_length_m;
+    let top = g
+        .skeleton
+        .internodes
+        .iter()
+        .map(|n| n.tip_plant_m().y)
+        .fold(0.0, f32::max);
+    assert!(top <= 1.0 + 2.0 * l, "grew to {top} m, the volume ends at 1 m");
+}
+
+#[test]
 fn alpha_tiny_and_huge() {
     let mut p = support::small_preset(10);
     p.allocation.alpha = 1e-3;

@@ -88,26 +88,36 @@ pub struct ShootStart {
     pub v: f32,
 }
 
+/// What every shoot of one iteration shares.
+pub struct ShootContext<'a> {
+    /// Direction weights, tropism, phyllotaxis.
+    pub direction: &'a DirectionOptions,
+    /// Base internode length (m).
+    pub internode_length_m: f32,
+    /// Most metamers one shoot may add.
+    pub max_metamers: u32,
+    /// The iteration growing (stored in `created_iteration`).
+    pub iteration: u32,
+    /// Seed for the direction jitter.
+    pub seed: Seed,
+    /// Where buds can live (above ground, inside the volume): a metamer whose tip fails it still
+    /// grows, but its buds are dead and the shoot ends there, since the next metamer would grow
+    /// from one of them.
+    pub bud_site_ok: &'a dyn Fn(Vec3) -> bool,
+}
+
 /// Appends the metamers of one shoot to `arena`; returns how many were made.
 ///
 /// `budget` is the most internodes this shoot may add (global cap).
-#[allow(clippy::too_many_arguments)]
-pub fn grow_shoot(
-    arena: &mut Vec<Internode>,
-    s: ShootStart,
-    d: &DirectionOptions,
-    internode_length_m: f32,
-    max_metamers: u32,
-    iteration: u32,
-    seed: Seed,
-    budget: usize,
-) -> usize {
+pub fn grow_shoot(arena: &mut Vec<Internode>, s: ShootStart, ctx: &ShootContext, budget: usize) -> usize {
     if !(s.v >= 1.0) {
         return 0;
     }
     let n_raw = s.v.floor();
-    let n = (n_raw as u64).min(max_metamers as u64).min(budget as u64) as usize;
-    let seg_len = internode_length_m * (s.v / n_raw);
+    let d = ctx.direction;
+    let iteration = ctx.iteration;
+    let n = (n_raw as u64).min(ctx.max_metamers as u64).min(budget as u64) as usize;
+    let seg_len = ctx.internode_length_m * (s.v / n_raw);
     let eta = tropism_weight(d, s.order);
     let mut heading = s.heading;
     let mut reference = s.reference;
@@ -118,7 +128,7 @@ pub fn grow_shoot(
         // Keyed by iteration and arena index: unique per new internode, and an index reused after
         // shedding gets a fresh draw.
         let key = (iteration as u64) << 32 | index as u64;
-        let jitter = unit_vector(hash_draw(seed, Stream::Direction, key)) * d.random_deviation_rad;
+        let jitter = unit_vector(hash_draw(ctx.seed, Stream::Direction, key)) * d.random_deviation_rad;
         let raw = heading + s.optimal * d.environment_weight + Vec3::Y * eta + jitter;
         let dir = raw.try_normalize().unwrap_or(heading);
         reference = roll(transport_frame(reference, heading, dir), dir, d.divergence_angle_rad);
@@ -144,6 +154,12 @@ pub fn grow_shoot(
             p.main_child = index as u32;
         }
         base += dir * seg_len;
+        if !(ctx.bud_site_ok)(base) {
+            let tip = &mut arena[index];
+            tip.terminal_bud = BudState::Dead;
+            tip.lateral_bud = BudState::Dead;
+            return j + 1;
+        }
         heading = dir;
         parent = index as u32;
     }
@@ -173,6 +189,48 @@ mod tests {
         assert!((r - (-Vec3::Z)).length() < 1e-6);
     }
 
+    fn context(d: &DirectionOptions) -> ShootContext<'_> {
+        ShootContext {
+            direction: d,
+            internode_length_m: 0.1,
+            max_metamers: 8,
+            iteration: 1,
+            seed: Seed(1),
+            bud_site_ok: &|_| true,
+        }
+    }
+
+    #[test]
+    fn shoot_ends_where_its_buds_could_not_live() {
+        let mut arena = vec![Internode::seedling(1.0, 0.1)];
+        let d = DirectionOptions {
+            random_deviation_rad: 0.0,
+            environment_weight: 0.0,
+            trunk_tropism: 0.0,
+            ..Default::default()
+        };
+        let below_roof = |p: Vec3| p.y < 1.25;
+        let ctx = ShootContext {
+            bud_site_ok: &below_roof,
+            ..context(&d)
+        };
+        let start = ShootStart {
+            parent: 0,
+            lateral: false,
+            base: Vec3::Y,
+            heading: Vec3::Y,
+            reference: Vec3::X,
+            order: 0,
+            optimal: Vec3::Y,
+            v: 5.0,
+        };
+        // Five metamers of 0.1 m asked for; the third tip (1.3 m) is past the roof.
+        assert_eq!(grow_shoot(&mut arena, start, &ctx, usize::MAX), 3);
+        assert_eq!(arena[2].lateral_bud, BudState::Alive, "1.2 m: below the roof");
+        assert_eq!((arena[3].terminal_bud, arena[3].lateral_bud), (BudState::Dead, BudState::Dead));
+        assert!(!arena[3].has_terminal_bud() && !arena[3].has_lateral_bud());
+    }
+
     #[test]
     fn shoot_lengths_follow_v_over_n() {
         let mut arena = vec![Internode::seedling(1.0, 0.1)];
@@ -192,32 +250,19 @@ mod tests {
             optimal: Vec3::Y,
             v: 2.5,
         };
-        assert_eq!(grow_shoot(&mut arena, start, &d, 0.1, 8, 1, Seed(1), usize::MAX), 2);
+        assert_eq!(grow_shoot(&mut arena, start, &context(&d), usize::MAX), 2);
         assert!((arena[1].length_m - 0.125).abs() < 1e-6);
         assert_eq!(arena[0].main_child, 1);
         assert_eq!(arena[1].main_child, 2);
         assert_eq!(
-            grow_shoot(
-                &mut arena,
-                ShootStart { v: 0.99, ..start },
-                &d,
-                0.1,
-                8,
-                1,
-                Seed(1),
-                usize::MAX
-            ),
+            grow_shoot(&mut arena, ShootStart { v: 0.99, ..start }, &context(&d), usize::MAX),
             0
         );
         assert_eq!(
             grow_shoot(
                 &mut arena,
                 ShootStart { v: f32::NAN, ..start },
-                &d,
-                0.1,
-                8,
-                1,
-                Seed(1),
+                &context(&d),
                 usize::MAX
             ),
             0
@@ -235,11 +280,7 @@ mod tests {
                 v: 1.0,
                 ..start
             },
-            &d2,
-            0.1,
-            8,
-            1,
-            Seed(1),
+            &context(&d2),
             usize::MAX,
         );
         assert_eq!(a2[1].direction, Vec3::Y);

@@ -16,7 +16,6 @@ pub mod pipe;
 pub mod shedding;
 
 use glam::{DVec3, Vec3};
-use rayon::prelude::*;
 use serde::Serialize;
 use thiserror::Error;
 
@@ -28,7 +27,7 @@ use crate::model::seed::Seed;
 use crate::model::skeleton::{Internode, Skeleton};
 use allocation::{LightSums, PriorityParams};
 use buds::BudList;
-use extension::{BranchingAngle, ShootStart, grow_shoot};
+use extension::{BranchingAngle, ShootContext, ShootStart, grow_shoot};
 
 /// Why growth cannot proceed.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -288,18 +287,6 @@ impl Grower {
             return Ok(false);
         }
 
-        // Buds underground, or outside the volume (shadow mode), get no light.
-        let volume = if p.environment.kind == EnvironmentKind::ShadowPropagation {
-            p.volume.as_ref()
-        } else {
-            None
-        };
-        s.q.par_iter_mut().zip(&buds.pos).for_each(|(q, pos)| {
-            if pos.y < 0.0 || volume.is_some_and(|vol| !vol.contains(*pos)) {
-                *q = 0.0;
-            }
-        });
-
         // 2. Bud fate.
         allocation::gather_light(skel, &buds.ids, &s.q, &mut s.light);
         let a = &p.allocation;
@@ -341,7 +328,21 @@ impl Grower {
         }
         self.env.fill_directions(&buds.pos, &buds.dir, &s.growing, &mut s.v);
         let angle = BranchingAngle::new(p.direction.branching_angle_rad);
-
+        let gate = match p.environment.kind {
+            EnvironmentKind::ShadowPropagation => p.volume.as_ref(),
+            EnvironmentKind::SpaceColonisation => None, // markers already lie inside the volume
+        };
+        // Underground, or outside the volume in shadow mode, a bud can never get light: it is
+        // dead from the start (decided once at creation, not every iteration).
+        let bud_site_ok = |tip: Vec3| tip.y >= 0.0 && gate.is_none_or(|vol| vol.contains(tip));
+        let ctx = ShootContext {
+            direction: &p.direction,
+            internode_length_m: p.growth.internode_length_m,
+            max_metamers: p.growth.max_metamers_per_shoot,
+            iteration: iter,
+            seed: self.seed,
+            bud_site_ok: &bud_site_ok,
+        };
         let max_n = p.growth.max_internodes as usize;
         let grown_from = skel.len();
         for &k in &s.growing {
@@ -368,16 +369,7 @@ impl Grower {
                 v: s.resource.of(b),
             };
             let first = skel.len();
-            grow_shoot(
-                &mut skel.internodes,
-                start,
-                &p.direction,
-                p.growth.internode_length_m,
-                p.growth.max_metamers_per_shoot,
-                iter,
-                self.seed,
-                budget,
-            );
+            grow_shoot(&mut skel.internodes, start, &ctx, budget);
             for node in &skel.internodes[first..] {
                 self.env.node_added(node.tip_plant_m())?;
             }
