@@ -30,6 +30,9 @@ pub struct BenchArgs {
     /// Internodes to grow to (1–50,000,000).
     #[arg(long, default_value_t = 100_000, value_parser = clap::value_parser!(u32).range(1..=50_000_000))]
     pub internodes: u32,
+    /// Times to grow it (1–20); the time reported is the median, with the range.
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=20))]
+    pub runs: u32,
     /// Print one JSON object.
     #[arg(long)]
     pub json: bool,
@@ -44,11 +47,17 @@ pub struct BenchResult {
     pub internodes: usize,
     /// Iterations it took.
     pub iterations: u32,
-    /// Wall-clock growth time (s).
+    /// Wall-clock growth time, median of the runs (s).
     pub grow_secs: f64,
-    /// Internodes per second.
+    /// Fastest run (s).
+    pub grow_secs_min: f64,
+    /// Slowest run (s).
+    pub grow_secs_max: f64,
+    /// Runs timed.
+    pub runs: u32,
+    /// Internodes per second, at the median time.
     pub internodes_per_sec: f64,
-    /// Peak resident memory of the process (bytes, VmHWM).
+    /// Peak resident memory of the process during the first run (bytes, VmHWM).
     pub peak_rss_bytes: u64,
     /// Resident memory before growth (bytes).
     pub baseline_rss_bytes: u64,
@@ -76,8 +85,7 @@ pub fn bench_preset(env: BenchEnv, internodes: u32) -> Preset {
         p.environment.markers.density_per_m3 = 1500.0;
         p.environment.markers.occupancy_radius_internodes = 1.0;
         // A box holding about ten markers per internode wanted.
-        let half_side_m = (10.0 * internodes as f32 / (8.0 * 1500.0)).cbrt().max(0.5);
-        let side = half_side_m;
+        let side = (10.0 * internodes as f32 / (8.0 * 1500.0)).cbrt().max(0.5);
         p.volume = Some(GrowthVolume {
             shapes: vec![Shape::Box {
                 centre_m: glam::Vec3::new(0.0, side, 0.0),
@@ -105,10 +113,22 @@ fn proc_status_bytes(key: &str) -> u64 {
 pub fn run(a: &BenchArgs) -> Result<(), Failure> {
     let preset = bench_preset(a.env, a.internodes);
     let baseline = proc_status_bytes("VmRSS:");
-    let t0 = Instant::now();
-    let grown = grow(&preset, Seed(1)).map_err(Failure::input)?;
-    let secs = t0.elapsed().as_secs_f64();
-    let peak = proc_status_bytes("VmHWM:");
+    let mut times = Vec::new();
+    let mut peak = 0;
+    let mut grown = None;
+    for _ in 0..a.runs {
+        drop(grown.take());
+        let t0 = Instant::now();
+        grown = Some(grow(&preset, Seed(1)).map_err(Failure::input)?);
+        times.push(t0.elapsed().as_secs_f64());
+        if peak == 0 {
+            // Memory from the first run only: later runs reuse (and fragment) freed memory.
+            peak = proc_status_bytes("VmHWM:");
+        }
+    }
+    let grown = grown.expect("at least one run");
+    times.sort_by(f64::total_cmp);
+    let secs = times[times.len() / 2];
     let n = grown.skeleton.len();
     let env_bytes = grown.report.environment_bytes;
     let r = BenchResult {
@@ -116,6 +136,9 @@ pub fn run(a: &BenchArgs) -> Result<(), Failure> {
         internodes: n,
         iterations: grown.report.iterations_run,
         grow_secs: secs,
+        grow_secs_min: times[0],
+        grow_secs_max: times[times.len() - 1],
+        runs: a.runs,
         internodes_per_sec: n as f64 / secs.max(1e-9),
         peak_rss_bytes: peak,
         baseline_rss_bytes: baseline,
@@ -127,11 +150,14 @@ pub fn run(a: &BenchArgs) -> Result<(), Failure> {
         println!("{}", serde_json::to_string(&r).map_err(Failure::other)?);
     } else {
         println!(
-            "{}: {} internodes in {} iterations, {:.3} s, {:.0} internodes/s, peak RSS {:.1} MB, {:.0} B/internode + {:.1} MB environment",
+            "{}: {} internodes in {} iterations, {:.3} s (median of {}; {:.3}–{:.3}), {:.0} internodes/s, peak RSS {:.1} MB, {:.0} B/internode + {:.1} MB environment",
             r.env,
             r.internodes,
             r.iterations,
             r.grow_secs,
+            r.runs,
+            r.grow_secs_min,
+            r.grow_secs_max,
             r.internodes_per_sec,
             r.peak_rss_bytes as f64 / 1e6,
             r.bytes_per_internode,

@@ -14,7 +14,7 @@ pub fn write_sketch(skel: &Skeleton, path: &Path, size: u32) -> Result<(), Strin
     let mut bytes = Vec::new();
     img.write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
         .map_err(|e| format!("could not encode PNG: {e}"))?;
-    crate::model::preset::write_atomically(path, &bytes)
+    crate::model::atomic_write::write_atomically(path, &bytes)
         .map_err(|(what, e)| format!("{what} failed: {e}: {}", path.display()))
 }
 

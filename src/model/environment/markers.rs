@@ -145,15 +145,6 @@ impl MarkerSet {
         self.positions.capacity() * 13 + self.cells.capacity() * 20
     }
 
-    /// Positions of the live markers.
-    pub fn live_positions(&self) -> impl Iterator<Item = Vec3> + '_ {
-        self.positions
-            .iter()
-            .zip(&self.alive)
-            .filter(|(_, a)| **a)
-            .map(|(p, _)| *p)
-    }
-
     /// Deletes occupied markers, assigns the rest, and fills `q` (0 or 1) and `v` (unit, or the
     /// bud's own direction when it perceives nothing) for buds at `pos` facing `dir`.
     ///

@@ -84,11 +84,6 @@ impl ShadowGrid {
         (p * self.inv_voxel_size).floor().as_ivec3()
     }
 
-    /// Voxel edge length (m).
-    pub fn voxel_size_m(&self) -> f32 {
-        self.voxel_size_m
-    }
-
     /// Allocated voxels.
     pub fn voxel_count(&self) -> usize {
         self.data.len()
@@ -263,11 +258,6 @@ impl ShadowGrid {
         }
         v.try_normalize().unwrap_or(dir)
     }
-
-    /// Exposure and optimal direction together (see [`Self::exposure`], [`Self::optimal_direction`]).
-    pub fn evaluate(&self, p: Vec3, dir: Vec3) -> (f32, Vec3) {
-        (self.exposure(p), self.optimal_direction(p, dir))
-    }
 }
 
 #[cfg(test)]
@@ -325,12 +315,12 @@ mod tests {
         let mut g = ShadowGrid::new(&opts());
         let bud = Vec3::new(0.5, 2.5, 0.5);
         g.add_node(bud).unwrap();
-        let (q, v) = g.evaluate(bud, Vec3::Y);
+        let (q, v) = (g.exposure(bud), g.optimal_direction(bud, Vec3::Y));
         assert!((q - 1.0).abs() < 1e-4, "own shadow cancels: Q = C");
         assert!((v - Vec3::Y).length() < 1e-6, "open space keeps the default direction");
         // Shade from a node above and to the +x side pushes the bud toward −x.
         g.add_node(Vec3::new(1.5, 4.5, 0.5)).unwrap();
-        let (q2, v2) = g.evaluate(bud, Vec3::Y);
+        let (q2, v2) = (g.exposure(bud), g.optimal_direction(bud, Vec3::Y));
         assert!(q2 < q);
         assert!(v2.x < 0.0, "{v2}");
     }

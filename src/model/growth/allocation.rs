@@ -288,15 +288,19 @@ mod tests {
         s
     }
 
-    #[test]
-    fn priority_model_ranks_terminal_first_then_laterals_by_light() {
-        let skel = three_node_axis();
-        // Laterals: 3 on node 0, 1 on node 1, 2 on node 2; terminal 5. Sums are consistent.
-        let light = LightSums {
+    /// Light on [`three_node_axis`]: laterals 3, 1, 2 on nodes 0, 1, 2; terminal 5; sums consistent.
+    fn three_node_light() -> LightSums {
+        LightSums {
             main: vec![8.0, 7.0, 5.0],
             lateral: vec![3.0, 1.0, 2.0],
             count: vec![3, 2, 1],
-        };
+        }
+    }
+
+    #[test]
+    fn priority_model_ranks_terminal_first_then_laterals_by_light() {
+        let skel = three_node_axis();
+        let light = three_node_light();
         let p = PriorityParams {
             w_max: 1.0,
             w_min: 0.006,
@@ -319,11 +323,7 @@ mod tests {
     #[test]
     fn borchert_honda_on_an_axis_conserves_resource() {
         let skel = three_node_axis();
-        let light = LightSums {
-            main: vec![8.0, 7.0, 5.0],
-            lateral: vec![3.0, 1.0, 2.0],
-            count: vec![3, 2, 1],
-        };
+        let light = three_node_light();
         let mut out = BudResource::default();
         allocate_borchert_honda(&skel, &light, 2.0, 0.5, &mut out);
         let total: f32 = out.terminal.iter().chain(&out.lateral).sum();

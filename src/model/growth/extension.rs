@@ -227,7 +227,10 @@ mod tests {
         // Five metamers of 0.1 m asked for; the third tip (1.3 m) is past the roof.
         assert_eq!(grow_shoot(&mut arena, start, &ctx, usize::MAX), 3);
         assert_eq!(arena[2].lateral_bud, BudState::Alive, "1.2 m: below the roof");
-        assert_eq!((arena[3].terminal_bud, arena[3].lateral_bud), (BudState::Dead, BudState::Dead));
+        assert_eq!(
+            (arena[3].terminal_bud, arena[3].lateral_bud),
+            (BudState::Dead, BudState::Dead)
+        );
         assert!(!arena[3].has_terminal_bud() && !arena[3].has_lateral_bud());
     }
 

@@ -80,7 +80,8 @@ pub enum StopReason {
 /// What a growth run did, beyond the skeleton.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct GrowthReport {
-    /// Iterations actually run.
+    /// Iterations actually run (summaries print it once, as `iterations`).
+    #[serde(skip_serializing)]
     pub iterations_run: u32,
     /// Why the loop ended.
     pub stop_reason: StopReason,
@@ -407,10 +408,7 @@ impl Grower {
 
     /// Ends growth where it stands.
     pub fn finish(self) -> Grown {
-        let markers_left = match &self.env {
-            Environment::Markers(m) => m.len() as u64,
-            Environment::Shadow(_) => 0,
-        };
+        let markers_left = self.env.marker_count() as u64;
         Grown {
             report: GrowthReport {
                 iterations_run: self.iteration,

@@ -11,6 +11,8 @@ pub use validate::{FieldProblem, validate};
 
 use std::path::{Path, PathBuf};
 
+use crate::model::atomic_write::write_atomically;
+
 use thiserror::Error;
 
 /// Why a preset could not be loaded, changed or saved. File paths come last in messages.
@@ -139,28 +141,4 @@ impl Preset {
 /// Line and column where the deserializer stopped, for messages.
 fn de_position(de: &ron::Deserializer<'_>) -> String {
     de.span_error(ron::Error::Fmt).span.start.to_string()
-}
-
-/// Writes `bytes` to `path` through a temporary sibling and a rename.
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), (&'static str, std::io::Error)> {
-    use std::io::Write;
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp).map_err(|e| ("write", e))?;
-        f.write_all(bytes).map_err(|e| ("write", e))?;
-        f.sync_all().map_err(|e| ("write", e))?;
-        std::fs::rename(&tmp, path).map_err(|e| ("rename", e))
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
 }
