@@ -1,8 +1,13 @@
-//! The pure model: presets, growth, environments and the skeleton. No GPU or GUI code here.
+//! The pure model: presets, growth, environments, the skeleton, meshes, levels of detail and
+//! export. No GPU or GUI code here.
 
 pub mod atomic_write;
 pub mod environment;
+pub mod export;
 pub mod growth;
+pub mod lod;
+pub mod mesh;
 pub mod preset;
 pub mod seed;
 pub mod skeleton;
+pub mod textures;

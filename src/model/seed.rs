@@ -21,6 +21,10 @@ pub enum Stream {
     Markers = 1,
     /// Small random deviations of shoot directions.
     Direction = 2,
+    /// Leaf sizes and small orientation jitter.
+    Leaves = 3,
+    /// The shuffled storage order of leaves (the stochastic-pruning order).
+    LeafOrder = 4,
 }
 
 /// One SplitMix64 step: a bijective 64-bit mixer with good avalanche.

@@ -34,6 +34,12 @@ pub struct Preset {
     pub shedding: SheddingOptions,
     /// Branch radii from the pipe model.
     pub pipe: PipeOptions,
+    /// Branch tubes: tolerance, sides, rings, bark texture scale.
+    pub geometry: GeometryOptions,
+    /// Leaf placement, orientation, size and material.
+    pub leaves: LeafOptions,
+    /// The level-of-detail chain: screen sizes, pruning and coarsening per level.
+    pub lod: LodOptions,
     /// Where the plant may grow: shapes, obstacles and painted strokes. `None` = unbounded
     /// (shadow propagation only; space colonisation needs a volume to place markers in).
     pub volume: Option<GrowthVolume>,
@@ -52,6 +58,9 @@ impl Default for Preset {
             direction: DirectionOptions::default(),
             shedding: SheddingOptions::default(),
             pipe: PipeOptions::default(),
+            geometry: GeometryOptions::default(),
+            leaves: LeafOptions::default(),
+            lod: LodOptions::default(),
             volume: None,
         }
     }
@@ -310,6 +319,176 @@ impl Default for PipeOptions {
         Self {
             exponent: 2.5,
             tip_radius_m: 0.004,
+        }
+    }
+}
+
+/// Branch tubes (generalised cylinders) swept along each axis.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GeometryOptions {
+    /// Largest distance (m) the full-detail tube may stray from the smooth branch surface: it
+    /// sets the sides per ring (polygon sagitta) and the ring spacing (centre-line and radius
+    /// deviation between rings). Coarser levels use the larger of this and the level's pixel size
+    /// times `lod.tolerance_px`. Range 1e-5–1, default 0.002.
+    pub chord_tolerance_m: f32,
+    /// Fewest sides per ring (twigs). Range 3–64, default 3.
+    pub min_sides: u32,
+    /// Most sides per ring (thick trunks). Range 3–256, default 32.
+    pub max_sides: u32,
+    /// Curve samples per internode that ring placement chooses from (the smoothed axis is a
+    /// Catmull–Rom spline through the nodes). Range 1–16, default 4.
+    pub samples_per_internode: u32,
+    /// Width (m) of one bark texture tile at an axis's base: sets the texture repeats around each
+    /// axis (u) and along it (v, by arc length). Range 1e-3–100, default 0.25.
+    pub bark_tile_m: f32,
+    /// Axes thinner than this radius (m) are left out at every level (0 keeps all). Range 0–10,
+    /// default 0.
+    pub min_radius_m: f32,
+    /// Close the tip of every axis with a small cone. Default true.
+    pub cap_tips: bool,
+}
+
+impl Default for GeometryOptions {
+    fn default() -> Self {
+        Self {
+            chord_tolerance_m: 0.002,
+            min_sides: 3,
+            max_sides: 32,
+            samples_per_internode: 4,
+            bark_tile_m: 0.25,
+            min_radius_m: 0.0,
+            cap_tips: true,
+        }
+    }
+}
+
+/// Where leaves sit on the skeleton.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum LeafPlacement {
+    /// `per_node` leaves at every young node, rolled by phyllotaxis (broadleaves).
+    PerNode,
+    /// `cluster_size` leaves in a rosette at every shoot tip (pines, palms, rosettes).
+    TipClusters,
+}
+
+/// Leaf cards: one quad per leaf, textured with the leaf albedo (alpha-tested).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LeafOptions {
+    /// Whether the plant carries leaves at all. Default true.
+    pub enabled: bool,
+    /// Per node or clustered at shoot tips. Default PerNode.
+    pub placement: LeafPlacement,
+    /// Leaves at each node (PerNode), spread evenly around the twig from the lateral bud's
+    /// direction. Range 1–16, default 1.
+    pub per_node: u32,
+    /// Leaves in each tip rosette (TipClusters), rolled by the golden angle. Range 1–256,
+    /// default 8.
+    pub cluster_size: u32,
+    /// Only internodes created in the last this-many iterations carry leaves (the young shoots).
+    /// Range 1–10000, default 3.
+    pub max_age_iterations: u32,
+    /// Only internodes at most this thick (m) carry leaves. Range 0–10, default 0.02.
+    pub max_branch_radius_m: f32,
+    /// Blade length (m), from petiole to tip. Range 1e-4–10, default 0.08.
+    pub length_m: f32,
+    /// Blade width as a fraction of its length. Range 0.01–4, default 0.6.
+    pub width_ratio: f32,
+    /// Relative size variation: each leaf's size is scaled by 1 ± this (uniform). Range 0–0.9,
+    /// default 0.25.
+    pub size_variation: f32,
+    /// Petiole length (m): the blade starts this far from the node. Range 0–10, default 0.01.
+    pub petiole_length_m: f32,
+    /// Angle between the twig and the leaf (rad). Range 0–π, default 0.9.
+    pub petiole_angle_rad: f32,
+    /// How far each blade turns to face the sky (0 = in the phyllotactic plane, 1 = normal
+    /// straight up as far as its direction allows). Range 0–1, default 0.6.
+    pub light_bend: f32,
+    /// Random roll of each blade about its own axis (rad). Range 0–π, default 0.3.
+    pub roll_jitter_rad: f32,
+    /// Shading normals bent outward from the crown centre (0 = flat cards, 1 = a sphere's
+    /// normals) so the crown shades as a volume. Range 0–1, default 0.3.
+    pub outward_normals: f32,
+    /// Alpha below which the leaf texture is cut away (glTF alphaCutoff). Range 0.01–0.99,
+    /// default 0.5.
+    pub alpha_cutoff: f32,
+    /// Linear RGB multiplier of the leaf texture (glTF baseColorFactor). Range 0–1 each,
+    /// default (0.9, 1.0, 0.8).
+    pub colour: [f32; 3],
+    /// Fraction of light diffusely transmitted through the blade (KHR_materials_diffuse_
+    /// transmission diffuseTransmissionFactor). Range 0–1, default 0.35.
+    pub transmission: f32,
+    /// Tint of transmitted light (diffuseTransmissionColorFactor; backlit leaves turn yellow).
+    /// Range 0–1 each, default (0.9, 1.0, 0.3).
+    pub transmission_colour: [f32; 3],
+}
+
+impl Default for LeafOptions {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            placement: LeafPlacement::PerNode,
+            per_node: 1,
+            cluster_size: 8,
+            max_age_iterations: 3,
+            max_branch_radius_m: 0.02,
+            length_m: 0.08,
+            width_ratio: 0.6,
+            size_variation: 0.25,
+            petiole_length_m: 0.01,
+            petiole_angle_rad: 0.9,
+            light_bend: 0.6,
+            roll_jitter_rad: 0.3,
+            outward_normals: 0.3,
+            alpha_cutoff: 0.5,
+            colour: [0.9, 1.0, 0.8],
+            transmission: 0.35,
+            transmission_colour: [0.9, 1.0, 0.3],
+        }
+    }
+}
+
+/// The level-of-detail chain (Cook et al. 2007 for leaves; twig cut and tolerance for branches).
+///
+/// Level k is for the plant at `full_detail_height_px · h^k` pixels tall on screen, with h =
+/// `half_leaves_size_ratio`: leaves are pruned to λ = (size / full size)^(log ½ / log h), so each
+/// level keeps about half the leaves of the one before; tolerance and twig cut follow the
+/// level's pixel size.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LodOptions {
+    /// Levels in the chain, full detail first. Range 1–8, default 4.
+    pub levels: u32,
+    /// On-screen plant height (px) at and above which full detail is shown. Range 1–100000,
+    /// default 2000.
+    pub full_detail_height_px: f32,
+    /// h: screen size ratio at which half the leaves are kept; also the size ratio between
+    /// successive levels. Range 0.05–0.9, default 0.4 (Cook et al. 2007).
+    pub half_leaves_size_ratio: f32,
+    /// Tube tolerance at coarser levels, in pixels of that level. Range 0.01–100, default 0.5.
+    pub tolerance_px: f32,
+    /// Twigs thinner (in diameter) than this many pixels of the level are left out. Range 0–100,
+    /// default 0.5.
+    pub twig_cut_px: f32,
+    /// Fewest leaves a level keeps, as a fraction of all (clamps λ; survivors grow by 1/λ in
+    /// area). Range 0.001–1, default 0.02.
+    pub min_kept_fraction: f32,
+    /// Screen height (px) the coverage hints (MSFT_screencoverage) assume when no view is given.
+    /// Range 1–100000, default 1080.
+    pub reference_screen_height_px: f32,
+}
+
+impl Default for LodOptions {
+    fn default() -> Self {
+        Self {
+            levels: 4,
+            full_detail_height_px: 2000.0,
+            half_leaves_size_ratio: 0.4,
+            tolerance_px: 0.5,
+            twig_cut_px: 0.5,
+            min_kept_fraction: 0.02,
+            reference_screen_height_px: 1080.0,
         }
     }
 }

@@ -185,6 +185,50 @@ pub fn validate(p: &Preset) -> Vec<FieldProblem> {
     c.range("pipe.exponent", p.pipe.exponent, 1.0, 4.0);
     c.range("pipe.tip_radius_m", p.pipe.tip_radius_m, 1e-6, 10.0);
 
+    let g = &p.geometry;
+    c.range("geometry.chord_tolerance_m", g.chord_tolerance_m, 1e-5, 1.0);
+    c.range64("geometry.min_sides", g.min_sides as f64, 3.0, 64.0);
+    c.range64("geometry.max_sides", g.max_sides as f64, 3.0, 256.0);
+    if g.max_sides < g.min_sides {
+        c.0.push(FieldProblem {
+            path: "geometry.max_sides".into(),
+            value: g.max_sides.to_string(),
+            expected: format!("at least geometry.min_sides = {}", g.min_sides),
+        });
+    }
+    c.range64("geometry.samples_per_internode", g.samples_per_internode as f64, 1.0, 16.0);
+    c.range("geometry.bark_tile_m", g.bark_tile_m, 1e-3, 100.0);
+    c.range("geometry.min_radius_m", g.min_radius_m, 0.0, 10.0);
+
+    let l = &p.leaves;
+    c.range64("leaves.per_node", l.per_node as f64, 1.0, 16.0);
+    c.range64("leaves.cluster_size", l.cluster_size as f64, 1.0, 256.0);
+    c.range64("leaves.max_age_iterations", l.max_age_iterations as f64, 1.0, 10_000.0);
+    c.range("leaves.max_branch_radius_m", l.max_branch_radius_m, 0.0, 10.0);
+    c.range("leaves.length_m", l.length_m, 1e-4, 10.0);
+    c.range("leaves.width_ratio", l.width_ratio, 0.01, 4.0);
+    c.range("leaves.size_variation", l.size_variation, 0.0, 0.9);
+    c.range("leaves.petiole_length_m", l.petiole_length_m, 0.0, 10.0);
+    c.range("leaves.petiole_angle_rad", l.petiole_angle_rad, 0.0, PI);
+    c.range("leaves.light_bend", l.light_bend, 0.0, 1.0);
+    c.range("leaves.roll_jitter_rad", l.roll_jitter_rad, 0.0, PI);
+    c.range("leaves.outward_normals", l.outward_normals, 0.0, 1.0);
+    c.range("leaves.alpha_cutoff", l.alpha_cutoff, 0.01, 0.99);
+    c.range("leaves.transmission", l.transmission, 0.0, 1.0);
+    for k in 0..3 {
+        c.range(&format!("leaves.colour[{k}]"), l.colour[k], 0.0, 1.0);
+        c.range(&format!("leaves.transmission_colour[{k}]"), l.transmission_colour[k], 0.0, 1.0);
+    }
+
+    let o = &p.lod;
+    c.range64("lod.levels", o.levels as f64, 1.0, 8.0);
+    c.range("lod.full_detail_height_px", o.full_detail_height_px, 1.0, 100_000.0);
+    c.range("lod.half_leaves_size_ratio", o.half_leaves_size_ratio, 0.05, 0.9);
+    c.range("lod.tolerance_px", o.tolerance_px, 0.01, 100.0);
+    c.range("lod.twig_cut_px", o.twig_cut_px, 0.0, 100.0);
+    c.range("lod.min_kept_fraction", o.min_kept_fraction, 0.001, 1.0);
+    c.range("lod.reference_screen_height_px", o.reference_screen_height_px, 1.0, 100_000.0);
+
     if let Some(v) = &p.volume {
         let lim = 1e5;
         for (list, name) in [(&v.shapes, "volume.shapes"), (&v.obstacles, "volume.obstacles")] {

@@ -1,0 +1,408 @@
+//! Branch tubes: a generalised cylinder swept along each axis.
+//!
+//! Each axis polyline (its nodes) is smoothed into a Catmull–Rom curve and sampled
+//! `samples_per_internode` times per internode. Rings are kept only where the tube would
+//! otherwise stray more than the chord tolerance from that curve (centre line or radius), so a
+//! straight trunk gets few rings and a bend many. Sides per ring follow from the same tolerance
+//! (polygon sagitta `r(1 − cos(π/n)) ≤ tol`), never increase along an axis, and rings with
+//! different side counts are zipped together by `u`, so there are no cracks. Frames come from
+//! double reflection; a lateral's first frame is its parent's, turned by the minimal arc onto
+//! the lateral's direction, and its seam is turned to the underside.
+
+use std::f32::consts::TAU;
+
+use glam::{DQuat, DVec3, Vec3};
+
+use super::CpuMesh;
+use super::axes::Axis;
+use super::frames::{double_reflection_step, orthonormal_reference};
+use super::sanity::has_area;
+use crate::model::skeleton::Skeleton;
+
+/// Most samples a ring may skip: bounds the cost of the tolerance test on long straight runs.
+const MAX_SAMPLES_PER_RING: usize = 48;
+
+/// What one tessellation of the branches uses.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TubeParams {
+    /// Largest deviation (m) from the smooth surface: sides and ring spacing.
+    pub chord_tolerance_m: f32,
+    /// Tubes stop where their radius falls below this (m); thinner axes are left out.
+    pub cut_radius_m: f32,
+    /// Fewest sides per ring.
+    pub min_sides: u32,
+    /// Most sides per ring.
+    pub max_sides: u32,
+    /// Curve samples per internode.
+    pub samples_per_internode: u32,
+    /// Bark texture tile width at an axis's base (m).
+    pub bark_tile_m: f32,
+    /// Close every tube's end with a cone.
+    pub cap_tips: bool,
+}
+
+/// Branch tubes of one level of detail.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BranchMesh {
+    /// The tubes (with tangents for the bark normal map).
+    pub mesh: CpuMesh,
+    /// Axes meshed (whole or in part).
+    pub axes_kept: usize,
+    /// Axes left out because they are thinner than the cut radius.
+    pub axes_dropped: usize,
+}
+
+/// Sides per ring for radius `radius_m` at tolerance `tol_m`: the fewest with sagitta ≤ tol.
+pub fn sides_for(radius_m: f32, tol_m: f32, min_sides: u32, max_sides: u32) -> u32 {
+    let ratio = tol_m / radius_m;
+    let n = if !(ratio < 1.0) {
+        min_sides as f32
+    } else {
+        (std::f32::consts::PI / (1.0 - ratio).acos()).ceil()
+    };
+    (n.max(min_sides as f32) as u32).min(max_sides)
+}
+
+/// One sample of an axis's smooth curve.
+#[derive(Clone, Copy)]
+struct Sample {
+    centre: DVec3,
+    tangent: DVec3,
+    radius_m: f64,
+    /// Arc length from the axis base (m).
+    arc_m: f64,
+}
+
+/// The smooth curve through an axis's nodes, sampled; also the sample index at each node.
+fn sample_axis(skeleton: &Skeleton, axis: &Axis, per_internode: usize, out: &mut Vec<Sample>) {
+    out.clear();
+    let nodes = &skeleton.internodes;
+    let m = axis.internodes.len();
+    let first = &nodes[axis.internodes[0] as usize];
+    let point = |j: usize| -> DVec3 {
+        if j == 0 {
+            first.base_plant_m.as_dvec3()
+        } else {
+            nodes[axis.internodes[j - 1] as usize].tip_plant_m().as_dvec3()
+        }
+    };
+    let radius = |j: usize| -> f64 {
+        let r = |k: usize| nodes[axis.internodes[k] as usize].radius_m as f64;
+        if j == 0 {
+            r(0)
+        } else if j == m {
+            r(m - 1)
+        } else {
+            0.5 * (r(j - 1) + r(j))
+        }
+    };
+    // Catmull–Rom tangents (uniform); the ends follow their internode's direction exactly.
+    let tangent = |j: usize| -> DVec3 {
+        if j == 0 {
+            let n = &nodes[axis.internodes[0] as usize];
+            n.direction.as_dvec3() * n.length_m as f64
+        } else if j == m {
+            let n = &nodes[axis.internodes[m - 1] as usize];
+            n.direction.as_dvec3() * n.length_m as f64
+        } else {
+            0.5 * (point(j + 1) - point(j - 1))
+        }
+    };
+    let mut arc = 0.0;
+    let mut prev = point(0);
+    for j in 0..m {
+        let (p0, p1, m0, m1) = (point(j), point(j + 1), tangent(j), tangent(j + 1));
+        let (r0, r1) = (radius(j), radius(j + 1));
+        let steps = if j + 1 == m { per_internode + 1 } else { per_internode };
+        for k in 0..steps {
+            let s = k as f64 / per_internode as f64;
+            let (s2, s3) = (s * s, s * s * s);
+            let c = (2.0 * s3 - 3.0 * s2 + 1.0) * p0
+                + (s3 - 2.0 * s2 + s) * m0
+                + (-2.0 * s3 + 3.0 * s2) * p1
+                + (s3 - s2) * m1;
+            let d = (6.0 * s2 - 6.0 * s) * p0
+                + (3.0 * s2 - 4.0 * s + 1.0) * m0
+                + (-6.0 * s2 + 6.0 * s) * p1
+                + (3.0 * s2 - 2.0 * s) * m1;
+            let fallback = nodes[axis.internodes[j] as usize].direction.as_dvec3();
+            arc += c.distance(prev);
+            prev = c;
+            out.push(Sample {
+                centre: c,
+                tangent: d.try_normalize().unwrap_or(fallback),
+                radius_m: r0 + (r1 - r0) * s,
+                arc_m: arc,
+            });
+        }
+    }
+}
+
+/// Distance from `p` to the segment `a`–`b`, and the segment parameter of the closest point.
+fn segment_distance(p: DVec3, a: DVec3, b: DVec3) -> (f64, f64) {
+    let ab = b - a;
+    let len2 = ab.length_squared();
+    let s = if len2 > 0.0 { ((p - a).dot(ab) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    ((a + ab * s).distance(p), s)
+}
+
+/// Indices of the samples that get rings: the first, the last, and wherever the tube between
+/// kept rings would stray more than `tol` from the curve (centre line or radius).
+fn choose_rings(samples: &[Sample], tol: f64, out: &mut Vec<usize>) {
+    out.clear();
+    out.push(0);
+    let last = samples.len() - 1;
+    let mut a = 0;
+    while a < last {
+        let mut b = a + 1;
+        while b < last && b + 1 - a <= MAX_SAMPLES_PER_RING {
+            let c = b + 1;
+            let fits = (a + 1..c).all(|k| {
+                let (d, s) = segment_distance(samples[k].centre, samples[a].centre, samples[c].centre);
+                let r = samples[a].radius_m + (samples[c].radius_m - samples[a].radius_m) * s;
+                d <= tol && (r - samples[k].radius_m).abs() <= tol
+            });
+            if !fits {
+                break;
+            }
+            b = c;
+        }
+        out.push(b);
+        a = b;
+    }
+}
+
+/// Reusable per-axis buffers.
+#[derive(Default)]
+struct Scratch {
+    samples: Vec<Sample>,
+    rings: Vec<usize>,
+    references: Vec<DVec3>,
+}
+
+/// Sweeps every axis thicker than the cut radius. `axes` must come from
+/// [`super::axes::decompose`] on the same skeleton.
+pub fn build_branches(skeleton: &Skeleton, axes: &[Axis], params: &TubeParams) -> BranchMesh {
+    let mut out = BranchMesh::default();
+    let per = params.samples_per_internode.max(1) as usize;
+    let tol = params.chord_tolerance_m.max(1e-7);
+    // Reference vector at each internode's tip, for the axes that branch from it.
+    let mut tip_reference = vec![Vec3::ZERO; skeleton.internodes.len()];
+    let mut kept = vec![false; axes.len()];
+    let mut scratch = Scratch::default();
+    for (id, axis) in axes.iter().enumerate() {
+        let first = &skeleton.internodes[axis.internodes[0] as usize];
+        let parent_kept = axis.parent_axis.is_none_or(|p| kept[p as usize]);
+        if !parent_kept || !(first.radius_m >= params.cut_radius_m) {
+            out.axes_dropped += 1;
+            continue;
+        }
+        kept[id] = true;
+        out.axes_kept += 1;
+        let r0 = match axis.parent_axis {
+            None => DVec3::X,
+            Some(_) => {
+                let parent = &skeleton.internodes[first.parent as usize];
+                let r = tip_reference[first.parent as usize].as_dvec3();
+                DQuat::from_rotation_arc(parent.direction.as_dvec3(), first.direction.as_dvec3()) * r
+            }
+        };
+        sweep_axis(skeleton, axis, r0, per, tol, params, &mut scratch, &mut tip_reference, &mut out.mesh);
+    }
+    out
+}
+
+#[allow(clippy::too_many_arguments)]
+fn sweep_axis(
+    skeleton: &Skeleton,
+    axis: &Axis,
+    r0: DVec3,
+    per: usize,
+    tol: f32,
+    params: &TubeParams,
+    scratch: &mut Scratch,
+    tip_reference: &mut [Vec3],
+    mesh: &mut CpuMesh,
+) {
+    let Scratch {
+        samples,
+        rings,
+        references,
+    } = scratch;
+    sample_axis(skeleton, axis, per, samples);
+    choose_rings(samples, tol as f64, rings);
+
+    // Frames at the kept rings, then each internode's tip reference for its laterals.
+    references.clear();
+    let mut r = orthonormal_reference(r0, samples[0].tangent);
+    references.push(r);
+    for w in rings.windows(2) {
+        let (a, b) = (&samples[w[0]], &samples[w[1]]);
+        r = double_reflection_step(a.centre, a.tangent, r, b.centre, b.tangent);
+        references.push(r);
+    }
+    let mut ring = 0;
+    for (j, &node) in axis.internodes.iter().enumerate() {
+        let tip_sample = (j + 1) * per;
+        while ring + 1 < rings.len() && rings[ring + 1] <= tip_sample {
+            ring += 1;
+        }
+        let d = skeleton.internodes[node as usize].direction.as_dvec3();
+        tip_reference[node as usize] = orthonormal_reference(references[ring], d).as_vec3();
+    }
+
+    // Seam on the underside: the angle (about the first tangent) at which the ring points down.
+    let t0 = samples[0].tangent;
+    let s0 = t0.cross(references[0]);
+    let down = -DVec3::Y - (-DVec3::Y).dot(t0) * t0;
+    let seam_rad = if down.length_squared() > 1e-6 {
+        down.dot(s0).atan2(down.dot(references[0])) as f32
+    } else {
+        0.0
+    };
+    let base_radius = samples[0].radius_m as f32;
+    let u_tiles = (TAU * base_radius / params.bark_tile_m).round().max(1.0);
+    let v_per_m = u_tiles / (TAU * base_radius);
+
+    let mut prev_ring: Option<(u32, u32)> = None; // (first vertex, sides)
+    let mut sides_cap = params.max_sides;
+    let mut last_kept = 0;
+    for (k, &si) in rings.iter().enumerate() {
+        let s = &samples[si];
+        if !(s.radius_m as f32 >= params.cut_radius_m) {
+            break;
+        }
+        last_kept = k;
+        let radius = s.radius_m as f32;
+        let sides = sides_for(radius, tol, params.min_sides, params.max_sides).min(sides_cap);
+        sides_cap = sides;
+        // Radius slope tilts the normals of a tapering tube.
+        let (ka, kb) = (k.saturating_sub(1), (k + 1).min(rings.len() - 1));
+        let (sa, sb) = (&samples[rings[ka]], &samples[rings[kb]]);
+        let slope = if sb.arc_m > sa.arc_m {
+            ((sb.radius_m - sa.radius_m) / (sb.arc_m - sa.arc_m)) as f32
+        } else {
+            0.0
+        };
+        let t = s.tangent.as_vec3();
+        let rr = references[k].as_vec3();
+        let ss = t.cross(rr);
+        let c = s.centre.as_vec3();
+        let v = s.arc_m as f32 * v_per_m;
+        let first_vertex = mesh.positions.len() as u32;
+        for q in 0..=sides {
+            let theta = seam_rad + TAU * q as f32 / sides as f32;
+            let (sin, cos) = theta.sin_cos();
+            let d = rr * cos + ss * sin;
+            let tangent = rr * -sin + ss * cos;
+            let normal = (d - t * slope).normalize_or(d);
+            mesh.positions.push((c + d * radius).to_array());
+            mesh.normals.push(normal.to_array());
+            // Bitangent toward image-up (decreasing v), as MikkTSpace on (u, 1 − v) gives.
+            mesh.tangents.push([tangent.x, tangent.y, tangent.z, -1.0]);
+            mesh.uvs.push([u_tiles * q as f32 / sides as f32, v]);
+        }
+        if let Some((prev_first, prev_sides)) = prev_ring {
+            zip_rings(mesh, prev_first, prev_sides, first_vertex, sides);
+        }
+        prev_ring = Some((first_vertex, sides));
+    }
+
+    if let (true, Some((first, sides))) = (params.cap_tips, prev_ring) {
+        let s = &samples[rings[last_kept]];
+        let t = s.tangent.as_vec3();
+        let radius = s.radius_m as f32;
+        let tip = s.centre.as_vec3() + t * radius;
+        let tip_index = mesh.positions.len() as u32;
+        let rr = references[last_kept].as_vec3();
+        mesh.positions.push(tip.to_array());
+        mesh.normals.push(t.to_array());
+        mesh.tangents.push([rr.x, rr.y, rr.z, -1.0]);
+        mesh.uvs.push([u_tiles * 0.5, (s.arc_m as f32 + radius) * v_per_m]);
+        for q in 0..sides {
+            push_triangle(mesh, [first + q, first + q + 1, tip_index]);
+        }
+    }
+}
+
+/// Pushes a triangle unless it has zero area in f32 (a ring far thinner than its position's
+/// precision): such a triangle is invisible, and dropping it keeps every mesh sane.
+#[inline]
+fn push_triangle(mesh: &mut CpuMesh, t: [u32; 3]) {
+    let p = |i: u32| Vec3::from(mesh.positions[i as usize]);
+    if has_area(p(t[0]), p(t[1]), p(t[2])) {
+        mesh.indices.extend_from_slice(&t);
+    }
+}
+
+/// Triangulates between ring `a` (lower) and ring `b` (upper), each with `sides + 1` vertices
+/// (the seam column twice), walking both by `u` so unequal side counts leave no crack.
+fn zip_rings(mesh: &mut CpuMesh, a: u32, na: u32, b: u32, nb: u32) {
+    if na == nb {
+        for q in 0..na {
+            push_triangle(mesh, [a + q, a + q + 1, b + q + 1]);
+            push_triangle(mesh, [a + q, b + q + 1, b + q]);
+        }
+        return;
+    }
+    let (mut i, mut l) = (0u32, 0u32);
+    while i < na || l < nb {
+        // Advance the ring whose next vertex comes first in u (compared exactly, in integers).
+        let advance_a = l == nb || (i < na && (i + 1) as u64 * nb as u64 <= (l + 1) as u64 * na as u64);
+        if advance_a {
+            push_triangle(mesh, [a + i, a + i + 1, b + l]);
+            i += 1;
+        } else {
+            push_triangle(mesh, [a + i, b + l + 1, b + l]);
+            l += 1;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sides_follow_the_sagitta() {
+        // r(1 − cos(π/n)) ≤ tol with the fewest n.
+        for (r, tol) in [(0.3f32, 0.002f32), (0.05, 0.001), (0.01, 0.0001)] {
+            let n = sides_for(r, tol, 3, 1000);
+            let sag = |n: u32| r * (1.0 - (std::f32::consts::PI / n as f32).cos());
+            assert!(sag(n) <= tol * 1.0001, "r={r} n={n}");
+            assert!(n == 3 || sag(n - 1) > tol, "r={r} n={n} is not the fewest");
+        }
+        assert_eq!(sides_for(0.001, 0.002, 3, 32), 3);
+        assert_eq!(sides_for(10.0, 1e-6, 3, 32), 32);
+        assert_eq!(sides_for(0.0, 0.002, 4, 32), 4);
+    }
+
+    #[test]
+    fn zipper_covers_both_rings_once() {
+        for (na, nb) in [(8, 5), (5, 8), (3, 3), (32, 3)] {
+            let mut mesh = CpuMesh::default();
+            for (n, y) in [(na, 0.0f32), (nb, 1.0)] {
+                for q in 0..=n {
+                    let th = TAU * q as f32 / n as f32;
+                    mesh.positions.push([th.cos(), y, th.sin()]);
+                }
+            }
+            zip_rings(&mut mesh, 0, na, na + 1, nb);
+            assert_eq!(mesh.indices.len() as u32 / 3, na + nb);
+            // Every edge of each ring is used by exactly one triangle.
+            let mut edges = std::collections::BTreeMap::new();
+            for t in mesh.indices.chunks(3) {
+                for e in 0..3 {
+                    let (x, y) = (t[e], t[(e + 1) % 3]);
+                    *edges.entry((x.min(y), x.max(y))).or_insert(0) += 1;
+                }
+            }
+            for q in 0..na {
+                assert_eq!(edges[&(q, q + 1)], 1);
+            }
+            for q in 0..nb {
+                assert_eq!(edges[&(na + 1 + q, na + 2 + q)], 1);
+            }
+        }
+    }
+}

@@ -1,0 +1,212 @@
+//! Leaves: placed on the metamers growth made, oriented by phyllotaxis, petiole angle and a turn
+//! toward the sky, stored in one seeded shuffled order so that any prefix is a fair sample — the
+//! stochastic-pruning level of detail (Cook et al. 2007).
+
+use glam::{Quat, Vec3};
+
+use super::CpuMesh;
+use crate::model::preset::{LeafOptions, LeafPlacement};
+use crate::model::seed::{Rng, Seed, Stream, hash_draw, mix64, unit_f32};
+use crate::model::skeleton::{NO_NODE, Skeleton};
+
+/// The golden angle (rad): successive leaves of a tip rosette are rolled by it.
+const GOLDEN_ANGLE_RAD: f32 = 2.399_963;
+
+/// One leaf card (a quad), in plant space.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Leaf {
+    /// Centre of the blade (m): the point pruning transitions scale about.
+    pub centre_m: Vec3,
+    /// Unit vector from the petiole end of the blade to its tip.
+    pub length_axis: Vec3,
+    /// Unit vector across the blade (`normal × length_axis`).
+    pub width_axis: Vec3,
+    /// Unit normal of the blade's upper side.
+    pub normal: Vec3,
+    /// Blade length (m).
+    pub length_m: f32,
+    /// Blade width (m).
+    pub width_m: f32,
+}
+
+impl Leaf {
+    /// Blade area of the card (m²).
+    pub fn area_m2(&self) -> f32 {
+        self.length_m * self.width_m
+    }
+}
+
+/// The blade frame for a leaf leaving a twig of direction `twig` toward `side` (unit, ⊥ twig).
+fn orient(twig: Vec3, side: Vec3, options: &LeafOptions, roll_rad: f32) -> (Vec3, Vec3, Vec3) {
+    let (sin_a, cos_a) = options.petiole_angle_rad.sin_cos();
+    let along = (twig * cos_a + side * sin_a).normalize_or(side);
+    // Phyllotactic blade: upper side facing the twig's tip; turned toward the sky by light_bend.
+    let phyllo = (twig - twig.dot(along) * along).normalize_or(along.any_orthonormal_vector());
+    let sky = (Vec3::Y - Vec3::Y.dot(along) * along).normalize_or(phyllo);
+    let normal = phyllo.lerp(sky, options.light_bend).normalize_or(sky);
+    let normal = Quat::from_axis_angle(along, roll_rad) * normal;
+    let normal = (normal - normal.dot(along) * along).normalize_or(sky);
+    (along, normal.cross(along).normalize_or(along.any_orthonormal_vector()), normal)
+}
+
+/// Every leaf of the plant, in the shuffled pruning order (a prefix of any length is a fair
+/// sample: the order is a seeded permutation, independent of position, size or direction).
+pub fn place_leaves(skeleton: &Skeleton, options: &LeafOptions, seed: Seed) -> Vec<Leaf> {
+    let mut leaves = Vec::new();
+    if !options.enabled || skeleton.is_empty() {
+        return leaves;
+    }
+    let nodes = &skeleton.internodes;
+    let last_iteration = nodes.iter().map(|n| n.created_iteration as u32).max().unwrap_or(0);
+    let min_iteration = (last_iteration + 1).saturating_sub(options.max_age_iterations);
+    let mut leaf_id: u64 = 0;
+    let mut push = |node: &crate::model::skeleton::Internode, side: Vec3, id: u64| {
+        let bits = hash_draw(seed, Stream::Leaves, id);
+        let size = 1.0 + options.size_variation * (2.0 * unit_f32(bits) - 1.0);
+        let roll = options.roll_jitter_rad * (2.0 * unit_f32(mix64(bits)) - 1.0);
+        let (along, across, normal) = orient(node.direction, side, options, roll);
+        let length_m = options.length_m * size;
+        let width_m = length_m * options.width_ratio;
+        let start = node.tip_plant_m() + along * options.petiole_length_m;
+        leaves.push(Leaf {
+            centre_m: start + along * (0.5 * length_m),
+            length_axis: along,
+            width_axis: across,
+            normal,
+            length_m,
+            width_m,
+        });
+    };
+    for (i, n) in nodes.iter().enumerate() {
+        let young = n.created_iteration as u32 >= min_iteration && n.radius_m <= options.max_branch_radius_m;
+        let ids = leaf_id..;
+        leaf_id += 256;
+        if !young {
+            continue;
+        }
+        let mut ids = ids;
+        match options.placement {
+            LeafPlacement::PerNode => {
+                let count = options.per_node.max(1);
+                for k in 0..count {
+                    let roll = std::f32::consts::TAU * k as f32 / count as f32;
+                    let side = Quat::from_axis_angle(n.direction, roll) * n.frame_ref;
+                    push(n, side, ids.next().unwrap_or(0));
+                }
+            }
+            LeafPlacement::TipClusters => {
+                if n.main_child != NO_NODE {
+                    continue;
+                }
+                for k in 0..options.cluster_size {
+                    let side = Quat::from_axis_angle(n.direction, GOLDEN_ANGLE_RAD * k as f32) * n.frame_ref;
+                    push(n, side, ids.next().unwrap_or(0));
+                }
+            }
+        }
+        let _ = i;
+    }
+    shuffle(&mut leaves, seed);
+    leaves
+}
+
+/// Fisher–Yates with the seed's leaf-order stream.
+fn shuffle<T>(items: &mut [T], seed: Seed) {
+    let mut rng = Rng::new(seed, Stream::LeafOrder);
+    for i in (1..items.len()).rev() {
+        let j = (rng.next_u64() % (i as u64 + 1)) as usize;
+        items.swap(i, j);
+    }
+}
+
+/// Mean of the leaf centres: the crown centre that outward normals point away from.
+pub fn crown_centre(leaves: &[Leaf]) -> Vec3 {
+    if leaves.is_empty() {
+        return Vec3::ZERO;
+    }
+    let sum: glam::DVec3 = leaves.iter().map(|l| l.centre_m.as_dvec3()).sum();
+    (sum / leaves.len() as f64).as_vec3()
+}
+
+/// Cards for the first `kept` leaves, each side scaled by `side_scale` about its centre.
+///
+/// `outward_normals` bends the shading normals (per vertex) from the blade normal toward the
+/// direction away from `crown_centre`; blades are first flipped to face outward so front face,
+/// winding and normals agree. Winding is counter-clockwise seen from the normal side.
+pub fn leaf_cards(leaves: &[Leaf], kept: usize, side_scale: f32, outward_normals: f32, crown_centre: Vec3) -> CpuMesh {
+    let kept = kept.min(leaves.len());
+    let mut mesh = CpuMesh {
+        positions: Vec::with_capacity(kept * 4),
+        normals: Vec::with_capacity(kept * 4),
+        tangents: Vec::new(),
+        uvs: Vec::with_capacity(kept * 4),
+        indices: Vec::with_capacity(kept * 6),
+    };
+    for leaf in &leaves[..kept] {
+        let out = (leaf.centre_m - crown_centre).normalize_or(Vec3::Y);
+        let (normal, across) = if outward_normals > 0.0 && leaf.normal.dot(out) < 0.0 {
+            (-leaf.normal, -leaf.width_axis)
+        } else {
+            (leaf.normal, leaf.width_axis)
+        };
+        let half_l = leaf.length_axis * (0.5 * leaf.length_m * side_scale);
+        let half_w = across * (0.5 * leaf.width_m * side_scale);
+        let c = leaf.centre_m;
+        // Upper-left of the image is the blade tip's left side: v = 1 at the petiole.
+        let corners = [
+            (c - half_l + half_w, [0.0, 1.0]),
+            (c - half_l - half_w, [1.0, 1.0]),
+            (c + half_l - half_w, [1.0, 0.0]),
+            (c + half_l + half_w, [0.0, 0.0]),
+        ];
+        let base = mesh.positions.len() as u32;
+        for (p, uv) in corners {
+            let bent = normal.lerp((p - crown_centre).normalize_or(out), outward_normals);
+            mesh.positions.push(p.to_array());
+            mesh.normals.push(bent.normalize_or(normal).to_array());
+            mesh.uvs.push(uv);
+        }
+        mesh.indices.extend_from_slice(&[base, base + 1, base + 2, base, base + 2, base + 3]);
+    }
+    mesh
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn blade_frame_is_orthonormal_and_faces_up_with_full_bend() {
+        let mut o = LeafOptions::default();
+        o.light_bend = 1.0;
+        let (along, across, normal) = orient(Vec3::Y, Vec3::X, &o, 0.0);
+        for v in [along, across, normal] {
+            assert!((v.length() - 1.0).abs() < 1e-5);
+        }
+        assert!(along.dot(across).abs() < 1e-5 && along.dot(normal).abs() < 1e-5);
+        assert!(normal.y > 0.5, "{normal}");
+        // Straight down a vertical twig the sky direction is undefined: still finite.
+        let (a, b, c) = orient(-Vec3::Y, Vec3::X, &LeafOptions { petiole_angle_rad: 0.0, ..o }, 0.0);
+        assert!(a.is_finite() && b.is_finite() && c.is_finite());
+    }
+
+    #[test]
+    fn cards_wind_toward_their_normals() {
+        let (along, across, normal) = orient(Vec3::Y, Vec3::X, &LeafOptions::default(), 0.2);
+        let leaf = Leaf {
+            centre_m: Vec3::new(0.3, 1.0, 0.0),
+            length_axis: along,
+            width_axis: across,
+            normal,
+            length_m: 0.1,
+            width_m: 0.05,
+        };
+        let m = leaf_cards(&[leaf], 1, 1.0, 0.0, Vec3::ZERO);
+        assert_eq!(m.sanity_check(), Ok(()));
+        for t in m.indices.chunks(3) {
+            let [a, b, c] = [0, 1, 2].map(|k| Vec3::from(m.positions[t[k] as usize]));
+            assert!((b - a).cross(c - a).normalize().dot(normal) > 0.999);
+        }
+        assert!((m.area_m2() - 0.005).abs() < 1e-7);
+    }
+}

@@ -1,0 +1,74 @@
+//! Meshes built from a skeleton: branch tubes along rotation-minimising frames and shuffled leaf
+//! cards, assembled into a level-of-detail chain ([`plant::PlantMesh`]).
+
+pub mod axes;
+pub mod branches;
+pub mod frames;
+pub mod leaves;
+pub mod plant;
+pub mod sanity;
+
+pub use sanity::MeshError;
+
+/// An indexed triangle mesh in plant space (m), the layout glTF and wgpu take as is.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CpuMesh {
+    /// Vertex positions (m).
+    pub positions: Vec<[f32; 3]>,
+    /// Unit shading normals, one per vertex.
+    pub normals: Vec<[f32; 3]>,
+    /// Tangents (xyz unit, along +u; w = ±1 gives the bitangent `w·(n × t)`); empty when the
+    /// material has no normal map.
+    pub tangents: Vec<[f32; 4]>,
+    /// Texture coordinates; (0, 0) is the image's upper-left corner (glTF, wgpu).
+    pub uvs: Vec<[f32; 2]>,
+    /// Triangle list, counter-clockwise seen from the side the normals face.
+    pub indices: Vec<u32>,
+}
+
+impl CpuMesh {
+    /// Triangle count.
+    pub fn triangle_count(&self) -> usize {
+        self.indices.len() / 3
+    }
+
+    /// Vertex count.
+    pub fn vertex_count(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// Axis-aligned bounds (min, max) of the positions, or `None` when empty.
+    pub fn bounds(&self) -> Option<([f32; 3], [f32; 3])> {
+        let first = *self.positions.first()?;
+        let mut lo = first;
+        let mut hi = first;
+        for p in &self.positions {
+            for k in 0..3 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        Some((lo, hi))
+    }
+
+    /// Total triangle area (m²), summed in f64.
+    pub fn area_m2(&self) -> f64 {
+        self.indices
+            .chunks_exact(3)
+            .map(|t| {
+                let [a, b, c] = [0, 1, 2].map(|k| glam::Vec3::from(self.positions[t[k] as usize]).as_dvec3());
+                0.5 * (b - a).cross(c - a).length()
+            })
+            .sum()
+    }
+
+    /// Appends `other`, offsetting its indices.
+    pub fn append(&mut self, other: &CpuMesh) {
+        let base = self.positions.len() as u32;
+        self.positions.extend_from_slice(&other.positions);
+        self.normals.extend_from_slice(&other.normals);
+        self.tangents.extend_from_slice(&other.tangents);
+        self.uvs.extend_from_slice(&other.uvs);
+        self.indices.extend(other.indices.iter().map(|i| i + base));
+    }
+}

@@ -1,0 +1,138 @@
+//! The whole plant as a level-of-detail chain: per level, bark tubes and pruned leaf cards.
+
+use glam::Vec3;
+use rayon::prelude::*;
+
+use super::CpuMesh;
+use super::axes::decompose;
+use super::branches::{TubeParams, build_branches};
+use super::leaves::{Leaf, crown_centre, leaf_cards, place_leaves};
+use crate::model::lod::{LodLevel, ViewSpec, kept_count, lod_chain};
+use crate::model::preset::Preset;
+use crate::model::seed::Seed;
+use crate::model::skeleton::Skeleton;
+
+/// One level of detail, ready to draw or export.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LodMesh {
+    /// What this level keeps.
+    pub level: LodLevel,
+    /// Branch tubes (with tangents).
+    pub bark: CpuMesh,
+    /// Leaf cards: the first `leaves_kept` leaves of [`PlantMesh::leaves`], each side scaled by
+    /// `leaf_side_scale` about its centre.
+    pub leaves: CpuMesh,
+    /// Leaves kept (a prefix of the pruning order).
+    pub leaves_kept: usize,
+    /// Side scale of every kept leaf (area scale squared) that keeps the total leaf area.
+    pub leaf_side_scale: f32,
+    /// Axes meshed.
+    pub axes_kept: usize,
+    /// Axes left out as thinner than the level's cut radius.
+    pub axes_dropped: usize,
+}
+
+impl LodMesh {
+    /// Bark and leaf triangles.
+    pub fn triangle_count(&self) -> usize {
+        self.bark.triangle_count() + self.leaves.triangle_count()
+    }
+}
+
+/// A meshed plant: the level chain plus every leaf in pruning order (rank = index), for a
+/// renderer that prunes continuously.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlantMesh {
+    /// Levels, finest first.
+    pub lods: Vec<LodMesh>,
+    /// Every leaf, in the shuffled pruning order.
+    pub leaves: Vec<Leaf>,
+    /// Mean leaf centre (m), the point outward normals point away from.
+    pub crown_centre_m: Vec3,
+    /// The plant's larger on-screen extent (m) that level sizes refer to.
+    pub extent_m: f32,
+}
+
+impl PlantMesh {
+    /// Triangles per level, finest first.
+    pub fn triangles_per_lod(&self) -> Vec<usize> {
+        self.lods.iter().map(LodMesh::triangle_count).collect()
+    }
+
+    /// One line per level: what it leaves out against full detail.
+    pub fn left_out(&self) -> Vec<String> {
+        let total = self.leaves.len();
+        self.lods
+            .iter()
+            .map(|l| {
+                if l.level.full_detail {
+                    return format!("LOD{}: full detail", l.level.index);
+                }
+                format!(
+                    "LOD{} (for {:.0} px): {} of {} leaves kept (λ = {:.3}, each {:.2}× larger), {} axes thinner than \
+                     {:.1} mm left out, tolerance {:.1} mm",
+                    l.level.index,
+                    l.level.plant_height_px,
+                    l.leaves_kept,
+                    total,
+                    l.level.kept_fraction,
+                    l.leaf_side_scale,
+                    l.axes_dropped,
+                    2000.0 * l.level.cut_radius_m,
+                    1000.0 * l.level.chord_tolerance_m
+                )
+            })
+            .collect()
+    }
+}
+
+/// Meshes `skeleton` as `preset` says, for `view` (or for every size, when `None`).
+pub fn build_plant_mesh(skeleton: &Skeleton, preset: &Preset, seed: Seed, view: Option<ViewSpec>) -> PlantMesh {
+    let stats = skeleton.stats();
+    let extent_m = stats.height_m.max(stats.crown_width_m);
+    let chain = lod_chain(extent_m, &preset.geometry, &preset.lod, view);
+    let axes = decompose(skeleton);
+    let leaves = place_leaves(skeleton, &preset.leaves, seed);
+    let centre = crown_centre(&leaves);
+    let total_area: f64 = leaves.iter().map(|l| l.area_m2() as f64).sum();
+    let g = &preset.geometry;
+    let lods = chain
+        .par_iter()
+        .map(|level| {
+            let params = TubeParams {
+                chord_tolerance_m: level.chord_tolerance_m,
+                cut_radius_m: level.cut_radius_m,
+                min_sides: g.min_sides,
+                max_sides: g.max_sides,
+                samples_per_internode: g.samples_per_internode,
+                bark_tile_m: g.bark_tile_m,
+                cap_tips: g.cap_tips,
+            };
+            let branches = build_branches(skeleton, &axes, &params);
+            let kept = kept_count(leaves.len(), level.kept_fraction);
+            // Exact area preservation for the prefix actually kept (better than 1/λ for small
+            // prefixes, whose mean leaf size wanders).
+            let kept_area: f64 = leaves[..kept].iter().map(|l| l.area_m2() as f64).sum();
+            let side_scale = if kept_area > 0.0 {
+                (total_area / kept_area).sqrt() as f32
+            } else {
+                1.0
+            };
+            LodMesh {
+                level: *level,
+                bark: branches.mesh,
+                leaves: leaf_cards(&leaves, kept, side_scale, preset.leaves.outward_normals, centre),
+                leaves_kept: kept,
+                leaf_side_scale: side_scale,
+                axes_kept: branches.axes_kept,
+                axes_dropped: branches.axes_dropped,
+            }
+        })
+        .collect();
+    PlantMesh {
+        lods,
+        leaves,
+        crown_centre_m: centre,
+        extent_m,
+    }
+}

@@ -1,0 +1,1 @@
+//! Bark and leaf textures (filled below).
