@@ -35,6 +35,15 @@ pub struct GrowArgs {
     /// Height of each sketch view in pixels (the PNG is twice as wide).
     #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(16..=8192))]
     pub sketch_size: u32,
+    /// Mesh the plant and write it as glTF (.glb, or .gltf with a .bin beside it).
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+    /// Level-of-detail and view flags (used with --out).
+    #[command(flatten)]
+    pub lod: super::export::LodArgs,
+    /// Draw the meshed plant's levels of detail (front views, CPU) to this PNG (needs --out).
+    #[arg(long, value_name = "PNG", requires = "out")]
+    pub mesh_sketch: Option<PathBuf>,
     /// Worker threads, 1–256 (default: all cores). Results are identical for any count.
     #[arg(long, value_parser = clap::value_parser!(u16).range(1..=256))]
     pub threads: Option<u16>,
@@ -70,6 +79,9 @@ pub struct GrowSummary {
     /// Growth details (stop reason, shedding, markers).
     #[serde(flatten)]
     pub report: GrowthReport,
+    /// Mesh and export figures, with --out.
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub export: Option<super::export::ExportSummary>,
 }
 
 /// Loads the preset and applies `--iterations` and `--set`, validating the result. Problems that
@@ -100,14 +112,22 @@ pub fn load_with_overrides(
 
 /// Runs `sylva grow`.
 pub fn run(a: &GrowArgs) -> Result<(), Failure> {
-    let preset = load_with_overrides(&a.preset, a.iterations, &a.overrides)?;
+    let preset = a
+        .lod
+        .apply(&load_with_overrides(&a.preset, a.iterations, &a.overrides)?);
+    let view = a.lod.view()?;
     let seed = Seed(a.seed.unwrap_or(preset.seed));
     let t0 = Instant::now();
-    if let Some(png) = &a.sketch
-        && !png.extension().is_some_and(|e| e.eq_ignore_ascii_case("png"))
-    {
-        let msg = format!("--sketch writes PNG: the file name must end in .png: {}", png.display());
-        return Err(Failure::input(msg));
+    for (flag, png) in [("--sketch", &a.sketch), ("--mesh-sketch", &a.mesh_sketch)] {
+        if let Some(png) = png
+            && !png.extension().is_some_and(|e| e.eq_ignore_ascii_case("png"))
+        {
+            let msg = format!("{flag} writes PNG: the file name must end in .png: {}", png.display());
+            return Err(Failure::input(msg));
+        }
+    }
+    if let Some(out) = &a.out {
+        crate::model::export::Format::from_path(out).map_err(Failure::input)?;
     }
     let grown = with_threads(a.threads, || grow(&preset, seed))?
         .map_err(|e| Failure::input(format!("{e}: {}", a.preset.display())))?;
@@ -127,7 +147,19 @@ pub fn run(a: &GrowArgs) -> Result<(), Failure> {
         grow_secs,
         skeleton_hash: format!("{:016x}", grown.skeleton.hash()),
         report: grown.report.clone(),
+        export: None,
     };
+    let mut summary = summary;
+    if let Some(out) = &a.out {
+        let (plant, export) = with_threads(a.threads, || {
+            super::export::mesh_and_export(&grown.skeleton, &preset, &a.preset, seed, view, out)
+        })??;
+        if let Some(png) = &a.mesh_sketch {
+            let img = super::sketch::draw_mesh(&plant, a.sketch_size);
+            super::sketch::write_png(&img, png).map_err(Failure::input)?;
+        }
+        summary.export = Some(export);
+    }
     if let Some(png) = &a.sketch {
         super::sketch::write_sketch(&grown.skeleton, png, a.sketch_size).map_err(Failure::input)?;
     }
@@ -149,6 +181,15 @@ pub fn run(a: &GrowArgs) -> Result<(), Failure> {
             summary.grow_secs,
             summary.skeleton_hash
         );
+        if let Some(e) = &summary.export {
+            println!(
+                "  wrote {} ({} bytes): {} leaves, triangles per LOD {:?}; meshed in {:.3} s, written in {:.3} s",
+                e.out, e.bytes, e.leaves, e.triangles_per_lod, e.mesh_secs, e.export_secs
+            );
+            for line in &e.left_out {
+                println!("  {line}");
+            }
+        }
         if summary.report.markers_initial > 0 {
             println!(
                 "  markers: {} of {} consumed",

@@ -1,21 +1,19 @@
 //! A quick look at a skeleton without a GPU: front (x–y) and side (z–y) orthographic views drawn
-//! as lines as thick as the branches, written to PNG. For eyeballing presets and tests.
+//! as lines as thick as the branches, written to PNG; and front views of a meshed plant's levels
+//! of detail, rasterised on the CPU. For eyeballing presets and tests before the GPU renderer.
 
 use std::path::Path;
 
-use glam::Vec2;
+use glam::{Vec2, Vec3};
 use image::{Rgb, RgbImage};
 
+use crate::model::mesh::CpuMesh;
+use crate::model::mesh::plant::PlantMesh;
 use crate::model::skeleton::Skeleton;
 
 /// Draws `skel` into a `2·size × size` PNG at `path` (written atomically).
 pub fn write_sketch(skel: &Skeleton, path: &Path, size: u32) -> Result<(), String> {
-    let img = draw(skel, size);
-    let mut bytes = Vec::new();
-    img.write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
-        .map_err(|e| format!("could not encode PNG: {e}"))?;
-    crate::model::atomic_write::write_atomically(path, &bytes)
-        .map_err(|(what, e)| format!("{what} failed: {e}: {}", path.display()))
+    write_png(&draw(skel, size), path)
 }
 
 /// Renders the two views.
@@ -74,4 +72,91 @@ fn line(img: &mut RgbImage, a: Vec2, b: Vec2, r: f32, c: Rgb<u8>) {
             }
         }
     }
+}
+
+/// Front views (x–y) of every level of a meshed plant, side by side, each `size` pixels square:
+/// a z-buffered, flat-shaded look at the real triangles (bark brown, leaf cards green).
+pub fn draw_mesh(plant: &PlantMesh, size: u32) -> RgbImage {
+    let levels = plant.lods.len().max(1) as u32;
+    let mut img = RgbImage::from_pixel(levels * size, size, Rgb([246, 244, 238]));
+    let Some((lo, hi)) = plant.lods.first().and_then(|l| union_bounds(&l.bark, &l.leaves)) else {
+        return img;
+    };
+    let extent = (hi - lo).max_element().max(1e-3);
+    let margin = 0.05 * size as f32;
+    let scale = (size as f32 - 2.0 * margin) / extent;
+    let centre = 0.5 * (lo + hi);
+    let light = Vec3::new(0.4, 1.0, 0.6).normalize();
+    let mut depth = vec![f32::INFINITY; (levels * size * size) as usize];
+    for (k, lod) in plant.lods.iter().enumerate() {
+        let offset = k as f32 * size as f32;
+        let to_px = |p: Vec3| {
+            Vec3::new(
+                offset + 0.5 * size as f32 + (p.x - centre.x) * scale,
+                size as f32 - margin - (p.y - lo.y) * scale,
+                -p.z,
+            )
+        };
+        for (mesh, base) in [
+            (&lod.bark, Vec3::new(0.45, 0.33, 0.24)),
+            (&lod.leaves, Vec3::new(0.30, 0.55, 0.18)),
+        ] {
+            for t in mesh.indices.chunks_exact(3) {
+                let [a, b, c] = [0, 1, 2].map(|i| Vec3::from(mesh.positions[t[i] as usize]));
+                let n = (b - a).cross(c - a).normalize_or_zero();
+                let shade = 0.35 + 0.65 * n.dot(light).abs();
+                let rgb = (base * shade * 255.0).min(Vec3::splat(255.0));
+                let colour = Rgb([rgb.x as u8, rgb.y as u8, rgb.z as u8]);
+                fill_triangle(&mut img, &mut depth, [to_px(a), to_px(b), to_px(c)], colour);
+            }
+        }
+    }
+    img
+}
+
+fn union_bounds(a: &CpuMesh, b: &CpuMesh) -> Option<(Vec3, Vec3)> {
+    let bounds = [a.bounds(), b.bounds()];
+    let mut it = bounds.iter().flatten();
+    let first = it.next()?;
+    let (mut lo, mut hi) = (Vec3::from(first.0), Vec3::from(first.1));
+    for (l, h) in it {
+        lo = lo.min(Vec3::from(*l));
+        hi = hi.max(Vec3::from(*h));
+    }
+    Some((lo, hi))
+}
+
+fn fill_triangle(img: &mut RgbImage, depth: &mut [f32], p: [Vec3; 3], c: Rgb<u8>) {
+    let (w, h) = (img.width() as i64, img.height() as i64);
+    let min = p[0].min(p[1]).min(p[2]);
+    let max = p[0].max(p[1]).max(p[2]);
+    let area = (p[1].x - p[0].x) * (p[2].y - p[0].y) - (p[2].x - p[0].x) * (p[1].y - p[0].y);
+    if area.abs() < 1e-12 {
+        return;
+    }
+    for y in (min.y.floor() as i64).max(0)..=(max.y.ceil() as i64).min(h - 1) {
+        for x in (min.x.floor() as i64).max(0)..=(max.x.ceil() as i64).min(w - 1) {
+            let (px, py) = (x as f32 + 0.5, y as f32 + 0.5);
+            let e = |a: Vec3, b: Vec3| (b.x - a.x) * (py - a.y) - (px - a.x) * (b.y - a.y);
+            let (w0, w1, w2) = (e(p[1], p[2]) / area, e(p[2], p[0]) / area, e(p[0], p[1]) / area);
+            if w0 < 0.0 || w1 < 0.0 || w2 < 0.0 {
+                continue;
+            }
+            let z = w0 * p[0].z + w1 * p[1].z + w2 * p[2].z;
+            let i = (y * w + x) as usize;
+            if z < depth[i] {
+                depth[i] = z;
+                img.put_pixel(x as u32, y as u32, c);
+            }
+        }
+    }
+}
+
+/// Encodes `img` as PNG and writes it atomically to `path`.
+pub fn write_png(img: &RgbImage, path: &Path) -> Result<(), String> {
+    let mut bytes = Vec::new();
+    img.write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
+        .map_err(|e| format!("could not encode PNG: {e}"))?;
+    crate::model::atomic_write::write_atomically(path, &bytes)
+        .map_err(|(what, e)| format!("{what} failed: {e}: {}", path.display()))
 }

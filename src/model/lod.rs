@@ -157,7 +157,10 @@ mod tests {
         assert!(chain[0].kept_fraction < 0.2);
         assert!(chain[0].cut_radius_m > 0.03);
         // A view closer than full detail needs builds full detail.
-        let near = ViewSpec { distance_m: 1.0, ..view };
+        let near = ViewSpec {
+            distance_m: 1.0,
+            ..view
+        };
         assert!(lod_chain(10.0, &GeometryOptions::default(), &lod, Some(near))[0].full_detail);
     }
 

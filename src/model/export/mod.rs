@@ -1,1 +1,137 @@
-//! glTF export.
+//! glTF 2.0 export of a meshed plant: `.glb` (one file) or `.gltf` + `.bin` (textures inside the
+//! `.bin`). Metres, Y up. Files are written to a temporary name and renamed, so a failure never
+//! leaves a partial file or destroys an existing one.
+
+pub mod document;
+pub mod glb;
+
+use std::path::{Path, PathBuf};
+
+use thiserror::Error;
+
+pub use document::{Document, Provenance, build_document};
+pub use glb::to_glb;
+
+use crate::model::atomic_write::write_atomically;
+
+/// GLB files are limited to 4 GiB by their 32-bit length fields.
+const GLB_MAX_BYTES: u64 = u32::MAX as u64;
+
+/// Why an export failed. File paths come last.
+#[derive(Debug, Error)]
+pub enum ExportError {
+    /// The extension is neither `.glb` nor `.gltf`.
+    #[error("export file name must end in .glb or .gltf: {0}")]
+    UnknownFormat(PathBuf),
+    /// The plant is too big for one GLB.
+    #[error("the export is {bytes} bytes, past GLB's 4 GiB limit (write .gltf instead, or use fewer levels): {path}")]
+    TooLarge {
+        /// Size it would have.
+        bytes: u64,
+        /// The file.
+        path: PathBuf,
+    },
+    /// Writing or renaming failed.
+    #[error("{action} failed: {source}: {path}")]
+    Io {
+        /// "write" or "rename".
+        action: &'static str,
+        /// The OS error.
+        source: std::io::Error,
+        /// The file.
+        path: PathBuf,
+    },
+}
+
+/// The two glTF file forms.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// Binary glTF: one self-contained file.
+    Glb,
+    /// JSON glTF plus a `.bin` beside it.
+    Gltf,
+}
+
+impl Format {
+    /// The format a file name asks for.
+    pub fn from_path(path: &Path) -> Result<Self, ExportError> {
+        match path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase)
+            .as_deref()
+        {
+            Some("glb") => Ok(Self::Glb),
+            Some("gltf") => Ok(Self::Gltf),
+            _ => Err(ExportError::UnknownFormat(path.to_path_buf())),
+        }
+    }
+}
+
+/// Writes `doc` to `path` (format from the extension); returns the bytes written.
+///
+/// For `.gltf` the buffer goes to `<stem>.bin` beside it, written first, so the JSON never points
+/// at a missing or stale buffer.
+pub fn write_document(doc: &Document, path: &Path) -> Result<u64, ExportError> {
+    match Format::from_path(path)? {
+        Format::Glb => {
+            let bytes = to_glb(doc);
+            if bytes.len() as u64 > GLB_MAX_BYTES {
+                return Err(ExportError::TooLarge {
+                    bytes: bytes.len() as u64,
+                    path: path.to_path_buf(),
+                });
+            }
+            write_atomically(path, &bytes).map_err(|e| io_error(e, path))?;
+            Ok(bytes.len() as u64)
+        }
+        Format::Gltf => {
+            let bin_path = path.with_extension("bin");
+            let bin_name = bin_path
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            let mut json = doc.json.clone();
+            json["buffers"][0]["uri"] = serde_json::Value::String(uri_escape(&bin_name));
+            let text = serde_json::to_vec_pretty(&json).expect("a serde_json::Value always serialises");
+            write_atomically(&bin_path, &doc.bin).map_err(|e| io_error(e, &bin_path))?;
+            write_atomically(path, &text).map_err(|e| io_error(e, path))?;
+            Ok((text.len() + doc.bin.len()) as u64)
+        }
+    }
+}
+
+fn io_error((action, source): (&'static str, std::io::Error), path: &Path) -> ExportError {
+    ExportError::Io {
+        action,
+        source,
+        path: path.to_path_buf(),
+    }
+}
+
+/// A file name as a relative URI: unreserved characters kept, everything else percent-encoded.
+fn uri_escape(name: &str) -> String {
+    let mut out = String::new();
+    for b in name.bytes() {
+        if b.is_ascii_alphanumeric() || b"-._~".contains(&b) {
+            out.push(b as char);
+        } else {
+            out.push_str(&format!("%{b:02X}"));
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn formats_and_uris() {
+        assert_eq!(Format::from_path(Path::new("a/tree.GLB")).unwrap(), Format::Glb);
+        assert_eq!(Format::from_path(Path::new("tree.gltf")).unwrap(), Format::Gltf);
+        assert!(Format::from_path(Path::new("tree.obj")).is_err());
+        assert!(Format::from_path(Path::new("tree")).is_err());
+        assert_eq!(uri_escape("my tree#1.bin"), "my%20tree%231.bin");
+    }
+}

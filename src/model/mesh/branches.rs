@@ -142,7 +142,11 @@ fn sample_axis(skeleton: &Skeleton, axis: &Axis, per_internode: usize, out: &mut
 fn segment_distance(p: DVec3, a: DVec3, b: DVec3) -> (f64, f64) {
     let ab = b - a;
     let len2 = ab.length_squared();
-    let s = if len2 > 0.0 { ((p - a).dot(ab) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    let s = if len2 > 0.0 {
+        ((p - a).dot(ab) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     ((a + ab * s).distance(p), s)
 }
 
@@ -207,7 +211,17 @@ pub fn build_branches(skeleton: &Skeleton, axes: &[Axis], params: &TubeParams) -
                 DQuat::from_rotation_arc(parent.direction.as_dvec3(), first.direction.as_dvec3()) * r
             }
         };
-        sweep_axis(skeleton, axis, r0, per, tol, params, &mut scratch, &mut tip_reference, &mut out.mesh);
+        sweep_axis(
+            skeleton,
+            axis,
+            r0,
+            per,
+            tol,
+            params,
+            &mut scratch,
+            &mut tip_reference,
+            &mut out.mesh,
+        );
     }
     out
 }

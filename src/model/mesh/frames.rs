@@ -105,7 +105,10 @@ mod tests {
         assert!(err < 5e-7, "double reflection error {err:e} rad (REFERENCE: ~6e-8)");
         let rot = rotation_method(&x, &t, frenet_normal);
         let rot_err = (angle_about(t[64], frenet_normal, rot) - expected).abs();
-        assert!(rot_err > 1e-3 && rot_err < 3e-3, "rotation method error {rot_err:e} (REFERENCE: ~1.8e-3)");
+        assert!(
+            rot_err > 1e-3 && rot_err < 3e-3,
+            "rotation method error {rot_err:e} (REFERENCE: ~1.8e-3)"
+        );
         assert!(err * 1000.0 < rot_err);
     }
 
@@ -144,7 +147,13 @@ mod tests {
     #[test]
     fn duplicate_points_keep_a_proper_frame() {
         let x = [DVec3::ZERO, DVec3::Y, DVec3::Y, DVec3::Y, DVec3::new(1.0, 2.0, 0.0)];
-        let t = [DVec3::Y, DVec3::Y, DVec3::new(1.0, 1.0, 0.0).normalize(), DVec3::X, DVec3::X];
+        let t = [
+            DVec3::Y,
+            DVec3::Y,
+            DVec3::new(1.0, 1.0, 0.0).normalize(),
+            DVec3::X,
+            DVec3::X,
+        ];
         let r = transport(&x, &t, DVec3::Z);
         for (ri, ti) in r.iter().zip(t) {
             assert!((ri.length() - 1.0).abs() < 1e-12 && ri.dot(ti).abs() < 1e-12);

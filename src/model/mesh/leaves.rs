@@ -46,7 +46,11 @@ fn orient(twig: Vec3, side: Vec3, options: &LeafOptions, roll_rad: f32) -> (Vec3
     let normal = phyllo.lerp(sky, options.light_bend).normalize_or(sky);
     let normal = Quat::from_axis_angle(along, roll_rad) * normal;
     let normal = (normal - normal.dot(along) * along).normalize_or(sky);
-    (along, normal.cross(along).normalize_or(along.any_orthonormal_vector()), normal)
+    (
+        along,
+        normal.cross(along).normalize_or(along.any_orthonormal_vector()),
+        normal,
+    )
 }
 
 /// Every leaf of the plant, in the shuffled pruning order (a prefix of any length is a fair
@@ -166,7 +170,8 @@ pub fn leaf_cards(leaves: &[Leaf], kept: usize, side_scale: f32, outward_normals
             mesh.normals.push(bent.normalize_or(normal).to_array());
             mesh.uvs.push(uv);
         }
-        mesh.indices.extend_from_slice(&[base, base + 1, base + 2, base, base + 2, base + 3]);
+        mesh.indices
+            .extend_from_slice(&[base, base + 1, base + 2, base, base + 2, base + 3]);
     }
     mesh
 }
@@ -186,7 +191,15 @@ mod tests {
         assert!(along.dot(across).abs() < 1e-5 && along.dot(normal).abs() < 1e-5);
         assert!(normal.y > 0.5, "{normal}");
         // Straight down a vertical twig the sky direction is undefined: still finite.
-        let (a, b, c) = orient(-Vec3::Y, Vec3::X, &LeafOptions { petiole_angle_rad: 0.0, ..o }, 0.0);
+        let (a, b, c) = orient(
+            -Vec3::Y,
+            Vec3::X,
+            &LeafOptions {
+                petiole_angle_rad: 0.0,
+                ..o
+            },
+            0.0,
+        );
         assert!(a.is_finite() && b.is_finite() && c.is_finite());
     }
 

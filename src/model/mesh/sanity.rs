@@ -171,7 +171,10 @@ mod tests {
         assert_eq!(triangle().sanity_check(), Ok(()));
         let mut m = triangle();
         m.indices[2] = 3;
-        assert!(matches!(m.sanity_check(), Err(MeshError::IndexOutOfRange { index: 3, .. })));
+        assert!(matches!(
+            m.sanity_check(),
+            Err(MeshError::IndexOutOfRange { index: 3, .. })
+        ));
         let mut m = triangle();
         m.indices[2] = 1;
         assert_eq!(m.sanity_check(), Err(MeshError::ZeroArea(0)));
@@ -186,7 +189,10 @@ mod tests {
         assert!(matches!(m.sanity_check(), Err(MeshError::NotFinite { vertex: 0, .. })));
         let mut m = triangle();
         m.tangents[2][3] = 0.5;
-        assert!(matches!(m.sanity_check(), Err(MeshError::TangentSign { vertex: 2, .. })));
+        assert!(matches!(
+            m.sanity_check(),
+            Err(MeshError::TangentSign { vertex: 2, .. })
+        ));
         let mut m = triangle();
         m.uvs.pop();
         assert!(matches!(m.sanity_check(), Err(MeshError::AttributeLength { .. })));

@@ -196,7 +196,12 @@ pub fn validate(p: &Preset) -> Vec<FieldProblem> {
             expected: format!("at least geometry.min_sides = {}", g.min_sides),
         });
     }
-    c.range64("geometry.samples_per_internode", g.samples_per_internode as f64, 1.0, 16.0);
+    c.range64(
+        "geometry.samples_per_internode",
+        g.samples_per_internode as f64,
+        1.0,
+        16.0,
+    );
     c.range("geometry.bark_tile_m", g.bark_tile_m, 1e-3, 100.0);
     c.range("geometry.min_radius_m", g.min_radius_m, 0.0, 10.0);
 
@@ -217,7 +222,12 @@ pub fn validate(p: &Preset) -> Vec<FieldProblem> {
     c.range("leaves.transmission", l.transmission, 0.0, 1.0);
     for k in 0..3 {
         c.range(&format!("leaves.colour[{k}]"), l.colour[k], 0.0, 1.0);
-        c.range(&format!("leaves.transmission_colour[{k}]"), l.transmission_colour[k], 0.0, 1.0);
+        c.range(
+            &format!("leaves.transmission_colour[{k}]"),
+            l.transmission_colour[k],
+            0.0,
+            1.0,
+        );
     }
 
     let o = &p.lod;
@@ -227,7 +237,12 @@ pub fn validate(p: &Preset) -> Vec<FieldProblem> {
     c.range("lod.tolerance_px", o.tolerance_px, 0.01, 100.0);
     c.range("lod.twig_cut_px", o.twig_cut_px, 0.0, 100.0);
     c.range("lod.min_kept_fraction", o.min_kept_fraction, 0.001, 1.0);
-    c.range("lod.reference_screen_height_px", o.reference_screen_height_px, 1.0, 100_000.0);
+    c.range(
+        "lod.reference_screen_height_px",
+        o.reference_screen_height_px,
+        1.0,
+        100_000.0,
+    );
 
     if let Some(v) = &p.volume {
         let lim = 1e5;

@@ -1,0 +1,126 @@
+//! Meshing and export shared by `sylva grow --out` and `sylva batch`: the view and LOD flags,
+//! and one function from skeleton to file with timings.
+
+use std::path::Path;
+use std::time::Instant;
+
+use clap::Args;
+use serde::Serialize;
+
+use super::Failure;
+use crate::model::export::{Provenance, build_document, write_document};
+use crate::model::lod::ViewSpec;
+use crate::model::mesh::plant::{PlantMesh, build_plant_mesh};
+use crate::model::preset::Preset;
+use crate::model::seed::Seed;
+use crate::model::skeleton::Skeleton;
+
+/// Level-of-detail and "model only what a scene requires" flags.
+#[derive(Clone, Debug, Default, Args)]
+pub struct LodArgs {
+    /// Levels of detail in the export, 1–8 (default: the preset's lod.levels).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=8))]
+    pub lods: Option<u32>,
+    /// Closest distance (m) the plant will be seen from: detail that would not show there is left
+    /// out. Needs --screen-height-px.
+    #[arg(long, value_name = "M", requires = "screen_height_px")]
+    pub view_distance: Option<f32>,
+    /// Screen (image) height in pixels for --view-distance.
+    #[arg(long, value_name = "PX", requires = "view_distance")]
+    pub screen_height_px: Option<f32>,
+    /// Vertical field of view in degrees for --view-distance.
+    #[arg(long, value_name = "DEG", default_value_t = 45.0)]
+    pub fov_deg: f32,
+}
+
+impl LodArgs {
+    /// The view, checked, if one was given.
+    pub fn view(&self) -> Result<Option<ViewSpec>, Failure> {
+        let (Some(d), Some(px)) = (self.view_distance, self.screen_height_px) else {
+            return Ok(None);
+        };
+        if !(d > 0.0 && d <= 1e7) {
+            return Err(Failure::input(format!(
+                "--view-distance = {d}: expected greater than 0, at most 1e7 m"
+            )));
+        }
+        if !(px >= 1.0 && px <= 100_000.0) {
+            return Err(Failure::input(format!(
+                "--screen-height-px = {px}: expected 1 to 100000"
+            )));
+        }
+        if !(self.fov_deg > 0.1 && self.fov_deg < 179.0) {
+            return Err(Failure::input(format!(
+                "--fov-deg = {}: expected 0.1 to 179",
+                self.fov_deg
+            )));
+        }
+        Ok(Some(ViewSpec {
+            distance_m: d,
+            screen_height_px: px,
+            fov_y_rad: self.fov_deg.to_radians(),
+        }))
+    }
+
+    /// `preset` with `--lods` applied.
+    pub fn apply(&self, preset: &Preset) -> Preset {
+        let mut p = preset.clone();
+        if let Some(n) = self.lods {
+            p.lod.levels = n;
+        }
+        p
+    }
+}
+
+/// What meshing and writing produced.
+#[derive(Clone, Debug, Serialize)]
+pub struct ExportSummary {
+    /// Output file.
+    pub out: String,
+    /// Triangles per level, finest first.
+    pub triangles_per_lod: Vec<usize>,
+    /// Leaves on the plant (the finest level may keep fewer when a view is given).
+    pub leaves: usize,
+    /// What each level leaves out against full detail.
+    pub left_out: Vec<String>,
+    /// Meshing time (s).
+    pub mesh_secs: f64,
+    /// Document building and writing time (s).
+    pub export_secs: f64,
+    /// Bytes written.
+    pub bytes: u64,
+}
+
+/// Meshes `skeleton` and writes it to `out` (.glb or .gltf).
+pub fn mesh_and_export(
+    skeleton: &Skeleton,
+    preset: &Preset,
+    preset_file: &Path,
+    seed: Seed,
+    view: Option<ViewSpec>,
+    out: &Path,
+) -> Result<(PlantMesh, ExportSummary), Failure> {
+    crate::model::export::Format::from_path(out).map_err(Failure::input)?;
+    let t0 = Instant::now();
+    let plant = build_plant_mesh(skeleton, preset, seed, view);
+    let mesh_secs = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let provenance = Provenance {
+        preset_name: preset.name.clone(),
+        preset_file: preset_file.display().to_string(),
+        seed: seed.0,
+    };
+    let doc = build_document(&plant, &preset.leaves, &provenance);
+    let bytes = write_document(&doc, out).map_err(Failure::other)?;
+    let export_secs = t1.elapsed().as_secs_f64();
+    let summary = ExportSummary {
+        out: out.display().to_string(),
+        triangles_per_lod: plant.triangles_per_lod(),
+        leaves: plant.leaves.len(),
+        left_out: plant.left_out(),
+        mesh_secs,
+        export_secs,
+        bytes,
+    };
+    Ok((plant, summary))
+}

@@ -1,0 +1,237 @@
+//! The glTF 2.0 document for a meshed plant: JSON plus one binary buffer.
+//!
+//! Layout: per level, bark (POSITION, NORMAL, TANGENT, TEXCOORD_0, indices) and leaves
+//! (POSITION, NORMAL, TEXCOORD_0, indices), then the three PNG textures. Every view starts on a
+//! 4-byte boundary. The top level's node is the only one in the scene; it names the coarser
+//! levels' nodes in `MSFT_lod.ids` and carries switch hints in `extras.MSFT_screencoverage`
+//! (fraction of the screen height; one value per level, the last 0 = never culled).
+
+use serde_json::{Value, json};
+
+use crate::model::mesh::CpuMesh;
+use crate::model::mesh::plant::PlantMesh;
+use crate::model::preset::LeafOptions;
+use crate::model::textures::{BARK_ALBEDO_PNG, BARK_NORMAL_PNG, LEAF_ALBEDO_PNG};
+
+/// glTF `ARRAY_BUFFER` and `ELEMENT_ARRAY_BUFFER` buffer-view targets.
+const ARRAY_BUFFER: u32 = 34962;
+const ELEMENT_ARRAY_BUFFER: u32 = 34963;
+/// Component types.
+const FLOAT: u32 = 5126;
+const UNSIGNED_INT: u32 = 5125;
+/// Sampler filters and wraps.
+const LINEAR: u32 = 9729;
+const LINEAR_MIPMAP_LINEAR: u32 = 9987;
+const REPEAT: u32 = 10497;
+const CLAMP_TO_EDGE: u32 = 33071;
+
+/// Where a plant came from, written to `asset.extras`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Provenance {
+    /// Preset name.
+    pub preset_name: String,
+    /// Preset file as given (may be empty).
+    pub preset_file: String,
+    /// Seed.
+    pub seed: u64,
+}
+
+/// A glTF document: its JSON and its binary buffer (the GLB BIN chunk or the .bin file).
+pub struct Document {
+    /// The JSON root.
+    pub json: Value,
+    /// The buffer's bytes (length a multiple of 4).
+    pub bin: Vec<u8>,
+}
+
+/// Accumulates buffer views and accessors over one binary buffer.
+struct Builder {
+    bin: Vec<u8>,
+    views: Vec<Value>,
+    accessors: Vec<Value>,
+}
+
+impl Builder {
+    fn view(&mut self, bytes: &[u8], target: Option<u32>, stride: Option<usize>) -> usize {
+        while self.bin.len() % 4 != 0 {
+            self.bin.push(0);
+        }
+        let mut v = json!({ "buffer": 0, "byteOffset": self.bin.len(), "byteLength": bytes.len() });
+        if let Some(t) = target {
+            v["target"] = json!(t);
+        }
+        if let Some(s) = stride {
+            v["byteStride"] = json!(s);
+        }
+        self.bin.extend_from_slice(bytes);
+        self.views.push(v);
+        self.views.len() - 1
+    }
+
+    /// A float vector accessor (`N` components); `bounds` adds min/max (POSITION needs them).
+    fn floats<const N: usize>(&mut self, data: &[[f32; N]], kind: &str, bounds: bool) -> usize {
+        let mut bytes = Vec::with_capacity(data.len() * N * 4);
+        for v in data {
+            for x in v {
+                bytes.extend_from_slice(&x.to_le_bytes());
+            }
+        }
+        let view = self.view(&bytes, Some(ARRAY_BUFFER), None);
+        let mut a = json!({ "bufferView": view, "componentType": FLOAT, "count": data.len(), "type": kind });
+        if bounds && !data.is_empty() {
+            let mut lo = data[0];
+            let mut hi = data[0];
+            for v in data {
+                for k in 0..N {
+                    lo[k] = lo[k].min(v[k]);
+                    hi[k] = hi[k].max(v[k]);
+                }
+            }
+            a["min"] = json!(lo.to_vec());
+            a["max"] = json!(hi.to_vec());
+        }
+        self.accessors.push(a);
+        self.accessors.len() - 1
+    }
+
+    fn indices(&mut self, data: &[u32]) -> usize {
+        let mut bytes = Vec::with_capacity(data.len() * 4);
+        for i in data {
+            bytes.extend_from_slice(&i.to_le_bytes());
+        }
+        let view = self.view(&bytes, Some(ELEMENT_ARRAY_BUFFER), None);
+        self.accessors.push(json!({
+            "bufferView": view, "componentType": UNSIGNED_INT, "count": data.len(), "type": "SCALAR"
+        }));
+        self.accessors.len() - 1
+    }
+
+    /// A primitive for `mesh` with `material`, or `None` for an empty mesh.
+    fn primitive(&mut self, mesh: &CpuMesh, material: usize) -> Option<Value> {
+        if mesh.indices.is_empty() {
+            return None;
+        }
+        let mut attributes = json!({
+            "POSITION": self.floats(&mesh.positions, "VEC3", true),
+            "NORMAL": self.floats(&mesh.normals, "VEC3", false),
+        });
+        if !mesh.tangents.is_empty() {
+            attributes["TANGENT"] = json!(self.floats(&mesh.tangents, "VEC4", false));
+        }
+        attributes["TEXCOORD_0"] = json!(self.floats(&mesh.uvs, "VEC2", false));
+        Some(
+            json!({ "attributes": attributes, "indices": self.indices(&mesh.indices), "material": material, "mode": 4 }),
+        )
+    }
+}
+
+/// Builds the document for `plant`.
+pub fn build_document(plant: &PlantMesh, leaves: &LeafOptions, provenance: &Provenance) -> Document {
+    let mut b = Builder {
+        bin: Vec::new(),
+        views: Vec::new(),
+        accessors: Vec::new(),
+    };
+    const BARK: usize = 0;
+    const LEAF: usize = 1;
+    let mut meshes = Vec::new();
+    let mut nodes = Vec::new();
+    for lod in &plant.lods {
+        let primitives: Vec<Value> = [b.primitive(&lod.bark, BARK), b.primitive(&lod.leaves, LEAF)]
+            .into_iter()
+            .flatten()
+            .collect();
+        let name = format!("{}_LOD{}", provenance.preset_name, lod.level.index);
+        let mut node = json!({ "name": name });
+        if !primitives.is_empty() {
+            meshes.push(json!({ "name": name, "primitives": primitives }));
+            node["mesh"] = json!(meshes.len() - 1);
+        }
+        nodes.push(node);
+    }
+    let images: Vec<Value> = [
+        ("bark_albedo", BARK_ALBEDO_PNG),
+        ("bark_normal", BARK_NORMAL_PNG),
+        ("leaf_albedo", LEAF_ALBEDO_PNG),
+    ]
+    .iter()
+    .map(|(name, png)| json!({ "name": name, "bufferView": b.view(png, None, None), "mimeType": "image/png" }))
+    .collect();
+    while b.bin.len() % 4 != 0 {
+        b.bin.push(0);
+    }
+    if nodes.len() > 1 {
+        let ids: Vec<usize> = (1..nodes.len()).collect();
+        let coverage: Vec<f32> = plant.lods.iter().map(|l| l.level.screen_coverage).collect();
+        nodes[0]["extensions"] = json!({ "MSFT_lod": { "ids": ids } });
+        nodes[0]["extras"] = json!({ "MSFT_screencoverage": coverage });
+    }
+    let mut used = vec!["KHR_materials_diffuse_transmission"];
+    if nodes.len() > 1 {
+        used.push("MSFT_lod");
+    }
+    let [r, g, bl] = leaves.colour;
+    let json = json!({
+        "asset": {
+            "version": "2.0",
+            "generator": format!("Sylva {}", env!("CARGO_PKG_VERSION")),
+            "extras": {
+                "preset": provenance.preset_name,
+                "preset_file": provenance.preset_file,
+                "seed": provenance.seed,
+                "sylva_version": env!("CARGO_PKG_VERSION"),
+                "units": "metres, Y up",
+                "lod_screen_coverage": "MSFT_screencoverage values are fractions of the screen height",
+                "leaf_order": "leaf quads are stored in a shuffled order; any prefix is a fair sample",
+            }
+        },
+        "extensionsUsed": used,
+        "scene": 0,
+        "scenes": [{ "name": provenance.preset_name, "nodes": [0] }],
+        "nodes": nodes,
+        "meshes": meshes,
+        "materials": [
+            {
+                "name": "bark",
+                "pbrMetallicRoughness": {
+                    "baseColorTexture": { "index": 0 },
+                    "metallicFactor": 0.0,
+                    "roughnessFactor": 0.9
+                },
+                "normalTexture": { "index": 1 }
+            },
+            {
+                "name": "leaf",
+                "pbrMetallicRoughness": {
+                    "baseColorTexture": { "index": 2 },
+                    "baseColorFactor": [r, g, bl, 1.0],
+                    "metallicFactor": 0.0,
+                    "roughnessFactor": 0.6
+                },
+                "alphaMode": "MASK",
+                "alphaCutoff": leaves.alpha_cutoff,
+                "doubleSided": true,
+                "extensions": {
+                    "KHR_materials_diffuse_transmission": {
+                        "diffuseTransmissionFactor": leaves.transmission,
+                        "diffuseTransmissionColorFactor": leaves.transmission_colour
+                    }
+                }
+            }
+        ],
+        "textures": [
+            { "name": "bark_albedo", "source": 0, "sampler": 0 },
+            { "name": "bark_normal", "source": 1, "sampler": 0 },
+            { "name": "leaf_albedo", "source": 2, "sampler": 1 }
+        ],
+        "samplers": [
+            { "magFilter": LINEAR, "minFilter": LINEAR_MIPMAP_LINEAR, "wrapS": REPEAT, "wrapT": REPEAT },
+            { "magFilter": LINEAR, "minFilter": LINEAR_MIPMAP_LINEAR, "wrapS": CLAMP_TO_EDGE, "wrapT": CLAMP_TO_EDGE }
+        ],
+        "images": images,
+        "bufferViews": b.views,
+        "accessors": b.accessors,
+        "buffers": [{ "byteLength": b.bin.len() }],
+    });
+    Document { json, bin: b.bin }
+}
