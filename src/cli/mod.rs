@@ -1,6 +1,7 @@
-//! The command line: `sylva grow`, `sylva check`, `sylva bench`. Each command is a plain struct
+//! The command line: `sylva grow`, `sylva batch`, `sylva check`, `sylva bench`. Each command is a plain struct
 //! parsed once; errors carry an exit code (2 for bad input) and a one-line message.
 
+pub mod batch;
 pub mod bench;
 pub mod check;
 pub mod export;
@@ -25,6 +26,8 @@ pub enum Command {
     Grow(grow::GrowArgs),
     /// Validate presets and report every problem.
     Check(check::CheckArgs),
+    /// Grow, mesh and export every preset × seed in parallel.
+    Batch(batch::BatchArgs),
     /// Measure growth speed and memory for both environments.
     Bench(bench::BenchArgs),
 }
@@ -61,6 +64,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
         Command::Grow(a) => grow::run(&a),
         Command::Check(a) => check::run(&a),
+        Command::Batch(a) => batch::run(&a),
         Command::Bench(a) => bench::run(&a),
     }
 }
