@@ -50,6 +50,20 @@ pub struct BranchMesh {
     pub axes_kept: usize,
     /// Axes left out because they are thinner than the cut radius.
     pub axes_dropped: usize,
+    /// Every ring's vertices, in mesh order (for seam and crack checks).
+    pub rings: Vec<RingSpan>,
+}
+
+/// Where one ring's vertices sit in the mesh: `sides + 1` of them, the last repeating the first
+/// position with `u` one whole tile count further (the seam).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RingSpan {
+    /// Index of the ring's first vertex.
+    pub first_vertex: u32,
+    /// Sides of the ring.
+    pub sides: u32,
+    /// True for an axis's first ring (the open end inside its parent).
+    pub starts_axis: bool,
 }
 
 /// Sides per ring for radius `radius_m` at tolerance `tol_m`: the fewest with sagitta ≤ tol.
@@ -221,6 +235,7 @@ pub fn build_branches(skeleton: &Skeleton, axes: &[Axis], params: &TubeParams) -
             &mut scratch,
             &mut tip_reference,
             &mut out.mesh,
+            &mut out.rings,
         );
     }
     out
@@ -237,6 +252,7 @@ fn sweep_axis(
     scratch: &mut Scratch,
     tip_reference: &mut [Vec3],
     mesh: &mut CpuMesh,
+    ring_spans: &mut Vec<RingSpan>,
 ) {
     let Scratch {
         samples,
@@ -319,6 +335,11 @@ fn sweep_axis(
         if let Some((prev_first, prev_sides)) = prev_ring {
             zip_rings(mesh, prev_first, prev_sides, first_vertex, sides);
         }
+        ring_spans.push(RingSpan {
+            first_vertex,
+            sides,
+            starts_axis: prev_ring.is_none(),
+        });
         prev_ring = Some((first_vertex, sides));
     }
 

@@ -1,0 +1,307 @@
+//! Meshes of every preset: sane at every level, tubes without cracks and with closed seams,
+//! leaf area kept by pruning, an unbiased pruning order, MikkTSpace-compatible tangents.
+
+mod support;
+
+use std::collections::HashMap;
+
+use glam::Vec3;
+use sylva::model::lod::ViewSpec;
+use sylva::model::mesh::CpuMesh;
+use sylva::model::mesh::axes::decompose;
+use sylva::model::mesh::branches::{TubeParams, build_branches};
+use sylva::model::mesh::plant::{PlantMesh, build_plant_mesh};
+use sylva::model::preset::Preset;
+use sylva::model::seed::Seed;
+use support::{all_presets, grown, preset, small_preset};
+
+fn mesh_of(p: &Preset, seed: u64, view: Option<ViewSpec>) -> PlantMesh {
+    build_plant_mesh(&grown(p, seed).skeleton, p, Seed(seed), view)
+}
+
+fn params(p: &Preset) -> TubeParams {
+    TubeParams {
+        chord_tolerance_m: p.geometry.chord_tolerance_m,
+        cut_radius_m: 0.0,
+        min_sides: p.geometry.min_sides,
+        max_sides: p.geometry.max_sides,
+        samples_per_internode: p.geometry.samples_per_internode,
+        bark_tile_m: p.geometry.bark_tile_m,
+        cap_tips: true,
+    }
+}
+
+#[test]
+fn every_preset_and_level_is_sane() {
+    for (path, p) in all_presets() {
+        let plant = mesh_of(&p, p.seed, None);
+        assert_eq!(plant.lods.len(), p.lod.levels as usize);
+        for lod in &plant.lods {
+            let ctx = format!("{} LOD{}", path.display(), lod.level.index);
+            lod.bark.sanity_check().unwrap_or_else(|e| panic!("{ctx} bark: {e}"));
+            lod.leaves.sanity_check().unwrap_or_else(|e| panic!("{ctx} leaves: {e}"));
+            assert!(lod.bark.triangle_count() > 0, "{ctx}: no bark");
+            assert_eq!(lod.leaves.triangle_count(), 2 * lod.leaves_kept, "{ctx}");
+        }
+        let tris = plant.triangles_per_lod();
+        assert!(tris.windows(2).all(|w| w[1] <= w[0]), "{}: {tris:?}", path.display());
+        assert!(tris[tris.len() - 1] * 4 < tris[0], "{}: coarsest level barely smaller: {tris:?}", path.display());
+    }
+}
+
+/// Boundary edges of the welded bark mesh (seam duplicates mapped to the ring's first vertex).
+fn open_edges(mesh: &CpuMesh, rings: &[sylva::model::mesh::branches::RingSpan]) -> usize {
+    let mut weld: Vec<u32> = (0..mesh.vertex_count() as u32).collect();
+    for r in rings {
+        weld[(r.first_vertex + r.sides) as usize] = r.first_vertex;
+    }
+    let mut edges: HashMap<(u32, u32), i32> = HashMap::new();
+    for t in mesh.indices.chunks(3) {
+        for e in 0..3 {
+            let (a, b) = (weld[t[e] as usize], weld[t[(e + 1) % 3] as usize]);
+            *edges.entry((a.min(b), a.max(b))).or_default() += 1;
+        }
+    }
+    assert!(edges.values().all(|&k| k <= 2), "an edge shared by more than two triangles");
+    edges.values().filter(|&&k| k == 1).count()
+}
+
+#[test]
+fn tubes_have_no_cracks_and_closed_seams() {
+    for stem in ["oak", "weeping", "topiary"] {
+        let p = preset(stem);
+        let skel = grown(&p, p.seed).skeleton;
+        let axes = decompose(&skel);
+        let branches = build_branches(&skel, &axes, &params(&p));
+        let m = &branches.mesh;
+        for r in &branches.rings {
+            let (a, b) = (r.first_vertex as usize, (r.first_vertex + r.sides) as usize);
+            let gap = Vec3::from(m.positions[a]).distance(Vec3::from(m.positions[b]));
+            assert!(gap < 1e-5 * (1.0 + Vec3::from(m.positions[a]).length()), "{stem}: seam gap {gap}");
+            assert!(Vec3::from(m.normals[a]).dot(Vec3::from(m.normals[b])) > 0.9999);
+            let du = m.uvs[b][0] - m.uvs[a][0];
+            assert!(du >= 1.0 && du.fract() == 0.0, "{stem}: seam u jumps by {du}, not whole tiles");
+            assert_eq!(m.uvs[a][1], m.uvs[b][1]);
+        }
+        // With tips capped, the only open edges are the first rings of the axes (inside parents).
+        let expected: u32 = branches.rings.iter().filter(|r| r.starts_axis).map(|r| r.sides).sum();
+        assert_eq!(open_edges(m, &branches.rings), expected as usize, "{stem}: a crack along a tube");
+    }
+}
+
+#[test]
+fn seams_sit_on_the_underside() {
+    let p = preset("oak");
+    let skel = grown(&p, p.seed).skeleton;
+    let axes = decompose(&skel);
+    let branches = build_branches(&skel, &axes, &params(&p));
+    let m = &branches.mesh;
+    // The first ring of every clearly sloping axis has its seam vertex pointing down.
+    let mut checked = 0;
+    for r in branches.rings.iter().filter(|r| r.starts_axis) {
+        let n = Vec3::from(m.normals[r.first_vertex as usize]);
+        let ring_normals: Vec<Vec3> = (0..r.sides).map(|q| Vec3::from(m.normals[(r.first_vertex + q) as usize])).collect();
+        let lowest = ring_normals.iter().map(|v| v.y).fold(f32::INFINITY, f32::min);
+        let spread = ring_normals.iter().map(|v| v.y).fold(f32::NEG_INFINITY, f32::max) - lowest;
+        if spread > 0.5 {
+            checked += 1;
+            assert!(n.y <= lowest + 1e-4, "seam normal {n} is not the ring's lowest ({lowest})");
+        }
+    }
+    assert!(checked > 100, "only {checked} sloping axes");
+}
+
+#[test]
+fn pruned_levels_keep_the_leaf_area() {
+    for (path, p) in all_presets() {
+        let plant = mesh_of(&p, p.seed, None);
+        let full = plant.lods[0].leaves.area_m2();
+        assert!(full > 0.0, "{}: no leaves", path.display());
+        for lod in &plant.lods[1..] {
+            let a = lod.leaves.area_m2();
+            assert!(lod.leaves_kept < plant.leaves.len());
+            assert!(
+                (a / full - 1.0).abs() < 0.02,
+                "{} LOD{}: leaf area {a:.3} m² vs full {full:.3} m²",
+                path.display(),
+                lod.level.index
+            );
+        }
+    }
+}
+
+/// Pearson correlation.
+fn correlation(x: &[f64], y: &[f64]) -> f64 {
+    let n = x.len() as f64;
+    let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+    let cov: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let vx: f64 = x.iter().map(|a| (a - mx).powi(2)).sum();
+    let vy: f64 = y.iter().map(|b| (b - my).powi(2)).sum();
+    cov / (vx * vy).sqrt()
+}
+
+#[test]
+fn pruning_order_does_not_follow_position_size_or_direction() {
+    let p = preset("oak");
+    let plant = mesh_of(&p, p.seed, None);
+    let n = plant.leaves.len();
+    assert!(n > 10_000, "{n} leaves");
+    let rank: Vec<f64> = (0..n).map(|i| i as f64).collect();
+    let measures: [(&str, Vec<f64>); 5] = [
+        ("height", plant.leaves.iter().map(|l| l.centre_m.y as f64).collect()),
+        ("x", plant.leaves.iter().map(|l| l.centre_m.x as f64).collect()),
+        ("distance from the crown centre", plant.leaves.iter().map(|l| (l.centre_m - plant.crown_centre_m).length() as f64).collect()),
+        ("size", plant.leaves.iter().map(|l| l.length_m as f64).collect()),
+        ("normal y", plant.leaves.iter().map(|l| l.normal.y as f64).collect()),
+    ];
+    // 1/√n ≈ 0.007: 0.04 is over five standard deviations.
+    for (what, v) in measures {
+        let r = correlation(&rank, &v);
+        assert!(r.abs() < 0.04, "rank correlates with {what}: r = {r}");
+    }
+    // And a prefix covers the crown like the whole does: its bounds reach 90 % of the full extent.
+    let extent = |ls: &[sylva::model::mesh::leaves::Leaf]| {
+        let (lo, hi) = ls.iter().fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), l| (lo.min(l.centre_m), hi.max(l.centre_m)));
+        hi - lo
+    };
+    let (all, prefix) = (extent(&plant.leaves), extent(&plant.leaves[..n / 16]));
+    assert!(prefix.cmpge(all * 0.9).all(), "prefix extent {prefix} vs {all}");
+}
+
+#[test]
+fn a_far_view_leaves_out_what_does_not_show() {
+    let p = preset("oak");
+    let full = mesh_of(&p, p.seed, None);
+    let view = ViewSpec {
+        distance_m: 150.0,
+        screen_height_px: 1080.0,
+        fov_y_rad: 45f32.to_radians(),
+    };
+    let far = mesh_of(&p, p.seed, Some(view));
+    let top = &far.lods[0];
+    assert!(!top.level.full_detail);
+    assert!(top.triangle_count() * 4 < full.lods[0].triangle_count(), "{} vs {}", top.triangle_count(), full.lods[0].triangle_count());
+    assert!(top.axes_dropped > 0 && top.leaves_kept < far.leaves.len());
+    assert!(far.left_out()[0].contains("left out"), "{:?}", far.left_out());
+    // Area is still kept at the far view.
+    let ratio = top.leaves.area_m2() / full.lods[0].leaves.area_m2();
+    assert!((ratio - 1.0).abs() < 0.02, "{ratio}");
+}
+
+struct Mikk<'a> {
+    mesh: &'a CpuMesh,
+    out: Vec<[f32; 4]>,
+}
+
+impl mikktspace::Geometry for Mikk<'_> {
+    fn num_faces(&self) -> usize {
+        self.mesh.triangle_count()
+    }
+    fn num_vertices_of_face(&self, _: usize) -> usize {
+        3
+    }
+    fn position(&self, f: usize, v: usize) -> [f32; 3] {
+        self.mesh.positions[self.mesh.indices[3 * f + v] as usize]
+    }
+    fn normal(&self, f: usize, v: usize) -> [f32; 3] {
+        self.mesh.normals[self.mesh.indices[3 * f + v] as usize]
+    }
+    fn tex_coord(&self, f: usize, v: usize) -> [f32; 2] {
+        // MikkTSpace in OpenGL's convention (v up the image), as the normal map is authored.
+        let uv = self.mesh.uvs[self.mesh.indices[3 * f + v] as usize];
+        [uv[0], 1.0 - uv[1]]
+    }
+    fn set_tangent_encoded(&mut self, t: [f32; 4], f: usize, v: usize) {
+        let i = self.mesh.indices[3 * f + v] as usize;
+        self.out[i] = t;
+    }
+}
+
+#[test]
+fn tangents_agree_with_mikktspace() {
+    let mut p = small_preset(12);
+    // Cap fans share the last ring's vertices, and MikkTSpace averages the fan's skewed UV
+    // gradients into them; the tube itself is what the bark map needs to match.
+    p.geometry.cap_tips = false;
+    let plant = mesh_of(&p, 5, None);
+    let bark = &plant.lods[0].bark;
+    let mut m = Mikk {
+        mesh: bark,
+        out: vec![[0.0; 4]; bark.vertex_count()],
+    };
+    assert!(mikktspace::generate_tangents(&mut m));
+    let (mut close, mut total) = (0, 0);
+    for (ours, mikk) in bark.tangents.iter().zip(&m.out) {
+        if mikk[..3] == [0.0; 3] {
+            continue; // a vertex only the cap uses
+        }
+        total += 1;
+        assert_eq!(ours[3], mikk[3], "bitangent sign differs");
+        let cos = Vec3::from_slice(&ours[..3]).dot(Vec3::from_slice(&mikk[..3]).normalize());
+        if cos > 0.995 {
+            close += 1;
+        }
+    }
+    assert!(close as f64 > 0.99 * total as f64, "{close} of {total} tangents within 6° of MikkTSpace");
+}
+
+#[test]
+fn extremes_stay_sane() {
+    let mut cases: Vec<(&str, Preset)> = Vec::new();
+    let base = small_preset(10);
+    let mut p = base.clone();
+    p.geometry.chord_tolerance_m = 1e-5; // tolerance → 0: every sample a ring, sides at the cap
+    cases.push(("tolerance 1e-5", p));
+    let mut p = base.clone();
+    p.geometry.chord_tolerance_m = 1.0; // coarser than the tree
+    cases.push(("tolerance 1", p));
+    let mut p = base.clone();
+    p.pipe.tip_radius_m = 1e-6; // twigs far below f32 resolution at their position
+    p.growth.origin_world_m = [1e6, 0.0, 1e6];
+    cases.push(("hair-thin twigs", p));
+    let mut p = base.clone();
+    p.growth.iterations = 0; // the seedling alone
+    cases.push(("seedling", p));
+    let mut p = base.clone();
+    p.leaves.enabled = false;
+    cases.push(("no leaves", p));
+    let mut p = base.clone();
+    p.lod.levels = 8;
+    p.lod.min_kept_fraction = 0.001;
+    cases.push(("eight levels", p));
+    let mut p = base;
+    p.geometry.min_sides = 64;
+    p.geometry.max_sides = 256;
+    p.geometry.samples_per_internode = 16;
+    cases.push(("dense rings", p));
+    for (what, p) in cases {
+        let plant = mesh_of(&p, 1, None);
+        for lod in &plant.lods {
+            lod.bark.sanity_check().unwrap_or_else(|e| panic!("{what}: {e}"));
+            lod.leaves.sanity_check().unwrap_or_else(|e| panic!("{what}: {e}"));
+        }
+    }
+    // Far past the plant: the coarsest settings, still sane, never NaN.
+    let p = small_preset(10);
+    for distance_m in [1e-3, 1e7] {
+        let view = ViewSpec {
+            distance_m,
+            screen_height_px: 1.0,
+            fov_y_rad: 0.01,
+        };
+        let plant = mesh_of(&p, 1, Some(view));
+        for lod in &plant.lods {
+            lod.bark.sanity_check().unwrap();
+            lod.leaves.sanity_check().unwrap();
+        }
+    }
+}
+
+#[test]
+fn meshing_is_deterministic_across_thread_counts() {
+    let p = preset("birch");
+    let a = mesh_of(&p, 4, None);
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let b = pool.install(|| mesh_of(&p, 4, None));
+    assert!(a == b);
+}
