@@ -8,10 +8,17 @@ fn main() {
         Ok(cli) => cli,
         Err(e) if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) => e.exit(),
         Err(e) => {
-            // One line, like every other input error; the rest of clap's text is in --help.
+            // One line, like every other input error: clap's message with the lines that name
+            // the arguments folded in; its usage and tips are in --help.
             let text = e.to_string();
-            let first = text.lines().next().unwrap_or_default().trim_start_matches("error: ");
-            eprintln!("sylva: {first} (see sylva --help)");
+            let message: Vec<&str> = text
+                .lines()
+                .map(str::trim)
+                .take_while(|l| !l.starts_with("Usage:") && !l.starts_with("tip:") && !l.starts_with("For more"))
+                .filter(|l| !l.is_empty())
+                .collect();
+            let line = message.join(" ");
+            eprintln!("sylva: {} (see sylva --help)", line.trim_start_matches("error: "));
             std::process::exit(2);
         }
     };

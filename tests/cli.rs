@@ -219,3 +219,204 @@ fn sketch_writes_a_png() {
     let dark = img.pixels().filter(|p| p.0[0] < 200).count();
     assert!(dark > 100, "the sketch shows branches");
 }
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn grow_out_writes_glb_and_reports_the_mesh() {
+    let dir = tmp("grow_out");
+    let out = dir.join("oak.glb");
+    let png = dir.join("lods.png");
+    let o = sylva(&[
+        "grow",
+        "--preset",
+        "presets/oak.ron",
+        "--iterations",
+        "14",
+        "--out",
+        out.to_str().unwrap(),
+        "--lods",
+        "3",
+        "--mesh-sketch",
+        png.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for key in [
+        "triangles_per_lod",
+        "leaves",
+        "mesh_secs",
+        "export_secs",
+        "bytes",
+        "left_out",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}: {v}");
+    }
+    assert_eq!(v["triangles_per_lod"].as_array().unwrap().len(), 3);
+    assert_eq!(v["bytes"].as_u64().unwrap(), std::fs::metadata(&out).unwrap().len());
+    assert_eq!(&std::fs::read(&out).unwrap()[..4], b"glTF");
+    assert!(image::open(&png).is_ok());
+
+    // A far view: fewer triangles, and the summary says what was left out.
+    let far = dir.join("far.glb");
+    let o = sylva(&[
+        "grow",
+        "--preset",
+        "presets/oak.ron",
+        "--iterations",
+        "14",
+        "--out",
+        far.to_str().unwrap(),
+        "--view-distance",
+        "80",
+        "--screen-height-px",
+        "720",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let f: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(f["triangles_per_lod"][0].as_u64() < v["triangles_per_lod"][0].as_u64());
+    assert!(f["left_out"][0].as_str().unwrap().contains("left out"), "{f}");
+}
+
+#[test]
+fn grow_out_rejects_bad_flags_with_one_line() {
+    let dir = tmp("grow_bad");
+    let cases: [(&[&str], &str); 4] = [
+        (&["--out", "tree.obj"], ".glb or .gltf"),
+        (&["--out", "t.glb", "--view-distance", "10"], "screen-height-px"),
+        (
+            &["--out", "t.glb", "--view-distance", "-1", "--screen-height-px", "100"],
+            "--view-distance",
+        ),
+        (&["--out", "t.glb", "--lods", "9"], "lods"),
+    ];
+    for (extra, needle) in cases {
+        let mut args = vec!["grow", "--preset", "presets/oak.ron", "--iterations", "3"];
+        args.extend_from_slice(extra);
+        let o = Command::new(env!("CARGO_BIN_EXE_sylva"))
+            .args(args.iter().map(|a| {
+                if *a == "presets/oak.ron" {
+                    concat!(env!("CARGO_MANIFEST_DIR"), "/presets/oak.ron")
+                } else {
+                    a
+                }
+            }))
+            .current_dir(&dir)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{extra:?}: {}", stderr(&o));
+        let err = stderr(&o);
+        assert!(err.contains(needle), "{extra:?}: {err}");
+    }
+    assert!(!dir.join("tree.obj").exists() && !dir.join("t.glb").exists());
+}
+
+#[test]
+fn batch_exports_every_item_and_reports_failures() {
+    let dir = tmp("batch");
+    let bad = dir.join("broken.ron");
+    std::fs::write(&bad, "( growth: ( iterations: \"many\" ) )").unwrap();
+    let out = dir.join("out");
+    let o = sylva(&[
+        "batch",
+        "--presets",
+        "presets/shrub.ron",
+        bad.to_str().unwrap(),
+        "presets/columnar.ron",
+        "--seeds",
+        "1..2",
+        "--out-dir",
+        out.to_str().unwrap(),
+        "--jobs",
+        "2",
+        "--set",
+        "growth.iterations=10",
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "a failed item makes the run fail: {}",
+        stderr(&o)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("batch.json")).unwrap()).unwrap();
+    let items = report["items"].as_array().unwrap();
+    assert_eq!(items.len(), 6);
+    assert_eq!(report["failed"], 2);
+    for item in items {
+        let failed = item["preset"].as_str().unwrap().ends_with("broken.ron");
+        assert_eq!(item["error"].is_string(), failed, "{item}");
+        if failed {
+            assert!(item["error"].as_str().unwrap().contains("growth.iterations"), "{item}");
+        } else {
+            let file = item["file"].as_str().unwrap();
+            assert_eq!(std::fs::metadata(file).unwrap().len(), item["bytes"].as_u64().unwrap());
+            assert_eq!(item["hash"].as_str().unwrap().len(), 16);
+        }
+    }
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        table.contains("columnar_seed2.glb") && table.contains("triangles per LOD"),
+        "{table}"
+    );
+}
+
+#[test]
+fn batch_shards_partition_the_work() {
+    let dir = tmp("shards");
+    let mut seen = Vec::new();
+    for shard in ["0/3", "1/3", "2/3"] {
+        let o = sylva(&[
+            "batch",
+            "--presets",
+            "presets/shrub.ron",
+            "presets/weeping.ron",
+            "--seeds",
+            "1..4",
+            "--out-dir",
+            dir.to_str().unwrap(),
+            "--shard",
+            shard,
+            "--set",
+            "growth.iterations=6",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let (i, n) = shard.split_once('/').unwrap();
+        let path = dir.join(format!("batch-shard-{i}-of-{n}.json"));
+        let report: serde_json::Value = serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap();
+        assert_eq!(report["items_total"], 8);
+        for item in report["items"].as_array().unwrap() {
+            seen.push(item["index"].as_u64().unwrap());
+        }
+    }
+    seen.sort();
+    assert_eq!(
+        seen,
+        (0..8).collect::<Vec<u64>>(),
+        "every item exactly once over the shards"
+    );
+    // Deterministic: the same shard again writes the same files.
+    let before = std::fs::read(dir.join("shrub_seed1.glb")).unwrap();
+    let o = sylva(&[
+        "batch",
+        "--presets",
+        "presets/shrub.ron",
+        "presets/weeping.ron",
+        "--seeds",
+        "1..4",
+        "--out-dir",
+        dir.to_str().unwrap(),
+        "--shard",
+        "0/3",
+        "--set",
+        "growth.iterations=6",
+    ]);
+    assert!(o.status.success());
+    assert!(std::fs::read(dir.join("shrub_seed1.glb")).unwrap() == before);
+}

@@ -6,6 +6,7 @@ mod support;
 use std::collections::HashMap;
 
 use glam::Vec3;
+use support::{all_presets, grown, preset, small_preset};
 use sylva::model::lod::ViewSpec;
 use sylva::model::mesh::CpuMesh;
 use sylva::model::mesh::axes::decompose;
@@ -13,7 +14,6 @@ use sylva::model::mesh::branches::{TubeParams, build_branches};
 use sylva::model::mesh::plant::{PlantMesh, build_plant_mesh};
 use sylva::model::preset::Preset;
 use sylva::model::seed::Seed;
-use support::{all_presets, grown, preset, small_preset};
 
 fn mesh_of(p: &Preset, seed: u64, view: Option<ViewSpec>) -> PlantMesh {
     build_plant_mesh(&grown(p, seed).skeleton, p, Seed(seed), view)
@@ -39,13 +39,19 @@ fn every_preset_and_level_is_sane() {
         for lod in &plant.lods {
             let ctx = format!("{} LOD{}", path.display(), lod.level.index);
             lod.bark.sanity_check().unwrap_or_else(|e| panic!("{ctx} bark: {e}"));
-            lod.leaves.sanity_check().unwrap_or_else(|e| panic!("{ctx} leaves: {e}"));
+            lod.leaves
+                .sanity_check()
+                .unwrap_or_else(|e| panic!("{ctx} leaves: {e}"));
             assert!(lod.bark.triangle_count() > 0, "{ctx}: no bark");
             assert_eq!(lod.leaves.triangle_count(), 2 * lod.leaves_kept, "{ctx}");
         }
         let tris = plant.triangles_per_lod();
         assert!(tris.windows(2).all(|w| w[1] <= w[0]), "{}: {tris:?}", path.display());
-        assert!(tris[tris.len() - 1] * 4 < tris[0], "{}: coarsest level barely smaller: {tris:?}", path.display());
+        assert!(
+            tris[tris.len() - 1] * 4 < tris[0],
+            "{}: coarsest level barely smaller: {tris:?}",
+            path.display()
+        );
     }
 }
 
@@ -62,7 +68,10 @@ fn open_edges(mesh: &CpuMesh, rings: &[sylva::model::mesh::branches::RingSpan]) 
             *edges.entry((a.min(b), a.max(b))).or_default() += 1;
         }
     }
-    assert!(edges.values().all(|&k| k <= 2), "an edge shared by more than two triangles");
+    assert!(
+        edges.values().all(|&k| k <= 2),
+        "an edge shared by more than two triangles"
+    );
     edges.values().filter(|&&k| k == 1).count()
 }
 
@@ -77,15 +86,25 @@ fn tubes_have_no_cracks_and_closed_seams() {
         for r in &branches.rings {
             let (a, b) = (r.first_vertex as usize, (r.first_vertex + r.sides) as usize);
             let gap = Vec3::from(m.positions[a]).distance(Vec3::from(m.positions[b]));
-            assert!(gap < 1e-5 * (1.0 + Vec3::from(m.positions[a]).length()), "{stem}: seam gap {gap}");
+            assert!(
+                gap < 1e-5 * (1.0 + Vec3::from(m.positions[a]).length()),
+                "{stem}: seam gap {gap}"
+            );
             assert!(Vec3::from(m.normals[a]).dot(Vec3::from(m.normals[b])) > 0.9999);
             let du = m.uvs[b][0] - m.uvs[a][0];
-            assert!(du >= 1.0 && du.fract() == 0.0, "{stem}: seam u jumps by {du}, not whole tiles");
+            assert!(
+                du >= 1.0 && du.fract() == 0.0,
+                "{stem}: seam u jumps by {du}, not whole tiles"
+            );
             assert_eq!(m.uvs[a][1], m.uvs[b][1]);
         }
         // With tips capped, the only open edges are the first rings of the axes (inside parents).
         let expected: u32 = branches.rings.iter().filter(|r| r.starts_axis).map(|r| r.sides).sum();
-        assert_eq!(open_edges(m, &branches.rings), expected as usize, "{stem}: a crack along a tube");
+        assert_eq!(
+            open_edges(m, &branches.rings),
+            expected as usize,
+            "{stem}: a crack along a tube"
+        );
     }
 }
 
@@ -100,12 +119,17 @@ fn seams_sit_on_the_underside() {
     let mut checked = 0;
     for r in branches.rings.iter().filter(|r| r.starts_axis) {
         let n = Vec3::from(m.normals[r.first_vertex as usize]);
-        let ring_normals: Vec<Vec3> = (0..r.sides).map(|q| Vec3::from(m.normals[(r.first_vertex + q) as usize])).collect();
+        let ring_normals: Vec<Vec3> = (0..r.sides)
+            .map(|q| Vec3::from(m.normals[(r.first_vertex + q) as usize]))
+            .collect();
         let lowest = ring_normals.iter().map(|v| v.y).fold(f32::INFINITY, f32::min);
         let spread = ring_normals.iter().map(|v| v.y).fold(f32::NEG_INFINITY, f32::max) - lowest;
         if spread > 0.5 {
             checked += 1;
-            assert!(n.y <= lowest + 1e-4, "seam normal {n} is not the ring's lowest ({lowest})");
+            assert!(
+                n.y <= lowest + 1e-4,
+                "seam normal {n} is not the ring's lowest ({lowest})"
+            );
         }
     }
     assert!(checked > 100, "only {checked} sloping axes");
@@ -150,7 +174,14 @@ fn pruning_order_does_not_follow_position_size_or_direction() {
     let measures: [(&str, Vec<f64>); 5] = [
         ("height", plant.leaves.iter().map(|l| l.centre_m.y as f64).collect()),
         ("x", plant.leaves.iter().map(|l| l.centre_m.x as f64).collect()),
-        ("distance from the crown centre", plant.leaves.iter().map(|l| (l.centre_m - plant.crown_centre_m).length() as f64).collect()),
+        (
+            "distance from the crown centre",
+            plant
+                .leaves
+                .iter()
+                .map(|l| (l.centre_m - plant.crown_centre_m).length() as f64)
+                .collect(),
+        ),
         ("size", plant.leaves.iter().map(|l| l.length_m as f64).collect()),
         ("normal y", plant.leaves.iter().map(|l| l.normal.y as f64).collect()),
     ];
@@ -161,7 +192,9 @@ fn pruning_order_does_not_follow_position_size_or_direction() {
     }
     // And a prefix covers the crown like the whole does: its bounds reach 90 % of the full extent.
     let extent = |ls: &[sylva::model::mesh::leaves::Leaf]| {
-        let (lo, hi) = ls.iter().fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), l| (lo.min(l.centre_m), hi.max(l.centre_m)));
+        let (lo, hi) = ls.iter().fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), l| {
+            (lo.min(l.centre_m), hi.max(l.centre_m))
+        });
         hi - lo
     };
     let (all, prefix) = (extent(&plant.leaves), extent(&plant.leaves[..n / 16]));
@@ -180,7 +213,12 @@ fn a_far_view_leaves_out_what_does_not_show() {
     let far = mesh_of(&p, p.seed, Some(view));
     let top = &far.lods[0];
     assert!(!top.level.full_detail);
-    assert!(top.triangle_count() * 4 < full.lods[0].triangle_count(), "{} vs {}", top.triangle_count(), full.lods[0].triangle_count());
+    assert!(
+        top.triangle_count() * 4 < full.lods[0].triangle_count(),
+        "{} vs {}",
+        top.triangle_count(),
+        full.lods[0].triangle_count()
+    );
     assert!(top.axes_dropped > 0 && top.leaves_kept < far.leaves.len());
     assert!(far.left_out()[0].contains("left out"), "{:?}", far.left_out());
     // Area is still kept at the far view.
@@ -242,7 +280,10 @@ fn tangents_agree_with_mikktspace() {
             close += 1;
         }
     }
-    assert!(close as f64 > 0.99 * total as f64, "{close} of {total} tangents within 6° of MikkTSpace");
+    assert!(
+        close as f64 > 0.99 * total as f64,
+        "{close} of {total} tangents within 6° of MikkTSpace"
+    );
 }
 
 #[test]

@@ -92,9 +92,16 @@ pub struct BatchReport {
 
 /// Parses `A..B` (inclusive) or `A`.
 pub fn parse_seeds(text: &str) -> Result<Vec<u64>, Failure> {
-    let bad = || Failure::input(format!("--seeds {text:?}: expected A..B (inclusive, A ≤ B) or one seed"));
+    let bad = || {
+        Failure::input(format!(
+            "--seeds {text:?}: expected A..B (inclusive, A ≤ B) or one seed"
+        ))
+    };
     let (a, b) = match text.split_once("..") {
-        Some((a, b)) => (a.trim().parse::<u64>().map_err(|_| bad())?, b.trim().parse::<u64>().map_err(|_| bad())?),
+        Some((a, b)) => (
+            a.trim().parse::<u64>().map_err(|_| bad())?,
+            b.trim().parse::<u64>().map_err(|_| bad())?,
+        ),
         None => {
             let a = text.trim().parse::<u64>().map_err(|_| bad())?;
             (a, a)
@@ -110,7 +117,10 @@ pub fn parse_seeds(text: &str) -> Result<Vec<u64>, Failure> {
 pub fn parse_shard(text: &str) -> Result<(usize, usize), Failure> {
     let bad = || Failure::input(format!("--shard {text:?}: expected I/N with 0 ≤ I < N, e.g. 0/4"));
     let (i, n) = text.split_once('/').ok_or_else(bad)?;
-    let (i, n) = (i.trim().parse::<usize>().map_err(|_| bad())?, n.trim().parse::<usize>().map_err(|_| bad())?);
+    let (i, n) = (
+        i.trim().parse::<usize>().map_err(|_| bad())?,
+        n.trim().parse::<usize>().map_err(|_| bad())?,
+    );
     if n == 0 || i >= n {
         return Err(bad());
     }
@@ -122,7 +132,8 @@ pub fn expand_presets(paths: &[PathBuf]) -> Result<Vec<PathBuf>, Failure> {
     let mut out = Vec::new();
     for p in paths {
         if p.is_dir() {
-            let entries = std::fs::read_dir(p).map_err(|e| Failure::input(format!("cannot list {}: {e}", p.display())))?;
+            let entries =
+                std::fs::read_dir(p).map_err(|e| Failure::input(format!("cannot list {}: {e}", p.display())))?;
             let mut found: Vec<PathBuf> = entries
                 .filter_map(|e| e.ok().map(|e| e.path()))
                 .filter(|f| f.extension().is_some_and(|x| x == "ron"))
@@ -164,7 +175,10 @@ pub fn run(a: &BatchArgs) -> Result<(), Failure> {
                 let item = run_item(a, index, path, seed, view);
                 let k = done.fetch_add(1, Ordering::Relaxed) + 1;
                 if let Ok(mut err) = progress.lock() {
-                    let status = item.error.as_deref().map_or("ok".to_string(), |e| format!("FAILED: {e}"));
+                    let status = item
+                        .error
+                        .as_deref()
+                        .map_or("ok".to_string(), |e| format!("FAILED: {e}"));
                     if tty {
                         let width = 30;
                         let filled = k * width / mine.len().max(1);
@@ -174,7 +188,11 @@ pub fn run(a: &BatchArgs) -> Result<(), Failure> {
                             "#".repeat(filled),
                             "-".repeat(width - filled),
                             mine.len(),
-                            if item.error.is_some() { "(a failure, see below)" } else { "" }
+                            if item.error.is_some() {
+                                "(a failure, see below)"
+                            } else {
+                                ""
+                            }
                         );
                         if k == mine.len() {
                             let _ = writeln!(err);
@@ -215,12 +233,21 @@ pub fn run(a: &BatchArgs) -> Result<(), Failure> {
         json_path.display()
     );
     if failed > 0 {
-        return Err(Failure::other(format!("{failed} of {} items failed", report.items.len())));
+        return Err(Failure::other(format!(
+            "{failed} of {} items failed",
+            report.items.len()
+        )));
     }
     Ok(())
 }
 
-fn run_item(a: &BatchArgs, index: usize, path: &Path, seed: u64, view: Option<crate::model::lod::ViewSpec>) -> BatchItem {
+fn run_item(
+    a: &BatchArgs,
+    index: usize,
+    path: &Path,
+    seed: u64,
+    view: Option<crate::model::lod::ViewSpec>,
+) -> BatchItem {
     let t0 = Instant::now();
     let mut item = BatchItem {
         index,
@@ -238,7 +265,10 @@ fn run_item(a: &BatchArgs, index: usize, path: &Path, seed: u64, view: Option<cr
         let preset = a.lod.apply(&load_with_overrides(path, None, &a.overrides)?);
         let grown = grow(&preset, Seed(seed)).map_err(|e| Failure::input(format!("{e}: {}", path.display())))?;
         item.hash = format!("{:016x}", grown.skeleton.hash());
-        let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        let stem = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
         let out = a.out_dir.join(format!("{stem}_seed{seed}.{}", a.format));
         let (_, export) = mesh_and_export(&grown.skeleton, &preset, path, Seed(seed), view, &out)?;
         item.file = export.out;
@@ -253,14 +283,22 @@ fn run_item(a: &BatchArgs, index: usize, path: &Path, seed: u64, view: Option<cr
 }
 
 fn print_table(items: &[BatchItem]) {
-    println!("{:<36} {:>34} {:>8} {:>16}  status", "file", "triangles per LOD", "secs", "hash");
+    println!(
+        "{:<36} {:>34} {:>8} {:>16}  status",
+        "file", "triangles per LOD", "secs", "hash"
+    );
     for i in items {
         let file = if i.file.is_empty() {
             format!("{} seed {}", i.preset, i.seed)
         } else {
             i.file.clone()
         };
-        let tris = i.triangles_per_lod.iter().map(|t| t.to_string()).collect::<Vec<_>>().join("/");
+        let tris = i
+            .triangles_per_lod
+            .iter()
+            .map(|t| t.to_string())
+            .collect::<Vec<_>>()
+            .join("/");
         let status = i.error.as_deref().unwrap_or("ok");
         println!("{file:<36} {tris:>34} {:>8.3} {:>16}  {status}", i.secs, i.hash);
     }

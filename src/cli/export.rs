@@ -23,7 +23,7 @@ pub struct LodArgs {
     pub lods: Option<u32>,
     /// Closest distance (m) the plant will be seen from: detail that would not show there is left
     /// out. Needs --screen-height-px.
-    #[arg(long, value_name = "M", requires = "screen_height_px")]
+    #[arg(long, value_name = "M", requires = "screen_height_px", allow_negative_numbers = true)]
     pub view_distance: Option<f32>,
     /// Screen (image) height in pixels for --view-distance.
     #[arg(long, value_name = "PX", requires = "view_distance")]

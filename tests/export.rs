@@ -1,0 +1,256 @@
+//! glTF export: every preset passes the Khronos validator (zero errors, zero warnings,
+//! degenerate triangles promoted to errors); what the validator cannot check (MSFT_lod,
+//! diffuse transmission) is checked here; files read back through the `gltf` crate; writes are
+//! atomic; the same preset and seed give the same bytes.
+
+mod support;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use serde_json::Value;
+use support::{all_presets, grown, preset, small_preset};
+use sylva::model::export::{Provenance, build_document, to_glb, write_document};
+use sylva::model::mesh::plant::{PlantMesh, build_plant_mesh};
+use sylva::model::preset::Preset;
+use sylva::model::seed::Seed;
+
+fn plant_of(p: &Preset, seed: u64) -> PlantMesh {
+    build_plant_mesh(&grown(p, seed).skeleton, p, Seed(seed), None)
+}
+
+fn provenance(p: &Preset, seed: u64) -> Provenance {
+    Provenance {
+        preset_name: p.name.clone(),
+        preset_file: String::new(),
+        seed,
+    }
+}
+
+fn out_dir(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Runs the Khronos validator (tools/gltf-validate) on `files`; one JSON report per file.
+fn validate(files: &[PathBuf]) -> Vec<Value> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    assert!(
+        root.join("tools/gltf-validate/node_modules/gltf-validator").exists(),
+        "the glTF validator is not installed: run `npm ci --prefix tools/gltf-validate`"
+    );
+    let out = Command::new("node")
+        .arg(root.join("tools/gltf-validate/validate.mjs"))
+        .args(files)
+        .output()
+        .expect("node (Node.js) must be installed to run the glTF validator");
+    let text = String::from_utf8_lossy(&out.stdout);
+    let reports: Vec<Value> = text.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    assert_eq!(
+        reports.len(),
+        files.len(),
+        "validator output: {text} {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    reports
+}
+
+fn assert_clean(report: &Value) {
+    assert!(report.get("fatal").is_none(), "{report}");
+    assert_eq!(report["errors"], 0, "{report}");
+    assert_eq!(report["warnings"], 0, "{report}");
+}
+
+#[test]
+fn every_preset_passes_the_khronos_validator() {
+    let dir = out_dir("validator");
+    let mut files = Vec::new();
+    for (path, p) in all_presets() {
+        let plant = plant_of(&p, p.seed);
+        let doc = build_document(&plant, &p.leaves, &provenance(&p, p.seed));
+        let stem = path.file_stem().unwrap().to_string_lossy().into_owned();
+        let file = dir.join(format!("{stem}.glb"));
+        write_document(&doc, &file).unwrap();
+        files.push(file);
+    }
+    // The .gltf + .bin form too, with a name that needs escaping in its uri.
+    let p = preset("shrub");
+    let doc = build_document(&plant_of(&p, 2), &p.leaves, &provenance(&p, 2));
+    let gltf = dir.join("shrub #2.gltf");
+    write_document(&doc, &gltf).unwrap();
+    assert!(dir.join("shrub #2.bin").exists());
+    files.push(gltf);
+    for report in validate(&files) {
+        assert_clean(&report);
+        // What the validator reports it could not check: only our extensions.
+        for code in report["info_codes"].as_array().unwrap() {
+            assert!(
+                ["UNSUPPORTED_EXTENSION", "UNUSED_OBJECT"].contains(&code.as_str().unwrap()),
+                "{report}"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_broken_file_fails_the_validator() {
+    // The validator check is real: a GLB with an index past the end is caught.
+    let p = small_preset(6);
+    let mut plant = plant_of(&p, 1);
+    let n = plant.lods[0].bark.vertex_count() as u32;
+    plant.lods[0].bark.indices[0] = n + 5;
+    let doc = build_document(&plant, &p.leaves, &provenance(&p, 1));
+    let file = out_dir("broken").join("broken.glb");
+    std::fs::write(&file, to_glb(&doc)).unwrap();
+    let report = &validate(std::slice::from_ref(&file))[0];
+    assert!(report["errors"].as_u64().unwrap() > 0, "{report}");
+}
+
+fn json_chunk(glb: &[u8]) -> Value {
+    let len = u32::from_le_bytes(glb[12..16].try_into().unwrap()) as usize;
+    serde_json::from_slice(&glb[20..20 + len]).unwrap()
+}
+
+#[test]
+fn lod_chain_and_leaf_material_are_as_specified() {
+    let p = preset("oak");
+    let plant = plant_of(&p, p.seed);
+    let doc = build_document(&plant, &p.leaves, &provenance(&p, p.seed));
+    let json = json_chunk(&to_glb(&doc));
+    // MSFT_lod on the one scene node, coarser levels by id in decreasing quality.
+    assert_eq!(json["scenes"][0]["nodes"], serde_json::json!([0]));
+    let node = &json["nodes"][0];
+    assert_eq!(node["extensions"]["MSFT_lod"]["ids"], serde_json::json!([1, 2, 3]));
+    let coverage: Vec<f64> = node["extras"]["MSFT_screencoverage"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert_eq!(coverage.len(), 4, "one hint per level");
+    assert!(
+        coverage.windows(2).all(|w| w[1] < w[0]) && coverage[3] == 0.0,
+        "{coverage:?}"
+    );
+    assert!(coverage.iter().all(|c| (0.0..=1.0).contains(c)));
+    for (k, lod) in plant.lods.iter().enumerate() {
+        let mesh = &json["meshes"][json["nodes"][k]["mesh"].as_u64().unwrap() as usize];
+        let tris: u64 = mesh["primitives"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|pr| {
+                json["accessors"][pr["indices"].as_u64().unwrap() as usize]["count"]
+                    .as_u64()
+                    .unwrap()
+                    / 3
+            })
+            .sum();
+        assert_eq!(tris as usize, lod.triangle_count());
+    }
+    let used: Vec<&str> = json["extensionsUsed"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    assert!(used.contains(&"MSFT_lod") && used.contains(&"KHR_materials_diffuse_transmission"));
+    assert!(
+        json.get("extensionsRequired").is_none(),
+        "viewers without the extensions must still load it"
+    );
+    // Leaf material: MASK, cutoff, double-sided, not metallic, diffuse transmission (not
+    // KHR_materials_transmission, which is refractive glass).
+    let leaf = &json["materials"][1];
+    assert_eq!(leaf["alphaMode"], "MASK");
+    assert!((leaf["alphaCutoff"].as_f64().unwrap() - p.leaves.alpha_cutoff as f64).abs() < 1e-6);
+    assert_eq!(leaf["doubleSided"], true);
+    assert_eq!(leaf["pbrMetallicRoughness"]["metallicFactor"], 0.0);
+    let dt = &leaf["extensions"]["KHR_materials_diffuse_transmission"];
+    assert!((dt["diffuseTransmissionFactor"].as_f64().unwrap() - p.leaves.transmission as f64).abs() < 1e-6);
+    assert_eq!(dt["diffuseTransmissionColorFactor"].as_array().unwrap().len(), 3);
+    assert!(leaf["extensions"].get("KHR_materials_transmission").is_none());
+    let bark = &json["materials"][0];
+    assert!(bark["normalTexture"].is_object() && bark.get("alphaMode").is_none());
+    // Provenance.
+    let extras = &json["asset"]["extras"];
+    assert_eq!(extras["preset"], "Oak");
+    assert_eq!(extras["seed"], p.seed);
+    assert_eq!(extras["sylva_version"], env!("CARGO_PKG_VERSION"));
+}
+
+#[test]
+fn round_trip_through_the_gltf_crate_keeps_counts_and_bounds() {
+    let p = preset("birch");
+    let plant = plant_of(&p, 7);
+    let glb = to_glb(&build_document(&plant, &p.leaves, &provenance(&p, 7)));
+    let gltf = gltf::Gltf::from_slice_without_validation(&glb).unwrap();
+    let blob = gltf.blob.as_deref().unwrap();
+    let nodes: Vec<_> = gltf.document.nodes().collect();
+    assert_eq!(nodes.len(), plant.lods.len());
+    assert_eq!(gltf.document.images().count(), 3);
+    for (node, lod) in nodes.iter().zip(&plant.lods) {
+        let mesh = node.mesh().unwrap();
+        let prims: Vec<_> = mesh.primitives().collect();
+        assert_eq!(prims.len(), 2);
+        for (prim, ours) in prims.iter().zip([&lod.bark, &lod.leaves]) {
+            let reader = prim.reader(|_| Some(blob));
+            let positions: Vec<[f32; 3]> = reader.read_positions().unwrap().collect();
+            assert_eq!(positions, ours.positions);
+            let indices: Vec<u32> = reader.read_indices().unwrap().into_u32().collect();
+            assert_eq!(indices, ours.indices);
+            assert_eq!(reader.read_normals().unwrap().count(), ours.vertex_count());
+            assert_eq!(reader.read_tangents().map_or(0, |t| t.count()), ours.tangents.len());
+            let bb = prim.bounding_box();
+            let (lo, hi) = ours.bounds().unwrap();
+            assert_eq!((bb.min, bb.max), (lo, hi));
+        }
+    }
+}
+
+#[test]
+fn same_preset_and_seed_give_the_same_bytes() {
+    let p = preset("conifer");
+    let a = to_glb(&build_document(&plant_of(&p, 11), &p.leaves, &provenance(&p, 11)));
+    let b = to_glb(&build_document(&plant_of(&p, 11), &p.leaves, &provenance(&p, 11)));
+    assert!(a == b);
+    let c = to_glb(&build_document(&plant_of(&p, 12), &p.leaves, &provenance(&p, 12)));
+    assert!(a != c);
+}
+
+#[test]
+fn a_failed_write_leaves_nothing_behind_and_keeps_what_was_there() {
+    let dir = out_dir("atomic");
+    let p = small_preset(5);
+    let doc = build_document(&plant_of(&p, 1), &p.leaves, &provenance(&p, 1));
+    // A good file stays whole when a later export to it fails (here: the name is taken by a
+    // non-empty folder, so the final rename fails).
+    let blocked = dir.join("blocked.glb");
+    std::fs::create_dir(&blocked).unwrap();
+    std::fs::write(blocked.join("keep.txt"), b"precious").unwrap();
+    let err = write_document(&doc, &blocked).unwrap_err().to_string();
+    assert!(err.contains("rename failed") && err.ends_with("blocked.glb"), "{err}");
+    assert_eq!(std::fs::read(blocked.join("keep.txt")).unwrap(), b"precious");
+    // Into a folder that does not exist: a clear error naming the file.
+    let missing = dir.join("no/such/dir/tree.glb");
+    let err = write_document(&doc, &missing).unwrap_err().to_string();
+    assert!(err.contains("write failed") && err.contains("tree.glb"), "{err}");
+    // A successful export over an existing file replaces it whole.
+    let good = dir.join("good.glb");
+    std::fs::write(&good, b"old").unwrap();
+    let bytes = write_document(&doc, &good).unwrap();
+    assert_eq!(std::fs::metadata(&good).unwrap().len(), bytes);
+    // No temporary files are left anywhere.
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains(".tmp-"))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+    // A wrong extension is refused before anything is written.
+    let err = write_document(&doc, &dir.join("tree.obj")).unwrap_err().to_string();
+    assert!(err.contains(".glb or .gltf"), "{err}");
+    assert!(!dir.join("tree.obj").exists());
+}
