@@ -77,7 +77,8 @@ fn every_preset_passes_the_khronos_validator() {
     }
     // The .gltf + .bin form too, with a name that needs escaping in its uri.
     let p = preset("shrub");
-    let doc = build_document(&plant_of(&p, 2), &p.leaves, &provenance(&p, 2));
+    let plant = plant_of(&p, 2);
+    let doc = build_document(&plant, &p.leaves, &provenance(&p, 2));
     let gltf = dir.join("shrub #2.gltf");
     write_document(&doc, &gltf).unwrap();
     assert!(dir.join("shrub #2.bin").exists());
@@ -224,7 +225,8 @@ fn same_preset_and_seed_give_the_same_bytes() {
 fn a_failed_write_leaves_nothing_behind_and_keeps_what_was_there() {
     let dir = out_dir("atomic");
     let p = small_preset(5);
-    let doc = build_document(&plant_of(&p, 1), &p.leaves, &provenance(&p, 1));
+    let plant = plant_of(&p, 1);
+    let doc = build_document(&plant, &p.leaves, &provenance(&p, 1));
     // A good file stays whole when a later export to it fails (here: the name is taken by a
     // non-empty folder, so the final rename fails).
     let blocked = dir.join("blocked.glb");

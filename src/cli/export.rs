@@ -44,7 +44,7 @@ impl LodArgs {
                 "--view-distance = {d}: expected greater than 0, at most 1e7 m"
             )));
         }
-        if !(px >= 1.0 && px <= 100_000.0) {
+        if !(1.0..=100_000.0).contains(&px) {
             return Err(Failure::input(format!(
                 "--screen-height-px = {px}: expected 1 to 100000"
             )));

@@ -8,6 +8,12 @@ use std::path::Path;
 /// On failure the temporary file is removed and `path` is untouched; the error says which step
 /// failed ("write" or "rename").
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), (&'static str, std::io::Error)> {
+    write_parts_atomically(path, &[bytes])
+}
+
+/// [`write_atomically`] for a file given as consecutive parts (written in order, not joined in
+/// memory first).
+pub fn write_parts_atomically(path: &Path, parts: &[&[u8]]) -> Result<(), (&'static str, std::io::Error)> {
     let dir = path
         .parent()
         .filter(|d| !d.as_os_str().is_empty())
@@ -19,7 +25,9 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), (&'static str, 
     let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
     let result = (|| {
         let mut f = std::fs::File::create(&tmp).map_err(|e| ("write", e))?;
-        f.write_all(bytes).map_err(|e| ("write", e))?;
+        for part in parts {
+            f.write_all(part).map_err(|e| ("write", e))?;
+        }
         f.sync_all().map_err(|e| ("write", e))?;
         std::fs::rename(&tmp, path).map_err(|e| ("rename", e))
     })();

@@ -6,6 +6,8 @@
 //! levels' nodes in `MSFT_lod.ids` and carries switch hints in `extras.MSFT_screencoverage`
 //! (fraction of the screen height; one value per level, the last 0 = never culled).
 
+use std::borrow::Cow;
+
 use serde_json::{Value, json};
 
 use crate::model::mesh::CpuMesh;
@@ -37,46 +39,60 @@ pub struct Provenance {
 }
 
 /// A glTF document: its JSON and its binary buffer (the GLB BIN chunk or the .bin file).
-pub struct Document {
+///
+/// The buffer is kept as a list of byte runs borrowed from the meshes (and the embedded
+/// textures), so writing it copies the data once, straight into the file.
+pub struct Document<'a> {
     /// The JSON root.
     pub json: Value,
-    /// The buffer's bytes (length a multiple of 4).
-    pub bin: Vec<u8>,
+    /// The buffer, in order: mesh arrays, zero padding to 4 bytes, textures.
+    pub chunks: Vec<Cow<'a, [u8]>>,
+    /// Total buffer length (a multiple of 4).
+    pub bin_len: usize,
+}
+
+impl Document<'_> {
+    /// The whole buffer in one piece (tests, small files).
+    pub fn bin(&self) -> Vec<u8> {
+        self.chunks.concat()
+    }
 }
 
 /// Accumulates buffer views and accessors over one binary buffer.
-struct Builder {
-    bin: Vec<u8>,
+struct Builder<'a> {
+    chunks: Vec<Cow<'a, [u8]>>,
+    len: usize,
     views: Vec<Value>,
     accessors: Vec<Value>,
 }
 
-impl Builder {
-    fn view(&mut self, bytes: &[u8], target: Option<u32>, stride: Option<usize>) -> usize {
-        while self.bin.len() % 4 != 0 {
-            self.bin.push(0);
+const ZEROS: [u8; 4] = [0; 4];
+
+impl<'a> Builder<'a> {
+    /// Pads the buffer to a 4-byte boundary.
+    fn align(&mut self) {
+        let pad = self.len.next_multiple_of(4) - self.len;
+        if pad > 0 {
+            self.chunks.push(Cow::Borrowed(&ZEROS[..pad]));
+            self.len += pad;
         }
-        let mut v = json!({ "buffer": 0, "byteOffset": self.bin.len(), "byteLength": bytes.len() });
+    }
+
+    fn view(&mut self, bytes: Cow<'a, [u8]>, target: Option<u32>) -> usize {
+        self.align();
+        let mut v = json!({ "buffer": 0, "byteOffset": self.len, "byteLength": bytes.len() });
         if let Some(t) = target {
             v["target"] = json!(t);
         }
-        if let Some(s) = stride {
-            v["byteStride"] = json!(s);
-        }
-        self.bin.extend_from_slice(bytes);
+        self.len += bytes.len();
+        self.chunks.push(bytes);
         self.views.push(v);
         self.views.len() - 1
     }
 
     /// A float vector accessor (`N` components); `bounds` adds min/max (POSITION needs them).
-    fn floats<const N: usize>(&mut self, data: &[[f32; N]], kind: &str, bounds: bool) -> usize {
-        let mut bytes = Vec::with_capacity(data.len() * N * 4);
-        for v in data {
-            for x in v {
-                bytes.extend_from_slice(&x.to_le_bytes());
-            }
-        }
-        let view = self.view(&bytes, Some(ARRAY_BUFFER), None);
+    fn floats<const N: usize>(&mut self, data: &'a [[f32; N]], kind: &str, bounds: bool) -> usize {
+        let view = self.view(le_bytes(data), Some(ARRAY_BUFFER));
         let mut a = json!({ "bufferView": view, "componentType": FLOAT, "count": data.len(), "type": kind });
         if bounds && !data.is_empty() {
             let mut lo = data[0];
@@ -94,12 +110,8 @@ impl Builder {
         self.accessors.len() - 1
     }
 
-    fn indices(&mut self, data: &[u32]) -> usize {
-        let mut bytes = Vec::with_capacity(data.len() * 4);
-        for i in data {
-            bytes.extend_from_slice(&i.to_le_bytes());
-        }
-        let view = self.view(&bytes, Some(ELEMENT_ARRAY_BUFFER), None);
+    fn indices(&mut self, data: &'a [u32]) -> usize {
+        let view = self.view(le_bytes(data), Some(ELEMENT_ARRAY_BUFFER));
         self.accessors.push(json!({
             "bufferView": view, "componentType": UNSIGNED_INT, "count": data.len(), "type": "SCALAR"
         }));
@@ -107,7 +119,7 @@ impl Builder {
     }
 
     /// A primitive for `mesh` with `material`, or `None` for an empty mesh.
-    fn primitive(&mut self, mesh: &CpuMesh, material: usize) -> Option<Value> {
+    fn primitive(&mut self, mesh: &'a CpuMesh, material: usize) -> Option<Value> {
         if mesh.indices.is_empty() {
             return None;
         }
@@ -125,10 +137,23 @@ impl Builder {
     }
 }
 
+/// The little-endian bytes of plain numeric data (glTF is little-endian): borrowed as is on
+/// little-endian machines, converted on others.
+fn le_bytes<T: bytemuck::Pod>(data: &[T]) -> Cow<'_, [u8]> {
+    let bytes: &[u8] = bytemuck::cast_slice(data);
+    if cfg!(target_endian = "little") {
+        Cow::Borrowed(bytes)
+    } else {
+        // Every element type written here is built from 4-byte words.
+        Cow::Owned(bytes.chunks_exact(4).flat_map(|w| [w[3], w[2], w[1], w[0]]).collect())
+    }
+}
+
 /// Builds the document for `plant`.
-pub fn build_document(plant: &PlantMesh, leaves: &LeafOptions, provenance: &Provenance) -> Document {
+pub fn build_document<'a>(plant: &'a PlantMesh, leaves: &LeafOptions, provenance: &Provenance) -> Document<'a> {
     let mut b = Builder {
-        bin: Vec::new(),
+        chunks: Vec::new(),
+        len: 0,
         views: Vec::new(),
         accessors: Vec::new(),
     };
@@ -155,11 +180,9 @@ pub fn build_document(plant: &PlantMesh, leaves: &LeafOptions, provenance: &Prov
         ("leaf_albedo", LEAF_ALBEDO_PNG),
     ]
     .iter()
-    .map(|(name, png)| json!({ "name": name, "bufferView": b.view(png, None, None), "mimeType": "image/png" }))
+    .map(|(name, png)| json!({ "name": name, "bufferView": b.view(Cow::Borrowed(png), None), "mimeType": "image/png" }))
     .collect();
-    while b.bin.len() % 4 != 0 {
-        b.bin.push(0);
-    }
+    b.align();
     if nodes.len() > 1 {
         let ids: Vec<usize> = (1..nodes.len()).collect();
         let coverage: Vec<f32> = plant.lods.iter().map(|l| l.level.screen_coverage).collect();
@@ -231,7 +254,11 @@ pub fn build_document(plant: &PlantMesh, leaves: &LeafOptions, provenance: &Prov
         "images": images,
         "bufferViews": b.views,
         "accessors": b.accessors,
-        "buffers": [{ "byteLength": b.bin.len() }],
+        "buffers": [{ "byteLength": b.len }],
     });
-    Document { json, bin: b.bin }
+    Document {
+        json,
+        chunks: b.chunks,
+        bin_len: b.len,
+    }
 }

@@ -8,24 +8,39 @@ const VERSION: u32 = 2;
 const CHUNK_JSON: u32 = 0x4E4F_534A; // "JSON"
 const CHUNK_BIN: u32 = 0x004E_4942; // "BIN\0"
 
-/// The document as one GLB file's bytes.
-pub fn to_glb(doc: &Document) -> Vec<u8> {
+/// Everything before the BIN chunk's data: file header, JSON chunk, BIN chunk header. The BIN
+/// data that follows is `doc.chunks` (already padded to 4 bytes).
+pub fn glb_head(doc: &Document) -> Vec<u8> {
     let mut json = serde_json::to_vec(&doc.json).expect("a serde_json::Value always serialises");
-    while json.len() % 4 != 0 {
+    while !json.len().is_multiple_of(4) {
         json.push(b' ');
     }
-    let bin_len = doc.bin.len().next_multiple_of(4);
-    let total = 12 + 8 + json.len() + if bin_len > 0 { 8 + bin_len } else { 0 };
-    let mut out = Vec::with_capacity(total);
+    let bin_chunk = if doc.bin_len > 0 { 8 + doc.bin_len } else { 0 };
+    let total = 12 + 8 + json.len() + bin_chunk;
+    let mut out = Vec::with_capacity(12 + 8 + json.len() + 8);
     for word in [MAGIC, VERSION, total as u32, json.len() as u32, CHUNK_JSON] {
         out.extend_from_slice(&word.to_le_bytes());
     }
     out.extend_from_slice(&json);
-    if bin_len > 0 {
-        out.extend_from_slice(&(bin_len as u32).to_le_bytes());
+    if doc.bin_len > 0 {
+        out.extend_from_slice(&(doc.bin_len as u32).to_le_bytes());
         out.extend_from_slice(&CHUNK_BIN.to_le_bytes());
-        out.extend_from_slice(&doc.bin);
-        out.resize(total, 0);
+    }
+    out
+}
+
+/// Total GLB size in bytes.
+pub fn glb_len(head: &[u8], doc: &Document) -> u64 {
+    head.len() as u64 + doc.bin_len as u64
+}
+
+/// The document as one GLB file's bytes (in memory; files are written from the parts).
+pub fn to_glb(doc: &Document) -> Vec<u8> {
+    let head = glb_head(doc);
+    let mut out = Vec::with_capacity(head.len() + doc.bin_len);
+    out.extend_from_slice(&head);
+    for c in &doc.chunks {
+        out.extend_from_slice(c);
     }
     out
 }

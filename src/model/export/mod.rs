@@ -10,9 +10,9 @@ use std::path::{Path, PathBuf};
 use thiserror::Error;
 
 pub use document::{Document, Provenance, build_document};
-pub use glb::to_glb;
+pub use glb::{glb_head, to_glb};
 
-use crate::model::atomic_write::write_atomically;
+use crate::model::atomic_write::write_parts_atomically;
 
 /// GLB files are limited to 4 GiB by their 32-bit length fields.
 const GLB_MAX_BYTES: u64 = u32::MAX as u64;
@@ -75,15 +75,19 @@ impl Format {
 pub fn write_document(doc: &Document, path: &Path) -> Result<u64, ExportError> {
     match Format::from_path(path)? {
         Format::Glb => {
-            let bytes = to_glb(doc);
-            if bytes.len() as u64 > GLB_MAX_BYTES {
+            let head = glb_head(doc);
+            let len = glb::glb_len(&head, doc);
+            if len > GLB_MAX_BYTES {
                 return Err(ExportError::TooLarge {
-                    bytes: bytes.len() as u64,
+                    bytes: len,
                     path: path.to_path_buf(),
                 });
             }
-            write_atomically(path, &bytes).map_err(|e| io_error(e, path))?;
-            Ok(bytes.len() as u64)
+            let parts: Vec<&[u8]> = std::iter::once(&head[..])
+                .chain(doc.chunks.iter().map(|c| &c[..]))
+                .collect();
+            write_parts_atomically(path, &parts).map_err(|e| io_error(e, path))?;
+            Ok(len)
         }
         Format::Gltf => {
             let bin_path = path.with_extension("bin");
@@ -94,9 +98,10 @@ pub fn write_document(doc: &Document, path: &Path) -> Result<u64, ExportError> {
             let mut json = doc.json.clone();
             json["buffers"][0]["uri"] = serde_json::Value::String(uri_escape(&bin_name));
             let text = serde_json::to_vec_pretty(&json).expect("a serde_json::Value always serialises");
-            write_atomically(&bin_path, &doc.bin).map_err(|e| io_error(e, &bin_path))?;
-            write_atomically(path, &text).map_err(|e| io_error(e, path))?;
-            Ok((text.len() + doc.bin.len()) as u64)
+            let parts: Vec<&[u8]> = doc.chunks.iter().map(|c| &c[..]).collect();
+            write_parts_atomically(&bin_path, &parts).map_err(|e| io_error(e, &bin_path))?;
+            write_parts_atomically(path, &[&text]).map_err(|e| io_error(e, path))?;
+            Ok((text.len() + doc.bin_len) as u64)
         }
     }
 }

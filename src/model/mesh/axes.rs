@@ -40,8 +40,8 @@ pub fn decompose(skeleton: &Skeleton) -> Vec<Axis> {
     // axis_of[i]: the axis internode i belongs to, filled as axes are walked.
     let mut axis_of = vec![u32::MAX; nodes.len()];
     let mut axes = Vec::new();
-    for start in 0..nodes.len() {
-        let parent = nodes[start].parent;
+    for (start, node) in nodes.iter().enumerate() {
+        let parent = node.parent;
         let starts_axis = parent == NO_NODE || dominant[parent as usize] != start as u32;
         if !starts_axis {
             continue;

@@ -320,17 +320,24 @@ fn sweep_axis(
         let c = s.centre.as_vec3();
         let v = s.arc_m as f32 * v_per_m;
         let first_vertex = mesh.positions.len() as u32;
+        // d ⊥ t, so |d − t·slope| is the same all round the ring.
+        let normal_scale = 1.0 / (1.0 + slope * slope).sqrt();
+        // The ring's corners by rotation (exact at q = 0; the seam copy repeats it exactly).
+        let (step_sin, step_cos) = (TAU / sides as f32).sin_cos();
+        let (mut sin, mut cos) = seam_rad.sin_cos();
+        let (seam_sin, seam_cos) = (sin, cos);
         for q in 0..=sides {
-            let theta = seam_rad + TAU * q as f32 / sides as f32;
-            let (sin, cos) = theta.sin_cos();
+            if q == sides {
+                (sin, cos) = (seam_sin, seam_cos);
+            }
             let d = rr * cos + ss * sin;
             let tangent = rr * -sin + ss * cos;
-            let normal = (d - t * slope).normalize_or(d);
             mesh.positions.push((c + d * radius).to_array());
-            mesh.normals.push(normal.to_array());
+            mesh.normals.push(((d - t * slope) * normal_scale).to_array());
             // Bitangent toward image-up (decreasing v), as MikkTSpace on (u, 1 − v) gives.
             mesh.tangents.push([tangent.x, tangent.y, tangent.z, -1.0]);
             mesh.uvs.push([u_tiles * q as f32 / sides as f32, v]);
+            (sin, cos) = (sin * step_cos + cos * step_sin, cos * step_cos - sin * step_sin);
         }
         if let Some((prev_first, prev_sides)) = prev_ring {
             zip_rings(mesh, prev_first, prev_sides, first_vertex, sides);

@@ -69,8 +69,8 @@ mod tests {
     }
 
     fn helix(samples: usize) -> (Vec<DVec3>, Vec<DVec3>) {
-        let (a, b) = (1.0, 0.5);
-        let norm = (a * a + b * b as f64).sqrt();
+        let (a, b) = (1.0f64, 0.5f64);
+        let norm = (a * a + b * b).sqrt();
         (0..=samples)
             .map(|i| {
                 let s = TAU * i as f64 / samples as f64;

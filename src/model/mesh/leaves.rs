@@ -3,11 +3,12 @@
 //! stochastic-pruning level of detail (Cook et al. 2007).
 
 use glam::{Quat, Vec3};
+use rayon::prelude::*;
 
 use super::CpuMesh;
 use crate::model::preset::{LeafOptions, LeafPlacement};
 use crate::model::seed::{Rng, Seed, Stream, hash_draw, mix64, unit_f32};
-use crate::model::skeleton::{NO_NODE, Skeleton};
+use crate::model::skeleton::{Internode, NO_NODE, Skeleton};
 
 /// The golden angle (rad): successive leaves of a tip rosette are rolled by it.
 const GOLDEN_ANGLE_RAD: f32 = 2.399_963;
@@ -56,60 +57,50 @@ fn orient(twig: Vec3, side: Vec3, options: &LeafOptions, roll_rad: f32) -> (Vec3
 /// Every leaf of the plant, in the shuffled pruning order (a prefix of any length is a fair
 /// sample: the order is a seeded permutation, independent of position, size or direction).
 pub fn place_leaves(skeleton: &Skeleton, options: &LeafOptions, seed: Seed) -> Vec<Leaf> {
-    let mut leaves = Vec::new();
     if !options.enabled || skeleton.is_empty() {
-        return leaves;
+        return Vec::new();
     }
     let nodes = &skeleton.internodes;
     let last_iteration = nodes.iter().map(|n| n.created_iteration as u32).max().unwrap_or(0);
     let min_iteration = (last_iteration + 1).saturating_sub(options.max_age_iterations);
-    let mut leaf_id: u64 = 0;
-    let mut push = |node: &crate::model::skeleton::Internode, side: Vec3, id: u64| {
+    let make = |node: &Internode, side: Vec3, id: u64| {
         let bits = hash_draw(seed, Stream::Leaves, id);
         let size = 1.0 + options.size_variation * (2.0 * unit_f32(bits) - 1.0);
         let roll = options.roll_jitter_rad * (2.0 * unit_f32(mix64(bits)) - 1.0);
         let (along, across, normal) = orient(node.direction, side, options, roll);
         let length_m = options.length_m * size;
-        let width_m = length_m * options.width_ratio;
         let start = node.tip_plant_m() + along * options.petiole_length_m;
-        leaves.push(Leaf {
+        Leaf {
             centre_m: start + along * (0.5 * length_m),
             length_axis: along,
             width_axis: across,
             normal,
             length_m,
-            width_m,
-        });
+            width_m: length_m * options.width_ratio,
+        }
     };
-    for (i, n) in nodes.iter().enumerate() {
-        let young = n.created_iteration as u32 >= min_iteration && n.radius_m <= options.max_branch_radius_m;
-        let ids = leaf_id..;
-        leaf_id += 256;
-        if !young {
-            continue;
-        }
-        let mut ids = ids;
-        match options.placement {
-            LeafPlacement::PerNode => {
-                let count = options.per_node.max(1);
-                for k in 0..count {
-                    let roll = std::f32::consts::TAU * k as f32 / count as f32;
-                    let side = Quat::from_axis_angle(n.direction, roll) * n.frame_ref;
-                    push(n, side, ids.next().unwrap_or(0));
-                }
-            }
-            LeafPlacement::TipClusters => {
-                if n.main_child != NO_NODE {
-                    continue;
-                }
-                for k in 0..options.cluster_size {
-                    let side = Quat::from_axis_angle(n.direction, GOLDEN_ANGLE_RAD * k as f32) * n.frame_ref;
-                    push(n, side, ids.next().unwrap_or(0));
-                }
-            }
-        }
-        let _ = i;
-    }
+    // Per node: how many leaves and the roll between them. Leaf k of internode i draws its
+    // randomness from id i·256 + k (k < 256), so results do not depend on thread count.
+    let (count, roll_step) = match options.placement {
+        LeafPlacement::PerNode => (
+            options.per_node.max(1),
+            std::f32::consts::TAU / options.per_node.max(1) as f32,
+        ),
+        LeafPlacement::TipClusters => (options.cluster_size.min(256), GOLDEN_ANGLE_RAD),
+    };
+    let mut leaves: Vec<Leaf> = nodes
+        .par_iter()
+        .enumerate()
+        .flat_map_iter(|(i, n)| {
+            let young = n.created_iteration as u32 >= min_iteration && n.radius_m <= options.max_branch_radius_m;
+            let at_tip = options.placement == LeafPlacement::PerNode || n.main_child == NO_NODE;
+            let k_max = if young && at_tip { count } else { 0 };
+            (0..k_max).map(move |k| {
+                let side = Quat::from_axis_angle(n.direction, roll_step * k as f32) * n.frame_ref;
+                make(n, side, (i as u64) << 8 | k as u64)
+            })
+        })
+        .collect();
     shuffle(&mut leaves, seed);
     leaves
 }
@@ -134,46 +125,49 @@ pub fn crown_centre(leaves: &[Leaf]) -> Vec3 {
 
 /// Cards for the first `kept` leaves, each side scaled by `side_scale` about its centre.
 ///
-/// `outward_normals` bends the shading normals (per vertex) from the blade normal toward the
+/// `outward_normals` bends the shading normals (one per card) from the blade normal toward the
 /// direction away from `crown_centre`; blades are first flipped to face outward so front face,
 /// winding and normals agree. Winding is counter-clockwise seen from the normal side.
 pub fn leaf_cards(leaves: &[Leaf], kept: usize, side_scale: f32, outward_normals: f32, crown_centre: Vec3) -> CpuMesh {
     let kept = kept.min(leaves.len());
-    let mut mesh = CpuMesh {
-        positions: Vec::with_capacity(kept * 4),
-        normals: Vec::with_capacity(kept * 4),
+    type Corners = [[f32; 3]; 4];
+    let (positions, normals): (Vec<Corners>, Vec<Corners>) = leaves[..kept]
+        .par_iter()
+        .map(|leaf| {
+            let out = (leaf.centre_m - crown_centre).normalize_or(Vec3::Y);
+            let (normal, across) = if outward_normals > 0.0 && leaf.normal.dot(out) < 0.0 {
+                (-leaf.normal, -leaf.width_axis)
+            } else {
+                (leaf.normal, leaf.width_axis)
+            };
+            // One bent normal per card: across a blade the outward direction barely changes.
+            let bent = normal.lerp(out, outward_normals).normalize_or(normal).to_array();
+            let half_l = leaf.length_axis * (0.5 * leaf.length_m * side_scale);
+            let half_w = across * (0.5 * leaf.width_m * side_scale);
+            let c = leaf.centre_m;
+            let corners = [
+                c - half_l + half_w,
+                c - half_l - half_w,
+                c + half_l - half_w,
+                c + half_l + half_w,
+            ];
+            (corners.map(|p| p.to_array()), [bent; 4])
+        })
+        .unzip();
+    // Upper-left of the image is the blade tip's left side: v = 1 at the petiole.
+    const UVS: [[f32; 2]; 4] = [[0.0, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]];
+    CpuMesh {
+        positions: positions.into_flattened(),
+        normals: normals.into_flattened(),
         tangents: Vec::new(),
-        uvs: Vec::with_capacity(kept * 4),
-        indices: Vec::with_capacity(kept * 6),
-    };
-    for leaf in &leaves[..kept] {
-        let out = (leaf.centre_m - crown_centre).normalize_or(Vec3::Y);
-        let (normal, across) = if outward_normals > 0.0 && leaf.normal.dot(out) < 0.0 {
-            (-leaf.normal, -leaf.width_axis)
-        } else {
-            (leaf.normal, leaf.width_axis)
-        };
-        let half_l = leaf.length_axis * (0.5 * leaf.length_m * side_scale);
-        let half_w = across * (0.5 * leaf.width_m * side_scale);
-        let c = leaf.centre_m;
-        // Upper-left of the image is the blade tip's left side: v = 1 at the petiole.
-        let corners = [
-            (c - half_l + half_w, [0.0, 1.0]),
-            (c - half_l - half_w, [1.0, 1.0]),
-            (c + half_l - half_w, [1.0, 0.0]),
-            (c + half_l + half_w, [0.0, 0.0]),
-        ];
-        let base = mesh.positions.len() as u32;
-        for (p, uv) in corners {
-            let bent = normal.lerp((p - crown_centre).normalize_or(out), outward_normals);
-            mesh.positions.push(p.to_array());
-            mesh.normals.push(bent.normalize_or(normal).to_array());
-            mesh.uvs.push(uv);
-        }
-        mesh.indices
-            .extend_from_slice(&[base, base + 1, base + 2, base, base + 2, base + 3]);
+        uvs: UVS.repeat(kept),
+        indices: (0..kept as u32)
+            .flat_map(|i| {
+                let b = 4 * i;
+                [b, b + 1, b + 2, b, b + 2, b + 3]
+            })
+            .collect(),
     }
-    mesh
 }
 
 #[cfg(test)]
@@ -182,8 +176,10 @@ mod tests {
 
     #[test]
     fn blade_frame_is_orthonormal_and_faces_up_with_full_bend() {
-        let mut o = LeafOptions::default();
-        o.light_bend = 1.0;
+        let o = LeafOptions {
+            light_bend: 1.0,
+            ..Default::default()
+        };
         let (along, across, normal) = orient(Vec3::Y, Vec3::X, &o, 0.0);
         for v in [along, across, normal] {
             assert!((v.length() - 1.0).abs() < 1e-5);

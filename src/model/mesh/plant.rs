@@ -91,8 +91,8 @@ pub fn build_plant_mesh(skeleton: &Skeleton, preset: &Preset, seed: Seed, view: 
     let stats = skeleton.stats();
     let extent_m = stats.height_m.max(stats.crown_width_m);
     let chain = lod_chain(extent_m, &preset.geometry, &preset.lod, view);
-    let axes = decompose(skeleton);
-    let leaves = place_leaves(skeleton, &preset.leaves, seed);
+    // Axes and leaves are independent: find them at once.
+    let (axes, leaves) = rayon::join(|| decompose(skeleton), || place_leaves(skeleton, &preset.leaves, seed));
     let centre = crown_centre(&leaves);
     let total_area: f64 = leaves.iter().map(|l| l.area_m2() as f64).sum();
     let g = &preset.geometry;
@@ -108,7 +108,6 @@ pub fn build_plant_mesh(skeleton: &Skeleton, preset: &Preset, seed: Seed, view: 
                 bark_tile_m: g.bark_tile_m,
                 cap_tips: g.cap_tips,
             };
-            let branches = build_branches(skeleton, &axes, &params);
             let kept = kept_count(leaves.len(), level.kept_fraction);
             // Exact area preservation for the prefix actually kept (better than 1/λ for small
             // prefixes, whose mean leaf size wanders).
@@ -118,10 +117,16 @@ pub fn build_plant_mesh(skeleton: &Skeleton, preset: &Preset, seed: Seed, view: 
             } else {
                 1.0
             };
+            // Tubes are swept in axis order (a lateral's frame starts from its parent's), so
+            // the leaf cards are built beside them rather than after.
+            let (branches, cards) = rayon::join(
+                || build_branches(skeleton, &axes, &params),
+                || leaf_cards(&leaves, kept, side_scale, preset.leaves.outward_normals, centre),
+            );
             LodMesh {
                 level: *level,
                 bark: branches.mesh,
-                leaves: leaf_cards(&leaves, kept, side_scale, preset.leaves.outward_normals, centre),
+                leaves: cards,
                 leaves_kept: kept,
                 leaf_side_scale: side_scale,
                 axes_kept: branches.axes_kept,

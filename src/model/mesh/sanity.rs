@@ -85,7 +85,7 @@ impl CpuMesh {
                 });
             }
         }
-        if self.indices.len() % 3 != 0 {
+        if !self.indices.len().is_multiple_of(3) {
             return Err(MeshError::NotTriangles(self.indices.len()));
         }
         for v in 0..n {
