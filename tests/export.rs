@@ -83,6 +83,17 @@ fn every_preset_passes_the_khronos_validator() {
     write_document(&doc, &gltf).unwrap();
     assert!(dir.join("shrub #2.bin").exists());
     files.push(gltf);
+    // Edge cases: no leaves at all (no leaf primitive), and the bare seedling.
+    let mut bare = small_preset(6);
+    bare.leaves.enabled = false;
+    let mut seedling = small_preset(0);
+    seedling.lod.levels = 2;
+    for (name, p) in [("leafless", bare), ("seedling", seedling)] {
+        let plant = plant_of(&p, 3);
+        let file = dir.join(format!("{name}.glb"));
+        write_document(&build_document(&plant, &p.leaves, &provenance(&p, 3)), &file).unwrap();
+        files.push(file);
+    }
     for report in validate(&files) {
         assert_clean(&report);
         // What the validator reports it could not check: only our extensions.

@@ -346,3 +346,27 @@ fn meshing_is_deterministic_across_thread_counts() {
     let b = pool.install(|| mesh_of(&p, 4, None));
     assert!(a == b);
 }
+
+#[test]
+fn tip_clusters_sit_at_shoot_tips_only() {
+    let mut p = small_preset(12);
+    p.leaves.placement = sylva::model::preset::LeafPlacement::TipClusters;
+    p.leaves.cluster_size = 5;
+    p.leaves.petiole_length_m = 0.0;
+    p.leaves.max_age_iterations = 10_000;
+    p.leaves.max_branch_radius_m = 10.0;
+    let skel = grown(&p, 2).skeleton;
+    let leaves = sylva::model::mesh::leaves::place_leaves(&skel, &p.leaves, Seed(2));
+    let tips: Vec<Vec3> = skel
+        .internodes
+        .iter()
+        .filter(|n| n.main_child == sylva::model::skeleton::NO_NODE)
+        .map(|n| n.tip_plant_m())
+        .collect();
+    assert_eq!(leaves.len(), 5 * tips.len());
+    for l in &leaves {
+        // The blade starts at a tip: its centre is half a blade from one.
+        let base = l.centre_m - l.length_axis * (0.5 * l.length_m);
+        assert!(tips.iter().any(|t| t.distance(base) < 1e-4), "leaf not at a tip");
+    }
+}

@@ -35,6 +35,9 @@ pub struct GrowArgs {
     /// Height of each sketch view in pixels (the PNG is twice as wide).
     #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(16..=8192))]
     pub sketch_size: u32,
+    /// Height of each level's view in the mesh sketch, in pixels (one view per level).
+    #[arg(long, default_value_t = 256, value_parser = clap::value_parser!(u32).range(16..=8192))]
+    pub mesh_sketch_size: u32,
     /// Mesh the plant and write it as glTF (.glb, or .gltf with a .bin beside it).
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
@@ -155,7 +158,7 @@ pub fn run(a: &GrowArgs) -> Result<(), Failure> {
             super::export::mesh_and_export(&grown.skeleton, &preset, &a.preset, seed, view, out)
         })??;
         if let Some(png) = &a.mesh_sketch {
-            let img = super::sketch::draw_mesh(&plant, a.sketch_size);
+            let img = super::sketch::draw_mesh(&plant, a.mesh_sketch_size);
             super::sketch::write_png(&img, png).map_err(Failure::input)?;
         }
         summary.export = Some(export);
