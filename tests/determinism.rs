@@ -50,3 +50,41 @@ fn pinned_hashes() {
 }
 
 const PINNED: [&str; 3] = ["c552d2a20fd8b0f8", "63e799ca5a9d15d1", "d963d85966f19254"];
+
+/// FNV-1a over bytes.
+fn fnv(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3))
+}
+
+#[test]
+fn pinned_export_bytes() {
+    // Pins the whole GLB (mesh, leaf order, LOD chain, JSON) for two presets, on one and two
+    // threads; an intended change to meshing or export (or the crate version, which the file
+    // names) updates these values in the same commit.
+    use sylva::model::export::{Provenance, build_document, to_glb};
+    use sylva::model::mesh::plant::build_plant_mesh;
+    let got: Vec<String> = [("birch", 9), ("weeping", 2)]
+        .iter()
+        .map(|&(stem, seed)| {
+            let p = support::preset(stem);
+            let glb = |threads: usize| {
+                let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+                pool.install(|| {
+                    let skeleton = grow(&p, Seed(seed)).unwrap().skeleton;
+                    let plant = build_plant_mesh(&skeleton, &p, Seed(seed), None);
+                    let provenance = Provenance {
+                        preset_name: p.name.clone(),
+                        preset_file: format!("presets/{stem}.ron"),
+                        seed,
+                    };
+                    fnv(&to_glb(&build_document(&plant, &p.leaves, &provenance)))
+                })
+            };
+            assert_eq!(glb(1), glb(2), "{stem}: thread count changed the bytes");
+            format!("{:016x}", glb(2))
+        })
+        .collect();
+    assert_eq!(got, PINNED_GLB);
+}
+
+const PINNED_GLB: [&str; 2] = ["3ce2fb850cefccde", "26eea3d7bc65b109"];
