@@ -87,4 +87,4 @@ fn pinned_export_bytes() {
     assert_eq!(got, PINNED_GLB);
 }
 
-const PINNED_GLB: [&str; 2] = ["3ce2fb850cefccde", "26eea3d7bc65b109"];
+const PINNED_GLB: [&str; 2] = ["bfc53c1763ed53e7", "8a4c12a33519c1a9"];

@@ -38,23 +38,22 @@ fn periodic_noise(x: f32, y: f32, period: (u32, u32), salt: u64) -> f32 {
     top + (bottom - top) * sy
 }
 
-/// Bark height in [0, 1] at texel (x, y): ridges along v, stretched noise, a few octaves.
+/// Bark height in [0, 1] at texel (x, y): plates split by furrows running along v.
 fn bark_height(x: u32, y: u32) -> f32 {
     let (w, h) = BARK_SIZE_PX;
     let (u, v) = (x as f32 / w as f32, y as f32 / h as f32);
-    let mut sum = 0.0;
+    // Furrows: a ridge function of noise stretched along v (few cells along, many around).
+    let warp = 0.08 * periodic_noise(u * 4.0, v * 8.0, (4, 8), 0xA11);
+    let plates = periodic_noise((u + warp) * 10.0, v * 3.0, (10, 3), 0xB44C);
+    let furrow = 1.0 - (2.0 * plates - 1.0).abs();
+    let mut detail = 0.0;
     let mut amp = 0.5;
-    let mut norm = 0.0;
-    for octave in 0..5u32 {
-        let cells = (8u32 << octave, 4u32 << octave);
-        sum += amp * periodic_noise(u * cells.0 as f32, v * cells.1 as f32, cells, 0xB44C + octave as u64);
-        norm += amp;
+    for octave in 0..4u32 {
+        let cells = (16u32 << octave, 16u32 << octave);
+        detail += amp * periodic_noise(u * cells.0 as f32, v * cells.1 as f32, cells, 0xDE7 + octave as u64);
         amp *= 0.5;
     }
-    let n = sum / norm;
-    // Furrows: sharpen the low values into cracks between plates.
-    let ridge = 1.0 - (2.0 * n - 1.0).abs();
-    (0.35 * n + 0.65 * ridge.powf(0.7)).clamp(0.0, 1.0)
+    (0.75 * furrow.powf(0.5) + 0.25 * detail).clamp(0.0, 1.0)
 }
 
 /// The bark albedo image.
@@ -63,9 +62,9 @@ pub fn bark_albedo() -> RgbImage {
     RgbImage::from_fn(w, h, |x, y| {
         let t = bark_height(x, y);
         let speck = periodic_noise(x as f32 * 0.5, y as f32 * 0.5, (w / 2, h / 2), 0x5EC) * 0.15;
-        let dark = [58.0, 44.0, 34.0];
-        let light = [140.0, 120.0, 98.0];
-        let c = |k: usize| (dark[k] + (light[k] - dark[k]) * (t * 0.85 + speck)).clamp(0.0, 255.0) as u8;
+        let dark = [34.0, 26.0, 21.0];
+        let light = [150.0, 132.0, 110.0];
+        let c = |k: usize| (dark[k] + (light[k] - dark[k]) * (t * t * 0.9 + speck)).clamp(0.0, 255.0) as u8;
         Rgb([c(0), c(1), c(2)])
     })
 }
