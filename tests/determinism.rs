@@ -53,7 +53,9 @@ const PINNED: [&str; 3] = ["c552d2a20fd8b0f8", "63e799ca5a9d15d1", "d963d85966f1
 
 /// FNV-1a over bytes.
 fn fnv(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3))
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
+        (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
+    })
 }
 
 #[test]
@@ -87,4 +89,4 @@ fn pinned_export_bytes() {
     assert_eq!(got, PINNED_GLB);
 }
 
-const PINNED_GLB: [&str; 2] = ["bfc53c1763ed53e7", "8a4c12a33519c1a9"];
+const PINNED_GLB: [&str; 2] = ["977aa6ff73a5717e", "76bba1672d4fb91e"];

@@ -370,3 +370,57 @@ fn tip_clusters_sit_at_shoot_tips_only() {
         assert!(tips.iter().any(|t| t.distance(base) < 1e-4), "leaf not at a tip");
     }
 }
+
+#[test]
+fn laterals_start_on_their_parents_tube_at_every_level() {
+    use sylva::model::lod::lod_chain;
+    for stem in ["oak", "columnar", "conifer"] {
+        let p = preset(stem);
+        let skel = grown(&p, p.seed).skeleton;
+        let axes = decompose(&skel);
+        let stats = skel.stats();
+        for level in lod_chain(stats.height_m.max(stats.crown_width_m), &p.geometry, &p.lod, None) {
+            let params = TubeParams {
+                chord_tolerance_m: level.chord_tolerance_m,
+                cut_radius_m: level.cut_radius_m,
+                ..params(&p)
+            };
+            let b = build_branches(&skel, &axes, &params);
+            let centre = |r: &sylva::model::mesh::branches::RingSpan| -> Vec3 {
+                (0..r.sides)
+                    .map(|q| Vec3::from(b.mesh.positions[(r.first_vertex + q) as usize]))
+                    .sum::<Vec3>()
+                    / r.sides as f32
+            };
+            let mut centres_of_axis: HashMap<u32, Vec<Vec3>> = HashMap::new();
+            for r in &b.rings {
+                centres_of_axis.entry(r.axis).or_default().push(centre(r));
+            }
+            for r in b.rings.iter().filter(|r| r.starts_axis && r.axis != 0) {
+                let parent = axes[r.axis as usize].parent_axis.unwrap();
+                let line = centres_of_axis
+                    .get(&parent)
+                    .unwrap_or_else(|| panic!("{stem}: axis {} kept, parent not", r.axis));
+                let c = centre(r);
+                // Distance from the lateral's base to its parent's centre line (ring to ring), and
+                // whether it lies past the parent's last ring (a lateral floating off a cut tube).
+                let (mut best, mut past_end) = (f32::INFINITY, false);
+                for (k, w) in line.windows(2).enumerate() {
+                    let (a, ab) = (w[0], w[1] - w[0]);
+                    let t = (c - a).dot(ab) / ab.length_squared().max(1e-30);
+                    let d = (a + ab * t.clamp(0.0, 1.0)).distance(c);
+                    if d < best {
+                        best = d;
+                        past_end = k + 2 == line.len() && t > 1.0 + 1e-3;
+                    }
+                }
+                assert!(
+                    best <= 1.5 * level.chord_tolerance_m + 1e-4 && !past_end,
+                    "{stem} LOD{}: axis {} starts {best} m off its parent's tube (past its end: {past_end})",
+                    level.index,
+                    r.axis
+                );
+            }
+        }
+    }
+}

@@ -18,6 +18,7 @@ use super::axes::Axis;
 use super::frames::{double_reflection_step, orthonormal_reference};
 use super::sanity::has_area;
 use crate::model::skeleton::Skeleton;
+use crate::model::textures::BARK_SIZE_PX;
 
 /// Most samples a ring may skip: bounds the cost of the tolerance test on long straight runs.
 const MAX_SAMPLES_PER_RING: usize = 48;
@@ -64,6 +65,8 @@ pub struct RingSpan {
     pub sides: u32,
     /// True for an axis's first ring (the open end inside its parent).
     pub starts_axis: bool,
+    /// Index of the axis (in the list given to [`build_branches`]).
+    pub axis: u32,
 }
 
 /// Sides per ring for radius `radius_m` at tolerance `tol_m`: the fewest with sagitta ≤ tol.
@@ -200,22 +203,34 @@ struct Scratch {
 
 /// Sweeps every axis thicker than the cut radius. `axes` must come from
 /// [`super::axes::decompose`] on the same skeleton.
+///
+/// A tube ends exactly where its radius falls below the cut radius; a lateral is kept only if
+/// it is thick enough and its parent's tube reaches the node it grows from, so nothing floats.
 pub fn build_branches(skeleton: &Skeleton, axes: &[Axis], params: &TubeParams) -> BranchMesh {
     let mut out = BranchMesh::default();
     let per = params.samples_per_internode.max(1) as usize;
-    let tol = params.chord_tolerance_m.max(1e-7);
+    // Each internode's position along its axis.
+    let mut position = vec![0u32; skeleton.internodes.len()];
+    for axis in axes {
+        for (j, &i) in axis.internodes.iter().enumerate() {
+            position[i as usize] = j as u32;
+        }
+    }
     // Reference vector at each internode's tip, for the axes that branch from it.
     let mut tip_reference = vec![Vec3::ZERO; skeleton.internodes.len()];
-    let mut kept = vec![false; axes.len()];
+    // Samples of each axis that its tube covers (0 = not meshed).
+    let mut reach = vec![0usize; axes.len()];
     let mut scratch = Scratch::default();
     for (id, axis) in axes.iter().enumerate() {
         let first = &skeleton.internodes[axis.internodes[0] as usize];
-        let parent_kept = axis.parent_axis.is_none_or(|p| kept[p as usize]);
-        if !parent_kept || !(first.radius_m >= params.cut_radius_m) {
+        let attached = axis.parent_axis.is_none_or(|p| {
+            let attach_sample = (position[first.parent as usize] as usize + 1) * per;
+            attach_sample < reach[p as usize]
+        });
+        if !attached || !(first.radius_m >= params.cut_radius_m) {
             out.axes_dropped += 1;
             continue;
         }
-        kept[id] = true;
         out.axes_kept += 1;
         let r0 = match axis.parent_axis {
             None => DVec3::X,
@@ -225,41 +240,77 @@ pub fn build_branches(skeleton: &Skeleton, axes: &[Axis], params: &TubeParams) -
                 DQuat::from_rotation_arc(parent.direction.as_dvec3(), first.direction.as_dvec3()) * r
             }
         };
-        sweep_axis(
+        let rings_before = out.rings.len();
+        reach[id] = sweep_axis(
             skeleton,
             axis,
             r0,
-            per,
-            tol,
             params,
             &mut scratch,
             &mut tip_reference,
             &mut out.mesh,
             &mut out.rings,
         );
+        if reach[id] == 0 {
+            // Thinner than the cut within its first sample: nothing to draw.
+            out.axes_kept -= 1;
+            out.axes_dropped += 1;
+        }
+        for r in &mut out.rings[rings_before..] {
+            r.axis = id as u32;
+        }
     }
     out
 }
 
+/// Cuts the samples where the radius first falls below `cut_radius_m`, ending on a sample at
+/// exactly that radius. Returns how many of the original samples remain (the tube's reach).
+fn truncate_at_radius(samples: &mut Vec<Sample>, cut_radius_m: f64) -> usize {
+    let Some(k) = samples.iter().position(|s| !(s.radius_m >= cut_radius_m)) else {
+        return samples.len();
+    };
+    if k == 0 {
+        samples.clear();
+        return 0;
+    }
+    let (a, b) = (samples[k - 1], samples[k]);
+    samples.truncate(k);
+    let t = (a.radius_m - cut_radius_m) / (a.radius_m - b.radius_m);
+    if t > 1e-3 && t.is_finite() {
+        samples.push(Sample {
+            centre: a.centre.lerp(b.centre, t),
+            tangent: a.tangent.lerp(b.tangent, t).try_normalize().unwrap_or(a.tangent),
+            radius_m: cut_radius_m,
+            arc_m: a.arc_m + (b.arc_m - a.arc_m) * t,
+        });
+    }
+    k
+}
+
+/// Sweeps one axis into `mesh`; returns its reach (see [`truncate_at_radius`]).
 #[allow(clippy::too_many_arguments)]
 fn sweep_axis(
     skeleton: &Skeleton,
     axis: &Axis,
     r0: DVec3,
-    per: usize,
-    tol: f32,
     params: &TubeParams,
     scratch: &mut Scratch,
     tip_reference: &mut [Vec3],
     mesh: &mut CpuMesh,
     ring_spans: &mut Vec<RingSpan>,
-) {
+) -> usize {
+    let per = params.samples_per_internode.max(1) as usize;
+    let tol = params.chord_tolerance_m.max(1e-7);
     let Scratch {
         samples,
         rings,
         references,
     } = scratch;
     sample_axis(skeleton, axis, per, samples);
+    let reach = truncate_at_radius(samples, params.cut_radius_m as f64);
+    if samples.len() < 2 {
+        return 0;
+    }
     choose_rings(samples, tol as f64, rings);
 
     // Frames at the kept rings, then each internode's tip reference for its laterals.
@@ -292,17 +343,15 @@ fn sweep_axis(
     };
     let base_radius = samples[0].radius_m as f32;
     let u_tiles = (TAU * base_radius / params.bark_tile_m).round().max(1.0);
-    let v_per_m = u_tiles / (TAU * base_radius);
+    // The bark image is taller than wide: one tile runs `aspect` tile widths along the branch,
+    // so texels stay square at the base.
+    let aspect = BARK_SIZE_PX.1 as f32 / BARK_SIZE_PX.0 as f32;
+    let v_per_m = u_tiles / (TAU * base_radius * aspect);
 
     let mut prev_ring: Option<(u32, u32)> = None; // (first vertex, sides)
     let mut sides_cap = params.max_sides;
-    let mut last_kept = 0;
     for (k, &si) in rings.iter().enumerate() {
         let s = &samples[si];
-        if !(s.radius_m as f32 >= params.cut_radius_m) {
-            break;
-        }
-        last_kept = k;
         let radius = s.radius_m as f32;
         let sides = sides_for(radius, tol, params.min_sides, params.max_sides).min(sides_cap);
         sides_cap = sides;
@@ -346,17 +395,19 @@ fn sweep_axis(
             first_vertex,
             sides,
             starts_axis: prev_ring.is_none(),
+            axis: 0,
         });
         prev_ring = Some((first_vertex, sides));
     }
 
     if let (true, Some((first, sides))) = (params.cap_tips, prev_ring) {
-        let s = &samples[rings[last_kept]];
+        let last = rings.len() - 1;
+        let s = &samples[rings[last]];
         let t = s.tangent.as_vec3();
         let radius = s.radius_m as f32;
         let tip = s.centre.as_vec3() + t * radius;
         let tip_index = mesh.positions.len() as u32;
-        let rr = references[last_kept].as_vec3();
+        let rr = references[last].as_vec3();
         mesh.positions.push(tip.to_array());
         mesh.normals.push(t.to_array());
         mesh.tangents.push([rr.x, rr.y, rr.z, -1.0]);
@@ -365,6 +416,7 @@ fn sweep_axis(
             push_triangle(mesh, [first + q, first + q + 1, tip_index]);
         }
     }
+    reach
 }
 
 /// Pushes a triangle unless it has zero area in f32 (a ring far thinner than its position's
