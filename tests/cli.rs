@@ -288,8 +288,12 @@ fn grow_out_writes_glb_and_reports_the_mesh() {
 #[test]
 fn grow_out_rejects_bad_flags_with_one_line() {
     let dir = tmp("grow_bad");
-    let cases: [(&[&str], &str); 4] = [
-        (&["--out", "tree.obj"], ".glb or .gltf"),
+    let cases: [(&[&str], &str); 8] = [
+        (&["--out", "tree.obj"], "NAME.glb or NAME.gltf"),
+        (&["--out", "no/such/dir/t.glb"], "folder to export into does not exist"),
+        (&["--out", "."], "NAME.glb"),
+        (&["--lods", "2"], "add --out"),
+        (&["--seed", "-1"], "--seed"),
         (&["--out", "t.glb", "--view-distance", "10"], "screen-height-px"),
         (
             &["--out", "t.glb", "--view-distance", "-1", "--screen-height-px", "100"],
@@ -316,6 +320,57 @@ fn grow_out_rejects_bad_flags_with_one_line() {
         assert!(err.contains(needle), "{extra:?}: {err}");
     }
     assert!(!dir.join("tree.obj").exists() && !dir.join("t.glb").exists());
+    // A folder in the way of the file.
+    std::fs::create_dir_all(dir.join("taken.glb")).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_sylva"))
+        .args([
+            "grow",
+            "--preset",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/presets/oak.ron"),
+            "--out",
+            "taken.glb",
+        ])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("is a folder"), "{}", stderr(&o));
+}
+
+#[test]
+fn batch_refuses_bad_input_before_any_work() {
+    let dir = tmp("batch_bad");
+    let (a, b) = (dir.join("a"), dir.join("b"));
+    std::fs::create_dir_all(&a).unwrap();
+    std::fs::create_dir_all(&b).unwrap();
+    std::fs::copy("presets/oak.ron", a.join("tree.ron")).unwrap();
+    std::fs::copy("presets/birch.ron", b.join("tree.ron")).unwrap();
+    let out = dir.join("out");
+    let out_s = out.to_str().unwrap();
+    let cases: [(Vec<&str>, &str); 5] = [
+        (
+            vec!["--presets", a.to_str().unwrap(), b.to_str().unwrap()],
+            "share a file name",
+        ),
+        (vec!["--presets", "presets", "presets/oak.ron"], "listed twice"),
+        (vec!["--presets", "no/such/presets"], "no such preset file or folder"),
+        (
+            vec!["--presets", "presets/oak.ron", "--set", "lod.levels=0"],
+            "lod.levels = 0",
+        ),
+        (
+            vec!["--presets", "presets/oak.ron", "--seeds", "1..2000000"],
+            "at most 1,000,000 seeds",
+        ),
+    ];
+    for (args, needle) in cases {
+        let mut all = vec!["batch", "--out-dir", out_s];
+        all.extend(args.iter().copied());
+        let o = sylva(&all);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(needle), "{args:?}: {}", stderr(&o));
+        assert!(!out.join("batch.json").exists(), "{args:?}: work was done");
+    }
 }
 
 #[test]

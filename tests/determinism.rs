@@ -89,4 +89,4 @@ fn pinned_export_bytes() {
     assert_eq!(got, PINNED_GLB);
 }
 
-const PINNED_GLB: [&str; 2] = ["977aa6ff73a5717e", "76bba1672d4fb91e"];
+const PINNED_GLB: [&str; 2] = ["241032a226d9bab6", "25ecb3bc0d558791"];

@@ -94,6 +94,12 @@ fn every_preset_passes_the_khronos_validator() {
         write_document(&build_document(&plant, &p.leaves, &provenance(&p, 3)), &file).unwrap();
         files.push(file);
     }
+    // The leafless file carries no leaf material, texture or transmission extension.
+    let leafless = std::fs::read(dir.join("leafless.glb")).unwrap();
+    let json = json_chunk(&leafless);
+    assert_eq!(json["materials"].as_array().unwrap().len(), 1);
+    assert_eq!(json["images"].as_array().unwrap().len(), 2);
+    assert!(!json["extensionsUsed"].to_string().contains("diffuse_transmission"));
     for report in validate(&files) {
         assert_clean(&report);
         // What the validator reports it could not check: only our extensions.
@@ -264,6 +270,6 @@ fn a_failed_write_leaves_nothing_behind_and_keeps_what_was_there() {
     assert!(leftovers.is_empty(), "{leftovers:?}");
     // A wrong extension is refused before anything is written.
     let err = write_document(&doc, &dir.join("tree.obj")).unwrap_err().to_string();
-    assert!(err.contains(".glb or .gltf"), "{err}");
+    assert!(err.contains("NAME.glb or NAME.gltf"), "{err}");
     assert!(!dir.join("tree.obj").exists());
 }

@@ -307,6 +307,15 @@ fn extremes_stay_sane() {
     p.leaves.enabled = false;
     cases.push(("no leaves", p));
     let mut p = base.clone();
+    // The smallest blade the ranges allow, high up: 1e-4 m × 0.01, shrunk by 0.9.
+    p.leaves.length_m = 1e-4;
+    p.leaves.width_ratio = 0.01;
+    p.leaves.size_variation = 0.9;
+    p.growth.origin_world_m = [0.0, 0.0, 0.0];
+    p.growth.internode_length_m = 2.0;
+    p.environment.shadow.voxel_size_m = 2.0;
+    cases.push(("microscopic leaves on a tall tree", p));
+    let mut p = base.clone();
     p.lod.levels = 8;
     p.lod.min_kept_fraction = 0.001;
     cases.push(("eight levels", p));
@@ -360,7 +369,9 @@ fn tip_clusters_sit_at_shoot_tips_only() {
     let tips: Vec<Vec3> = skel
         .internodes
         .iter()
-        .filter(|n| n.main_child == sylva::model::skeleton::NO_NODE)
+        .filter(|n| {
+            n.main_child == sylva::model::skeleton::NO_NODE && n.lateral_child == sylva::model::skeleton::NO_NODE
+        })
         .map(|n| n.tip_plant_m())
         .collect();
     assert_eq!(leaves.len(), 5 * tips.len());

@@ -10,7 +10,6 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use clap::Args;
-use rayon::prelude::*;
 use serde::Serialize;
 
 use super::Failure;
@@ -26,16 +25,17 @@ pub struct BatchArgs {
     #[arg(long, num_args = 1.., required = true, value_name = "DIR|FILE")]
     pub presets: Vec<PathBuf>,
     /// Seeds: `A..B` (inclusive: `1..4` is 1, 2, 3, 4) or one seed.
-    #[arg(long, value_name = "A..B", default_value = "1..1")]
+    #[arg(long, value_name = "A..B", default_value = "1..1", allow_hyphen_values = true)]
     pub seeds: String,
     /// Folder for the exports and `batch.json` (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out_dir: PathBuf,
-    /// Items processed at once (default: all cores).
+    /// Items in progress at once (default: the number of cores); each item's growth and meshing
+    /// use every core regardless.
     #[arg(long, value_parser = clap::value_parser!(u16).range(1..=256))]
     pub jobs: Option<u16>,
     /// Take one share of the work: `I/N` runs items whose index mod N is I (0 ≤ I < N).
-    #[arg(long, value_name = "I/N")]
+    #[arg(long, value_name = "I/N", allow_hyphen_values = true)]
     pub shard: Option<String>,
     /// Export format.
     #[arg(long, value_parser = ["glb", "gltf"], default_value = "glb")]
@@ -69,8 +69,29 @@ pub struct BatchItem {
     pub hash: String,
     /// Bytes written.
     pub bytes: u64,
+    /// What each level leaves out against full detail.
+    pub left_out: Vec<String>,
     /// Why the item failed, if it did.
     pub error: Option<String>,
+}
+
+impl BatchItem {
+    /// An item that has not run yet.
+    fn empty(index: usize, path: &Path, seed: u64) -> Self {
+        Self {
+            index,
+            preset: path.display().to_string(),
+            seed,
+            file: String::new(),
+            triangles_per_lod: Vec::new(),
+            leaves: 0,
+            secs: 0.0,
+            hash: String::new(),
+            bytes: 0,
+            left_out: Vec::new(),
+            error: None,
+        }
+    }
 }
 
 /// The JSON written to the output folder.
@@ -94,7 +115,7 @@ pub struct BatchReport {
 pub fn parse_seeds(text: &str) -> Result<Vec<u64>, Failure> {
     let bad = || {
         Failure::input(format!(
-            "--seeds {text:?}: expected A..B (inclusive, A ≤ B) or one seed"
+            "--seeds {text:?}: expected A..B (inclusive, A ≤ B, at most 1,000,000 seeds) or one seed"
         ))
     };
     let (a, b) = match text.split_once("..") {
@@ -143,8 +164,13 @@ pub fn expand_presets(paths: &[PathBuf]) -> Result<Vec<PathBuf>, Failure> {
             }
             found.sort();
             out.extend(found);
-        } else {
+        } else if p.is_file() {
             out.push(p.clone());
+        } else {
+            return Err(Failure::input(format!(
+                "no such preset file or folder: {}",
+                p.display()
+            )));
         }
     }
     Ok(out)
@@ -157,6 +183,8 @@ pub fn run(a: &BatchArgs) -> Result<(), Failure> {
     let (shard, shards) = a.shard.as_deref().map(parse_shard).transpose()?.unwrap_or((0, 1));
     let view = a.lod.view()?;
     let presets = expand_presets(&a.presets)?;
+    check_overrides(a)?;
+    check_distinct_names(&presets)?;
     std::fs::create_dir_all(&a.out_dir)
         .map_err(|e| Failure::input(format!("cannot create the output folder: {e}: {}", a.out_dir.display())))?;
     let all: Vec<(usize, &PathBuf, u64)> = presets
@@ -166,46 +194,50 @@ pub fn run(a: &BatchArgs) -> Result<(), Failure> {
         .map(|(i, (p, s))| (i, p, s))
         .collect();
     let mine: Vec<_> = all.iter().filter(|(i, _, _)| i % shards == shard).collect();
+    // `--jobs` workers take items in order, so at most that many plants are in memory at once;
+    // each item's own growth and meshing still use every core (the global rayon pool).
+    let jobs = a
+        .jobs
+        .map(usize::from)
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .clamp(1, mine.len().max(1));
+    let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
-    let progress = Mutex::new(std::io::stderr());
-    let tty = std::io::stderr().is_terminal();
-    let work = || {
-        mine.par_iter()
-            .map(|&&(index, path, seed)| {
-                let item = run_item(a, index, path, seed, view);
-                let k = done.fetch_add(1, Ordering::Relaxed) + 1;
-                if let Ok(mut err) = progress.lock() {
-                    let status = item
-                        .error
-                        .as_deref()
-                        .map_or("ok".to_string(), |e| format!("FAILED: {e}"));
-                    if tty {
-                        let width = 30;
-                        let filled = k * width / mine.len().max(1);
-                        let _ = write!(
-                            err,
-                            "\r[{}{}] {k}/{} {}",
-                            "#".repeat(filled),
-                            "-".repeat(width - filled),
-                            mine.len(),
-                            if item.error.is_some() {
-                                "(a failure, see below)"
-                            } else {
-                                ""
-                            }
-                        );
-                        if k == mine.len() {
-                            let _ = writeln!(err);
-                        }
-                    } else {
-                        let _ = writeln!(err, "[{k}/{}] {} seed {seed}: {status}", mine.len(), path.display());
+    let results: Mutex<Vec<Option<BatchItem>>> = Mutex::new(vec![None; mine.len()]);
+    let progress = Progress {
+        total: mine.len(),
+        tty: std::io::stderr().is_terminal(),
+        stderr: Mutex::new(std::io::stderr()),
+    };
+    std::thread::scope(|scope| {
+        for w in 0..jobs {
+            let (next, done, results, progress, mine) = (&next, &done, &results, &progress, &mine);
+            let worker = move || {
+                loop {
+                    let k = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(&&(index, path, seed)) = mine.get(k) else {
+                        break;
+                    };
+                    let item = run_item_guarded(a, index, path, seed, view);
+                    progress.report(done.fetch_add(1, Ordering::Relaxed) + 1, path, seed, &item);
+                    if let Ok(mut r) = results.lock() {
+                        r[k] = Some(item);
                     }
                 }
-                item
-            })
-            .collect::<Vec<_>>()
-    };
-    let items = super::grow::with_threads(a.jobs, work)?;
+            };
+            std::thread::Builder::new()
+                .name(format!("sylva-batch-{w}"))
+                .spawn_scoped(scope, worker)
+                .map_err(Failure::other)?;
+        }
+        Ok::<(), Failure>(())
+    })?;
+    let items: Vec<BatchItem> = results
+        .into_inner()
+        .map_err(|_| Failure::other("a batch worker failed"))?
+        .into_iter()
+        .flatten()
+        .collect();
     let failed = items.iter().filter(|i| i.error.is_some()).count();
     print_table(&items);
     let report = BatchReport {
@@ -241,6 +273,108 @@ pub fn run(a: &BatchArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// Progress on stderr: a bar on a terminal, one line per finished item otherwise.
+struct Progress {
+    total: usize,
+    tty: bool,
+    stderr: Mutex<std::io::Stderr>,
+}
+
+impl Progress {
+    fn report(&self, k: usize, path: &Path, seed: u64, item: &BatchItem) {
+        let Ok(mut err) = self.stderr.lock() else { return };
+        if self.tty {
+            let width = 30;
+            let filled = k * width / self.total.max(1);
+            // \x1b[K clears what a longer earlier line left behind.
+            let _ = write!(
+                err,
+                "\r[{}{}] {k}/{} {} seed {seed}: {}\x1b[K",
+                "#".repeat(filled),
+                "-".repeat(width - filled),
+                self.total,
+                path.display(),
+                if item.error.is_some() {
+                    "FAILED (see the table)"
+                } else {
+                    "ok"
+                }
+            );
+            if k == self.total {
+                let _ = writeln!(err);
+            }
+        } else {
+            let status = item
+                .error
+                .as_deref()
+                .map_or("ok".to_string(), |e| format!("FAILED: {e}"));
+            let _ = writeln!(err, "[{k}/{}] {} seed {seed}: {status}", self.total, path.display());
+        }
+    }
+}
+
+/// `--set` values are checked once, on the default preset, so a bad one stops the run with
+/// exit code 2 instead of failing every item.
+fn check_overrides(a: &BatchArgs) -> Result<(), Failure> {
+    let mut p = crate::model::preset::Preset::default();
+    for o in &a.overrides {
+        p = crate::model::preset::apply_override(&p, o).map_err(Failure::input)?;
+    }
+    let problems = crate::model::preset::validate(&a.lod.apply(&p));
+    if problems.is_empty() {
+        return Ok(());
+    }
+    let list: Vec<String> = problems.iter().map(|pr| pr.to_string()).collect();
+    Err(Failure::input(format!("{} (set on the command line)", list.join("; "))))
+}
+
+/// Output files are named by preset file stem: two presets with the same stem would overwrite
+/// each other's files.
+fn check_distinct_names(presets: &[PathBuf]) -> Result<(), Failure> {
+    let mut seen: std::collections::BTreeMap<String, &PathBuf> = std::collections::BTreeMap::new();
+    for p in presets {
+        let stem = p
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        if let Some(first) = seen.insert(stem.clone(), p) {
+            let clash = if first == p {
+                format!("preset {} is listed twice", p.display())
+            } else {
+                format!("presets {} and {} share a file name", first.display(), p.display())
+            };
+            return Err(Failure::input(format!(
+                "{clash}, so their exports ({stem}_seedN) would overwrite each other: give each preset once, \
+                 with distinct file names"
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// [`run_item`], with a panic (a bug) reported as that item's failure instead of ending the run.
+fn run_item_guarded(
+    a: &BatchArgs,
+    index: usize,
+    path: &Path,
+    seed: u64,
+    view: Option<crate::model::lod::ViewSpec>,
+) -> BatchItem {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run_item(a, index, path, seed, view))).unwrap_or_else(
+        |panic| {
+            let what = panic
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_default();
+            BatchItem {
+                error: Some(format!("internal error (please report): {what}")),
+                ..BatchItem::empty(index, path, seed)
+            }
+        },
+    )
+}
+
 fn run_item(
     a: &BatchArgs,
     index: usize,
@@ -249,18 +383,7 @@ fn run_item(
     view: Option<crate::model::lod::ViewSpec>,
 ) -> BatchItem {
     let t0 = Instant::now();
-    let mut item = BatchItem {
-        index,
-        preset: path.display().to_string(),
-        seed,
-        file: String::new(),
-        triangles_per_lod: Vec::new(),
-        leaves: 0,
-        secs: 0.0,
-        hash: String::new(),
-        bytes: 0,
-        error: None,
-    };
+    let mut item = BatchItem::empty(index, path, seed);
     let result = (|| -> Result<(), Failure> {
         let preset = a.lod.apply(&load_with_overrides(path, None, &a.overrides)?);
         let grown = grow(&preset, Seed(seed)).map_err(|e| Failure::input(format!("{e}: {}", path.display())))?;
@@ -275,6 +398,7 @@ fn run_item(
         item.triangles_per_lod = export.triangles_per_lod;
         item.leaves = export.leaves;
         item.bytes = export.bytes;
+        item.left_out = export.left_out;
         Ok(())
     })();
     item.error = result.err().map(|f| f.message);

@@ -28,12 +28,20 @@ pub struct LodArgs {
     /// Screen (image) height in pixels for --view-distance.
     #[arg(long, value_name = "PX", requires = "view_distance")]
     pub screen_height_px: Option<f32>,
-    /// Vertical field of view in degrees for --view-distance.
-    #[arg(long, value_name = "DEG", default_value_t = 45.0)]
-    pub fov_deg: f32,
+    /// Vertical field of view in degrees for --view-distance (default 45).
+    #[arg(long, value_name = "DEG", requires = "view_distance")]
+    pub fov_deg: Option<f32>,
 }
 
+/// The field of view when `--fov-deg` is not given (degrees).
+pub const DEFAULT_FOV_DEG: f32 = 45.0;
+
 impl LodArgs {
+    /// True when any of these flags was given.
+    pub fn is_set(&self) -> bool {
+        self.lods.is_some() || self.view_distance.is_some() || self.screen_height_px.is_some() || self.fov_deg.is_some()
+    }
+
     /// The view, checked, if one was given.
     pub fn view(&self) -> Result<Option<ViewSpec>, Failure> {
         let (Some(d), Some(px)) = (self.view_distance, self.screen_height_px) else {
@@ -49,16 +57,14 @@ impl LodArgs {
                 "--screen-height-px = {px}: expected 1 to 100000"
             )));
         }
-        if !(self.fov_deg > 0.1 && self.fov_deg < 179.0) {
-            return Err(Failure::input(format!(
-                "--fov-deg = {}: expected 0.1 to 179",
-                self.fov_deg
-            )));
+        let fov_deg = self.fov_deg.unwrap_or(DEFAULT_FOV_DEG);
+        if !(fov_deg > 0.1 && fov_deg < 179.0) {
+            return Err(Failure::input(format!("--fov-deg = {fov_deg}: expected 0.1 to 179")));
         }
         Ok(Some(ViewSpec {
             distance_m: d,
             screen_height_px: px,
-            fov_y_rad: self.fov_deg.to_radians(),
+            fov_y_rad: fov_deg.to_radians(),
         }))
     }
 
@@ -70,6 +76,29 @@ impl LodArgs {
         }
         p
     }
+}
+
+/// Checks an export path before any work: a known extension, an existing folder, not a folder.
+pub fn check_out_path(out: &Path) -> Result<(), Failure> {
+    crate::model::export::Format::from_path(out).map_err(Failure::input)?;
+    let dir = out
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    if !dir.is_dir() {
+        return Err(Failure::input(format!(
+            "the folder to export into does not exist: {} (for {})",
+            dir.display(),
+            out.display()
+        )));
+    }
+    if out.is_dir() {
+        return Err(Failure::input(format!(
+            "the export path is a folder, not a file: {}",
+            out.display()
+        )));
+    }
+    Ok(())
 }
 
 /// What meshing and writing produced.
@@ -100,14 +129,25 @@ pub fn mesh_and_export(
     view: Option<ViewSpec>,
     out: &Path,
 ) -> Result<(PlantMesh, ExportSummary), Failure> {
-    crate::model::export::Format::from_path(out).map_err(Failure::input)?;
+    check_out_path(out)?;
     let t0 = Instant::now();
     let plant = build_plant_mesh(skeleton, preset, seed, view);
     let mesh_secs = t0.elapsed().as_secs_f64();
+    // Every mesh must be sane before it leaves (DESIGN: no NaN, no zero-area triangle, unit
+    // normals); a failure here is a bug, reported rather than written.
+    plant.sanity_check().map_err(|e| {
+        Failure::other(format!(
+            "internal error, nothing written (please report): {e}: {}",
+            out.display()
+        ))
+    })?;
     let t1 = Instant::now();
     let provenance = Provenance {
         preset_name: preset.name.clone(),
-        preset_file: preset_file.display().to_string(),
+        preset_file: preset_file
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default(),
         seed: seed.0,
     };
     let doc = build_document(&plant, &preset.leaves, &provenance);

@@ -18,10 +18,10 @@ pub struct GrowArgs {
     #[arg(long)]
     pub preset: PathBuf,
     /// Seed (default: the preset's).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub seed: Option<u64>,
     /// Iterations (default: the preset's growth.iterations).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub iterations: Option<u32>,
     /// Override a preset field, e.g. `--set allocation.lambda_start=0.5` (repeatable).
     #[arg(long = "set", value_name = "PATH=VALUE")]
@@ -129,8 +129,14 @@ pub fn run(a: &GrowArgs) -> Result<(), Failure> {
             return Err(Failure::input(msg));
         }
     }
-    if let Some(out) = &a.out {
-        crate::model::export::Format::from_path(out).map_err(Failure::input)?;
+    match &a.out {
+        Some(out) => super::export::check_out_path(out)?,
+        None if a.lod.is_set() => {
+            return Err(Failure::input(
+                "--lods, --view-distance, --screen-height-px and --fov-deg shape the export: add --out FILE",
+            ));
+        }
+        None => {}
     }
     let grown = with_threads(a.threads, || grow(&preset, seed))?
         .map_err(|e| Failure::input(format!("{e}: {}", a.preset.display())))?;

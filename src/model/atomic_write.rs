@@ -1,38 +1,75 @@
 //! Writing files so that a failure never leaves a half-written file or clobbers a good one.
 
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Makes temporary names unique within the process (parallel exports beside each other).
+static NEXT_TEMP: AtomicU64 = AtomicU64::new(0);
+
+/// What failed ("write" or "rename") and the OS error.
+pub type WriteError = (&'static str, std::io::Error);
+
+/// A complete, synced temporary file beside its destination, not yet renamed into place.
+/// Dropping it without [`StagedFile::commit`] removes it.
+#[derive(Debug)]
+pub struct StagedFile {
+    temp: PathBuf,
+    path: PathBuf,
+    committed: bool,
+}
+
+impl StagedFile {
+    /// Writes `parts` (in order) to a temporary file beside `path` and syncs it.
+    pub fn stage(path: &Path, parts: &[&[u8]]) -> Result<Self, WriteError> {
+        let dir = path
+            .parent()
+            .filter(|d| !d.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        let name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let unique = NEXT_TEMP.fetch_add(1, Ordering::Relaxed);
+        let staged = Self {
+            temp: dir.join(format!(".{name}.tmp-{}-{unique}", std::process::id())),
+            path: path.to_path_buf(),
+            committed: false,
+        };
+        let mut f = std::fs::File::create(&staged.temp).map_err(|e| ("write", e))?;
+        for part in parts {
+            f.write_all(part).map_err(|e| ("write", e))?;
+        }
+        f.sync_all().map_err(|e| ("write", e))?;
+        Ok(staged)
+    }
+
+    /// Renames the temporary file over the destination.
+    pub fn commit(mut self) -> Result<(), WriteError> {
+        std::fs::rename(&self.temp, &self.path).map_err(|e| ("rename", e))?;
+        self.committed = true;
+        Ok(())
+    }
+}
+
+impl Drop for StagedFile {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = std::fs::remove_file(&self.temp);
+        }
+    }
+}
 
 /// Writes `bytes` to a temporary file beside `path`, syncs it, then renames it over `path`.
 ///
 /// On failure the temporary file is removed and `path` is untouched; the error says which step
 /// failed ("write" or "rename").
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), (&'static str, std::io::Error)> {
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
     write_parts_atomically(path, &[bytes])
 }
 
 /// [`write_atomically`] for a file given as consecutive parts (written in order, not joined in
 /// memory first).
-pub fn write_parts_atomically(path: &Path, parts: &[&[u8]]) -> Result<(), (&'static str, std::io::Error)> {
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp).map_err(|e| ("write", e))?;
-        for part in parts {
-            f.write_all(part).map_err(|e| ("write", e))?;
-        }
-        f.sync_all().map_err(|e| ("write", e))?;
-        std::fs::rename(&tmp, path).map_err(|e| ("rename", e))
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+pub fn write_parts_atomically(path: &Path, parts: &[&[u8]]) -> Result<(), WriteError> {
+    StagedFile::stage(path, parts)?.commit()
 }

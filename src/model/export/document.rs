@@ -32,7 +32,8 @@ const CLAMP_TO_EDGE: u32 = 33071;
 pub struct Provenance {
     /// Preset name.
     pub preset_name: String,
-    /// Preset file as given (may be empty).
+    /// Preset file name without its folder (so the bytes do not depend on how the path was
+    /// typed; may be empty).
     pub preset_file: String,
     /// Seed.
     pub seed: u64,
@@ -157,15 +158,22 @@ pub fn build_document<'a>(plant: &'a PlantMesh, leaves: &LeafOptions, provenance
         views: Vec::new(),
         accessors: Vec::new(),
     };
-    const BARK: usize = 0;
-    const LEAF: usize = 1;
+    // Only what some level uses is written: a leafless plant has no leaf material, texture or
+    // transmission extension (each would be an unused object).
+    let has_bark = plant.lods.iter().any(|l| !l.bark.indices.is_empty());
+    let has_leaves = plant.lods.iter().any(|l| !l.leaves.indices.is_empty());
+    let bark_material = 0;
+    let leaf_material = has_bark as usize;
     let mut meshes = Vec::new();
     let mut nodes = Vec::new();
     for lod in &plant.lods {
-        let primitives: Vec<Value> = [b.primitive(&lod.bark, BARK), b.primitive(&lod.leaves, LEAF)]
-            .into_iter()
-            .flatten()
-            .collect();
+        let primitives: Vec<Value> = [
+            b.primitive(&lod.bark, bark_material),
+            b.primitive(&lod.leaves, leaf_material),
+        ]
+        .into_iter()
+        .flatten()
+        .collect();
         let name = format!("{}_LOD{}", provenance.preset_name, lod.level.index);
         let mut node = json!({ "name": name });
         if !primitives.is_empty() {
@@ -174,27 +182,66 @@ pub fn build_document<'a>(plant: &'a PlantMesh, leaves: &LeafOptions, provenance
         }
         nodes.push(node);
     }
-    let images: Vec<Value> = [
-        ("bark_albedo", BARK_ALBEDO_PNG),
-        ("bark_normal", BARK_NORMAL_PNG),
-        ("leaf_albedo", LEAF_ALBEDO_PNG),
-    ]
-    .iter()
-    .map(|(name, png)| json!({ "name": name, "bufferView": b.view(Cow::Borrowed(png), None), "mimeType": "image/png" }))
-    .collect();
+    let (mut materials, mut textures, mut images, mut samplers) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let mut texture = |b: &mut Builder<'a>, name: &str, png: &'static [u8], sampler: usize| {
+        let view = b.view(Cow::Borrowed(png), None);
+        images.push(json!({ "name": name, "bufferView": view, "mimeType": "image/png" }));
+        textures.push(json!({ "name": name, "source": images.len() - 1, "sampler": sampler }));
+        textures.len() - 1
+    };
+    let mut used = Vec::new();
+    if has_bark {
+        samplers
+            .push(json!({ "magFilter": LINEAR, "minFilter": LINEAR_MIPMAP_LINEAR, "wrapS": REPEAT, "wrapT": REPEAT }));
+        let sampler = samplers.len() - 1;
+        let albedo = texture(&mut b, "bark_albedo", BARK_ALBEDO_PNG, sampler);
+        let normal = texture(&mut b, "bark_normal", BARK_NORMAL_PNG, sampler);
+        materials.push(json!({
+            "name": "bark",
+            "pbrMetallicRoughness": {
+                "baseColorTexture": { "index": albedo },
+                "metallicFactor": 0.0,
+                "roughnessFactor": 0.9
+            },
+            "normalTexture": { "index": normal }
+        }));
+    }
+    if has_leaves {
+        samplers.push(json!({
+            "magFilter": LINEAR, "minFilter": LINEAR_MIPMAP_LINEAR, "wrapS": CLAMP_TO_EDGE, "wrapT": CLAMP_TO_EDGE
+        }));
+        let sampler = samplers.len() - 1;
+        let albedo = texture(&mut b, "leaf_albedo", LEAF_ALBEDO_PNG, sampler);
+        let [r, g, bl] = leaves.colour;
+        materials.push(json!({
+            "name": "leaf",
+            "pbrMetallicRoughness": {
+                "baseColorTexture": { "index": albedo },
+                "baseColorFactor": [r, g, bl, 1.0],
+                "metallicFactor": 0.0,
+                "roughnessFactor": 0.6
+            },
+            "alphaMode": "MASK",
+            "alphaCutoff": leaves.alpha_cutoff,
+            "doubleSided": true,
+            "extensions": {
+                "KHR_materials_diffuse_transmission": {
+                    "diffuseTransmissionFactor": leaves.transmission,
+                    "diffuseTransmissionColorFactor": leaves.transmission_colour
+                }
+            }
+        }));
+        used.push("KHR_materials_diffuse_transmission");
+    }
     b.align();
     if nodes.len() > 1 {
         let ids: Vec<usize> = (1..nodes.len()).collect();
         let coverage: Vec<f32> = plant.lods.iter().map(|l| l.level.screen_coverage).collect();
         nodes[0]["extensions"] = json!({ "MSFT_lod": { "ids": ids } });
         nodes[0]["extras"] = json!({ "MSFT_screencoverage": coverage });
-    }
-    let mut used = vec!["KHR_materials_diffuse_transmission"];
-    if nodes.len() > 1 {
         used.push("MSFT_lod");
     }
-    let [r, g, bl] = leaves.colour;
-    let json = json!({
+    let mut json = json!({
         "asset": {
             "version": "2.0",
             "generator": format!("Sylva {}", env!("CARGO_PKG_VERSION")),
@@ -202,60 +249,34 @@ pub fn build_document<'a>(plant: &'a PlantMesh, leaves: &LeafOptions, provenance
                 "preset": provenance.preset_name,
                 "preset_file": provenance.preset_file,
                 "seed": provenance.seed,
+                // JavaScript numbers lose seeds above 2^53; the text keeps every digit.
+                "seed_text": provenance.seed.to_string(),
                 "sylva_version": env!("CARGO_PKG_VERSION"),
                 "units": "metres, Y up",
                 "lod_screen_coverage": "MSFT_screencoverage values are fractions of the screen height",
                 "leaf_order": "leaf quads are stored in a shuffled order; any prefix is a fair sample",
             }
         },
-        "extensionsUsed": used,
         "scene": 0,
         "scenes": [{ "name": provenance.preset_name, "nodes": [0] }],
         "nodes": nodes,
-        "meshes": meshes,
-        "materials": [
-            {
-                "name": "bark",
-                "pbrMetallicRoughness": {
-                    "baseColorTexture": { "index": 0 },
-                    "metallicFactor": 0.0,
-                    "roughnessFactor": 0.9
-                },
-                "normalTexture": { "index": 1 }
-            },
-            {
-                "name": "leaf",
-                "pbrMetallicRoughness": {
-                    "baseColorTexture": { "index": 2 },
-                    "baseColorFactor": [r, g, bl, 1.0],
-                    "metallicFactor": 0.0,
-                    "roughnessFactor": 0.6
-                },
-                "alphaMode": "MASK",
-                "alphaCutoff": leaves.alpha_cutoff,
-                "doubleSided": true,
-                "extensions": {
-                    "KHR_materials_diffuse_transmission": {
-                        "diffuseTransmissionFactor": leaves.transmission,
-                        "diffuseTransmissionColorFactor": leaves.transmission_colour
-                    }
-                }
-            }
-        ],
-        "textures": [
-            { "name": "bark_albedo", "source": 0, "sampler": 0 },
-            { "name": "bark_normal", "source": 1, "sampler": 0 },
-            { "name": "leaf_albedo", "source": 2, "sampler": 1 }
-        ],
-        "samplers": [
-            { "magFilter": LINEAR, "minFilter": LINEAR_MIPMAP_LINEAR, "wrapS": REPEAT, "wrapT": REPEAT },
-            { "magFilter": LINEAR, "minFilter": LINEAR_MIPMAP_LINEAR, "wrapS": CLAMP_TO_EDGE, "wrapT": CLAMP_TO_EDGE }
-        ],
-        "images": images,
-        "bufferViews": b.views,
-        "accessors": b.accessors,
         "buffers": [{ "byteLength": b.len }],
     });
+    // glTF forbids empty top-level arrays: write each only when it has entries.
+    for (key, list) in [
+        ("extensionsUsed", used.into_iter().map(Value::from).collect()),
+        ("meshes", meshes),
+        ("materials", materials),
+        ("textures", textures),
+        ("samplers", samplers),
+        ("images", images),
+        ("bufferViews", b.views),
+        ("accessors", b.accessors),
+    ] {
+        if !list.is_empty() {
+            json[key] = Value::Array(list);
+        }
+    }
     Document {
         json,
         chunks: b.chunks,

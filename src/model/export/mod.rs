@@ -12,7 +12,7 @@ use thiserror::Error;
 pub use document::{Document, Provenance, build_document};
 pub use glb::{glb_head, to_glb};
 
-use crate::model::atomic_write::write_parts_atomically;
+use crate::model::atomic_write::{StagedFile, write_parts_atomically};
 
 /// GLB files are limited to 4 GiB by their 32-bit length fields.
 const GLB_MAX_BYTES: u64 = u32::MAX as u64;
@@ -21,7 +21,7 @@ const GLB_MAX_BYTES: u64 = u32::MAX as u64;
 #[derive(Debug, Error)]
 pub enum ExportError {
     /// The extension is neither `.glb` nor `.gltf`.
-    #[error("export file name must end in .glb or .gltf: {0}")]
+    #[error("export file name must be NAME.glb or NAME.gltf: {0}")]
     UnknownFormat(PathBuf),
     /// The plant is too big for one GLB.
     #[error("the export is {bytes} bytes, past GLB's 4 GiB limit (write .gltf instead, or use fewer levels): {path}")]
@@ -70,8 +70,8 @@ impl Format {
 
 /// Writes `doc` to `path` (format from the extension); returns the bytes written.
 ///
-/// For `.gltf` the buffer goes to `<stem>.bin` beside it, written first, so the JSON never points
-/// at a missing or stale buffer.
+/// For `.gltf` the buffer goes to `<stem>.bin` beside it. Both are written and synced under
+/// temporary names before either is renamed, so a failed write leaves the old pair as it was.
 pub fn write_document(doc: &Document, path: &Path) -> Result<u64, ExportError> {
     match Format::from_path(path)? {
         Format::Glb => {
@@ -99,8 +99,11 @@ pub fn write_document(doc: &Document, path: &Path) -> Result<u64, ExportError> {
             json["buffers"][0]["uri"] = serde_json::Value::String(uri_escape(&bin_name));
             let text = serde_json::to_vec_pretty(&json).expect("a serde_json::Value always serialises");
             let parts: Vec<&[u8]> = doc.chunks.iter().map(|c| &c[..]).collect();
-            write_parts_atomically(&bin_path, &parts).map_err(|e| io_error(e, &bin_path))?;
-            write_parts_atomically(path, &[&text]).map_err(|e| io_error(e, path))?;
+            // Both files complete before either is renamed: a failed write leaves the old pair.
+            let bin = StagedFile::stage(&bin_path, &parts).map_err(|e| io_error(e, &bin_path))?;
+            let gltf = StagedFile::stage(path, &[&text]).map_err(|e| io_error(e, path))?;
+            bin.commit().map_err(|e| io_error(e, &bin_path))?;
+            gltf.commit().map_err(|e| io_error(e, path))?;
             Ok((text.len() + doc.bin_len) as u64)
         }
     }

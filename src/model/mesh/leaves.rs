@@ -93,7 +93,9 @@ pub fn place_leaves(skeleton: &Skeleton, options: &LeafOptions, seed: Seed) -> V
         .enumerate()
         .flat_map_iter(|(i, n)| {
             let young = n.created_iteration as u32 >= min_iteration && n.radius_m <= options.max_branch_radius_m;
-            let at_tip = options.placement == LeafPlacement::PerNode || n.main_child == NO_NODE;
+            // A shoot tip has no child at all (not a fork whose terminal bud died).
+            let at_tip =
+                options.placement == LeafPlacement::PerNode || (n.main_child == NO_NODE && n.lateral_child == NO_NODE);
             let k_max = if young && at_tip { count } else { 0 };
             (0..k_max).map(move |k| {
                 let side = Quat::from_axis_angle(n.direction, roll_step * k as f32) * n.frame_ref;
@@ -142,9 +144,12 @@ pub fn leaf_cards(leaves: &[Leaf], kept: usize, side_scale: f32, outward_normals
             };
             // One bent normal per card: across a blade the outward direction barely changes.
             let bent = normal.lerp(out, outward_normals).normalize_or(normal).to_array();
-            let half_l = leaf.length_axis * (0.5 * leaf.length_m * side_scale);
-            let half_w = across * (0.5 * leaf.width_m * side_scale);
             let c = leaf.centre_m;
+            // A blade narrower than a few f32 steps at its position would have zero area: keep
+            // it just wide enough to exist (it is far below a pixel anyway).
+            let min_side = 16.0 * f32::EPSILON * c.abs().max_element().max(1.0);
+            let half_l = leaf.length_axis * (0.5 * (leaf.length_m * side_scale).max(min_side));
+            let half_w = across * (0.5 * (leaf.width_m * side_scale).max(min_side));
             let corners = [
                 c - half_l + half_w,
                 c - half_l - half_w,

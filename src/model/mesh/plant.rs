@@ -24,7 +24,7 @@ pub struct LodMesh {
     pub leaves: CpuMesh,
     /// Leaves kept (a prefix of the pruning order).
     pub leaves_kept: usize,
-    /// Side scale of every kept leaf (area scale squared) that keeps the total leaf area.
+    /// Side scale of every kept leaf (√ of its area scale) that keeps the total leaf area.
     pub leaf_side_scale: f32,
     /// Axes meshed.
     pub axes_kept: usize,
@@ -54,6 +54,21 @@ pub struct PlantMesh {
 }
 
 impl PlantMesh {
+    /// [`CpuMesh::sanity_check`] on every level's bark and leaves, naming the first that fails.
+    pub fn sanity_check(&self) -> Result<(), String> {
+        let checks: Vec<Result<(), String>> = self
+            .lods
+            .par_iter()
+            .flat_map_iter(|l| {
+                [("bark", &l.bark), ("leaves", &l.leaves)].map(|(what, m)| {
+                    m.sanity_check()
+                        .map_err(|e| format!("LOD{} {what}: {e}", l.level.index))
+                })
+            })
+            .collect();
+        checks.into_iter().collect()
+    }
+
     /// Triangles per level, finest first.
     pub fn triangles_per_lod(&self) -> Vec<usize> {
         self.lods.iter().map(LodMesh::triangle_count).collect()
@@ -135,9 +150,31 @@ pub fn build_plant_mesh(skeleton: &Skeleton, preset: &Preset, seed: Seed, view: 
         })
         .collect();
     PlantMesh {
-        lods,
+        lods: merge_repeats(lods),
         leaves,
         crown_centre_m: centre,
         extent_m,
     }
+}
+
+/// Drops levels that repeat the one before (same leaves kept, same bark), as a far view or the
+/// kept-fraction floor can make them; the earlier level takes over the dropped one's range.
+/// Levels are then numbered in order again.
+fn merge_repeats(lods: Vec<LodMesh>) -> Vec<LodMesh> {
+    let mut out: Vec<LodMesh> = Vec::with_capacity(lods.len());
+    for lod in lods {
+        if let Some(prev) = out.last_mut()
+            && prev.leaves_kept == lod.leaves_kept
+            && prev.bark.indices.len() == lod.bark.indices.len()
+            && prev.bark.vertex_count() == lod.bark.vertex_count()
+        {
+            prev.level.screen_coverage = lod.level.screen_coverage;
+            continue;
+        }
+        out.push(lod);
+    }
+    for (k, lod) in out.iter_mut().enumerate() {
+        lod.level.index = k;
+    }
+    out
 }

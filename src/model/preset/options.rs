@@ -368,7 +368,7 @@ impl Default for GeometryOptions {
 pub enum LeafPlacement {
     /// `per_node` leaves at every young node, rolled by phyllotaxis (broadleaves).
     PerNode,
-    /// `cluster_size` leaves in a rosette at every shoot tip (pines, palms, rosettes).
+    /// `cluster_size` leaves in a rosette at every shoot tip (an internode with no child).
     TipClusters,
 }
 
@@ -458,7 +458,8 @@ impl Default for LeafOptions {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct LodOptions {
-    /// Levels in the chain, full detail first. Range 1–8, default 4.
+    /// Levels in the chain, full detail first; a level that would repeat the one before (a far
+    /// view, the kept-fraction floor) is merged into it. Range 1–8, default 4.
     pub levels: u32,
     /// On-screen plant height (px) at and above which full detail is shown. Range 1–100000,
     /// default 2000.
