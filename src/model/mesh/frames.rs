@@ -102,7 +102,7 @@ mod tests {
         let last = *r.last().unwrap();
         let got = angle_about(t[64], frenet_normal, last);
         let err = (got - expected).abs();
-        assert!(err < 5e-7, "double reflection error {err:e} rad (REFERENCE: ~6e-8)");
+        assert!(err < 1e-7, "double reflection error {err:e} rad (REFERENCE: ~6e-8)");
         let rot = rotation_method(&x, &t, frenet_normal);
         let rot_err = (angle_about(t[64], frenet_normal, rot) - expected).abs();
         assert!(
