@@ -112,7 +112,7 @@ pub struct ExportSummary {
     pub leaves: usize,
     /// What each level leaves out against full detail.
     pub left_out: Vec<String>,
-    /// Meshing time (s).
+    /// Meshing time, with the sanity check of every level (s).
     pub mesh_secs: f64,
     /// Document building and writing time (s).
     pub export_secs: f64,
@@ -132,7 +132,6 @@ pub fn mesh_and_export(
     check_out_path(out)?;
     let t0 = Instant::now();
     let plant = build_plant_mesh(skeleton, preset, seed, view);
-    let mesh_secs = t0.elapsed().as_secs_f64();
     // Every mesh must be sane before it leaves (DESIGN: no NaN, no zero-area triangle, unit
     // normals); a failure here is a bug, reported rather than written.
     plant.sanity_check().map_err(|e| {
@@ -141,6 +140,7 @@ pub fn mesh_and_export(
             out.display()
         ))
     })?;
+    let mesh_secs = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
     let provenance = Provenance {
         preset_name: preset.name.clone(),

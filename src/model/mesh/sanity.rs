@@ -1,6 +1,7 @@
 //! `sanity_check`: the invariants every mesh must hold before it is drawn or exported.
 
 use glam::Vec3;
+use rayon::prelude::*;
 use thiserror::Error;
 
 use super::CpuMesh;
@@ -88,62 +89,85 @@ impl CpuMesh {
         if !self.indices.len().is_multiple_of(3) {
             return Err(MeshError::NotTriangles(self.indices.len()));
         }
-        for v in 0..n {
-            let finite = [
-                ("position", self.positions[v].iter().all(|x| x.is_finite())),
-                ("normal", self.normals[v].iter().all(|x| x.is_finite())),
-                ("uv", self.uvs[v].iter().all(|x| x.is_finite())),
-            ];
-            for (attribute, ok) in finite {
-                if !ok {
-                    return Err(MeshError::NotFinite { attribute, vertex: v });
-                }
-            }
-            let len = Vec3::from(self.normals[v]).length();
-            if (len - 1.0).abs() > UNIT_TOLERANCE {
-                return Err(MeshError::NotUnit {
-                    attribute: "normal",
-                    vertex: v,
-                    length: len,
-                });
-            }
-            if let Some(t) = self.tangents.get(v) {
-                if !t.iter().all(|x| x.is_finite()) {
-                    return Err(MeshError::NotFinite {
-                        attribute: "tangent",
-                        vertex: v,
-                    });
-                }
-                let len = Vec3::new(t[0], t[1], t[2]).length();
-                if (len - 1.0).abs() > UNIT_TOLERANCE {
-                    return Err(MeshError::NotUnit {
-                        attribute: "tangent",
-                        vertex: v,
-                        length: len,
-                    });
-                }
-                if t[3] != 1.0 && t[3] != -1.0 {
-                    return Err(MeshError::TangentSign { vertex: v, w: t[3] });
-                }
-            }
+        // Vertices and triangles are checked in parallel chunks; the error reported is still
+        // the first in order.
+        if let Some(e) = (0..n)
+            .into_par_iter()
+            .with_min_len(8192)
+            .find_map_first(|v| self.vertex_error(v))
+        {
+            return Err(e);
         }
-        for (triangle, t) in self.indices.chunks_exact(3).enumerate() {
-            for &index in t {
-                if index as usize >= n {
-                    return Err(MeshError::IndexOutOfRange {
-                        triangle,
-                        index,
-                        vertices: n,
-                    });
-                }
-            }
-            let [a, b, c] = [0, 1, 2].map(|k| Vec3::from(self.positions[t[k] as usize]));
-            if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || (b - a).cross(c - a) == Vec3::ZERO {
-                return Err(MeshError::ZeroArea(triangle));
-            }
+        if let Some(e) = self
+            .indices
+            .par_chunks_exact(3)
+            .enumerate()
+            .with_min_len(8192)
+            .find_map_first(|(triangle, t)| self.triangle_error(triangle, t))
+        {
+            return Err(e);
         }
         Ok(())
     }
+
+    /// The first broken invariant of vertex `v`, if any.
+    fn vertex_error(&self, v: usize) -> Option<MeshError> {
+        let finite = [
+            ("position", self.positions[v].iter().all(|x| x.is_finite())),
+            ("normal", self.normals[v].iter().all(|x| x.is_finite())),
+            ("uv", self.uvs[v].iter().all(|x| x.is_finite())),
+        ];
+        for (attribute, ok) in finite {
+            if !ok {
+                return Some(MeshError::NotFinite { attribute, vertex: v });
+            }
+        }
+        let len2 = Vec3::from(self.normals[v]).length_squared();
+        if !is_unit_squared(len2) {
+            return Some(MeshError::NotUnit {
+                attribute: "normal",
+                vertex: v,
+                length: len2.sqrt(),
+            });
+        }
+        let t = self.tangents.get(v)?;
+        if !t.iter().all(|x| x.is_finite()) {
+            return Some(MeshError::NotFinite {
+                attribute: "tangent",
+                vertex: v,
+            });
+        }
+        let len2 = Vec3::new(t[0], t[1], t[2]).length_squared();
+        if !is_unit_squared(len2) {
+            return Some(MeshError::NotUnit {
+                attribute: "tangent",
+                vertex: v,
+                length: len2.sqrt(),
+            });
+        }
+        (t[3] != 1.0 && t[3] != -1.0).then_some(MeshError::TangentSign { vertex: v, w: t[3] })
+    }
+
+    /// The first broken invariant of triangle `triangle` (indices `t`), if any.
+    fn triangle_error(&self, triangle: usize, t: &[u32]) -> Option<MeshError> {
+        let n = self.positions.len();
+        if let Some(&index) = t.iter().find(|&&i| i as usize >= n) {
+            return Some(MeshError::IndexOutOfRange {
+                triangle,
+                index,
+                vertices: n,
+            });
+        }
+        let [a, b, c] = [0, 1, 2].map(|k| Vec3::from(self.positions[t[k] as usize]));
+        let repeated = t[0] == t[1] || t[1] == t[2] || t[0] == t[2];
+        (repeated || !has_area(a, b, c)).then_some(MeshError::ZeroArea(triangle))
+    }
+}
+
+/// True when a squared length is that of a vector within [`UNIT_TOLERANCE`] of unit length.
+#[inline]
+fn is_unit_squared(len2: f32) -> bool {
+    len2 >= (1.0 - UNIT_TOLERANCE) * (1.0 - UNIT_TOLERANCE) && len2 <= (1.0 + UNIT_TOLERANCE) * (1.0 + UNIT_TOLERANCE)
 }
 
 /// True when the f32 triangle (a, b, c) has non-zero area (the test `sanity_check` applies).
