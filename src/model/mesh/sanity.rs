@@ -167,7 +167,9 @@ impl CpuMesh {
 /// True when a squared length is that of a vector within [`UNIT_TOLERANCE`] of unit length.
 #[inline]
 fn is_unit_squared(len2: f32) -> bool {
-    len2 >= (1.0 - UNIT_TOLERANCE) * (1.0 - UNIT_TOLERANCE) && len2 <= (1.0 + UNIT_TOLERANCE) * (1.0 + UNIT_TOLERANCE)
+    const LO: f32 = (1.0 - UNIT_TOLERANCE) * (1.0 - UNIT_TOLERANCE);
+    const HI: f32 = (1.0 + UNIT_TOLERANCE) * (1.0 + UNIT_TOLERANCE);
+    (LO..=HI).contains(&len2)
 }
 
 /// True when the f32 triangle (a, b, c) has non-zero area (the test `sanity_check` applies).
