@@ -425,9 +425,8 @@ fn batch_exports_every_item_and_reports_failures() {
 #[test]
 fn batch_shards_partition_the_work() {
     let dir = tmp("shards");
-    let mut seen = Vec::new();
-    for shard in ["0/3", "1/3", "2/3"] {
-        let o = sylva(&[
+    let run_shard = |shard: &str| {
+        sylva(&[
             "batch",
             "--presets",
             "presets/shrub.ron",
@@ -440,7 +439,11 @@ fn batch_shards_partition_the_work() {
             shard,
             "--set",
             "growth.iterations=6",
-        ]);
+        ])
+    };
+    let mut seen = Vec::new();
+    for shard in ["0/3", "1/3", "2/3"] {
+        let o = run_shard(shard);
         assert!(o.status.success(), "{}", stderr(&o));
         let (i, n) = shard.split_once('/').unwrap();
         let path = dir.join(format!("batch-shard-{i}-of-{n}.json"));
@@ -458,20 +461,7 @@ fn batch_shards_partition_the_work() {
     );
     // Deterministic: the same shard again writes the same files.
     let before = std::fs::read(dir.join("shrub_seed1.glb")).unwrap();
-    let o = sylva(&[
-        "batch",
-        "--presets",
-        "presets/shrub.ron",
-        "presets/weeping.ron",
-        "--seeds",
-        "1..4",
-        "--out-dir",
-        dir.to_str().unwrap(),
-        "--shard",
-        "0/3",
-        "--set",
-        "growth.iterations=6",
-    ]);
+    let o = run_shard("0/3");
     assert!(o.status.success());
     assert!(std::fs::read(dir.join("shrub_seed1.glb")).unwrap() == before);
 }
