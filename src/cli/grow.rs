@@ -164,7 +164,7 @@ pub fn run(a: &GrowArgs) -> Result<(), Failure> {
             super::export::mesh_and_export(&grown.skeleton, &preset, &a.preset, seed, view, out)
         })??;
         if let Some(png) = &a.mesh_sketch {
-            let img = super::sketch::draw_mesh(&plant, a.mesh_sketch_size);
+            let img = super::sketch::draw_mesh(&plant, a.mesh_sketch_size, preset.leaves.alpha_cutoff);
             super::sketch::write_png(&img, png).map_err(Failure::input)?;
         }
         summary.export = Some(export);

@@ -1,6 +1,6 @@
 //! A quick look at a skeleton without a GPU: front (x–y) and side (z–y) orthographic views drawn
 //! as lines as thick as the branches, written to PNG; and front views of a meshed plant's levels
-//! of detail, rasterised on the CPU. For eyeballing presets and tests before the GPU renderer.
+//! of detail, rasterised on the CPU with the exported textures. For eyeballing presets and tests before the GPU renderer.
 
 use std::path::Path;
 
@@ -10,6 +10,7 @@ use image::{Rgb, RgbImage};
 use crate::model::mesh::CpuMesh;
 use crate::model::mesh::plant::PlantMesh;
 use crate::model::skeleton::Skeleton;
+use crate::model::textures::{BARK_ALBEDO_PNG, LEAF_ALBEDO_PNG};
 
 /// Draws `skel` into a `2·size × size` PNG at `path` (written atomically).
 pub fn write_sketch(skel: &Skeleton, path: &Path, size: u32) -> Result<(), String> {
@@ -75,12 +76,24 @@ fn line(img: &mut RgbImage, a: Vec2, b: Vec2, r: f32, c: Rgb<u8>) {
 }
 
 /// Front views (x–y) of every level of a meshed plant, side by side, each `size` pixels square:
-/// a z-buffered, flat-shaded look at the real triangles (bark brown, leaf cards green).
-pub fn draw_mesh(plant: &PlantMesh, size: u32) -> RgbImage {
+/// the real triangles, z-buffered, textured with the exported bark and leaf images (leaves
+/// alpha-tested at `alpha_cutoff`, as a renderer would), flat-shaded by one light.
+pub fn draw_mesh(plant: &PlantMesh, size: u32, alpha_cutoff: f32) -> RgbImage {
     let levels = plant.lods.len().max(1) as u32;
     let mut img = RgbImage::from_pixel(levels * size, size, Rgb([246, 244, 238]));
     let Some((lo, hi)) = plant.lods.first().and_then(|l| union_bounds(&l.bark, &l.leaves)) else {
         return img;
+    };
+    let decode = |png: &[u8]| image::load_from_memory(png).map(|i| i.to_rgba8()).unwrap_or_default();
+    let bark = Texture {
+        image: decode(BARK_ALBEDO_PNG),
+        wrap: true,
+        alpha_cutoff: 0.0,
+    };
+    let leaf = Texture {
+        image: decode(LEAF_ALBEDO_PNG),
+        wrap: false,
+        alpha_cutoff,
     };
     let extent = (hi - lo).max_element().max(1e-3);
     let margin = 0.05 * size as f32;
@@ -97,21 +110,45 @@ pub fn draw_mesh(plant: &PlantMesh, size: u32) -> RgbImage {
                 -p.z,
             )
         };
-        for (mesh, base) in [
-            (&lod.bark, Vec3::new(0.45, 0.33, 0.24)),
-            (&lod.leaves, Vec3::new(0.30, 0.55, 0.18)),
-        ] {
+        for (mesh, texture) in [(&lod.bark, &bark), (&lod.leaves, &leaf)] {
             for t in mesh.indices.chunks_exact(3) {
                 let [a, b, c] = [0, 1, 2].map(|i| Vec3::from(mesh.positions[t[i] as usize]));
+                let uv = [0, 1, 2].map(|i| Vec2::from(mesh.uvs[t[i] as usize]));
                 let n = (b - a).cross(c - a).normalize_or_zero();
                 let shade = 0.35 + 0.65 * n.dot(light).abs();
-                let rgb = (base * shade * 255.0).min(Vec3::splat(255.0));
-                let colour = Rgb([rgb.x as u8, rgb.y as u8, rgb.z as u8]);
-                fill_triangle(&mut img, &mut depth, [to_px(a), to_px(b), to_px(c)], colour);
+                let corners = [to_px(a), to_px(b), to_px(c)];
+                fill_triangle(&mut img, &mut depth, corners, uv, texture, shade);
             }
         }
     }
     img
+}
+
+/// A texture for the sketch: nearest texel, wrapped (bark) or clamped (leaves).
+struct Texture {
+    image: image::RgbaImage,
+    wrap: bool,
+    alpha_cutoff: f32,
+}
+
+impl Texture {
+    /// The texel at `uv`, or `None` where the alpha test cuts it away.
+    fn sample(&self, uv: Vec2) -> Option<Vec3> {
+        let (w, h) = self.image.dimensions();
+        if w == 0 || h == 0 {
+            return Some(Vec3::splat(0.5));
+        }
+        let texel = |t: f32, n: u32| {
+            let i = (t * n as f32).floor() as i64;
+            if self.wrap {
+                i.rem_euclid(n as i64) as u32
+            } else {
+                i.clamp(0, n as i64 - 1) as u32
+            }
+        };
+        let p = self.image.get_pixel(texel(uv.x, w), texel(uv.y, h));
+        (p[3] as f32 >= self.alpha_cutoff * 255.0).then(|| Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32))
+    }
 }
 
 fn union_bounds(a: &CpuMesh, b: &CpuMesh) -> Option<(Vec3, Vec3)> {
@@ -126,7 +163,9 @@ fn union_bounds(a: &CpuMesh, b: &CpuMesh) -> Option<(Vec3, Vec3)> {
     Some((lo, hi))
 }
 
-fn fill_triangle(img: &mut RgbImage, depth: &mut [f32], p: [Vec3; 3], c: Rgb<u8>) {
+/// Rasterises one triangle (pixel corners `p`, texture coordinates `uv`; orthographic, so affine
+/// interpolation is exact).
+fn fill_triangle(img: &mut RgbImage, depth: &mut [f32], p: [Vec3; 3], uv: [Vec2; 3], texture: &Texture, shade: f32) {
     let (w, h) = (img.width() as i64, img.height() as i64);
     let min = p[0].min(p[1]).min(p[2]);
     let max = p[0].max(p[1]).max(p[2]);
@@ -144,10 +183,15 @@ fn fill_triangle(img: &mut RgbImage, depth: &mut [f32], p: [Vec3; 3], c: Rgb<u8>
             }
             let z = w0 * p[0].z + w1 * p[1].z + w2 * p[2].z;
             let i = (y * w + x) as usize;
-            if z < depth[i] {
-                depth[i] = z;
-                img.put_pixel(x as u32, y as u32, c);
+            if z >= depth[i] {
+                continue;
             }
+            let Some(texel) = texture.sample(uv[0] * w0 + uv[1] * w1 + uv[2] * w2) else {
+                continue;
+            };
+            depth[i] = z;
+            let rgb = (texel * shade).min(Vec3::splat(255.0));
+            img.put_pixel(x as u32, y as u32, Rgb([rgb.x as u8, rgb.y as u8, rgb.z as u8]));
         }
     }
 }
