@@ -465,3 +465,46 @@ fn batch_shards_partition_the_work() {
     assert!(o.status.success());
     assert!(std::fs::read(dir.join("shrub_seed1.glb")).unwrap() == before);
 }
+
+#[test]
+fn batch_set_is_judged_on_the_presets_it_names() {
+    // A path that only topiary has (its volume) is fine for batch as for grow.
+    let dir = tmp("batch_set");
+    let o = sylva(&[
+        "batch",
+        "--presets",
+        "presets/topiary.ron",
+        "--set",
+        "volume.shapes.1.Sphere.radius_m=0.7",
+        "--set",
+        "growth.iterations=8",
+        "--out-dir",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(dir.join("topiary_seed1.glb").exists());
+}
+
+#[test]
+fn an_export_with_nothing_left_to_draw_is_refused() {
+    let dir = tmp("nothing");
+    let out = dir.join("e.glb");
+    let o = sylva(&[
+        "grow",
+        "--preset",
+        "presets/oak.ron",
+        "--iterations",
+        "6",
+        "--set",
+        "leaves.enabled=false",
+        "--view-distance",
+        "1e7",
+        "--screen-height-px",
+        "100",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("nothing is left to draw"), "{}", stderr(&o));
+    assert!(!out.exists());
+}

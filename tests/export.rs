@@ -94,6 +94,22 @@ fn every_preset_passes_the_khronos_validator() {
         write_document(&build_document(&plant, &p.leaves, &provenance(&p, 3)), &file).unwrap();
         files.push(file);
     }
+    // Nothing left to draw at all (no leaves, every tube under the cut): still a valid file.
+    let mut empty = small_preset(6);
+    empty.leaves.enabled = false;
+    let view = sylva::model::lod::ViewSpec {
+        distance_m: 1e7,
+        screen_height_px: 100.0,
+        fov_y_rad: 0.8,
+    };
+    let nothing = build_plant_mesh(&grown(&empty, 1).skeleton, &empty, Seed(1), Some(view));
+    assert!(nothing.triangles_per_lod().iter().all(|&t| t == 0));
+    for name in ["nothing.glb", "nothing.gltf"] {
+        let file = dir.join(name);
+        write_document(&build_document(&nothing, &empty.leaves, &provenance(&empty, 1)), &file).unwrap();
+        files.push(file);
+    }
+    assert!(!dir.join("nothing.bin").exists(), "no buffer, no .bin");
     // The leafless file carries no leaf material, texture or transmission extension.
     let leafless = std::fs::read(dir.join("leafless.glb")).unwrap();
     let json = json_chunk(&leafless);
@@ -105,7 +121,7 @@ fn every_preset_passes_the_khronos_validator() {
         // What the validator reports it could not check: only our extensions.
         for code in report["info_codes"].as_array().unwrap() {
             assert!(
-                ["UNSUPPORTED_EXTENSION", "UNUSED_OBJECT"].contains(&code.as_str().unwrap()),
+                ["UNSUPPORTED_EXTENSION", "UNUSED_OBJECT", "NODE_EMPTY"].contains(&code.as_str().unwrap()),
                 "{report}"
             );
         }
@@ -244,14 +260,23 @@ fn a_failed_write_leaves_nothing_behind_and_keeps_what_was_there() {
     let p = small_preset(5);
     let plant = plant_of(&p, 1);
     let doc = build_document(&plant, &p.leaves, &provenance(&p, 1));
-    // A good file stays whole when a later export to it fails (here: the name is taken by a
-    // non-empty folder, so the final rename fails).
+    // A folder in the way is refused before anything is written, and kept as it was (the
+    // rename-failure path itself is tested in src/model/atomic_write.rs).
     let blocked = dir.join("blocked.glb");
     std::fs::create_dir(&blocked).unwrap();
     std::fs::write(blocked.join("keep.txt"), b"precious").unwrap();
     let err = write_document(&doc, &blocked).unwrap_err().to_string();
-    assert!(err.contains("rename failed") && err.ends_with("blocked.glb"), "{err}");
+    assert!(err.contains("is a folder") && err.ends_with("blocked.glb"), "{err}");
     assert_eq!(std::fs::read(blocked.join("keep.txt")).unwrap(), b"precious");
+    // A .gltf whose .bin name is taken by a folder: refused before either file is touched.
+    let pair = dir.join("pair.gltf");
+    write_document(&doc, &pair).unwrap();
+    let before = std::fs::read(&pair).unwrap();
+    std::fs::remove_file(dir.join("pair.bin")).unwrap();
+    std::fs::create_dir(dir.join("pair.bin")).unwrap();
+    let err = write_document(&doc, &pair).unwrap_err().to_string();
+    assert!(err.contains("is a folder") && err.ends_with("pair.bin"), "{err}");
+    assert_eq!(std::fs::read(&pair).unwrap(), before);
     // Into a folder that does not exist: a clear error naming the file.
     let missing = dir.join("no/such/dir/tree.glb");
     let err = write_document(&doc, &missing).unwrap_err().to_string();

@@ -183,7 +183,7 @@ pub fn run(a: &BatchArgs) -> Result<(), Failure> {
     let (shard, shards) = a.shard.as_deref().map(parse_shard).transpose()?.unwrap_or((0, 1));
     let view = a.lod.view()?;
     let presets = expand_presets(&a.presets)?;
-    check_overrides(a)?;
+    check_overrides(a, &presets)?;
     check_distinct_names(&presets)?;
     std::fs::create_dir_all(&a.out_dir)
         .map_err(|e| Failure::input(format!("cannot create the output folder: {e}: {}", a.out_dir.display())))?;
@@ -225,10 +225,16 @@ pub fn run(a: &BatchArgs) -> Result<(), Failure> {
                     }
                 }
             };
-            std::thread::Builder::new()
+            let spawned = std::thread::Builder::new()
                 .name(format!("sylva-batch-{w}"))
-                .spawn_scoped(scope, worker)
-                .map_err(Failure::other)?;
+                .spawn_scoped(scope, worker);
+            // Workers already running drain the queue; only having none at all is fatal.
+            if let Err(e) = spawned {
+                if w == 0 {
+                    return Err(Failure::other(format!("cannot start a batch worker: {e}")));
+                }
+                break;
+            }
         }
         Ok::<(), Failure>(())
     })?;
@@ -313,19 +319,19 @@ impl Progress {
     }
 }
 
-/// `--set` values are checked once, on the default preset, so a bad one stops the run with
-/// exit code 2 instead of failing every item.
-fn check_overrides(a: &BatchArgs) -> Result<(), Failure> {
-    let mut p = crate::model::preset::Preset::default();
-    for o in &a.overrides {
-        p = crate::model::preset::apply_override(&p, o).map_err(Failure::input)?;
-    }
-    let problems = crate::model::preset::validate(&a.lod.apply(&p));
-    if problems.is_empty() {
+/// `--set` (and `--lods`) are checked up front on every preset that loads, so a bad value stops
+/// the run with exit code 2 instead of failing item after item. A preset file that does not load
+/// is left to fail as its own items.
+fn check_overrides(a: &BatchArgs, presets: &[PathBuf]) -> Result<(), Failure> {
+    if a.overrides.is_empty() && a.lod.lods.is_none() {
         return Ok(());
     }
-    let list: Vec<String> = problems.iter().map(|pr| pr.to_string()).collect();
-    Err(Failure::input(format!("{} (set on the command line)", list.join("; "))))
+    for path in presets {
+        if crate::model::preset::Preset::load(path).is_ok() {
+            load_with_overrides(path, None, &a.overrides).map(|p| a.lod.apply(&p))?;
+        }
+    }
+    Ok(())
 }
 
 /// Output files are named by preset file stem: two presets with the same stem would overwrite

@@ -18,7 +18,8 @@ use crate::model::skeleton::Skeleton;
 /// Level-of-detail and "model only what a scene requires" flags.
 #[derive(Clone, Debug, Default, Args)]
 pub struct LodArgs {
-    /// Levels of detail in the export, 1–8 (default: the preset's lod.levels).
+    /// Levels of detail in the export, 1–8 (default: the preset's lod.levels); a level that
+    /// would repeat the one before (a far view) is merged into it.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=8))]
     pub lods: Option<u32>,
     /// Closest distance (m) the plant will be seen from: detail that would not show there is left
@@ -140,6 +141,14 @@ pub fn mesh_and_export(
             out.display()
         ))
     })?;
+    if plant.triangles_per_lod().iter().all(|&t| t == 0) {
+        return Err(Failure::input(format!(
+            "nothing is left to draw: at this view the plant is {:.2} px tall, below what shows; \
+             give a nearer --view-distance or a taller --screen-height-px: {}",
+            plant.lods.first().map_or(0.0, |l| l.level.plant_height_px),
+            out.display()
+        )));
+    }
     let mesh_secs = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
     let provenance = Provenance {

@@ -128,6 +128,20 @@ pub fn run(a: &GrowArgs) -> Result<(), Failure> {
             let msg = format!("{flag} writes PNG: the file name must end in .png: {}", png.display());
             return Err(Failure::input(msg));
         }
+        if let Some(png) = png {
+            let dir = png
+                .parent()
+                .filter(|d| !d.as_os_str().is_empty())
+                .unwrap_or(std::path::Path::new("."));
+            if !dir.is_dir() {
+                let msg = format!(
+                    "{flag}: the folder does not exist: {} (for {})",
+                    dir.display(),
+                    png.display()
+                );
+                return Err(Failure::input(msg));
+            }
+        }
     }
     match &a.out {
         Some(out) => super::export::check_out_path(out)?,
@@ -164,7 +178,7 @@ pub fn run(a: &GrowArgs) -> Result<(), Failure> {
             super::export::mesh_and_export(&grown.skeleton, &preset, &a.preset, seed, view, out)
         })??;
         if let Some(png) = &a.mesh_sketch {
-            let img = super::sketch::draw_mesh(&plant, a.mesh_sketch_size, preset.leaves.alpha_cutoff);
+            let img = super::sketch::draw_mesh(&plant, a.mesh_sketch_size, &preset.leaves);
             super::sketch::write_png(&img, png).map_err(Failure::input)?;
         }
         summary.export = Some(export);

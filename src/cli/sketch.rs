@@ -9,6 +9,7 @@ use image::{Rgb, RgbImage};
 
 use crate::model::mesh::CpuMesh;
 use crate::model::mesh::plant::PlantMesh;
+use crate::model::preset::LeafOptions;
 use crate::model::skeleton::Skeleton;
 use crate::model::textures::{BARK_ALBEDO_PNG, LEAF_ALBEDO_PNG};
 
@@ -77,8 +78,8 @@ fn line(img: &mut RgbImage, a: Vec2, b: Vec2, r: f32, c: Rgb<u8>) {
 
 /// Front views (x–y) of every level of a meshed plant, side by side, each `size` pixels square:
 /// the real triangles, z-buffered, textured with the exported bark and leaf images (leaves
-/// alpha-tested at `alpha_cutoff`, as a renderer would), flat-shaded by one light.
-pub fn draw_mesh(plant: &PlantMesh, size: u32, alpha_cutoff: f32) -> RgbImage {
+/// alpha-tested and tinted as the leaf material says), flat-shaded by one light.
+pub fn draw_mesh(plant: &PlantMesh, size: u32, leaves: &LeafOptions) -> RgbImage {
     let levels = plant.lods.len().max(1) as u32;
     let mut img = RgbImage::from_pixel(levels * size, size, Rgb([246, 244, 238]));
     let Some((lo, hi)) = plant.lods.first().and_then(|l| union_bounds(&l.bark, &l.leaves)) else {
@@ -89,11 +90,13 @@ pub fn draw_mesh(plant: &PlantMesh, size: u32, alpha_cutoff: f32) -> RgbImage {
         image: decode(BARK_ALBEDO_PNG),
         wrap: true,
         alpha_cutoff: 0.0,
+        tint: Vec3::ONE,
     };
     let leaf = Texture {
         image: decode(LEAF_ALBEDO_PNG),
         wrap: false,
-        alpha_cutoff,
+        alpha_cutoff: leaves.alpha_cutoff,
+        tint: Vec3::from(leaves.colour),
     };
     let extent = (hi - lo).max_element().max(1e-3);
     let margin = 0.05 * size as f32;
@@ -129,6 +132,8 @@ struct Texture {
     image: image::RgbaImage,
     wrap: bool,
     alpha_cutoff: f32,
+    /// Multiplies the texel (the export's baseColorFactor).
+    tint: Vec3,
 }
 
 impl Texture {
@@ -147,7 +152,7 @@ impl Texture {
             }
         };
         let p = self.image.get_pixel(texel(uv.x, w), texel(uv.y, h));
-        (p[3] as f32 >= self.alpha_cutoff * 255.0).then(|| Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32))
+        (p[3] as f32 >= self.alpha_cutoff * 255.0).then(|| Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32) * self.tint)
     }
 }
 

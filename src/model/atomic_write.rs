@@ -73,3 +73,55 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
 pub fn write_parts_atomically(path: &Path, parts: &[&[u8]]) -> Result<(), WriteError> {
     StagedFile::stage(path, parts)?.commit()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("sylva-atomic-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    fn leftovers(dir: &Path) -> Vec<String> {
+        std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n.contains(".tmp-"))
+            .collect()
+    }
+
+    #[test]
+    fn a_failed_rename_removes_the_temporary_and_keeps_the_target() {
+        let dir = scratch("rename");
+        // Renaming a file over a non-empty folder fails.
+        let target = dir.join("taken");
+        std::fs::create_dir(&target).unwrap();
+        std::fs::write(target.join("keep.txt"), b"precious").unwrap();
+        let (what, _) = write_atomically(&target, b"new").unwrap_err();
+        assert_eq!(what, "rename");
+        assert_eq!(std::fs::read(target.join("keep.txt")).unwrap(), b"precious");
+        assert!(leftovers(&dir).is_empty());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn a_staged_file_not_committed_leaves_nothing() {
+        let dir = scratch("staged");
+        let target = dir.join("file.bin");
+        std::fs::write(&target, b"old").unwrap();
+        let staged = StagedFile::stage(&target, &[b"new ", b"parts"]).unwrap();
+        assert_eq!(leftovers(&dir).len(), 1);
+        drop(staged);
+        assert!(leftovers(&dir).is_empty());
+        assert_eq!(std::fs::read(&target).unwrap(), b"old");
+        StagedFile::stage(&target, &[b"new ", b"parts"])
+            .unwrap()
+            .commit()
+            .unwrap();
+        assert_eq!(std::fs::read(&target).unwrap(), b"new parts");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}

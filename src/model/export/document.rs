@@ -260,8 +260,11 @@ pub fn build_document<'a>(plant: &'a PlantMesh, leaves: &LeafOptions, provenance
         "scene": 0,
         "scenes": [{ "name": provenance.preset_name, "nodes": [0] }],
         "nodes": nodes,
-        "buffers": [{ "byteLength": b.len }],
     });
+    // A buffer must have at least one byte: a plant with nothing left to draw has none.
+    if b.len > 0 {
+        json["buffers"] = json!([{ "byteLength": b.len }]);
+    }
     // glTF forbids empty top-level arrays: write each only when it has entries.
     for (key, list) in [
         ("extensionsUsed", used.into_iter().map(Value::from).collect()),

@@ -23,6 +23,9 @@ pub enum ExportError {
     /// The extension is neither `.glb` nor `.gltf`.
     #[error("export file name must be NAME.glb or NAME.gltf: {0}")]
     UnknownFormat(PathBuf),
+    /// The path names a folder.
+    #[error("the export path is a folder, not a file: {0}")]
+    IsFolder(PathBuf),
     /// The plant is too big for one GLB.
     #[error("the export is {bytes} bytes, past GLB's 4 GiB limit (write .gltf instead, or use fewer levels): {path}")]
     TooLarge {
@@ -73,7 +76,17 @@ impl Format {
 /// For `.gltf` the buffer goes to `<stem>.bin` beside it. Both are written and synced under
 /// temporary names before either is renamed, so a failed write leaves the old pair as it was.
 pub fn write_document(doc: &Document, path: &Path) -> Result<u64, ExportError> {
-    match Format::from_path(path)? {
+    let format = Format::from_path(path)?;
+    let bin_path = path.with_extension("bin");
+    let written = match format {
+        Format::Glb => vec![path],
+        Format::Gltf => vec![path, &bin_path],
+    };
+    // Found before anything is staged, so a failed rename cannot leave one file of a pair new.
+    if let Some(folder) = written.iter().find(|p| p.is_dir()) {
+        return Err(ExportError::IsFolder(folder.to_path_buf()));
+    }
+    match format {
         Format::Glb => {
             let head = glb_head(doc);
             let len = glb::glb_len(&head, doc);
@@ -89,8 +102,12 @@ pub fn write_document(doc: &Document, path: &Path) -> Result<u64, ExportError> {
             write_parts_atomically(path, &parts).map_err(|e| io_error(e, path))?;
             Ok(len)
         }
+        Format::Gltf if doc.bin_len == 0 => {
+            let text = serde_json::to_vec_pretty(&doc.json).expect("a serde_json::Value always serialises");
+            write_parts_atomically(path, &[&text]).map_err(|e| io_error(e, path))?;
+            Ok(text.len() as u64)
+        }
         Format::Gltf => {
-            let bin_path = path.with_extension("bin");
             let bin_name = bin_path
                 .file_name()
                 .map(|n| n.to_string_lossy().into_owned())

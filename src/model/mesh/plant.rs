@@ -165,8 +165,8 @@ fn merge_repeats(lods: Vec<LodMesh>) -> Vec<LodMesh> {
     for lod in lods {
         if let Some(prev) = out.last_mut()
             && prev.leaves_kept == lod.leaves_kept
-            && prev.bark.indices.len() == lod.bark.indices.len()
-            && prev.bark.vertex_count() == lod.bark.vertex_count()
+            && prev.bark == lod.bark
+            && prev.leaves == lod.leaves
         {
             prev.level.screen_coverage = lod.level.screen_coverage;
             continue;
