@@ -199,6 +199,11 @@ fn check_reports_every_preset() {
         out.contains("allocation.lambda_start = 3") && out.contains("pipe.exponent = 0"),
         "{out}"
     );
+    // A folder checks every preset in it.
+    let o = sylva(&["check", "presets"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(out.lines().filter(|l| l.starts_with("ok: ")).count(), 7, "{out}");
 }
 
 #[test]

@@ -10,15 +10,25 @@ use crate::model::preset::Preset;
 /// Arguments of `sylva check`.
 #[derive(Debug, Args)]
 pub struct CheckArgs {
-    /// Preset files to check.
-    #[arg(required = true)]
+    /// Preset files, or folders (every `*.ron` inside), to check.
+    #[arg(required = true, value_name = "PRESET|DIR")]
     pub presets: Vec<PathBuf>,
 }
 
 /// Runs `sylva check`: one line per file; exit code 2 if any is invalid.
 pub fn run(a: &CheckArgs) -> Result<(), Failure> {
     let mut bad = 0;
-    for path in &a.presets {
+    // Folders expand to their presets; files are kept as given, so a missing one is reported
+    // among the rest rather than stopping the check.
+    let mut presets = Vec::new();
+    for p in &a.presets {
+        if p.is_dir() {
+            presets.extend(super::batch::expand_presets(std::slice::from_ref(p))?);
+        } else {
+            presets.push(p.clone());
+        }
+    }
+    for path in &presets {
         match Preset::load(path) {
             Ok(p) => println!("ok: {} ({})", path.display(), p.name),
             Err(e) => {
@@ -28,9 +38,10 @@ pub fn run(a: &CheckArgs) -> Result<(), Failure> {
         }
     }
     if bad > 0 {
+        let verb = if bad == 1 { "has" } else { "have" };
         Err(Failure::input(format!(
-            "{bad} of {} presets have problems",
-            a.presets.len()
+            "{bad} of {} presets {verb} problems",
+            presets.len()
         )))
     } else {
         Ok(())
