@@ -280,7 +280,7 @@ fn a_failed_write_leaves_nothing_behind_and_keeps_what_was_there() {
     // Into a folder that does not exist: a clear error naming the file.
     let missing = dir.join("no/such/dir/tree.glb");
     let err = write_document(&doc, &missing).unwrap_err().to_string();
-    assert!(err.contains("write failed") && err.contains("tree.glb"), "{err}");
+    assert!(err.contains("does not exist") && err.contains("tree.glb"), "{err}");
     // A successful export over an existing file replaces it whole.
     let good = dir.join("good.glb");
     std::fs::write(&good, b"old").unwrap();

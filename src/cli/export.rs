@@ -8,7 +8,7 @@ use clap::Args;
 use serde::Serialize;
 
 use super::Failure;
-use crate::model::export::{Provenance, build_document, write_document};
+use crate::model::export::{Provenance, build_document, check_destination, write_document};
 use crate::model::lod::ViewSpec;
 use crate::model::mesh::plant::{PlantMesh, build_plant_mesh};
 use crate::model::preset::Preset;
@@ -79,27 +79,9 @@ impl LodArgs {
     }
 }
 
-/// Checks an export path before any work: a known extension, an existing folder, not a folder.
+/// Checks an export path before any work (see [`check_destination`]); bad paths are input errors.
 pub fn check_out_path(out: &Path) -> Result<(), Failure> {
-    crate::model::export::Format::from_path(out).map_err(Failure::input)?;
-    let dir = out
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    if !dir.is_dir() {
-        return Err(Failure::input(format!(
-            "the folder to export into does not exist: {} (for {})",
-            dir.display(),
-            out.display()
-        )));
-    }
-    if out.is_dir() {
-        return Err(Failure::input(format!(
-            "the export path is a folder, not a file: {}",
-            out.display()
-        )));
-    }
-    Ok(())
+    check_destination(out).map(|_| ()).map_err(Failure::input)
 }
 
 /// What meshing and writing produced.

@@ -122,25 +122,8 @@ pub fn run(a: &GrowArgs) -> Result<(), Failure> {
     let seed = Seed(a.seed.unwrap_or(preset.seed));
     let t0 = Instant::now();
     for (flag, png) in [("--sketch", &a.sketch), ("--mesh-sketch", &a.mesh_sketch)] {
-        if let Some(png) = png
-            && !png.extension().is_some_and(|e| e.eq_ignore_ascii_case("png"))
-        {
-            let msg = format!("{flag} writes PNG: the file name must end in .png: {}", png.display());
-            return Err(Failure::input(msg));
-        }
         if let Some(png) = png {
-            let dir = png
-                .parent()
-                .filter(|d| !d.as_os_str().is_empty())
-                .unwrap_or(std::path::Path::new("."));
-            if !dir.is_dir() {
-                let msg = format!(
-                    "{flag}: the folder does not exist: {} (for {})",
-                    dir.display(),
-                    png.display()
-                );
-                return Err(Failure::input(msg));
-            }
+            super::sketch::check_png_path(flag, png).map_err(Failure::input)?;
         }
     }
     match &a.out {
@@ -156,7 +139,7 @@ pub fn run(a: &GrowArgs) -> Result<(), Failure> {
         .map_err(|e| Failure::input(format!("{e}: {}", a.preset.display())))?;
     let grow_secs = t0.elapsed().as_secs_f64();
     let stats = grown.skeleton.stats();
-    let summary = GrowSummary {
+    let mut summary = GrowSummary {
         preset: a.preset.display().to_string(),
         name: preset.name.clone(),
         seed: seed.0,
@@ -172,7 +155,6 @@ pub fn run(a: &GrowArgs) -> Result<(), Failure> {
         report: grown.report.clone(),
         export: None,
     };
-    let mut summary = summary;
     if let Some(out) = &a.out {
         let (plant, export) = with_threads(a.threads, || {
             super::export::mesh_and_export(&grown.skeleton, &preset, &a.preset, seed, view, out)

@@ -7,6 +7,7 @@ use std::path::Path;
 use glam::{Vec2, Vec3};
 use image::{Rgb, RgbImage};
 
+use crate::model::atomic_write::parent_dir;
 use crate::model::mesh::CpuMesh;
 use crate::model::mesh::plant::PlantMesh;
 use crate::model::preset::LeafOptions;
@@ -199,6 +200,25 @@ fn fill_triangle(img: &mut RgbImage, depth: &mut [f32], p: [Vec3; 3], uv: [Vec2;
             img.put_pixel(x as u32, y as u32, Rgb([rgb.x as u8, rgb.y as u8, rgb.z as u8]));
         }
     }
+}
+
+/// Checks a PNG path given to `flag` before any work: a `.png` name in an existing folder.
+pub fn check_png_path(flag: &str, png: &Path) -> Result<(), String> {
+    if !png.extension().is_some_and(|e| e.eq_ignore_ascii_case("png")) {
+        return Err(format!(
+            "{flag} writes PNG: the file name must end in .png: {}",
+            png.display()
+        ));
+    }
+    let folder = parent_dir(png);
+    if !folder.is_dir() {
+        return Err(format!(
+            "{flag}: the folder does not exist: {} (for {})",
+            folder.display(),
+            png.display()
+        ));
+    }
+    Ok(())
 }
 
 /// Encodes `img` as PNG and writes it atomically to `path`.

@@ -7,6 +7,13 @@ use std::sync::atomic::{AtomicU64, Ordering};
 /// Makes temporary names unique within the process (parallel exports beside each other).
 static NEXT_TEMP: AtomicU64 = AtomicU64::new(0);
 
+/// The folder a file goes into: its parent, or "." for a bare file name.
+pub fn parent_dir(path: &Path) -> &Path {
+    path.parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."))
+}
+
 /// What failed ("write" or "rename") and the OS error.
 pub type WriteError = (&'static str, std::io::Error);
 
@@ -22,10 +29,7 @@ pub struct StagedFile {
 impl StagedFile {
     /// Writes `parts` (in order) to a temporary file beside `path` and syncs it.
     pub fn stage(path: &Path, parts: &[&[u8]]) -> Result<Self, WriteError> {
-        let dir = path
-            .parent()
-            .filter(|d| !d.as_os_str().is_empty())
-            .unwrap_or(Path::new("."));
+        let dir = parent_dir(path);
         let name = path
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())

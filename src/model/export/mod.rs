@@ -12,7 +12,7 @@ use thiserror::Error;
 pub use document::{Document, Provenance, build_document};
 pub use glb::{glb_head, to_glb};
 
-use crate::model::atomic_write::{StagedFile, write_parts_atomically};
+use crate::model::atomic_write::{StagedFile, parent_dir, write_parts_atomically};
 
 /// GLB files are limited to 4 GiB by their 32-bit length fields.
 const GLB_MAX_BYTES: u64 = u32::MAX as u64;
@@ -23,6 +23,14 @@ pub enum ExportError {
     /// The extension is neither `.glb` nor `.gltf`.
     #[error("export file name must be NAME.glb or NAME.gltf: {0}")]
     UnknownFormat(PathBuf),
+    /// The folder to write into does not exist.
+    #[error("the folder to export into does not exist: {folder} (for {path})")]
+    MissingFolder {
+        /// The missing folder.
+        folder: PathBuf,
+        /// The export file.
+        path: PathBuf,
+    },
     /// The path names a folder.
     #[error("the export path is a folder, not a file: {0}")]
     IsFolder(PathBuf),
@@ -71,21 +79,35 @@ impl Format {
     }
 }
 
-/// Writes `doc` to `path` (format from the extension); returns the bytes written.
-///
-/// For `.gltf` the buffer goes to `<stem>.bin` beside it. Both are written and synced under
-/// temporary names before either is renamed, so a failed write leaves the old pair as it was.
-pub fn write_document(doc: &Document, path: &Path) -> Result<u64, ExportError> {
+/// Checks that `path` can take an export before any work is done: a known extension, an
+/// existing folder, and no folder in the way of the file (or, for `.gltf`, of its `.bin`).
+pub fn check_destination(path: &Path) -> Result<Format, ExportError> {
     let format = Format::from_path(path)?;
+    let folder = parent_dir(path);
+    if !folder.is_dir() {
+        return Err(ExportError::MissingFolder {
+            folder: folder.to_path_buf(),
+            path: path.to_path_buf(),
+        });
+    }
     let bin_path = path.with_extension("bin");
     let written = match format {
         Format::Glb => vec![path],
         Format::Gltf => vec![path, &bin_path],
     };
-    // Found before anything is staged, so a failed rename cannot leave one file of a pair new.
-    if let Some(folder) = written.iter().find(|p| p.is_dir()) {
-        return Err(ExportError::IsFolder(folder.to_path_buf()));
+    if let Some(in_the_way) = written.iter().find(|p| p.is_dir()) {
+        return Err(ExportError::IsFolder(in_the_way.to_path_buf()));
     }
+    Ok(format)
+}
+
+/// Writes `doc` to `path` (format from the extension); returns the bytes written.
+///
+/// For `.gltf` the buffer goes to `<stem>.bin` beside it. Both are written and synced under
+/// temporary names before either is renamed, so a failed write leaves the old pair as it was.
+pub fn write_document(doc: &Document, path: &Path) -> Result<u64, ExportError> {
+    // Checked before anything is staged, so a failed rename cannot leave one file of a pair new.
+    let format = check_destination(path)?;
     match format {
         Format::Glb => {
             let head = glb_head(doc);
@@ -108,6 +130,7 @@ pub fn write_document(doc: &Document, path: &Path) -> Result<u64, ExportError> {
             Ok(text.len() as u64)
         }
         Format::Gltf => {
+            let bin_path = path.with_extension("bin");
             let bin_name = bin_path
                 .file_name()
                 .map(|n| n.to_string_lossy().into_owned())
