@@ -19,16 +19,11 @@ fn mesh_of(p: &Preset, seed: u64, view: Option<ViewSpec>) -> PlantMesh {
     build_plant_mesh(&grown(p, seed).skeleton, p, Seed(seed), view)
 }
 
+/// The preset's full-detail tubes (its own tolerance, no twig cut).
 fn params(p: &Preset) -> TubeParams {
-    TubeParams {
-        chord_tolerance_m: p.geometry.chord_tolerance_m,
-        cut_radius_m: 0.0,
-        min_sides: p.geometry.min_sides,
-        max_sides: p.geometry.max_sides,
-        samples_per_internode: p.geometry.samples_per_internode,
-        bark_tile_m: p.geometry.bark_tile_m,
-        cap_tips: true,
-    }
+    let level = sylva::model::lod::lod_chain(1.0, &p.geometry, &p.lod, None)[0];
+    assert!(level.full_detail && level.cut_radius_m == 0.0 && p.geometry.cap_tips);
+    TubeParams::for_level(&p.geometry, &level)
 }
 
 #[test]
@@ -384,18 +379,18 @@ fn tip_clusters_sit_at_shoot_tips_only() {
 
 #[test]
 fn laterals_start_on_their_parents_tube_at_every_level() {
-    use sylva::model::lod::lod_chain;
     for stem in ["oak", "columnar", "conifer"] {
         let p = preset(stem);
         let skel = grown(&p, p.seed).skeleton;
         let axes = decompose(&skel);
-        let stats = skel.stats();
-        for level in lod_chain(stats.height_m.max(stats.crown_width_m), &p.geometry, &p.lod, None) {
-            let params = TubeParams {
-                chord_tolerance_m: level.chord_tolerance_m,
-                cut_radius_m: level.cut_radius_m,
-                ..params(&p)
-            };
+        let levels: Vec<_> = build_plant_mesh(&skel, &p, Seed(p.seed), None)
+            .lods
+            .iter()
+            .map(|l| l.level)
+            .collect();
+        assert_eq!(levels.len(), 4);
+        for level in levels {
+            let params = TubeParams::for_level(&p.geometry, &level);
             let b = build_branches(&skel, &axes, &params);
             let centre = |r: &sylva::model::mesh::branches::RingSpan| -> Vec3 {
                 (0..r.sides)

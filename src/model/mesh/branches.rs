@@ -7,7 +7,7 @@
 //! (polygon sagitta `r(1 − cos(π/n)) ≤ tol`), never increase along an axis, and rings with
 //! different side counts are zipped together by `u`, so there are no cracks. Frames come from
 //! double reflection; a lateral's first frame is its parent's, turned by the minimal arc onto
-//! the lateral's direction, and its seam is turned to the underside.
+//! the lateral's direction, and its seam starts on the underside.
 
 use std::f32::consts::TAU;
 
@@ -17,6 +17,8 @@ use super::CpuMesh;
 use super::axes::Axis;
 use super::frames::{double_reflection_step, orthonormal_reference};
 use super::sanity::has_area;
+use crate::model::lod::LodLevel;
+use crate::model::preset::GeometryOptions;
 use crate::model::skeleton::Skeleton;
 use crate::model::textures::BARK_SIZE_PX;
 
@@ -40,6 +42,21 @@ pub struct TubeParams {
     pub bark_tile_m: f32,
     /// Close every tube's end with a cone.
     pub cap_tips: bool,
+}
+
+impl TubeParams {
+    /// The tessellation `geometry` asks for at `level`.
+    pub fn for_level(geometry: &GeometryOptions, level: &LodLevel) -> Self {
+        Self {
+            chord_tolerance_m: level.chord_tolerance_m,
+            cut_radius_m: level.cut_radius_m,
+            min_sides: geometry.min_sides,
+            max_sides: geometry.max_sides,
+            samples_per_internode: geometry.samples_per_internode,
+            bark_tile_m: geometry.bark_tile_m,
+            cap_tips: geometry.cap_tips,
+        }
+    }
 }
 
 /// Branch tubes of one level of detail.
@@ -90,7 +107,7 @@ struct Sample {
     arc_m: f64,
 }
 
-/// The smooth curve through an axis's nodes, sampled; also the sample index at each node.
+/// The smooth curve through an axis's nodes, sampled: node j is sample `j·per_internode`.
 fn sample_axis(skeleton: &Skeleton, axis: &Axis, per_internode: usize, out: &mut Vec<Sample>) {
     out.clear();
     let nodes = &skeleton.internodes;
@@ -231,7 +248,6 @@ pub fn build_branches(skeleton: &Skeleton, axes: &[Axis], params: &TubeParams) -
             out.axes_dropped += 1;
             continue;
         }
-        out.axes_kept += 1;
         let r0 = match axis.parent_axis {
             None => DVec3::X,
             Some(_) => {
@@ -240,24 +256,21 @@ pub fn build_branches(skeleton: &Skeleton, axes: &[Axis], params: &TubeParams) -
                 DQuat::from_rotation_arc(parent.direction.as_dvec3(), first.direction.as_dvec3()) * r
             }
         };
-        let rings_before = out.rings.len();
         reach[id] = sweep_axis(
             skeleton,
+            id,
             axis,
             r0,
             params,
             &mut scratch,
             &mut tip_reference,
-            &mut out.mesh,
-            &mut out.rings,
+            &mut out,
         );
-        if reach[id] == 0 {
-            // Thinner than the cut within its first sample: nothing to draw.
-            out.axes_kept -= 1;
+        // Reach 0: thinner than the cut within its first sample, nothing drawn.
+        if reach[id] > 0 {
+            out.axes_kept += 1;
+        } else {
             out.axes_dropped += 1;
-        }
-        for r in &mut out.rings[rings_before..] {
-            r.axis = id as u32;
         }
     }
     out
@@ -287,18 +300,19 @@ fn truncate_at_radius(samples: &mut Vec<Sample>, cut_radius_m: f64) -> usize {
     k
 }
 
-/// Sweeps one axis into `mesh`; returns its reach (see [`truncate_at_radius`]).
+/// Sweeps axis `id` into `out`; returns its reach (see [`truncate_at_radius`]).
 #[allow(clippy::too_many_arguments)]
 fn sweep_axis(
     skeleton: &Skeleton,
+    id: usize,
     axis: &Axis,
     r0: DVec3,
     params: &TubeParams,
     scratch: &mut Scratch,
     tip_reference: &mut [Vec3],
-    mesh: &mut CpuMesh,
-    ring_spans: &mut Vec<RingSpan>,
+    out: &mut BranchMesh,
 ) -> usize {
+    let mesh = &mut out.mesh;
     let per = params.samples_per_internode.max(1) as usize;
     let tol = params.chord_tolerance_m.max(1e-7);
     let Scratch {
@@ -391,11 +405,11 @@ fn sweep_axis(
         if let Some((prev_first, prev_sides)) = prev_ring {
             zip_rings(mesh, prev_first, prev_sides, first_vertex, sides);
         }
-        ring_spans.push(RingSpan {
+        out.rings.push(RingSpan {
             first_vertex,
             sides,
             starts_axis: prev_ring.is_none(),
-            axis: 0,
+            axis: id as u32,
         });
         prev_ring = Some((first_vertex, sides));
     }

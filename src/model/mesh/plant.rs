@@ -110,19 +110,10 @@ pub fn build_plant_mesh(skeleton: &Skeleton, preset: &Preset, seed: Seed, view: 
     let (axes, leaves) = rayon::join(|| decompose(skeleton), || place_leaves(skeleton, &preset.leaves, seed));
     let centre = crown_centre(&leaves);
     let total_area: f64 = leaves.iter().map(|l| l.area_m2() as f64).sum();
-    let g = &preset.geometry;
     let lods = chain
         .par_iter()
         .map(|level| {
-            let params = TubeParams {
-                chord_tolerance_m: level.chord_tolerance_m,
-                cut_radius_m: level.cut_radius_m,
-                min_sides: g.min_sides,
-                max_sides: g.max_sides,
-                samples_per_internode: g.samples_per_internode,
-                bark_tile_m: g.bark_tile_m,
-                cap_tips: g.cap_tips,
-            };
+            let params = TubeParams::for_level(&preset.geometry, level);
             let kept = kept_count(leaves.len(), level.kept_fraction);
             // Exact area preservation for the prefix actually kept (better than 1/λ for small
             // prefixes, whose mean leaf size wanders).
@@ -164,7 +155,6 @@ fn merge_repeats(lods: Vec<LodMesh>) -> Vec<LodMesh> {
     let mut out: Vec<LodMesh> = Vec::with_capacity(lods.len());
     for lod in lods {
         if let Some(prev) = out.last_mut()
-            && prev.leaves_kept == lod.leaves_kept
             && prev.bark == lod.bark
             && prev.leaves == lod.leaves
         {
