@@ -14,8 +14,9 @@ use serde::Serialize;
 
 use super::Failure;
 use super::export::{LodArgs, mesh_and_export};
-use super::grow::load_with_overrides;
+use super::grow::with_overrides;
 use crate::model::growth::grow;
+use crate::model::preset::Preset;
 use crate::model::seed::Seed;
 
 /// Arguments of `sylva batch`.
@@ -183,17 +184,23 @@ pub fn run(a: &BatchArgs) -> Result<(), Failure> {
     let (shard, shards) = a.shard.as_deref().map(parse_shard).transpose()?.unwrap_or((0, 1));
     let view = a.lod.view()?;
     let presets = expand_presets(&a.presets)?;
-    check_overrides(a, &presets)?;
     check_distinct_names(&presets)?;
+    let loaded = load_presets(a, &presets)?;
     std::fs::create_dir_all(&a.out_dir)
         .map_err(|e| Failure::input(format!("cannot create the output folder: {e}: {}", a.out_dir.display())))?;
-    let all: Vec<(usize, &PathBuf, u64)> = presets
+    let all: Vec<Item> = presets
         .iter()
-        .flat_map(|p| seeds.iter().map(move |&s| (p, s)))
+        .zip(&loaded)
+        .flat_map(|(path, preset)| seeds.iter().map(move |&seed| (path, preset, seed)))
         .enumerate()
-        .map(|(i, (p, s))| (i, p, s))
+        .map(|(index, (path, preset, seed))| Item {
+            index,
+            path,
+            preset,
+            seed,
+        })
         .collect();
-    let mine: Vec<_> = all.iter().filter(|(i, _, _)| i % shards == shard).collect();
+    let mine: Vec<&Item> = all.iter().filter(|item| item.index % shards == shard).collect();
     // `--jobs` workers take items in order, so at most that many plants are in memory at once;
     // each item's own growth and meshing still use every core (the global rayon pool).
     let jobs = a
@@ -215,11 +222,11 @@ pub fn run(a: &BatchArgs) -> Result<(), Failure> {
             let worker = move || {
                 loop {
                     let k = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(&&(index, path, seed)) = mine.get(k) else {
+                    let Some(&job) = mine.get(k) else {
                         break;
                     };
-                    let item = run_item_guarded(a, index, path, seed, view);
-                    progress.report(done.fetch_add(1, Ordering::Relaxed) + 1, path, seed, &item);
+                    let item = run_item_guarded(a, job, view);
+                    progress.report(done.fetch_add(1, Ordering::Relaxed) + 1, job.path, job.seed, &item);
                     if let Ok(mut r) = results.lock() {
                         r[k] = Some(item);
                     }
@@ -319,19 +326,17 @@ impl Progress {
     }
 }
 
-/// `--set` (and `--lods`) are checked up front on every preset that loads, so a bad value stops
-/// the run with exit code 2 instead of failing item after item. A preset file that does not load
-/// is left to fail as its own items.
-fn check_overrides(a: &BatchArgs, presets: &[PathBuf]) -> Result<(), Failure> {
-    if a.overrides.is_empty() && a.lod.lods.is_none() {
-        return Ok(());
-    }
-    for path in presets {
-        if crate::model::preset::Preset::load(path).is_ok() {
-            load_with_overrides(path, None, &a.overrides).map(|p| a.lod.apply(&p))?;
-        }
-    }
-    Ok(())
+/// Every preset read once, with `--set` and `--lods` applied: the preset, or the message its
+/// items report when the file does not load. A bad `--set` on a preset that loads stops the run
+/// (exit code 2) instead of failing item after item.
+fn load_presets(a: &BatchArgs, presets: &[PathBuf]) -> Result<Vec<Result<Preset, String>>, Failure> {
+    presets
+        .iter()
+        .map(|path| match Preset::load(path) {
+            Err(e) => Ok(Err(e.to_string())),
+            Ok(p) => with_overrides(p, path, None, &a.overrides).map(|p| Ok(a.lod.apply(&p))),
+        })
+        .collect()
 }
 
 /// Output files are named by preset file stem: two presets with the same stem would overwrite
@@ -358,48 +363,46 @@ fn check_distinct_names(presets: &[PathBuf]) -> Result<(), Failure> {
     Ok(())
 }
 
-/// [`run_item`], with a panic (a bug) reported as that item's failure instead of ending the run.
-fn run_item_guarded(
-    a: &BatchArgs,
+/// One preset × seed of the run.
+#[derive(Clone, Copy)]
+struct Item<'a> {
+    /// Position in the full (unsharded) list.
     index: usize,
-    path: &Path,
+    path: &'a PathBuf,
+    /// The preset as loaded once for all its seeds, or why it did not load.
+    preset: &'a Result<Preset, String>,
     seed: u64,
-    view: Option<crate::model::lod::ViewSpec>,
-) -> BatchItem {
-    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run_item(a, index, path, seed, view))).unwrap_or_else(
-        |panic| {
-            let what = panic
-                .downcast_ref::<String>()
-                .cloned()
-                .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
-                .unwrap_or_default();
-            BatchItem {
-                error: Some(format!("internal error (please report): {what}")),
-                ..BatchItem::empty(index, path, seed)
-            }
-        },
-    )
 }
 
-fn run_item(
-    a: &BatchArgs,
-    index: usize,
-    path: &Path,
-    seed: u64,
-    view: Option<crate::model::lod::ViewSpec>,
-) -> BatchItem {
+/// [`run_item`], with a panic (a bug) reported as that item's failure instead of ending the run.
+fn run_item_guarded(a: &BatchArgs, job: &Item, view: Option<crate::model::lod::ViewSpec>) -> BatchItem {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run_item(a, job, view))).unwrap_or_else(|panic| {
+        let what = panic
+            .downcast_ref::<String>()
+            .cloned()
+            .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+            .unwrap_or_default();
+        BatchItem {
+            error: Some(format!("internal error (please report): {what}")),
+            ..BatchItem::empty(job.index, job.path, job.seed)
+        }
+    })
+}
+
+fn run_item(a: &BatchArgs, job: &Item, view: Option<crate::model::lod::ViewSpec>) -> BatchItem {
     let t0 = Instant::now();
-    let mut item = BatchItem::empty(index, path, seed);
+    let (path, seed) = (job.path, job.seed);
+    let mut item = BatchItem::empty(job.index, path, seed);
     let result = (|| -> Result<(), Failure> {
-        let preset = a.lod.apply(&load_with_overrides(path, None, &a.overrides)?);
-        let grown = grow(&preset, Seed(seed)).map_err(|e| Failure::input(format!("{e}: {}", path.display())))?;
+        let preset = job.preset.as_ref().map_err(Failure::input)?;
+        let grown = grow(preset, Seed(seed)).map_err(|e| Failure::input(format!("{e}: {}", path.display())))?;
         item.hash = format!("{:016x}", grown.skeleton.hash());
         let stem = path
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_default();
         let out = a.out_dir.join(format!("{stem}_seed{seed}.{}", a.format));
-        let (_, export) = mesh_and_export(&grown.skeleton, &preset, path, Seed(seed), view, &out)?;
+        let (_, export) = mesh_and_export(&grown.skeleton, preset, path, Seed(seed), view, &out)?;
         item.file = export.out;
         item.triangles_per_lod = export.triangles_per_lod;
         item.leaves = export.leaves;

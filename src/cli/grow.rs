@@ -94,7 +94,16 @@ pub fn load_with_overrides(
     iterations: Option<u32>,
     overrides: &[String],
 ) -> Result<Preset, Failure> {
-    let mut preset = Preset::load(path).map_err(Failure::input)?;
+    with_overrides(Preset::load(path).map_err(Failure::input)?, path, iterations, overrides)
+}
+
+/// `preset` (loaded from `path`) with `--iterations` and `--set` applied and validated.
+pub fn with_overrides(
+    mut preset: Preset,
+    path: &std::path::Path,
+    iterations: Option<u32>,
+    overrides: &[String],
+) -> Result<Preset, Failure> {
     for o in overrides {
         preset = apply_override(&preset, o).map_err(Failure::input)?;
     }
