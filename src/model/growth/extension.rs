@@ -189,6 +189,30 @@ mod tests {
         assert!((r - (-Vec3::Z)).length() < 1e-6);
     }
 
+    /// Directions with no randomness, environment or tropism: shoots follow their heading.
+    fn straight_up() -> DirectionOptions {
+        DirectionOptions {
+            random_deviation_rad: 0.0,
+            environment_weight: 0.0,
+            trunk_tropism: 0.0,
+            ..Default::default()
+        }
+    }
+
+    /// A terminal shoot from the seedling's tip (1 m up), heading up, with resource `v`.
+    fn upward_shoot(v: f32) -> ShootStart {
+        ShootStart {
+            parent: 0,
+            lateral: false,
+            base: Vec3::Y,
+            heading: Vec3::Y,
+            reference: Vec3::X,
+            order: 0,
+            optimal: Vec3::Y,
+            v,
+        }
+    }
+
     fn context(d: &DirectionOptions) -> ShootContext<'_> {
         ShootContext {
             direction: d,
@@ -203,27 +227,13 @@ mod tests {
     #[test]
     fn shoot_ends_where_its_buds_could_not_live() {
         let mut arena = vec![Internode::seedling(1.0, 0.1)];
-        let d = DirectionOptions {
-            random_deviation_rad: 0.0,
-            environment_weight: 0.0,
-            trunk_tropism: 0.0,
-            ..Default::default()
-        };
+        let d = straight_up();
         let below_roof = |p: Vec3| p.y < 1.25;
         let ctx = ShootContext {
             bud_site_ok: &below_roof,
             ..context(&d)
         };
-        let start = ShootStart {
-            parent: 0,
-            lateral: false,
-            base: Vec3::Y,
-            heading: Vec3::Y,
-            reference: Vec3::X,
-            order: 0,
-            optimal: Vec3::Y,
-            v: 5.0,
-        };
+        let start = upward_shoot(5.0);
         // Five metamers of 0.1 m asked for; the third tip (1.3 m) is past the roof.
         assert_eq!(grow_shoot(&mut arena, start, &ctx, usize::MAX), 3);
         assert_eq!(arena[2].lateral_bud, BudState::Alive, "1.2 m: below the roof");
@@ -237,22 +247,8 @@ mod tests {
     #[test]
     fn shoot_lengths_follow_v_over_n() {
         let mut arena = vec![Internode::seedling(1.0, 0.1)];
-        let d = DirectionOptions {
-            random_deviation_rad: 0.0,
-            environment_weight: 0.0,
-            trunk_tropism: 0.0,
-            ..Default::default()
-        };
-        let start = ShootStart {
-            parent: 0,
-            lateral: false,
-            base: Vec3::Y,
-            heading: Vec3::Y,
-            reference: Vec3::X,
-            order: 0,
-            optimal: Vec3::Y,
-            v: 2.5,
-        };
+        let d = straight_up();
+        let start = upward_shoot(2.5);
         assert_eq!(grow_shoot(&mut arena, start, &context(&d), usize::MAX), 2);
         assert!((arena[1].length_m - 0.125).abs() < 1e-6);
         assert_eq!(arena[0].main_child, 1);
