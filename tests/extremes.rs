@@ -97,13 +97,7 @@ fn zero_and_one_iteration() {
 
 #[test]
 fn volume_smaller_than_one_internode() {
-    let tiny = GrowthVolume {
-        shapes: vec![Shape::Sphere {
-            centre_m: Vec3::new(0.0, 0.05, 0.0),
-            radius_m: 0.005,
-        }],
-        ..Default::default()
-    };
+    let tiny = GrowthVolume::sphere(Vec3::new(0.0, 0.05, 0.0), 0.005);
     // Space colonisation: too small to hold a marker at the preset's density: a clear error.
     let e = grow(&space_colonisation(tiny.clone()), Seed(1)).unwrap_err();
     assert!(matches!(e, GrowthError::EmptyVolume { .. }), "{e}");
@@ -135,13 +129,7 @@ fn empty_volume() {
         Err(GrowthError::SeedlingOutsideVolume { .. })
     ));
     // Erasing everything that was painted is an empty volume too.
-    let mut v = GrowthVolume {
-        shapes: vec![Shape::Sphere {
-            centre_m: Vec3::Y,
-            radius_m: 1.0,
-        }],
-        ..Default::default()
-    };
+    let mut v = GrowthVolume::sphere(Vec3::Y, 1.0);
     v.add_stamp(BrushStamp {
         centre_m: Vec3::Y,
         radius_m: 2.0,
@@ -162,13 +150,7 @@ fn empty_volume() {
 #[test]
 fn markers_out_of_reach_stop_growth_at_once() {
     // Markers exist but no bud can perceive them: growth stops, the seedling stays sane.
-    let far = GrowthVolume {
-        shapes: vec![Shape::Sphere {
-            centre_m: Vec3::new(0.0, 5.0, 0.0),
-            radius_m: 0.5,
-        }],
-        ..Default::default()
-    };
+    let far = GrowthVolume::sphere(Vec3::new(0.0, 5.0, 0.0), 0.5);
     let g = sane(&space_colonisation(far));
     assert_eq!(g.report.stop_reason, StopReason::NoMarkersPerceived);
     assert_eq!((g.skeleton.len(), g.report.iterations_run), (1, 0));

@@ -439,14 +439,8 @@ mod tests {
 
     #[test]
     fn sampling_stays_inside_the_volume_at_the_requested_density() {
-        use crate::model::environment::volume::{BrushStamp, Shape, StrokeMode};
-        let mut volume = GrowthVolume {
-            shapes: vec![Shape::Sphere {
-                centre_m: Vec3::Y,
-                radius_m: 1.0,
-            }],
-            ..Default::default()
-        };
+        use crate::model::environment::volume::{BrushStamp, StrokeMode};
+        let mut volume = GrowthVolume::sphere(Vec3::Y, 1.0);
         volume.add_stamp(BrushStamp {
             centre_m: Vec3::Y,
             radius_m: 0.5,

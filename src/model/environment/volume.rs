@@ -173,6 +173,14 @@ pub struct GrowthVolume {
 }
 
 impl GrowthVolume {
+    /// A volume of one sphere (m, plant space).
+    pub fn sphere(centre_m: Vec3, radius_m: f32) -> Self {
+        Self {
+            shapes: vec![Shape::Sphere { centre_m, radius_m }],
+            ..Default::default()
+        }
+    }
+
     /// Signed distance to the volume (m), negative inside; `+inf` when the volume is empty.
     pub fn signed_distance_m(&self, p: Vec3) -> f32 {
         let mut d = f32::INFINITY;
@@ -263,13 +271,7 @@ mod tests {
 
     #[test]
     fn strokes_apply_in_order_and_obstacles_last() {
-        let mut v = GrowthVolume {
-            shapes: vec![Shape::Sphere {
-                centre_m: Vec3::ZERO,
-                radius_m: 1.0,
-            }],
-            ..Default::default()
-        };
+        let mut v = GrowthVolume::sphere(Vec3::ZERO, 1.0);
         assert!(v.contains(Vec3::ZERO));
         v.add_stamp(BrushStamp {
             centre_m: Vec3::ZERO,
