@@ -235,24 +235,18 @@ fn tmp(name: &str) -> std::path::PathBuf {
 #[test]
 fn grow_out_writes_glb_and_reports_the_mesh() {
     let dir = tmp("grow_out");
+    // A young oak exported to `out` with `extra` flags; the --json summary.
+    let export = |out: &std::path::Path, extra: &[&str]| -> serde_json::Value {
+        let mut args = vec!["grow", "--preset", "presets/oak.ron", "--iterations", "14", "--json"];
+        args.extend(["--out", out.to_str().unwrap()]);
+        args.extend_from_slice(extra);
+        let o = sylva(&args);
+        assert!(o.status.success(), "{extra:?}: {}", stderr(&o));
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
     let out = dir.join("oak.glb");
     let png = dir.join("lods.png");
-    let o = sylva(&[
-        "grow",
-        "--preset",
-        "presets/oak.ron",
-        "--iterations",
-        "14",
-        "--out",
-        out.to_str().unwrap(),
-        "--lods",
-        "3",
-        "--mesh-sketch",
-        png.to_str().unwrap(),
-        "--json",
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let v = export(&out, &["--lods", "3", "--mesh-sketch", png.to_str().unwrap()]);
     for key in [
         "triangles_per_lod",
         "leaves",
@@ -269,23 +263,10 @@ fn grow_out_writes_glb_and_reports_the_mesh() {
     assert!(image::open(&png).is_ok());
 
     // A far view: fewer triangles, and the summary says what was left out.
-    let far = dir.join("far.glb");
-    let o = sylva(&[
-        "grow",
-        "--preset",
-        "presets/oak.ron",
-        "--iterations",
-        "14",
-        "--out",
-        far.to_str().unwrap(),
-        "--view-distance",
-        "80",
-        "--screen-height-px",
-        "720",
-        "--json",
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let f: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let f = export(
+        &dir.join("far.glb"),
+        &["--view-distance", "80", "--screen-height-px", "720"],
+    );
     assert!(f["triangles_per_lod"][0].as_u64() < v["triangles_per_lod"][0].as_u64());
     assert!(f["left_out"][0].as_str().unwrap().contains("left out"), "{f}");
 }
