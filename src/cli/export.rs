@@ -103,7 +103,8 @@ pub struct ExportSummary {
     pub bytes: u64,
 }
 
-/// Meshes `skeleton` and writes it to `out` (.glb or .gltf).
+/// Meshes `skeleton` and writes it to `out` (.glb or .gltf). The writer checks `out` again;
+/// callers that have slow work to do first check it with [`check_out_path`] before.
 pub fn mesh_and_export(
     skeleton: &Skeleton,
     preset: &Preset,
@@ -112,7 +113,6 @@ pub fn mesh_and_export(
     view: Option<ViewSpec>,
     out: &Path,
 ) -> Result<(PlantMesh, ExportSummary), Failure> {
-    check_out_path(out)?;
     let t0 = Instant::now();
     let plant = build_plant_mesh(skeleton, preset, seed, view);
     // Every mesh must be sane before it leaves (DESIGN: no NaN, no zero-area triangle, unit

@@ -91,23 +91,11 @@ impl<'a> Builder<'a> {
         self.views.len() - 1
     }
 
-    /// A float vector accessor (`N` components); `bounds` adds min/max (POSITION needs them).
-    fn floats<const N: usize>(&mut self, data: &'a [[f32; N]], kind: &str, bounds: bool) -> usize {
+    /// A float vector accessor (`N` components).
+    fn floats<const N: usize>(&mut self, data: &'a [[f32; N]], kind: &str) -> usize {
         let view = self.view(le_bytes(data), Some(ARRAY_BUFFER));
-        let mut a = json!({ "bufferView": view, "componentType": FLOAT, "count": data.len(), "type": kind });
-        if bounds && !data.is_empty() {
-            let mut lo = data[0];
-            let mut hi = data[0];
-            for v in data {
-                for k in 0..N {
-                    lo[k] = lo[k].min(v[k]);
-                    hi[k] = hi[k].max(v[k]);
-                }
-            }
-            a["min"] = json!(lo.to_vec());
-            a["max"] = json!(hi.to_vec());
-        }
-        self.accessors.push(a);
+        self.accessors
+            .push(json!({ "bufferView": view, "componentType": FLOAT, "count": data.len(), "type": kind }));
         self.accessors.len() - 1
     }
 
@@ -124,14 +112,20 @@ impl<'a> Builder<'a> {
         if mesh.indices.is_empty() {
             return None;
         }
+        let position = self.floats(&mesh.positions, "VEC3");
+        // POSITION needs min/max of the f32 data written.
+        if let Some((lo, hi)) = mesh.bounds() {
+            self.accessors[position]["min"] = json!(lo.to_vec());
+            self.accessors[position]["max"] = json!(hi.to_vec());
+        }
         let mut attributes = json!({
-            "POSITION": self.floats(&mesh.positions, "VEC3", true),
-            "NORMAL": self.floats(&mesh.normals, "VEC3", false),
+            "POSITION": position,
+            "NORMAL": self.floats(&mesh.normals, "VEC3"),
         });
         if !mesh.tangents.is_empty() {
-            attributes["TANGENT"] = json!(self.floats(&mesh.tangents, "VEC4", false));
+            attributes["TANGENT"] = json!(self.floats(&mesh.tangents, "VEC4"));
         }
-        attributes["TEXCOORD_0"] = json!(self.floats(&mesh.uvs, "VEC2", false));
+        attributes["TEXCOORD_0"] = json!(self.floats(&mesh.uvs, "VEC2"));
         Some(
             json!({ "attributes": attributes, "indices": self.indices(&mesh.indices), "material": material, "mode": 4 }),
         )
