@@ -1,6 +1,7 @@
 //! Meshing and export speed on a 1M-triangle tree (the oak preset grown for 60 iterations, one
 //! level of detail): triangles per second for meshing, MB/s for building the GLB in memory and
-//! for writing it to a file (with fsync), and the cost of the pre-export sanity check.
+//! for writing it to a file (with fsync), the cost of the pre-export sanity check, and the whole
+//! in-memory path (mesh, check, GLB) as `sylva grow --out` runs it before the write.
 //! `cargo bench --bench mesh`.
 
 use std::path::Path;
@@ -42,6 +43,13 @@ fn mesh_and_write(c: &mut Criterion) {
     group.throughput(Throughput::Elements(triangles));
     group.bench_function("mesh", |b| b.iter(|| build_plant_mesh(&skeleton, &preset, seed, None)));
     group.bench_function("sanity_check", |b| b.iter(|| plant.sanity_check().unwrap()));
+    group.bench_function("mesh_check_glb_in_memory", |b| {
+        b.iter(|| {
+            let plant = build_plant_mesh(&skeleton, &preset, seed, None);
+            plant.sanity_check().unwrap();
+            to_glb(&build_document(&plant, &preset.leaves, &provenance)).len()
+        })
+    });
     group.throughput(Throughput::Bytes(glb_bytes));
     group.bench_function("glb_in_memory", |b| {
         b.iter(|| to_glb(&build_document(&plant, &preset.leaves, &provenance)).len())
