@@ -260,7 +260,16 @@ fn grow_out_writes_glb_and_reports_the_mesh() {
     assert_eq!(v["triangles_per_lod"].as_array().unwrap().len(), 3);
     assert_eq!(v["bytes"].as_u64().unwrap(), std::fs::metadata(&out).unwrap().len());
     assert_eq!(&std::fs::read(&out).unwrap()[..4], b"glTF");
-    assert!(image::open(&png).is_ok());
+    // One 256 px view per level, each showing the tree (not just the background).
+    let img = image::open(&png).unwrap().to_rgb8();
+    assert_eq!((img.width(), img.height()), (3 * 256, 256));
+    for level in 0..3 {
+        let drawn = (level * 256..(level + 1) * 256)
+            .flat_map(|x| (0..256).map(move |y| (x, y)))
+            .filter(|&(x, y)| img.get_pixel(x, y).0[1] < 200)
+            .count();
+        assert!(drawn > 500, "level {level} view shows {drawn} tree pixels");
+    }
 
     // A far view: fewer triangles, and the summary says what was left out.
     let f = export(

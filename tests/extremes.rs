@@ -6,7 +6,7 @@ use glam::Vec3;
 use sylva::model::environment::markers::MarkerSet;
 use sylva::model::environment::volume::{BrushStamp, GrowthVolume, Shape, StrokeMode};
 use sylva::model::growth::{Grower, GrowthError, StopReason, grow};
-use sylva::model::preset::{EnvironmentKind, Preset};
+use sylva::model::preset::Preset;
 use sylva::model::seed::Seed;
 
 fn sane(p: &Preset) -> sylva::model::growth::Grown {
@@ -313,5 +313,4 @@ fn space_colonisation_at_parameter_extremes() {
     p.environment.markers.density_per_m3 = 1e9;
     let e = grow(&p, Seed(1)).unwrap_err().to_string();
     assert!(e.contains("density_per_m3"), "{e}");
-    assert_eq!(p.environment.kind, EnvironmentKind::SpaceColonisation);
 }

@@ -85,7 +85,8 @@ pub fn bench_preset(env: BenchEnv, internodes: u32) -> Preset {
         p.environment.markers.density_per_m3 = 1500.0;
         p.environment.markers.occupancy_radius_internodes = 1.0;
         // A box holding about ten markers per internode wanted.
-        let side = (10.0 * internodes as f32 / (8.0 * 1500.0)).cbrt().max(0.5);
+        let density = p.environment.markers.density_per_m3 as f32;
+        let side = (10.0 * internodes as f32 / (8.0 * density)).cbrt().max(0.5);
         p.volume = Some(GrowthVolume {
             shapes: vec![Shape::Box {
                 centre_m: glam::Vec3::new(0.0, side, 0.0),

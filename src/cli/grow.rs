@@ -61,8 +61,6 @@ pub struct GrowSummary {
     pub name: String,
     /// Seed used.
     pub seed: u64,
-    /// Iterations run (space colonisation may stop before the requested count).
-    pub iterations: u32,
     /// Iterations requested (the preset's or `--iterations`).
     pub iterations_requested: u32,
     /// Internodes in the skeleton.
@@ -79,7 +77,8 @@ pub struct GrowSummary {
     pub grow_secs: f64,
     /// Stable skeleton hash (16 hex digits).
     pub skeleton_hash: String,
-    /// Growth details (stop reason, shedding, markers).
+    /// Growth details: iterations run (space colonisation may stop before the requested count),
+    /// stop reason, shedding, markers.
     #[serde(flatten)]
     pub report: GrowthReport,
     /// Mesh and export figures, with --out.
@@ -152,7 +151,6 @@ pub fn run(a: &GrowArgs) -> Result<(), Failure> {
         preset: a.preset.display().to_string(),
         name: preset.name.clone(),
         seed: seed.0,
-        iterations: grown.report.iterations_run,
         iterations_requested: preset.growth.iterations,
         internodes: stats.internodes,
         buds: stats.buds,
@@ -186,7 +184,7 @@ pub fn run(a: &GrowArgs) -> Result<(), Failure> {
             summary.seed,
             summary.internodes,
             summary.buds,
-            summary.iterations,
+            summary.report.iterations_run,
             summary.report.stop_reason,
             summary.height_m,
             summary.crown_width_m,

@@ -142,7 +142,11 @@ impl MarkerSet {
 
     /// Bytes held.
     pub fn bytes(&self) -> usize {
-        self.positions.capacity() * 13 + self.cells.capacity() * 20
+        use std::mem::size_of;
+        self.positions.capacity() * size_of::<Vec3>()
+            + self.alive.capacity() * size_of::<bool>()
+            + self.settled.capacity() * size_of::<bool>()
+            + self.cells.capacity() * size_of::<(IVec3, u32, u32)>()
     }
 
     /// Deletes occupied markers, assigns the rest, and fills `q` (0 or 1) and `v` (unit, or the

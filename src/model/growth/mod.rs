@@ -80,8 +80,8 @@ pub enum StopReason {
 /// What a growth run did, beyond the skeleton.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct GrowthReport {
-    /// Iterations actually run (summaries print it once, as `iterations`).
-    #[serde(skip_serializing)]
+    /// Iterations actually run (written as `iterations`).
+    #[serde(rename = "iterations")]
     pub iterations_run: u32,
     /// Why the loop ended.
     pub stop_reason: StopReason,
@@ -187,10 +187,7 @@ impl Grower {
             scratch: Scratch::default(),
         };
         let seedling = Internode::seedling(l, preset.pipe.tip_radius_m);
-        if preset.environment.kind == EnvironmentKind::ShadowPropagation
-            && let Some(volume) = &preset.volume
-            && !volume.contains(seedling.tip_plant_m())
-        {
+        if !bud_site_ok(preset, seedling.tip_plant_m()) {
             return Err(GrowthError::SeedlingOutsideVolume { tip_height_m: l });
         }
         grower.env.node_added(seedling.tip_plant_m())?;
@@ -329,13 +326,7 @@ impl Grower {
         }
         self.env.fill_directions(&buds.pos, &buds.dir, &s.growing, &mut s.v);
         let angle = BranchingAngle::new(p.direction.branching_angle_rad);
-        let gate = match p.environment.kind {
-            EnvironmentKind::ShadowPropagation => p.volume.as_ref(),
-            EnvironmentKind::SpaceColonisation => None, // markers already lie inside the volume
-        };
-        // Underground, or outside the volume in shadow mode, a bud can never get light: it is
-        // dead from the start (decided once at creation, not every iteration).
-        let bud_site_ok = |tip: Vec3| tip.y >= 0.0 && gate.is_none_or(|vol| vol.contains(tip));
+        let bud_site_ok = |tip: Vec3| bud_site_ok(p, tip);
         let ctx = ShootContext {
             direction: &p.direction,
             internode_length_m: p.growth.internode_length_m,
@@ -426,4 +417,15 @@ impl Grower {
 /// Grows `preset` from `seed` to the end.
 pub fn grow(preset: &Preset, seed: Seed) -> Result<Grown, GrowthError> {
     Grower::new(preset, seed)?.run()
+}
+
+/// True when a bud at `tip` could ever get light: above ground and, in shadow mode, inside the
+/// volume (space colonisation's markers already lie inside it). A bud anywhere else is dead from
+/// the start, decided once at creation rather than every iteration.
+fn bud_site_ok(p: &Preset, tip: Vec3) -> bool {
+    let gate = match p.environment.kind {
+        EnvironmentKind::ShadowPropagation => p.volume.as_ref(),
+        EnvironmentKind::SpaceColonisation => None,
+    };
+    tip.y >= 0.0 && gate.is_none_or(|vol| vol.contains(tip))
 }
