@@ -17,3 +17,5 @@
 
 pub mod cli;
 pub mod model;
+#[cfg(feature = "render")]
+pub mod render;

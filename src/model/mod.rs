@@ -10,4 +10,5 @@ pub mod mesh;
 pub mod preset;
 pub mod seed;
 pub mod skeleton;
+pub mod sky;
 pub mod textures;
