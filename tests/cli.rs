@@ -503,3 +503,66 @@ fn an_export_with_nothing_left_to_draw_is_refused() {
     assert!(stderr(&o).contains("nothing is left to draw"), "{}", stderr(&o));
     assert!(!out.exists());
 }
+
+#[test]
+fn sky_prints_the_zenith_check_value_and_json() {
+    let o = sylva(&[
+        "sky",
+        "--turbidity",
+        "2",
+        "--sun-zenith-deg",
+        "30",
+        "--view-zenith-deg",
+        "0",
+        "--view-azimuth-deg",
+        "0",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("Y 5.886743 kcd/m²") && text.contains("x 0.251421"),
+        "{text}"
+    );
+    let o = sylva(&[
+        "sky",
+        "--turbidity",
+        "6",
+        "--sun-zenith-deg",
+        "60",
+        "--view-zenith-deg",
+        "70",
+        "--view-azimuth-deg",
+        "180",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for key in ["x", "y", "Y"] {
+        assert!(v[key].as_f64().unwrap() > 0.0, "{v}");
+    }
+    assert_eq!(v["rgb"].as_array().unwrap().len(), 3);
+    // The same from the library, to the last digit JSON carries.
+    let sky = sylva::model::sky::PreethamSky::new(6.0, 60f64.to_radians(), 0.0).unwrap();
+    let s = sky.sample_angles(70f64.to_radians(), 180f64.to_radians());
+    assert_eq!(v["Y"].as_f64().unwrap(), s.luminance_kcd_m2);
+}
+
+#[test]
+fn sky_rejects_out_of_range_input_naming_the_flag() {
+    for (args, flag) in [
+        (vec!["--turbidity", "1.5", "--sun-zenith-deg", "30"], "--turbidity"),
+        (vec!["--turbidity", "11", "--sun-zenith-deg", "30"], "--turbidity"),
+        (vec!["--sun-zenith-deg", "200"], "--sun-zenith-deg"),
+        (
+            vec!["--latitude-deg", "95", "--day-of-year", "10", "--solar-time-h", "12"],
+            "--latitude-deg",
+        ),
+    ] {
+        let mut all = vec!["sky", "--view-zenith-deg", "0", "--view-azimuth-deg", "0"];
+        all.extend(args);
+        let o = sylva(&all);
+        assert_eq!(o.status.code(), Some(2), "{all:?}");
+        let e = stderr(&o);
+        assert!(e.contains(flag) && e.lines().count() == 1, "{all:?}: {e}");
+    }
+}

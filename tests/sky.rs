@@ -19,7 +19,10 @@ fn looking_at_the_zenith_returns_the_zenith_values() {
             let sky = PreethamSky::new(t, f64::to_radians(deg), 1.0).unwrap();
             let s = sky.sample(DVec3::Y);
             let z = zenith(t, f64::to_radians(deg));
-            assert!((s.luminance_kcd_m2 - z.luminance_kcd_m2).abs() <= 1e-12 * z.luminance_kcd_m2, "T={t} {deg}°");
+            assert!(
+                (s.luminance_kcd_m2 - z.luminance_kcd_m2).abs() <= 1e-12 * z.luminance_kcd_m2,
+                "T={t} {deg}°"
+            );
             assert!((s.x - z.x).abs() < 1e-14 && (s.y - z.y).abs() < 1e-14);
         }
     }
@@ -47,7 +50,11 @@ fn zenith_luminance_falls_as_the_sun_sinks() {
         for step in 0..=900 {
             let theta = f64::to_radians(step as f64 * 0.1);
             let y = zenith(t, theta).luminance_kcd_m2;
-            assert!(y.is_finite() && y > 0.0 && y <= last, "T={t} θs={}°: {y}", step as f64 * 0.1);
+            assert!(
+                y.is_finite() && y > 0.0 && y <= last,
+                "T={t} θs={}°: {y}",
+                step as f64 * 0.1
+            );
             last = y;
         }
     }
@@ -61,7 +68,10 @@ fn turbidity_outside_the_fit_is_rejected_with_the_range() {
         assert!(err.to_string().contains("2–10"), "{err}");
     }
     assert!(PreethamSky::new(2.0, 0.5, 0.0).is_ok() && PreethamSky::new(10.0, 0.5, 0.0).is_ok());
-    assert!(matches!(PreethamSky::new(3.0, f64::NAN, 0.0), Err(SkyError::Angle { .. })));
+    assert!(matches!(
+        PreethamSky::new(3.0, f64::NAN, 0.0),
+        Err(SkyError::Angle { .. })
+    ));
 }
 
 #[test]
@@ -79,8 +89,14 @@ fn extremes_are_finite_and_non_negative() {
             }
             assert_sane(sky.sample(sky.sun_direction()), &format!("{what}, at the sun"));
             assert_sane(sky.sample(DVec3::ZERO), &format!("{what}, zero vector"));
-            assert!(sky.sun_illuminance_rgb_lux().iter().all(|c| c.is_finite() && *c >= 0.0), "{what}");
-            assert!(sky.sky_irradiance_rgb_lux(8).iter().all(|c| c.is_finite() && *c >= 0.0), "{what}");
+            assert!(
+                sky.sun_illuminance_rgb_lux().iter().all(|c| c.is_finite() && *c >= 0.0),
+                "{what}"
+            );
+            assert!(
+                sky.sky_irradiance_rgb_lux(8).iter().all(|c| c.is_finite() && *c >= 0.0),
+                "{what}"
+            );
         }
     }
 }
@@ -90,7 +106,10 @@ fn a_sun_below_the_horizon_dims_the_sky_without_a_jump() {
     let at = |deg: f64| PreethamSky::new(6.0, f64::to_radians(deg), 0.0).unwrap();
     let horizon = at(90.0).sample(DVec3::Y).luminance_kcd_m2;
     let just_below = at(90.001).sample(DVec3::Y).luminance_kcd_m2;
-    assert!((horizon - just_below).abs() < 2e-3 * horizon, "{horizon} vs {just_below}");
+    assert!(
+        (horizon - just_below).abs() < 2e-3 * horizon,
+        "{horizon} vs {just_below}"
+    );
     let civil = at(96.0).sample(DVec3::Y).luminance_kcd_m2;
     assert!(civil < 1e-2 * horizon && civil > 0.0, "{civil}");
     // Chromaticity stays that of the horizon sun (no runaway cubic).
@@ -107,7 +126,11 @@ fn the_sky_is_bluer_overhead_and_brighter_near_the_sun() {
     let horizon_away = rgb(direction_from_angles(88f64.to_radians(), std::f64::consts::PI));
     let blueness = |c: [f64; 3]| c[2] / (c[0] + c[1] + c[2]);
     assert!(blueness(up) > blueness(horizon_away), "{up:?} {horizon_away:?}");
-    let near_sun = sky.sample(direction_from_angles(45f64.to_radians(), 0.0)).luminance_kcd_m2;
-    let far_from_sun = sky.sample(direction_from_angles(45f64.to_radians(), std::f64::consts::PI)).luminance_kcd_m2;
+    let near_sun = sky
+        .sample(direction_from_angles(45f64.to_radians(), 0.0))
+        .luminance_kcd_m2;
+    let far_from_sun = sky
+        .sample(direction_from_angles(45f64.to_radians(), std::f64::consts::PI))
+        .luminance_kcd_m2;
     assert!(near_sun > 2.0 * far_from_sun);
 }

@@ -1,4 +1,5 @@
-//! The command line: `sylva grow`, `sylva batch`, `sylva check`, `sylva bench`. Each command is a plain struct
+//! The command line: `sylva grow`, `sylva batch`, `sylva check`, `sylva bench`,
+//! `sylva sky` and (with the `render` feature) `sylva render`. Each command is a plain struct
 //! parsed once; errors carry an exit code (2 for bad input) and a one-line message.
 
 pub mod batch;
@@ -7,6 +8,7 @@ pub mod check;
 pub mod export;
 pub mod grow;
 pub mod sketch;
+pub mod sky;
 
 use clap::{Parser, Subcommand};
 
@@ -30,6 +32,8 @@ pub enum Command {
     Batch(batch::BatchArgs),
     /// Measure growth speed and memory for both environments.
     Bench(bench::BenchArgs),
+    /// Print the Preetham sky's colour in one view direction.
+    Sky(sky::SkyArgs),
 }
 
 /// A failed command: exit code and a one-line message.
@@ -66,5 +70,6 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Check(a) => check::run(&a),
         Command::Batch(a) => batch::run(&a),
         Command::Bench(a) => bench::run(&a),
+        Command::Sky(a) => sky::run(&a),
     }
 }

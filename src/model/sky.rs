@@ -106,7 +106,8 @@ pub fn perez_coefficients(t: f64) -> [[f64; 5]; 3] {
 /// Perez distribution `F(θ, γ) = (1 + A e^(B / cos θ)) (1 + C e^(D γ) + E cos² γ)`.
 pub fn perez(c: &[f64; 5], cos_theta: f64, gamma_rad: f64) -> f64 {
     let cos_gamma = gamma_rad.cos();
-    (1.0 + c[0] * (c[1] / cos_theta.max(MIN_COS_VIEW)).exp()) * (1.0 + c[2] * (c[3] * gamma_rad).exp() + c[4] * cos_gamma * cos_gamma)
+    (1.0 + c[0] * (c[1] / cos_theta.max(MIN_COS_VIEW)).exp())
+        * (1.0 + c[2] * (c[3] * gamma_rad).exp() + c[4] * cos_gamma * cos_gamma)
 }
 
 /// Zenith colour for turbidity `t` and sun zenith angle `sun_zenith_rad` (used as given: clamp
@@ -337,7 +338,11 @@ mod tests {
         ];
         for (t, deg, big_y, x, y) in checks {
             let z = zenith(t, f64::to_radians(deg));
-            assert!(rel(z.luminance_kcd_m2, big_y) < 1e-5, "T={t} {deg}°: Y {}", z.luminance_kcd_m2);
+            assert!(
+                rel(z.luminance_kcd_m2, big_y) < 1e-5,
+                "T={t} {deg}°: Y {}",
+                z.luminance_kcd_m2
+            );
             assert!(rel(z.x, x) < 1e-5, "T={t} {deg}°: x {}", z.x);
             assert!(rel(z.y, y) < 1e-5, "T={t} {deg}°: y {}", z.y);
         }
@@ -349,7 +354,10 @@ mod tests {
         assert_eq!(twilight_factor(0.0), 1.0);
         assert!((twilight_factor(-2f64.to_radians()) - 0.1).abs() < 1e-12);
         assert!(twilight_factor(-90f64.to_radians()) > 0.0);
-        assert_eq!(twilight_factor(-30f64.to_radians()), twilight_factor(-18f64.to_radians()));
+        assert_eq!(
+            twilight_factor(-30f64.to_radians()),
+            twilight_factor(-18f64.to_radians())
+        );
     }
 
     #[test]
@@ -367,10 +375,14 @@ mod tests {
     #[test]
     fn the_horizon_sun_is_red_and_the_noon_sun_is_white() {
         let noon = PreethamSky::new(2.0, 0.0, 0.0).unwrap().sun_illuminance_rgb_lux();
-        let low = PreethamSky::new(2.0, 88f64.to_radians(), 0.0).unwrap().sun_illuminance_rgb_lux();
+        let low = PreethamSky::new(2.0, 88f64.to_radians(), 0.0)
+            .unwrap()
+            .sun_illuminance_rgb_lux();
         assert!(noon[2] / noon[0] > 0.8, "{noon:?}");
         assert!(low[2] / low[0] < 0.2 && low[0] < noon[0], "{low:?}");
-        let below = PreethamSky::new(6.0, 95f64.to_radians(), 0.0).unwrap().sun_illuminance_rgb_lux();
+        let below = PreethamSky::new(6.0, 95f64.to_radians(), 0.0)
+            .unwrap()
+            .sun_illuminance_rgb_lux();
         assert_eq!(below, [0.0; 3]);
     }
 }

@@ -1,0 +1,102 @@
+//! `sylva sky`: the Preetham sky's colour in one view direction.
+
+use super::Failure;
+use crate::model::sky::{PreethamSky, sun_from_solar_time};
+use clap::Args;
+
+/// Arguments of `sylva sky`.
+#[derive(Debug, Args)]
+pub struct SkyArgs {
+    /// Atmospheric turbidity, 2–10 (2 = very clear, 10 = hazy).
+    #[arg(long, default_value_t = 3.0)]
+    pub turbidity: f64,
+    /// Sun zenith angle (degrees; 0 = overhead, 90 = on the horizon, more = below it).
+    #[arg(long, required_unless_present = "latitude_deg", conflicts_with = "latitude_deg")]
+    pub sun_zenith_deg: Option<f64>,
+    /// Sun azimuth (degrees clockwise from north).
+    #[arg(long, default_value_t = 0.0, conflicts_with = "latitude_deg")]
+    pub sun_azimuth_deg: f64,
+    /// Instead of the sun's angles: latitude (degrees, north positive) ...
+    #[arg(long, requires_all = ["day_of_year", "solar_time_h"], allow_negative_numbers = true)]
+    pub latitude_deg: Option<f64>,
+    /// ... day of the year (1–366) ...
+    #[arg(long, requires = "latitude_deg")]
+    pub day_of_year: Option<f64>,
+    /// ... and local solar time (hours, 12 = solar noon).
+    #[arg(long, requires = "latitude_deg")]
+    pub solar_time_h: Option<f64>,
+    /// View zenith angle (degrees; 0 = straight up).
+    #[arg(long)]
+    pub view_zenith_deg: f64,
+    /// View azimuth (degrees clockwise from north).
+    #[arg(long)]
+    pub view_azimuth_deg: f64,
+    /// Print one JSON object {x, y, Y, rgb} instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The sun's zenith angle and azimuth (rad) from either form of the arguments.
+pub fn sun_angles(a: &SkyArgs) -> Result<(f64, f64), Failure> {
+    match (a.latitude_deg, a.day_of_year, a.solar_time_h) {
+        (Some(lat), Some(day), Some(hours)) => {
+            if !(-90.0..=90.0).contains(&lat) {
+                return Err(Failure::input(format!(
+                    "--latitude-deg must be within −90–90, got {lat}"
+                )));
+            }
+            if !(1.0..=366.0).contains(&day) {
+                return Err(Failure::input(format!("--day-of-year must be within 1–366, got {day}")));
+            }
+            if !(0.0..=24.0).contains(&hours) {
+                return Err(Failure::input(format!(
+                    "--solar-time-h must be within 0–24, got {hours}"
+                )));
+            }
+            Ok(sun_from_solar_time(lat.to_radians(), day, hours))
+        }
+        _ => {
+            let zenith = a.sun_zenith_deg.unwrap_or(0.0);
+            if !(0.0..=180.0).contains(&zenith) {
+                return Err(Failure::input(format!(
+                    "--sun-zenith-deg must be within 0–180, got {zenith}"
+                )));
+            }
+            Ok((zenith.to_radians(), a.sun_azimuth_deg.to_radians()))
+        }
+    }
+}
+
+/// Runs `sylva sky`.
+pub fn run(a: &SkyArgs) -> Result<(), Failure> {
+    let (sun_zenith, sun_azimuth) = sun_angles(a)?;
+    if !(0.0..=180.0).contains(&a.view_zenith_deg) {
+        return Err(Failure::input(format!(
+            "--view-zenith-deg must be within 0–180, got {}",
+            a.view_zenith_deg
+        )));
+    }
+    if !a.view_azimuth_deg.is_finite() {
+        return Err(Failure::input("--view-azimuth-deg must be a finite angle"));
+    }
+    let sky = PreethamSky::new(a.turbidity, sun_zenith, sun_azimuth)
+        .map_err(|e| Failure::input(format!("--turbidity: {e}")))?;
+    let s = sky.sample_angles(a.view_zenith_deg.to_radians(), a.view_azimuth_deg.to_radians());
+    let rgb = s.to_linear_srgb();
+    if a.json {
+        let v = serde_json::json!({ "x": s.x, "y": s.y, "Y": s.luminance_kcd_m2, "rgb": rgb });
+        println!("{v}");
+    } else {
+        println!(
+            "x {:.6}  y {:.6}  Y {:.6} kcd/m²  linear sRGB {:.6} {:.6} {:.6} kcd/m²",
+            s.x, s.y, s.luminance_kcd_m2, rgb[0], rgb[1], rgb[2]
+        );
+        if sky.sun_elevation_rad() < 0.0 {
+            println!(
+                "(sun {:.2}° below the horizon: model at the horizon, twilight-faded)",
+                -sky.sun_elevation_rad().to_degrees()
+            );
+        }
+    }
+    Ok(())
+}
