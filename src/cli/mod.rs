@@ -7,6 +7,8 @@ pub mod bench;
 pub mod check;
 pub mod export;
 pub mod grow;
+#[cfg(feature = "render")]
+pub mod render;
 pub mod sketch;
 pub mod sky;
 
@@ -34,6 +36,9 @@ pub enum Command {
     Bench(bench::BenchArgs),
     /// Print the Preetham sky's colour in one view direction.
     Sky(sky::SkyArgs),
+    /// Grow, mesh and render a plant offscreen to PNG (Preetham sky, sun shadows, translucent leaves).
+    #[cfg(feature = "render")]
+    Render(render::RenderArgs),
 }
 
 /// A failed command: exit code and a one-line message.
@@ -71,5 +76,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Batch(a) => batch::run(&a),
         Command::Bench(a) => bench::run(&a),
         Command::Sky(a) => sky::run(&a),
+        #[cfg(feature = "render")]
+        Command::Render(a) => render::run(&a),
     }
 }

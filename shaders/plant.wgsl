@@ -1,0 +1,210 @@
+// Plant passes: bark tubes, leaf cards (instanced, stochastically pruned), the ground square, and
+// the depth-only sun shadow passes for bark and leaves. The leaf material is the glTF one the
+// export writes: MASK alpha with its cutoff, double-sided, KHR_materials_diffuse_transmission.
+
+@group(1) @binding(0) var bark_albedo: texture_2d<f32>;
+@group(1) @binding(1) var bark_normal: texture_2d<f32>;
+@group(1) @binding(2) var leaf_albedo: texture_2d<f32>;
+@group(1) @binding(3) var bark_sampler: sampler;
+@group(1) @binding(4) var leaf_sampler: sampler;
+
+@group(2) @binding(0) var shadow_map: texture_depth_2d;
+@group(2) @binding(1) var shadow_sampler: sampler_comparison;
+
+// Fraction of the sun reaching `world` (0–1): 3×3 taps of a bilinear comparison (PCF), after
+// moving the point off its surface along the normal on the sun's side (normal offset).
+fn sun_visibility(world: vec3<f32>, normal: vec3<f32>) -> f32 {
+    let sun = frame.sun_dir.xyz;
+    let n = select(-normal, normal, dot(normal, sun) >= 0.0);
+    let p = world + n * (frame.sun_dir.w * frame.bark_colour.w);
+    let c = frame.light_clip_from_world * vec4<f32>(p, 1.0);
+    let ndc = c.xyz / c.w;
+    let uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
+    if (any(uv < vec2<f32>(0.0)) || any(uv > vec2<f32>(1.0))) {
+        // Outside the map no caster can be in the way.
+        return 1.0;
+    }
+    // Receivers beyond the map's far plane (the ground under a low sun) compare at the far plane.
+    let depth = min(ndc.z, 1.0);
+    let texel = 1.0 / vec2<f32>(textureDimensions(shadow_map));
+    var lit = 0.0;
+    for (var y = -1; y <= 1; y++) {
+        for (var x = -1; x <= 1; x++) {
+            lit += textureSampleCompareLevel(shadow_map, shadow_sampler, uv + vec2<f32>(f32(x), f32(y)) * texel, depth);
+        }
+    }
+    return lit / 9.0;
+}
+
+// ---- bark ----
+
+struct BarkIn {
+    @location(0) position: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) tangent: vec4<f32>,
+    @location(3) uv: vec2<f32>,
+}
+
+struct BarkOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) tangent: vec4<f32>,
+    @location(3) uv: vec2<f32>,
+}
+
+@vertex
+fn vs_bark(in: BarkIn) -> BarkOut {
+    var out: BarkOut;
+    out.clip = frame.clip_from_world * vec4<f32>(in.position, 1.0);
+    out.world = in.position;
+    out.normal = in.normal;
+    out.tangent = in.tangent;
+    out.uv = in.uv;
+    return out;
+}
+
+@fragment
+fn fs_bark(in: BarkOut) -> @location(0) vec4<f32> {
+    let albedo = textureSample(bark_albedo, bark_sampler, in.uv).rgb * frame.bark_colour.rgb;
+    let ts = textureSample(bark_normal, bark_sampler, in.uv).xyz * 2.0 - 1.0;
+    let n_geo = normalize(in.normal);
+    // glTF: bitangent = cross(normal, tangent.xyz) · w.
+    let t = normalize(in.tangent.xyz - n_geo * dot(n_geo, in.tangent.xyz));
+    let b = cross(n_geo, t) * in.tangent.w;
+    let n = normalize(t * ts.x + b * ts.y + n_geo * ts.z);
+    let sun = frame.sun_dir.xyz;
+    let direct = frame.sun_lux.rgb * max(dot(n, sun), 0.0) * sun_visibility(in.world, n_geo);
+    let radiance = albedo / PI * (direct + ambient_lux(n));
+    return display(radiance, 1.0);
+}
+
+@vertex
+fn vs_bark_shadow(@location(0) position: vec3<f32>) -> @builtin(position) vec4<f32> {
+    return frame.light_clip_from_world * vec4<f32>(position, 1.0);
+}
+
+// ---- leaves ----
+
+// One card per instance, in the shuffled (rank) order; the export's corners and UVs.
+struct LeafIn {
+    @location(4) centre: vec3<f32>,
+    @location(5) half_length: vec3<f32>,
+    @location(6) half_width: vec3<f32>,
+    @location(7) normal: vec3<f32>,
+}
+
+struct LeafOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) uv: vec2<f32>,
+}
+
+// Side scale of the leaf with this rank under stochastic pruning (Cook et al. 2007): ranks below
+// λ − t are kept, above λ + t dropped, and in between shrink linearly; every kept card's area is
+// scaled by 1/λ so the crown's total leaf area stays the same. t is narrowed near 0 and 1 so the
+// window stays inside the order and its mean weight is exactly λ.
+fn pruned_side_scale(rank: u32) -> f32 {
+    let lambda = frame.pruning.x;
+    if (lambda >= 1.0) {
+        return 1.0;
+    }
+    let u = (f32(rank) + 0.5) / frame.pruning.z;
+    let t = min(frame.pruning.y, min(lambda, 1.0 - lambda));
+    var weight = select(0.0, 1.0, u < lambda);
+    if (t > 0.0) {
+        weight = clamp((lambda + t - u) / (2.0 * t), 0.0, 1.0);
+    }
+    return sqrt(weight / lambda);
+}
+
+fn leaf_corner(in: LeafIn, vertex: u32, rank: u32) -> LeafOut {
+    // Corners as leaf_cards writes them; two triangles (0,1,2) (0,2,3).
+    var corner_l = array<f32, 4>(-1.0, -1.0, 1.0, 1.0);
+    var corner_w = array<f32, 4>(1.0, -1.0, -1.0, 1.0);
+    var corner_uv = array<vec2<f32>, 4>(vec2<f32>(0.0, 1.0), vec2<f32>(1.0, 1.0), vec2<f32>(1.0, 0.0), vec2<f32>(0.0, 0.0));
+    var order = array<u32, 6>(0u, 1u, 2u, 0u, 2u, 3u);
+    let k = order[vertex];
+    let s = pruned_side_scale(rank);
+    let world = in.centre + s * (corner_l[k] * in.half_length + corner_w[k] * in.half_width);
+    var out: LeafOut;
+    out.world = world;
+    out.normal = in.normal;
+    out.uv = corner_uv[k];
+    return out;
+}
+
+@vertex
+fn vs_leaf(in: LeafIn, @builtin(vertex_index) vertex: u32, @builtin(instance_index) rank: u32) -> LeafOut {
+    var out = leaf_corner(in, vertex, rank);
+    out.clip = frame.clip_from_world * vec4<f32>(out.world, 1.0);
+    return out;
+}
+
+struct LeafFragment {
+    @location(0) colour: vec4<f32>,
+}
+
+@fragment
+fn fs_leaf(in: LeafOut, @builtin(front_facing) front: bool) -> LeafFragment {
+    let texel = textureSample(leaf_albedo, leaf_sampler, in.uv);
+    // Alpha to coverage with the cutoff kept sharp: the edge lands where alpha crosses the cutoff,
+    // and is about one pixel wide whatever the mip level.
+    let cutoff = frame.leaf_colour.w;
+    let coverage = clamp((texel.a - cutoff) / max(fwidth(texel.a), 1e-4) + 0.5, 0.0, 1.0);
+    // Double-sided: the normal on the side the viewer sees.
+    let n = select(-1.0, 1.0, front) * normalize(in.normal);
+    let sun = frame.sun_dir.xyz;
+    let dt = frame.leaf_transmission.w;
+    let base = texel.rgb * frame.leaf_colour.rgb;
+    let transmitted_colour = frame.leaf_transmission.rgb;
+    let sun_lux = frame.sun_lux.rgb * sun_visibility(in.world, n);
+    // Lambert reflection on the lit side, Lambert transmission from the far side.
+    let reflected = (1.0 - dt) * base / PI * (sun_lux * max(dot(n, sun), 0.0) + ambient_lux(n));
+    let transmitted = dt * transmitted_colour / PI * (sun_lux * max(dot(-n, sun), 0.0) + ambient_lux(-n));
+    var out: LeafFragment;
+    out.colour = display(reflected + transmitted, coverage);
+    return out;
+}
+
+@vertex
+fn vs_leaf_shadow(in: LeafIn, @builtin(vertex_index) vertex: u32, @builtin(instance_index) rank: u32) -> LeafOut {
+    var out = leaf_corner(in, vertex, rank);
+    out.clip = frame.light_clip_from_world * vec4<f32>(out.world, 1.0);
+    return out;
+}
+
+// Alpha-tested caster: the cut-away part of the card casts no shadow.
+@fragment
+fn fs_leaf_shadow(in: LeafOut) {
+    let alpha = textureSampleLevel(leaf_albedo, leaf_sampler, in.uv, 0.0).a;
+    if (alpha < frame.leaf_colour.w) {
+        discard;
+    }
+}
+
+// ---- ground ----
+
+struct GroundOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world: vec3<f32>,
+}
+
+@vertex
+fn vs_ground(@builtin(vertex_index) vertex: u32) -> GroundOut {
+    var xz = array<vec2<f32>, 6>(
+        vec2<f32>(-1.0, -1.0), vec2<f32>(-1.0, 1.0), vec2<f32>(1.0, 1.0),
+        vec2<f32>(-1.0, -1.0), vec2<f32>(1.0, 1.0), vec2<f32>(1.0, -1.0),
+    );
+    let p = xz[vertex] * frame.ground.w;
+    var out: GroundOut;
+    out.world = vec3<f32>(p.x, 0.0, p.y);
+    out.clip = frame.clip_from_world * vec4<f32>(out.world, 1.0);
+    return out;
+}
+
+@fragment
+fn fs_ground(in: GroundOut) -> @location(0) vec4<f32> {
+    return display(ground_radiance(sun_visibility(in.world, vec3<f32>(0.0, 1.0, 0.0))), 1.0);
+}

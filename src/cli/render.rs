@@ -1,0 +1,211 @@
+//! `sylva render`: grow, mesh and render a plant offscreen to PNG (any Vulkan adapter, the
+//! lavapipe software driver included).
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use clap::Args;
+use serde::Serialize;
+
+use super::Failure;
+use super::grow::{load_with_overrides, with_threads};
+use crate::model::growth::grow;
+use crate::model::mesh::plant::build_plant_mesh;
+use crate::model::seed::Seed;
+use crate::render::offscreen::Offscreen;
+use crate::render::{OrbitCamera, RenderSettings};
+
+/// Arguments of `sylva render`.
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// Preset file (RON).
+    #[arg(long)]
+    pub preset: PathBuf,
+    /// Seed (default: the preset's).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Override a preset field, e.g. `--set leaves.transmission=0.5` (repeatable).
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub overrides: Vec<String>,
+    /// Output PNG.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Image width (px).
+    #[arg(long, default_value_t = 1280, value_parser = clap::value_parser!(u32).range(16..=16384))]
+    pub width: u32,
+    /// Image height (px).
+    #[arg(long, default_value_t = 720, value_parser = clap::value_parser!(u32).range(16..=16384))]
+    pub height: u32,
+    /// Camera distance from the plant's centre (m; default: frames the whole plant).
+    #[arg(long)]
+    pub camera_distance: Option<f32>,
+    /// Camera direction from the plant, clockwise from north (degrees).
+    #[arg(long, default_value_t = 200.0, allow_negative_numbers = true)]
+    pub camera_azimuth_deg: f32,
+    /// Camera height above the plant centre's horizon (degrees, −89–89).
+    #[arg(long, default_value_t = 8.0, allow_negative_numbers = true)]
+    pub camera_elevation_deg: f32,
+    /// Vertical field of view (degrees).
+    #[arg(long, default_value_t = 40.0)]
+    pub fov_deg: f32,
+    /// Sun elevation above the horizon (degrees; negative = below it, twilight).
+    #[arg(long, default_value_t = 40.0, allow_negative_numbers = true)]
+    pub sun_elevation_deg: f64,
+    /// Sun azimuth, clockwise from north (degrees).
+    #[arg(long, default_value_t = 135.0, allow_negative_numbers = true)]
+    pub sun_azimuth_deg: f64,
+    /// Atmospheric turbidity, 2–10 (2 = very clear, 10 = hazy).
+    #[arg(long, default_value_t = 3.0)]
+    pub turbidity: f64,
+    /// Exposure compensation in stops on top of the metered exposure (positive = brighter).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub exposure_ev: f32,
+    /// Distance (m) the level of detail is chosen for (default: the camera distance).
+    #[arg(long, conflicts_with = "full_detail")]
+    pub lod_distance: Option<f32>,
+    /// Draw every leaf and the finest bark whatever the distance.
+    #[arg(long)]
+    pub full_detail: bool,
+    /// Leave the leaves' diffuse transmission out (to see what it adds).
+    #[arg(long)]
+    pub no_transmission: bool,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// What `sylva render` reports.
+#[derive(Debug, Serialize)]
+pub struct RenderSummary {
+    /// PNG written.
+    pub out: String,
+    /// Preset name.
+    pub name: String,
+    /// Seed used.
+    pub seed: u64,
+    /// Image size (px).
+    pub width: u32,
+    /// Image size (px).
+    pub height: u32,
+    /// GPU adapter (e.g. "llvmpipe (LLVM 15.0.6, 256 bits)").
+    pub adapter: String,
+    /// Camera distance (m).
+    pub camera_distance_m: f32,
+    /// Kept leaf fraction λ.
+    pub kept_fraction: f32,
+    /// Leaf cards drawn out of `leaves`.
+    pub leaves_drawn: u32,
+    /// Leaves on the plant.
+    pub leaves: u32,
+    /// Bark level drawn (0 = finest).
+    pub bark_level: usize,
+    /// Metered exposure value (ISO 100), compensation included.
+    pub ev100: f32,
+    /// Grow and mesh time (s).
+    pub model_secs: f64,
+    /// GPU setup, upload, render and readback time (s).
+    pub render_secs: f64,
+}
+
+fn check_range(flag: &str, value: f64, lo: f64, hi: f64) -> Result<(), Failure> {
+    if !(value >= lo && value <= hi) {
+        return Err(Failure::input(format!("{flag} = {value}: expected {lo} to {hi}")));
+    }
+    Ok(())
+}
+
+/// Runs `sylva render`.
+pub fn run(a: &RenderArgs) -> Result<(), Failure> {
+    super::sketch::check_png_path("--out", &a.out).map_err(Failure::input)?;
+    check_range("--turbidity", a.turbidity, 2.0, 10.0)?;
+    check_range("--sun-elevation-deg", a.sun_elevation_deg, -90.0, 90.0)?;
+    check_range("--sun-azimuth-deg", a.sun_azimuth_deg, -360.0, 360.0)?;
+    check_range("--camera-azimuth-deg", a.camera_azimuth_deg as f64, -360.0, 360.0)?;
+    check_range("--camera-elevation-deg", a.camera_elevation_deg as f64, -89.0, 89.0)?;
+    check_range("--fov-deg", a.fov_deg as f64, 1.0, 170.0)?;
+    check_range("--exposure-ev", a.exposure_ev as f64, -20.0, 20.0)?;
+    if let Some(d) = a.camera_distance {
+        check_range("--camera-distance", d as f64, 1e-3, 1e6)?;
+    }
+    if let Some(d) = a.lod_distance {
+        check_range("--lod-distance", d as f64, 1e-3, 1e7)?;
+    }
+    let preset = load_with_overrides(&a.preset, None, &a.overrides)?;
+    let seed = Seed(a.seed.unwrap_or(preset.seed));
+    let t0 = Instant::now();
+    let plant = with_threads(None, || {
+        grow(&preset, seed).map(|g| build_plant_mesh(&g.skeleton, &preset, seed, None))
+    })?
+    .map_err(|e| Failure::input(format!("{e}: {}", a.preset.display())))?;
+    let model_secs = t0.elapsed().as_secs_f64();
+
+    let t1 = Instant::now();
+    let offscreen = Offscreen::new().map_err(Failure::other)?;
+    let draw = offscreen.upload(&plant, &preset);
+    let mut camera = OrbitCamera::framing(
+        draw.centre_m,
+        draw.radius_m,
+        a.camera_azimuth_deg.to_radians(),
+        a.camera_elevation_deg.to_radians(),
+        a.fov_deg.to_radians(),
+    );
+    if let Some(d) = a.camera_distance {
+        camera.distance_m = d;
+    }
+    let settings = RenderSettings {
+        turbidity: a.turbidity,
+        sun_elevation_rad: a.sun_elevation_deg.to_radians(),
+        sun_azimuth_rad: a.sun_azimuth_deg.to_radians(),
+        ev_compensation: a.exposure_ev,
+        lod_distance_m: if a.full_detail {
+            None
+        } else {
+            Some(a.lod_distance.unwrap_or(camera.distance_m))
+        },
+        leaf_transmission: !a.no_transmission,
+        ..RenderSettings::default()
+    };
+    let (image, frame) = offscreen
+        .render(&draw, &camera, a.width, a.height, &settings)
+        .map_err(Failure::other)?;
+    let rgb = image::DynamicImage::ImageRgba8(image).to_rgb8();
+    super::sketch::write_png(&rgb, &a.out).map_err(Failure::other)?;
+    let summary = RenderSummary {
+        out: a.out.display().to_string(),
+        name: preset.name.clone(),
+        seed: seed.0,
+        width: a.width,
+        height: a.height,
+        adapter: offscreen.gpu.adapter_info.name.clone(),
+        camera_distance_m: camera.distance_m,
+        kept_fraction: frame.lod.kept_fraction,
+        leaves_drawn: frame.leaves_drawn,
+        leaves: draw.leaf_count,
+        bark_level: frame.lod.bark_level,
+        ev100: frame.lighting.ev100,
+        model_secs,
+        render_secs: t1.elapsed().as_secs_f64(),
+    };
+    if a.json {
+        println!("{}", serde_json::to_string(&summary).map_err(Failure::other)?);
+    } else {
+        println!(
+            "{} seed {}: {}×{} px on {}, camera {:.1} m, λ {:.3} ({} of {} leaves drawn), bark level {}, EV₁₀₀ {:.1}; model {:.2} s, render {:.2} s → {}",
+            summary.name,
+            summary.seed,
+            summary.width,
+            summary.height,
+            summary.adapter,
+            summary.camera_distance_m,
+            summary.kept_fraction,
+            summary.leaves_drawn,
+            summary.leaves,
+            summary.bark_level,
+            summary.ev100,
+            summary.model_secs,
+            summary.render_secs,
+            summary.out
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,62 @@
+//! An orbit camera around a target point.
+
+use glam::{Mat4, Vec3};
+
+/// A perspective camera on a sphere around `target_m`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OrbitCamera {
+    /// Point looked at (world, m).
+    pub target_m: Vec3,
+    /// Distance from the target (m).
+    pub distance_m: f32,
+    /// Direction from the target to the camera, clockwise from north (−Z) seen from above (rad).
+    pub azimuth_rad: f32,
+    /// Height of the camera above the target's horizon (rad; positive looks down).
+    pub elevation_rad: f32,
+    /// Vertical field of view (rad).
+    pub fov_y_rad: f32,
+}
+
+impl OrbitCamera {
+    /// A camera that frames a sphere (`centre_m`, `radius_m`) from the given angles.
+    pub fn framing(centre_m: Vec3, radius_m: f32, azimuth_rad: f32, elevation_rad: f32, fov_y_rad: f32) -> Self {
+        let distance_m = 1.08 * radius_m.max(1e-3) / (0.5 * fov_y_rad).sin();
+        Self {
+            target_m: centre_m,
+            distance_m,
+            azimuth_rad,
+            elevation_rad,
+            fov_y_rad,
+        }
+    }
+
+    /// Camera position (world, m).
+    pub fn eye_m(&self) -> Vec3 {
+        let (sin_e, cos_e) = self.elevation_rad.sin_cos();
+        let dir = Vec3::new(cos_e * self.azimuth_rad.sin(), sin_e, -cos_e * self.azimuth_rad.cos());
+        self.target_m + self.distance_m * dir
+    }
+
+    /// View matrix (view from world), Y up.
+    pub fn view_from_world(&self) -> Mat4 {
+        // Looking straight down the vertical, Y cannot be "up": use north instead.
+        let up = if self.elevation_rad.abs() > 1.55 {
+            Vec3::NEG_Z
+        } else {
+            Vec3::Y
+        };
+        glam::camera::rh::view::look_at_mat4(self.eye_m(), self.target_m, up)
+    }
+
+    /// Clip from world for an image of `aspect` (width / height). The near plane sits halfway
+    /// to the plant's bounding sphere (`plant_radius_m` around the target), at least 1% of the
+    /// distance away for depth precision; the far plane reaches `scene_reach_m` beyond the target.
+    pub fn clip_from_world(&self, aspect: f32, plant_radius_m: f32, scene_reach_m: f32) -> Mat4 {
+        let near = (0.5 * (self.distance_m - plant_radius_m))
+            .max(0.01 * self.distance_m)
+            .max(1e-3);
+        let far = self.distance_m + scene_reach_m.max(plant_radius_m);
+        glam::camera::rh::proj::directx::perspective(self.fov_y_rad, aspect.max(1e-6), near, far)
+            * self.view_from_world()
+    }
+}

@@ -1,0 +1,146 @@
+//! One plant's buffers on the GPU: the bark of every level and every leaf card once, in rank
+//! order, so pruning is a draw count and a per-rank scale rather than a new buffer.
+
+use crate::model::mesh::CpuMesh;
+use crate::model::mesh::leaves::leaf_cards;
+use crate::model::mesh::plant::PlantMesh;
+use crate::model::preset::{LeafOptions, LodOptions};
+use bytemuck::{Pod, Zeroable};
+use glam::Vec3;
+use wgpu::util::DeviceExt;
+
+/// One leaf card as the leaf vertex shader reads it (instance step).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
+pub struct LeafInstance {
+    /// Card centre (m).
+    pub centre_m: [f32; 3],
+    /// Half the blade along its length (m), petiole to tip.
+    pub half_length_m: [f32; 3],
+    /// Half the blade across (m), on the side the card's winding puts it.
+    pub half_width_m: [f32; 3],
+    /// Shading normal (the export's, bent outward as the preset says).
+    pub normal: [f32; 3],
+}
+
+/// Leaf instances for every leaf in rank order, taken from the export's own cards (so the
+/// preview draws the same corners, sides and normals the glTF carries).
+pub fn leaf_instances(plant: &PlantMesh, leaves: &LeafOptions) -> Vec<LeafInstance> {
+    let cards = leaf_cards(
+        &plant.leaves,
+        plant.leaves.len(),
+        1.0,
+        leaves.outward_normals,
+        plant.crown_centre_m,
+    );
+    cards
+        .positions
+        .chunks_exact(4)
+        .zip(cards.normals.chunks_exact(4))
+        .map(|(p, n)| {
+            let [p0, p1, p2, p3] = [p[0], p[1], p[2], p[3]].map(Vec3::from);
+            // Corners are c − l + w, c − l − w, c + l − w, c + l + w.
+            LeafInstance {
+                centre_m: ((p0 + p1 + p2 + p3) * 0.25).to_array(),
+                half_length_m: ((p2 + p3 - p0 - p1) * 0.25).to_array(),
+                half_width_m: ((p0 + p3 - p1 - p2) * 0.25).to_array(),
+                normal: n[0],
+            }
+        })
+        .collect()
+}
+
+/// A bark level's buffers.
+pub struct BarkBuffers {
+    /// POSITION, NORMAL, TANGENT, TEXCOORD_0 streams.
+    pub streams: [wgpu::Buffer; 4],
+    /// Triangle indices.
+    pub indices: wgpu::Buffer,
+    /// Number of indices.
+    pub index_count: u32,
+}
+
+/// A plant ready to draw.
+pub struct PlantDrawData {
+    /// Bark per level (`None` where a level has no bark).
+    pub bark: Vec<Option<BarkBuffers>>,
+    /// Every leaf card in rank order (`None` without leaves).
+    pub leaves: Option<wgpu::Buffer>,
+    /// Number of leaf cards.
+    pub leaf_count: u32,
+    /// Centre of the plant's bounding sphere (m).
+    pub centre_m: Vec3,
+    /// Radius of the bounding sphere (m).
+    pub radius_m: f32,
+    /// Larger of height and width (m): what level sizes refer to.
+    pub extent_m: f32,
+    /// The level chain's sizes and the preset's LOD options, to choose λ and a level per view.
+    pub lod: LodOptions,
+    /// Plant height on screen (px) each level is for.
+    pub level_heights_px: Vec<f32>,
+    /// The preset's leaf material.
+    pub leaf_material: LeafOptions,
+}
+
+fn stream<T: Pod>(device: &wgpu::Device, label: &str, data: &[T], usage: wgpu::BufferUsages) -> wgpu::Buffer {
+    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some(label),
+        contents: bytemuck::cast_slice(data),
+        usage,
+    })
+}
+
+fn bark_buffers(device: &wgpu::Device, mesh: &CpuMesh) -> Option<BarkBuffers> {
+    if mesh.indices.is_empty() {
+        return None;
+    }
+    let v = wgpu::BufferUsages::VERTEX;
+    Some(BarkBuffers {
+        streams: [
+            stream(device, "bark positions", &mesh.positions, v),
+            stream(device, "bark normals", &mesh.normals, v),
+            stream(device, "bark tangents", &mesh.tangents, v),
+            stream(device, "bark uvs", &mesh.uvs, v),
+        ],
+        indices: stream(device, "bark indices", &mesh.indices, wgpu::BufferUsages::INDEX),
+        index_count: mesh.indices.len() as u32,
+    })
+}
+
+impl PlantDrawData {
+    /// Uploads `plant`, meshed from a preset with these leaf and LOD options.
+    pub fn new(device: &wgpu::Device, plant: &PlantMesh, leaves: &LeafOptions, lod: &LodOptions) -> Self {
+        let instances = leaf_instances(plant, leaves);
+        let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+        let meshes = plant.lods.first().map(|l| [&l.bark, &l.leaves]);
+        for mesh in meshes.into_iter().flatten() {
+            if let Some((a, b)) = mesh.bounds() {
+                lo = lo.min(Vec3::from(a));
+                hi = hi.max(Vec3::from(b));
+            }
+        }
+        for leaf in &instances {
+            let c = Vec3::from(leaf.centre_m);
+            let r = Vec3::from(leaf.half_length_m).length() + Vec3::from(leaf.half_width_m).length();
+            lo = lo.min(c - Vec3::splat(r));
+            hi = hi.max(c + Vec3::splat(r));
+        }
+        let (centre_m, radius_m) = if lo.x <= hi.x {
+            ((lo + hi) * 0.5, ((hi - lo) * 0.5).length().max(1e-3))
+        } else {
+            (Vec3::ZERO, 1.0)
+        };
+        Self {
+            bark: plant.lods.iter().map(|l| bark_buffers(device, &l.bark)).collect(),
+            leaves: (!instances.is_empty())
+                .then(|| stream(device, "leaf instances", &instances, wgpu::BufferUsages::VERTEX)),
+            leaf_count: instances.len() as u32,
+            centre_m,
+            radius_m,
+            extent_m: plant.extent_m,
+            lod: lod.clone(),
+            level_heights_px: plant.lods.iter().map(|l| l.level.plant_height_px).collect(),
+            leaf_material: leaves.clone(),
+        }
+    }
+}

@@ -1,0 +1,37 @@
+//! The per-frame uniform block, laid out as `Frame` in shaders/common.wgsl.
+
+use bytemuck::{Pod, Zeroable};
+
+/// Every per-frame value the shaders read; all fields are 16-byte aligned vectors and matrices,
+/// so the Rust and WGSL layouts agree without padding rules.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
+pub struct FrameUniform {
+    /// Clip from world (camera).
+    pub clip_from_world: [[f32; 4]; 4],
+    /// World from clip (the sky pass's view rays).
+    pub world_from_clip: [[f32; 4]; 4],
+    /// Shadow-map clip from world.
+    pub light_clip_from_world: [[f32; 4]; 4],
+    /// xyz camera position (m); w exposure (display units per cd/m²).
+    pub camera_pos_m: [f32; 4],
+    /// xyz unit direction toward the sun; w shadow-map texel size (m).
+    pub sun_dir: [f32; 4],
+    /// rgb sun illuminance at normal incidence (lux); w turbidity.
+    pub sun_lux: [f32; 4],
+    /// rgb horizontal sky illuminance (lux); w 1 when the shader must encode sRGB.
+    pub sky_lux: [f32; 4],
+    /// rgb ground albedo; w half the ground square's side (m).
+    pub ground: [f32; 4],
+    /// rgb leaf base colour factor; w alpha cutoff.
+    pub leaf_colour: [f32; 4],
+    /// rgb diffuse transmission colour; w diffuse transmission factor.
+    pub leaf_transmission: [f32; 4],
+    /// rgb bark base colour factor; w shadow normal offset (texels).
+    pub bark_colour: [f32; 4],
+    /// x kept leaf fraction λ; y transition half-width; z leaf count; w sun disc on (1/0).
+    pub pruning: [f32; 4],
+}
+
+/// Size of the block on the GPU (bytes).
+pub const FRAME_UNIFORM_BYTES: u64 = std::mem::size_of::<FrameUniform>() as u64;

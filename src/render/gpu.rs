@@ -1,0 +1,50 @@
+//! A headless GPU device: any adapter wgpu finds, a software one (lavapipe) included.
+
+use super::RenderError;
+
+/// Instance, adapter, device and queue for offscreen work.
+pub struct GpuContext {
+    /// The adapter's name and back end, for reports.
+    pub adapter_info: wgpu::AdapterInfo,
+    /// The device.
+    pub device: wgpu::Device,
+    /// Its queue.
+    pub queue: wgpu::Queue,
+}
+
+impl GpuContext {
+    /// Opens the first adapter that works, preferring a real GPU, falling back to a CPU one.
+    pub fn headless() -> Result<Self, RenderError> {
+        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            force_fallback_adapter: false,
+            compatible_surface: None,
+            apply_limit_buckets: false,
+        }))
+        .map_err(|_| RenderError::NoAdapter)?;
+        let adapter_info = adapter.get_info();
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("sylva headless"),
+            required_features: wgpu::Features::empty(),
+            required_limits: wgpu::Limits::default().using_resolution(adapter.limits()),
+            experimental_features: wgpu::ExperimentalFeatures::disabled(),
+            memory_hints: wgpu::MemoryHints::Performance,
+            trace: wgpu::Trace::Off,
+        }))
+        .map_err(|source| RenderError::Device {
+            adapter: adapter_info.name.clone(),
+            source,
+        })?;
+        Ok(Self {
+            adapter_info,
+            device,
+            queue,
+        })
+    }
+
+    /// Largest texture side the device allows (px).
+    pub fn max_texture_side_px(&self) -> u32 {
+        self.device.limits().max_texture_dimension_2d
+    }
+}

@@ -1,0 +1,138 @@
+//! Headless rendering: a device, a renderer and a target, and an image back in memory.
+
+use super::camera::OrbitCamera;
+use super::draw_data::PlantDrawData;
+use super::renderer::{DEFAULT_SHADOW_MAP_PX, PlantRenderer, PreparedFrame, RenderSettings};
+use super::target::{RenderTarget, read_texture};
+use super::{GpuContext, RenderError};
+use crate::model::mesh::plant::PlantMesh;
+use crate::model::preset::Preset;
+use image::RgbaImage;
+
+/// Colour format of offscreen images (the GPU encodes sRGB on write).
+pub const OFFSCREEN_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+
+/// A GPU device with a renderer for offscreen images.
+pub struct Offscreen {
+    /// The device.
+    pub gpu: GpuContext,
+    /// The renderer.
+    pub renderer: PlantRenderer,
+}
+
+impl Offscreen {
+    /// Opens a device (a software one is fine) and builds the pipelines.
+    pub fn new() -> Result<Self, RenderError> {
+        let gpu = GpuContext::headless()?;
+        let renderer = checked(&gpu, |gpu| {
+            Ok(PlantRenderer::new(
+                &gpu.device,
+                &gpu.queue,
+                OFFSCREEN_FORMAT,
+                DEFAULT_SHADOW_MAP_PX,
+            ))
+        })?;
+        Ok(Self { gpu, renderer })
+    }
+
+    /// Uploads a meshed plant grown from `preset`.
+    pub fn upload(&self, plant: &PlantMesh, preset: &Preset) -> PlantDrawData {
+        PlantDrawData::new(&self.gpu.device, plant, &preset.leaves, &preset.lod)
+    }
+
+    /// Renders one frame of `width × height` px.
+    pub fn render(
+        &self,
+        draw: &PlantDrawData,
+        camera: &OrbitCamera,
+        width: u32,
+        height: u32,
+        settings: &RenderSettings,
+    ) -> Result<(RgbaImage, PreparedFrame), RenderError> {
+        checked(&self.gpu, |gpu| {
+            let target = RenderTarget::new(&gpu.device, width, height, OFFSCREEN_FORMAT)?;
+            let frame = self.prepare(draw, camera, width, height, settings)?;
+            let mut encoder = gpu.device.create_command_encoder(&Default::default());
+            self.renderer.encode(&mut encoder, draw, &frame, &target);
+            gpu.queue.submit([encoder.finish()]);
+            let pixels = read_texture(gpu, &target.resolved, 4)?;
+            let image = RgbaImage::from_raw(width, height, pixels)
+                .ok_or_else(|| RenderError::Readback("short image".into()))?;
+            Ok((image, frame))
+        })
+    }
+
+    /// The raw sky model per pixel, `[x, y, Y kcd/m², 1]` row by row, for the camera and sky of
+    /// `settings`.
+    pub fn render_sky_xyy(
+        &self,
+        draw: &PlantDrawData,
+        camera: &OrbitCamera,
+        width: u32,
+        height: u32,
+        settings: &RenderSettings,
+    ) -> Result<Vec<[f32; 4]>, RenderError> {
+        checked(&self.gpu, |gpu| {
+            let max = gpu.max_texture_side_px();
+            if width == 0 || height == 0 || width > max || height > max {
+                return Err(RenderError::Size { width, height, max });
+            }
+            self.prepare(draw, camera, width, height, settings)?;
+            let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("sky xyY"),
+                size: wgpu::Extent3d {
+                    width,
+                    height,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::Rgba32Float,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+                view_formats: &[],
+            });
+            let mut encoder = gpu.device.create_command_encoder(&Default::default());
+            self.renderer
+                .encode_sky_xyy(&mut encoder, &texture.create_view(&Default::default()));
+            gpu.queue.submit([encoder.finish()]);
+            let bytes = read_texture(gpu, &texture, 16)?;
+            Ok(bytemuck::pod_collect_to_vec::<u8, f32>(&bytes)
+                .chunks_exact(4)
+                .map(|c| [c[0], c[1], c[2], c[3]])
+                .collect())
+        })
+    }
+
+    fn prepare(
+        &self,
+        draw: &PlantDrawData,
+        camera: &OrbitCamera,
+        width: u32,
+        height: u32,
+        settings: &RenderSettings,
+    ) -> Result<PreparedFrame, RenderError> {
+        self.renderer
+            .prepare(
+                &self.gpu.queue,
+                draw,
+                camera,
+                width as f32 / height as f32,
+                height,
+                settings,
+            )
+            .map_err(|e| RenderError::Gpu(e.to_string()))
+    }
+}
+
+/// Runs `f` with wgpu's validation and out-of-memory errors captured and returned, not panicked.
+fn checked<T>(gpu: &GpuContext, f: impl FnOnce(&GpuContext) -> Result<T, RenderError>) -> Result<T, RenderError> {
+    let oom = gpu.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+    let validation = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let result = f(gpu);
+    let errors = [pollster::block_on(validation.pop()), pollster::block_on(oom.pop())];
+    match errors.into_iter().flatten().next() {
+        Some(e) => Err(RenderError::Gpu(e.to_string())),
+        None => result,
+    }
+}

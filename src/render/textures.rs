@@ -1,0 +1,122 @@
+//! The material textures on the GPU: the same PNGs the export embeds, with a mip chain made
+//! here (box filter, premultiplied so cut-away texels do not bleed their colour into the edge).
+
+use crate::model::textures::{BARK_ALBEDO_PNG, BARK_NORMAL_PNG, LEAF_ALBEDO_PNG};
+use image::RgbaImage;
+
+/// The three material textures.
+pub struct MaterialTextures {
+    /// Bark albedo (sRGB).
+    pub bark_albedo: wgpu::TextureView,
+    /// Bark normal map (linear, tangent space).
+    pub bark_normal: wgpu::TextureView,
+    /// Leaf albedo with alpha (sRGB).
+    pub leaf_albedo: wgpu::TextureView,
+}
+
+impl MaterialTextures {
+    /// Decodes and uploads the project's textures.
+    pub fn new(device: &wgpu::Device, queue: &wgpu::Queue) -> Self {
+        let decode = |png: &[u8]| {
+            image::load_from_memory(png)
+                .expect("the project's own PNG decodes")
+                .to_rgba8()
+        };
+        Self {
+            bark_albedo: upload(
+                device,
+                queue,
+                "bark albedo",
+                &decode(BARK_ALBEDO_PNG),
+                wgpu::TextureFormat::Rgba8UnormSrgb,
+            ),
+            bark_normal: upload(
+                device,
+                queue,
+                "bark normal",
+                &decode(BARK_NORMAL_PNG),
+                wgpu::TextureFormat::Rgba8Unorm,
+            ),
+            leaf_albedo: upload(
+                device,
+                queue,
+                "leaf albedo",
+                &decode(LEAF_ALBEDO_PNG),
+                wgpu::TextureFormat::Rgba8UnormSrgb,
+            ),
+        }
+    }
+}
+
+/// Halves an image with a 2×2 box filter, weighting colour by alpha.
+fn half(img: &RgbaImage) -> RgbaImage {
+    let (w, h) = ((img.width() / 2).max(1), (img.height() / 2).max(1));
+    RgbaImage::from_fn(w, h, |x, y| {
+        let mut sum = [0.0f32; 4];
+        for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+            let p = img.get_pixel((2 * x + dx).min(img.width() - 1), (2 * y + dy).min(img.height() - 1));
+            let a = p[3] as f32 / 255.0;
+            for c in 0..3 {
+                sum[c] += p[c] as f32 * a;
+            }
+            sum[3] += a;
+        }
+        let a = sum[3] / 4.0;
+        let colour = |c: usize| {
+            if sum[3] > 0.0 {
+                (sum[c] / sum[3]).round() as u8
+            } else {
+                0
+            }
+        };
+        image::Rgba([colour(0), colour(1), colour(2), (a * 255.0).round() as u8])
+    })
+}
+
+fn upload(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    label: &str,
+    img: &RgbaImage,
+    format: wgpu::TextureFormat,
+) -> wgpu::TextureView {
+    let levels = 32 - img.width().max(img.height()).leading_zeros();
+    let texture = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d {
+            width: img.width(),
+            height: img.height(),
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: levels,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    });
+    let mut level_img = img.clone();
+    for level in 0..levels {
+        queue.write_texture(
+            wgpu::TexelCopyTextureInfo {
+                texture: &texture,
+                mip_level: level,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            &level_img,
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(4 * level_img.width()),
+                rows_per_image: Some(level_img.height()),
+            },
+            wgpu::Extent3d {
+                width: level_img.width(),
+                height: level_img.height(),
+                depth_or_array_layers: 1,
+            },
+        );
+        level_img = half(&level_img);
+    }
+    texture.create_view(&wgpu::TextureViewDescriptor::default())
+}
