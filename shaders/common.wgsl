@@ -11,7 +11,7 @@ struct Frame {
     camera_pos_m: vec4<f32>,
     // xyz: unit direction toward the sun; w: shadow-map texel size (m).
     sun_dir: vec4<f32>,
-    // rgb: sun illuminance at normal incidence (lux, linear sRGB); w: turbidity.
+    // rgb: sun illuminance at normal incidence (lux, linear sRGB); w: unused.
     sun_lux: vec4<f32>,
     // rgb: sky illuminance on a horizontal surface (lux, linear sRGB); w: 1 = encode sRGB here.
     sky_lux: vec4<f32>,
@@ -23,15 +23,17 @@ struct Frame {
     leaf_transmission: vec4<f32>,
     // rgb: bark base colour factor; w: shadow normal offset (texels).
     bark_colour: vec4<f32>,
-    // x: kept leaf fraction λ; y: transition half-width t; z: leaf count N; w: sun disc on (1/0).
+    // x: kept leaf fraction λ; y: transition half-width t; z: leaf count N; w: unused.
     pruning: vec4<f32>,
+    // x: turbidity; y: twilight factor (model::sky::twilight_factor, from the CPU: f32 pow and
+    // acos on software drivers miss the f64 value by more than 1e-3); z: sun disc on (1/0).
+    sky: vec4<f32>,
 }
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 
 const PI: f32 = 3.14159265358979;
 const MIN_COS_VIEW: f32 = 1e-3;
-const NIGHT_ELEVATION_DEG: f32 = -18.0;
 
 // Perez coefficients, one vector per letter, components (Y, x, y).
 struct Perez {
@@ -77,12 +79,6 @@ fn zenith_yxy(t: f32, s: f32) -> vec3<f32> {
     return vec3<f32>(luminance, x, y);
 }
 
-// One decade of sky luminance per 2° of solar depression, floored at −18°.
-fn twilight_factor(sun_elevation_rad: f32) -> f32 {
-    let elevation_deg = clamp(degrees(sun_elevation_rad), NIGHT_ELEVATION_DEG, 0.0);
-    return pow(10.0, elevation_deg / 2.0);
-}
-
 // A horizontal unit vector along v's azimuth (north, −Z, when v is vertical).
 fn horizontal(v: vec3<f32>) -> vec3<f32> {
     let h = vec2<f32>(v.x, v.z);
@@ -93,8 +89,9 @@ fn horizontal(v: vec3<f32>) -> vec3<f32> {
     return vec3<f32>(h.x / len, 0.0, h.y / len);
 }
 
-// Sky (Y kcd/m², x, y) looking along the unit vector `view` with the sun along the unit `sun`.
-fn preetham_yxy(view_in: vec3<f32>, sun: vec3<f32>, t: f32) -> vec3<f32> {
+// Sky (Y kcd/m², x, y) looking along the unit vector `view` with the sun along the unit `sun`,
+// turbidity `t`, luminance scaled by `twilight` (1 with the sun up).
+fn preetham_yxy(view_in: vec3<f32>, sun: vec3<f32>, t: f32, twilight: f32) -> vec3<f32> {
     var view = view_in;
     if (view.y < MIN_COS_VIEW) {
         view = horizontal(view);
@@ -108,7 +105,6 @@ fn preetham_yxy(view_in: vec3<f32>, sun: vec3<f32>, t: f32) -> vec3<f32> {
     let gamma = acos(clamp(dot(view, model_sun), -1.0, 1.0));
     let ratio = perez(k, max(view.y, MIN_COS_VIEW), gamma) / perez(k, 1.0, sun_zenith);
     let z = zenith_yxy(t, sun_zenith);
-    let twilight = twilight_factor(PI / 2.0 - acos(clamp(sun.y, -1.0, 1.0)));
     return vec3<f32>(max(z.x * ratio.x * twilight, 0.0), z.y * ratio.y, z.z * ratio.z);
 }
 
@@ -130,7 +126,7 @@ fn yxy_to_linear_srgb(c: vec3<f32>) -> vec3<f32> {
 
 // Sky radiance (cd/m², linear sRGB) along a unit view direction.
 fn sky_radiance(view: vec3<f32>) -> vec3<f32> {
-    return 1000.0 * yxy_to_linear_srgb(preetham_yxy(view, frame.sun_dir.xyz, frame.sun_lux.w));
+    return 1000.0 * yxy_to_linear_srgb(preetham_yxy(view, frame.sun_dir.xyz, frame.sky.x, frame.sky.y));
 }
 
 // Light arriving on a surface with unit normal n from the sky dome and the ground below it

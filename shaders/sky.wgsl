@@ -35,7 +35,7 @@ fn fs_sky(in: SkyOut) -> @location(0) vec4<f32> {
     }
     var radiance = sky_radiance(view);
     let sun = frame.sun_dir.xyz;
-    if (frame.pruning.w > 0.5 && dot(view, sun) > cos(SUN_RADIUS_RAD)) {
+    if (frame.sky.z > 0.5 && dot(view, sun) > cos(SUN_RADIUS_RAD)) {
         // The disc's radiance: its illuminance spread over its solid angle.
         radiance += frame.sun_lux.rgb / (PI * SUN_RADIUS_RAD * SUN_RADIUS_RAD);
     }
@@ -45,6 +45,6 @@ fn fs_sky(in: SkyOut) -> @location(0) vec4<f32> {
 // The raw model for tests: (x, y, Y kcd/m², 1) along the pixel's ray, no disc, no ground.
 @fragment
 fn fs_sky_xyy(in: SkyOut) -> @location(0) vec4<f32> {
-    let c = preetham_yxy(view_ray(in.ndc), frame.sun_dir.xyz, frame.sun_lux.w);
+    let c = preetham_yxy(view_ray(in.ndc), frame.sun_dir.xyz, frame.sky.x, frame.sky.y);
     return vec4<f32>(c.y, c.z, c.x, 1.0);
 }

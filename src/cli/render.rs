@@ -142,12 +142,13 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
     let t1 = Instant::now();
     let offscreen = Offscreen::new().map_err(Failure::other)?;
     let draw = offscreen.upload(&plant, &preset);
-    let mut camera = OrbitCamera::framing(
-        draw.centre_m,
-        draw.radius_m,
+    let mut camera = OrbitCamera::framing_box(
+        draw.lo_m,
+        draw.hi_m,
         a.camera_azimuth_deg.to_radians(),
         a.camera_elevation_deg.to_radians(),
         a.fov_deg.to_radians(),
+        a.width as f32 / a.height as f32,
     );
     if let Some(d) = a.camera_distance {
         camera.distance_m = d;

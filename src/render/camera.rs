@@ -30,6 +30,29 @@ impl OrbitCamera {
         }
     }
 
+    /// A camera that frames a box (`lo_m`–`hi_m`) in an image of `aspect` (width / height):
+    /// its height and its wider horizontal side fill about 90% of the view.
+    pub fn framing_box(
+        lo_m: Vec3,
+        hi_m: Vec3,
+        azimuth_rad: f32,
+        elevation_rad: f32,
+        fov_y_rad: f32,
+        aspect: f32,
+    ) -> Self {
+        let half = ((hi_m - lo_m) * 0.5).max(Vec3::splat(1e-3));
+        let half_width = half.x.max(half.z);
+        let tan = (0.5 * fov_y_rad).tan().max(1e-6);
+        let fit = (half.y / tan).max(half_width / (tan * aspect.max(1e-6)));
+        Self {
+            target_m: (lo_m + hi_m) * 0.5,
+            distance_m: 1.1 * fit + half_width,
+            azimuth_rad,
+            elevation_rad,
+            fov_y_rad,
+        }
+    }
+
     /// Camera position (world, m).
     pub fn eye_m(&self) -> Vec3 {
         let (sin_e, cos_e) = self.elevation_rad.sin_cos();

@@ -68,6 +68,10 @@ pub struct PlantDrawData {
     pub leaves: Option<wgpu::Buffer>,
     /// Number of leaf cards.
     pub leaf_count: u32,
+    /// Bounding box (m), lower corner.
+    pub lo_m: Vec3,
+    /// Bounding box (m), upper corner.
+    pub hi_m: Vec3,
     /// Centre of the plant's bounding sphere (m).
     pub centre_m: Vec3,
     /// Radius of the bounding sphere (m).
@@ -125,16 +129,17 @@ impl PlantDrawData {
             lo = lo.min(c - Vec3::splat(r));
             hi = hi.max(c + Vec3::splat(r));
         }
-        let (centre_m, radius_m) = if lo.x <= hi.x {
-            ((lo + hi) * 0.5, ((hi - lo) * 0.5).length().max(1e-3))
-        } else {
-            (Vec3::ZERO, 1.0)
-        };
+        if !(lo.x <= hi.x) {
+            (lo, hi) = (Vec3::splat(-0.5), Vec3::splat(0.5));
+        }
+        let (centre_m, radius_m) = ((lo + hi) * 0.5, ((hi - lo) * 0.5).length().max(1e-3));
         Self {
             bark: plant.lods.iter().map(|l| bark_buffers(device, &l.bark)).collect(),
             leaves: (!instances.is_empty())
                 .then(|| stream(device, "leaf instances", &instances, wgpu::BufferUsages::VERTEX)),
             leaf_count: instances.len() as u32,
+            lo_m: lo,
+            hi_m: hi,
             centre_m,
             radius_m,
             extent_m: plant.extent_m,

@@ -17,7 +17,7 @@ pub struct FrameUniform {
     pub camera_pos_m: [f32; 4],
     /// xyz unit direction toward the sun; w shadow-map texel size (m).
     pub sun_dir: [f32; 4],
-    /// rgb sun illuminance at normal incidence (lux); w turbidity.
+    /// rgb sun illuminance at normal incidence (lux); w unused.
     pub sun_lux: [f32; 4],
     /// rgb horizontal sky illuminance (lux); w 1 when the shader must encode sRGB.
     pub sky_lux: [f32; 4],
@@ -29,8 +29,10 @@ pub struct FrameUniform {
     pub leaf_transmission: [f32; 4],
     /// rgb bark base colour factor; w shadow normal offset (texels).
     pub bark_colour: [f32; 4],
-    /// x kept leaf fraction λ; y transition half-width; z leaf count; w sun disc on (1/0).
+    /// x kept leaf fraction λ; y transition half-width; z leaf count; w unused.
     pub pruning: [f32; 4],
+    /// x turbidity; y twilight factor; z sun disc on (1/0); w unused.
+    pub sky: [f32; 4],
 }
 
 /// Size of the block on the GPU (bytes).

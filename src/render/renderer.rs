@@ -10,7 +10,7 @@ use super::shadow::{LightFit, SHADOW_FORMAT, fit_light};
 use super::target::{DEPTH_FORMAT, MSAA_SAMPLES, RenderTarget};
 use super::textures::MaterialTextures;
 use crate::model::lod::ViewSpec;
-use crate::model::sky::SkyError;
+use crate::model::sky::{SkyError, twilight_factor};
 
 /// What a frame shows besides the plant and camera: sky, exposure, level of detail, material
 /// switches for comparisons.
@@ -70,6 +70,12 @@ pub const SHADOW_NORMAL_OFFSET_TEXELS: f32 = 1.5;
 /// The ground square reaches this many plant radii from the trunk (shadows fall inside it; the
 /// sky pass continues the ground beyond it).
 pub const GROUND_RADII: f32 = 12.0;
+
+/// The camera's clip-from-world matrix for `draw` as the renderer uses it (near and far planes
+/// around the plant and its ground square).
+pub fn scene_clip_from_world(camera: &OrbitCamera, draw: &PlantDrawData, aspect: f32) -> glam::Mat4 {
+    camera.clip_from_world(aspect, draw.radius_m, 2.0 * GROUND_RADII * draw.radius_m)
+}
 
 /// Pipelines and shared resources; one per device and colour format.
 pub struct PlantRenderer {
@@ -542,7 +548,7 @@ impl PlantRenderer {
         let leaves_drawn = lod.leaves_drawn(draw.leaf_count as usize) as u32;
         let light = fit_light(lighting.sun_dir, draw.centre_m, draw.radius_m, self.shadow_map_px);
         let ground_half_m = GROUND_RADII * draw.radius_m;
-        let clip_from_world = camera.clip_from_world(target_aspect, draw.radius_m, 2.0 * ground_half_m);
+        let clip_from_world = scene_clip_from_world(camera, draw, target_aspect);
         let leaves = &draw.leaf_material;
         let transmission = if settings.leaf_transmission {
             leaves.transmission
@@ -556,17 +562,18 @@ impl PlantRenderer {
             light_clip_from_world: light.clip_from_world.to_cols_array_2d(),
             camera_pos_m: camera.eye_m().extend(lighting.exposure()).to_array(),
             sun_dir: lighting.sun_dir.extend(light.texel_m).to_array(),
-            sun_lux: v4(lighting.sun_lux, settings.turbidity as f32),
+            sun_lux: v4(lighting.sun_lux, 0.0),
             sky_lux: v4(lighting.sky_lux, if self.format.is_srgb() { 0.0 } else { 1.0 }),
             ground: v4(settings.ground_albedo, ground_half_m),
             leaf_colour: v4(leaves.colour, leaves.alpha_cutoff),
             leaf_transmission: v4(leaves.transmission_colour, transmission),
             bark_colour: [1.0, 1.0, 1.0, SHADOW_NORMAL_OFFSET_TEXELS],
-            pruning: [
-                lod.kept_fraction,
-                TRANSITION,
-                draw.leaf_count.max(1) as f32,
+            pruning: [lod.kept_fraction, TRANSITION, draw.leaf_count.max(1) as f32, 0.0],
+            sky: [
+                settings.turbidity as f32,
+                twilight_factor(settings.sun_elevation_rad) as f32,
                 if settings.sun_disc { 1.0 } else { 0.0 },
+                0.0,
             ],
         };
         queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&uniform));

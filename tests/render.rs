@@ -1,0 +1,284 @@
+//! Offscreen renders through wgpu on whatever adapter the machine has (lavapipe in CI): the GPU
+//! sky against the CPU model, and pictures checked for what they must show.
+#![cfg(feature = "render")]
+
+mod support;
+
+use glam::{DVec3, Vec3, Vec4};
+use image::RgbaImage;
+use support::{grown, preset};
+use sylva::model::mesh::plant::build_plant_mesh;
+use sylva::model::seed::Seed;
+use sylva::model::sky::PreethamSky;
+use sylva::render::offscreen::Offscreen;
+use sylva::render::renderer::scene_clip_from_world;
+use sylva::render::{OrbitCamera, PlantDrawData, RenderSettings};
+
+fn offscreen() -> Offscreen {
+    // Tests run in parallel threads; the XDG warning is harmless, but keep the log clean.
+    Offscreen::new().unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn plant(gpu: &Offscreen, stem: &str, seed: u64) -> PlantDrawData {
+    let p = preset(stem);
+    let mesh = build_plant_mesh(&grown(&p, seed).skeleton, &p, Seed(seed), None);
+    gpu.upload(&mesh, &p)
+}
+
+fn settings(sun_elevation_deg: f64, sun_azimuth_deg: f64) -> RenderSettings {
+    RenderSettings {
+        sun_elevation_rad: sun_elevation_deg.to_radians(),
+        sun_azimuth_rad: sun_azimuth_deg.to_radians(),
+        ..RenderSettings::default()
+    }
+}
+
+fn camera(draw: &PlantDrawData, azimuth_deg: f32, elevation_deg: f32, aspect: f32) -> OrbitCamera {
+    OrbitCamera::framing_box(
+        draw.lo_m,
+        draw.hi_m,
+        azimuth_deg.to_radians(),
+        elevation_deg.to_radians(),
+        40f32.to_radians(),
+        aspect,
+    )
+}
+
+/// Linear-light luminance of an sRGB pixel.
+fn luminance(p: &image::Rgba<u8>) -> f64 {
+    let lin = |c: u8| {
+        let c = c as f64 / 255.0;
+        if c <= 0.04045 {
+            c / 12.92
+        } else {
+            ((c + 0.055) / 1.055).powf(2.4)
+        }
+    };
+    0.2126 * lin(p[0]) + 0.7152 * lin(p[1]) + 0.0722 * lin(p[2])
+}
+
+/// Mean luminance and mean colour of a (2r+1)² window.
+fn window(img: &RgbaImage, x: i64, y: i64, r: i64) -> (f64, [f64; 3]) {
+    let (mut sum, mut rgb, mut n) = (0.0, [0.0; 3], 0.0);
+    for yy in y - r..=y + r {
+        for xx in x - r..=x + r {
+            let p = img.get_pixel(
+                xx.clamp(0, img.width() as i64 - 1) as u32,
+                yy.clamp(0, img.height() as i64 - 1) as u32,
+            );
+            sum += luminance(p);
+            for c in 0..3 {
+                rgb[c] += p[c] as f64;
+            }
+            n += 1.0;
+        }
+    }
+    (sum / n, rgb.map(|c| c / n))
+}
+
+/// Pixel of a world point.
+fn project(clip_from_world: glam::Mat4, p: Vec3, w: u32, h: u32) -> (i64, i64) {
+    let c: Vec4 = clip_from_world * p.extend(1.0);
+    let ndc = c.truncate() / c.w;
+    (
+        ((ndc.x * 0.5 + 0.5) * w as f32) as i64,
+        ((0.5 - ndc.y * 0.5) * h as f32) as i64,
+    )
+}
+
+#[test]
+fn gpu_sky_matches_the_cpu_model() {
+    let gpu = offscreen();
+    let draw = plant(&gpu, "birch", 9);
+    let (w, h) = (48u32, 32u32);
+    // Clear to hazy, high sun to one below the horizon; views up, across and into the sun.
+    let cases = [
+        (2.0, 75.0, 0.0, 200.0, -60.0),
+        (3.0, 40.0, 135.0, 135.0, -30.0),
+        (6.0, 10.0, 250.0, 250.0, -5.0),
+        (10.0, 2.0, 90.0, 300.0, -20.0),
+        (6.0, -4.0, 300.0, 300.0, -10.0),
+    ];
+    let mut worst = 0.0f64;
+    for (turbidity, sun_elev, sun_az, cam_az, cam_elev) in cases {
+        let s = RenderSettings {
+            turbidity,
+            ..settings(sun_elev, sun_az)
+        };
+        let mut cam = camera(&draw, cam_az, cam_elev, w as f32 / h as f32);
+        cam.fov_y_rad = 70f32.to_radians();
+        let pixels = gpu.render_sky_xyy(&draw, &cam, w, h, &s).unwrap();
+        let world_from_clip = scene_clip_from_world(&cam, &draw, w as f32 / h as f32)
+            .as_dmat4()
+            .inverse();
+        let sky = PreethamSky::new(turbidity, (90.0 - sun_elev).to_radians(), sun_az.to_radians()).unwrap();
+        for (i, px) in pixels.iter().enumerate() {
+            let (x, y) = ((i as u32 % w) as f64 + 0.5, (i as u32 / w) as f64 + 0.5);
+            let ndc = (2.0 * x / w as f64 - 1.0, 1.0 - 2.0 * y / h as f64);
+            let far = world_from_clip.project_point3(DVec3::new(ndc.0, ndc.1, 1.0));
+            let near = world_from_clip.project_point3(DVec3::new(ndc.0, ndc.1, 0.0));
+            let cpu = sky.sample(far - near);
+            for (g, c) in [
+                (px[0] as f64, cpu.x),
+                (px[1] as f64, cpu.y),
+                (px[2] as f64, cpu.luminance_kcd_m2),
+            ] {
+                let rel = (g - c).abs() / c.abs().max(1e-9);
+                worst = worst.max(rel);
+                assert!(
+                    rel < 1e-3,
+                    "T={turbidity} sun {sun_elev}°/{sun_az}°, pixel {x},{y}: GPU {px:?} CPU {cpu:?}"
+                );
+            }
+        }
+    }
+    eprintln!("GPU sky vs CPU model: worst relative difference {worst:.2e}");
+}
+
+#[test]
+fn the_sky_is_bluer_at_the_zenith_than_at_the_horizon() {
+    let gpu = offscreen();
+    let draw = plant(&gpu, "birch", 9);
+    let (w, h) = (160u32, 90u32);
+    let blueness = |rgb: [f64; 3]| rgb[2] / (rgb[0] + rgb[1] + rgb[2]);
+    // Straight up from under the crown's side: the centre pixel is the zenith.
+    let mut up = camera(&draw, 200.0, 0.0, w as f32 / h as f32);
+    up.target_m = Vec3::new(0.0, draw.hi_m.y + 50.0, 0.0);
+    up.elevation_rad = -89.5f32.to_radians();
+    up.distance_m = 10.0;
+    let (zenith_img, _) = gpu.render(&draw, &up, w, h, &settings(40.0, 135.0)).unwrap();
+    let (_, zenith) = window(&zenith_img, w as i64 / 2, h as i64 / 2, 3);
+    // Level view: just above the horizon at the image's edge, away from the tree.
+    let level = camera(&draw, 200.0, 0.0, w as f32 / h as f32);
+    let (img, _) = gpu.render(&draw, &level, w, h, &settings(40.0, 135.0)).unwrap();
+    let clip = scene_clip_from_world(&level, &draw, w as f32 / h as f32);
+    let far_ahead = level.target_m + (level.target_m - level.eye_m()).normalize() * 1e4 + Vec3::Y * 1e4 * 0.03;
+    let (_, hy) = project(clip, far_ahead, w, h);
+    let (_, horizon) = window(&img, 4, hy, 1);
+    eprintln!(
+        "zenith {zenith:?} (blueness {:.3}), horizon {horizon:?} (blueness {:.3})",
+        blueness(zenith),
+        blueness(horizon)
+    );
+    assert!(
+        blueness(zenith) > blueness(horizon) + 0.03,
+        "zenith {zenith:?} horizon {horizon:?}"
+    );
+}
+
+#[test]
+fn the_ground_under_the_tree_is_in_shadow() {
+    let gpu = offscreen();
+    let draw = plant(&gpu, "oak", 3);
+    let (w, h) = (480u32, 270u32);
+    let cam = camera(&draw, 180.0, 30.0, w as f32 / h as f32);
+    let clip = scene_clip_from_world(&cam, &draw, w as f32 / h as f32);
+    // With the sun in the east the crown's shadow falls west of the trunk; mirrored, that spot
+    // is open ground. Compare the same pixel under both suns.
+    let elevation = 35f32.to_radians();
+    let sun_east = Vec3::new(elevation.cos(), elevation.sin(), 0.0);
+    let c = draw.centre_m;
+    let shadow_spot = c - sun_east * (c.y / sun_east.y);
+    let (sx, sy) = project(clip, shadow_spot, w, h);
+    let (east, _) = gpu.render(&draw, &cam, w, h, &settings(35.0, 90.0)).unwrap();
+    let (west, _) = gpu.render(&draw, &cam, w, h, &settings(35.0, 270.0)).unwrap();
+    let (shadowed, _) = window(&east, sx, sy, 4);
+    let (lit, _) = window(&west, sx, sy, 4);
+    // The same spot lit must look like plain open ground far from the tree (so it is ground).
+    let open_spot = Vec3::new(shadow_spot.x, 0.0, shadow_spot.z - 3.0 * draw.radius_m);
+    let (ox, oy) = project(clip, open_spot, w, h);
+    let (open, _) = window(&west, ox, oy, 4);
+    eprintln!("ground at {sx},{sy}: {shadowed:.4} in shadow, {lit:.4} lit; open ground {open:.4}");
+    assert!(
+        (lit - open).abs() < 0.15 * open,
+        "the probe is not on open ground: {lit} vs {open}"
+    );
+    assert!(shadowed < 0.6 * lit, "shadow {shadowed} vs lit {lit}");
+}
+
+#[test]
+fn backlit_leaves_glow_with_transmission() {
+    let gpu = offscreen();
+    let draw = plant(&gpu, "oak", 3);
+    let (w, h) = (320u32, 180u32);
+    // Camera south of the tree looking north into a low sun.
+    let cam = camera(&draw, 180.0, 5.0, w as f32 / h as f32);
+    let mut s = settings(25.0, 0.0);
+    let (with, _) = gpu.render(&draw, &cam, w, h, &s).unwrap();
+    s.leaf_transmission = false;
+    let (without, _) = gpu.render(&draw, &cam, w, h, &s).unwrap();
+    let (mut sum_with, mut sum_without, mut n) = (0.0, 0.0, 0usize);
+    for (a, b) in with.pixels().zip(without.pixels()) {
+        if a != b {
+            sum_with += luminance(a);
+            sum_without += luminance(b);
+            n += 1;
+        }
+    }
+    assert!(n > 500, "only {n} pixels changed");
+    let ratio = sum_with / sum_without;
+    eprintln!("backlit leaves over {n} px: {ratio:.2}× brighter with transmission");
+    assert!(ratio > 1.3, "{ratio}");
+}
+
+#[test]
+fn the_pruned_render_at_distance_stays_close_to_the_full_one() {
+    let gpu = offscreen();
+    let draw = plant(&gpu, "oak", 3);
+    let (w, h) = (480u32, 270u32);
+    let mut cam = camera(&draw, 200.0, 8.0, w as f32 / h as f32);
+    cam.distance_m *= 4.0;
+    let mut s = settings(40.0, 135.0);
+    let (full, full_frame) = gpu.render(&draw, &cam, w, h, &s).unwrap();
+    s.lod_distance_m = Some(cam.distance_m);
+    let (pruned, frame) = gpu.render(&draw, &cam, w, h, &s).unwrap();
+    assert_eq!(full_frame.leaves_drawn, draw.leaf_count);
+    assert!(
+        frame.leaves_drawn < draw.leaf_count / 2,
+        "{} of {}",
+        frame.leaves_drawn,
+        draw.leaf_count
+    );
+    // Compare at the scale the eye reads the tree: 4×4 px blocks over the tree's box.
+    let clip = scene_clip_from_world(&cam, &draw, w as f32 / h as f32);
+    let corners = [
+        draw.lo_m,
+        draw.hi_m,
+        Vec3::new(draw.lo_m.x, draw.hi_m.y, draw.lo_m.z),
+        Vec3::new(draw.hi_m.x, draw.lo_m.y, draw.hi_m.z),
+    ];
+    let pts: Vec<(i64, i64)> = corners.iter().map(|&p| project(clip, p, w, h)).collect();
+    let (x0, x1) = (
+        pts.iter().map(|p| p.0).min().unwrap().max(0),
+        pts.iter().map(|p| p.0).max().unwrap().min(w as i64 - 1),
+    );
+    let (y0, y1) = (
+        pts.iter().map(|p| p.1).min().unwrap().max(0),
+        pts.iter().map(|p| p.1).max().unwrap().min(h as i64 - 1),
+    );
+    let (mut diff, mut mean_full, mut mean_pruned, mut blocks) = (0.0, 0.0, 0.0, 0.0);
+    for by in (y0..=y1 - 3).step_by(4) {
+        for bx in (x0..=x1 - 3).step_by(4) {
+            let (a, _) = window(&full, bx + 2, by + 2, 2);
+            let (b, _) = window(&pruned, bx + 2, by + 2, 2);
+            diff += (a - b).abs();
+            mean_full += a;
+            mean_pruned += b;
+            blocks += 1.0;
+        }
+    }
+    let (diff, mean_full, mean_pruned) = (diff / blocks, mean_full / blocks, mean_pruned / blocks);
+    eprintln!(
+        "λ {:.3}: {} of {} leaves; tree box {}×{} px; mean block difference {diff:.4} on mean {mean_full:.4} (pruned {mean_pruned:.4})",
+        frame.lod.kept_fraction,
+        frame.leaves_drawn,
+        draw.leaf_count,
+        x1 - x0,
+        y1 - y0
+    );
+    assert!(diff < 0.15 * mean_full, "{diff} vs {mean_full}");
+    assert!(
+        (mean_full - mean_pruned).abs() < 0.1 * mean_full,
+        "{mean_full} vs {mean_pruned}"
+    );
+}
