@@ -566,3 +566,75 @@ fn sky_rejects_out_of_range_input_naming_the_flag() {
         assert!(e.contains(flag) && e.lines().count() == 1, "{all:?}: {e}");
     }
 }
+
+#[cfg(feature = "render")]
+#[test]
+fn render_writes_a_png_of_the_requested_size() {
+    let dir = tmp("render");
+    let out = dir.join("birch.png");
+    let o = sylva(&[
+        "render",
+        "--preset",
+        "presets/birch.ron",
+        "--seed",
+        "9",
+        "--out",
+        out.to_str().unwrap(),
+        "--width",
+        "160",
+        "--height",
+        "90",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["width"], 160);
+    assert!(v["leaves_drawn"].as_u64().unwrap() <= v["leaves"].as_u64().unwrap());
+    assert!(v["kept_fraction"].as_f64().unwrap() > 0.0);
+    let img = image::open(&out).unwrap();
+    assert_eq!((img.width(), img.height()), (160, 90));
+    // Not one flat colour: sky, ground and a tree.
+    let rgb = img.to_rgb8();
+    let first = rgb.get_pixel(0, 0);
+    assert!(rgb.pixels().filter(|p| *p != first).count() > 160 * 90 / 2);
+}
+
+#[cfg(feature = "render")]
+#[test]
+fn render_rejects_bad_input_and_says_what_to_install_without_a_gpu() {
+    let dir = tmp("render-bad");
+    let png = dir.join("x.png");
+    let png = png.to_str().unwrap();
+    for (args, needle) in [
+        (vec!["--turbidity", "12"], "--turbidity"),
+        (vec!["--sun-elevation-deg", "100"], "--sun-elevation-deg"),
+        (vec!["--camera-elevation-deg", "90"], "--camera-elevation-deg"),
+        (vec!["--lod-distance", "-1"], "--lod-distance"),
+    ] {
+        let mut all = vec!["render", "--preset", "presets/birch.ron", "--out", png];
+        all.extend(args);
+        let o = sylva(&all);
+        assert_eq!(o.status.code(), Some(2), "{all:?}");
+        let e = stderr(&o);
+        assert!(e.contains(needle) && e.lines().count() == 1, "{all:?}: {e}");
+    }
+    let o = sylva(&[
+        "render",
+        "--preset",
+        "presets/birch.ron",
+        "--out",
+        dir.join("x.jpg").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    // No Vulkan driver at all: a message that says what to install, and no file.
+    let o = Command::new(env!("CARGO_BIN_EXE_sylva"))
+        .args(["render", "--preset", "presets/birch.ron", "--out", png])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+        .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("mesa-vulkan-drivers"), "{}", stderr(&o));
+    assert!(!std::path::Path::new(png).exists());
+}

@@ -37,7 +37,7 @@ pub struct RenderArgs {
     #[arg(long, default_value_t = 720, value_parser = clap::value_parser!(u32).range(16..=16384))]
     pub height: u32,
     /// Camera distance from the plant's centre (m; default: frames the whole plant).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub camera_distance: Option<f32>,
     /// Camera direction from the plant, clockwise from north (degrees).
     #[arg(long, default_value_t = 200.0, allow_negative_numbers = true)]
@@ -61,7 +61,7 @@ pub struct RenderArgs {
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub exposure_ev: f32,
     /// Distance (m) the level of detail is chosen for (default: the camera distance).
-    #[arg(long, conflicts_with = "full_detail")]
+    #[arg(long, conflicts_with = "full_detail", allow_negative_numbers = true)]
     pub lod_distance: Option<f32>,
     /// Draw every leaf and the finest bark whatever the distance.
     #[arg(long)]
@@ -132,15 +132,17 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
     }
     let preset = load_with_overrides(&a.preset, None, &a.overrides)?;
     let seed = Seed(a.seed.unwrap_or(preset.seed));
+    // The device first: a machine without one fails at once, before any growing.
+    let t1 = Instant::now();
+    let offscreen = Offscreen::new().map_err(Failure::other)?;
+    let gpu_setup_secs = t1.elapsed().as_secs_f64();
     let t0 = Instant::now();
     let plant = with_threads(None, || {
         grow(&preset, seed).map(|g| build_plant_mesh(&g.skeleton, &preset, seed, None))
     })?
     .map_err(|e| Failure::input(format!("{e}: {}", a.preset.display())))?;
     let model_secs = t0.elapsed().as_secs_f64();
-
     let t1 = Instant::now();
-    let offscreen = Offscreen::new().map_err(Failure::other)?;
     let draw = offscreen.upload(&plant, &preset);
     let mut camera = OrbitCamera::framing_box(
         draw.lo_m,
@@ -185,7 +187,7 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
         bark_level: frame.lod.bark_level,
         ev100: frame.lighting.ev100,
         model_secs,
-        render_secs: t1.elapsed().as_secs_f64(),
+        render_secs: gpu_setup_secs + t1.elapsed().as_secs_f64(),
     };
     if a.json {
         println!("{}", serde_json::to_string(&summary).map_err(Failure::other)?);
