@@ -43,6 +43,17 @@ impl GpuContext {
         })
     }
 
+    /// Blocks until every submitted command buffer has finished.
+    pub fn wait_idle(&self) -> Result<(), RenderError> {
+        self.device
+            .poll(wgpu::PollType::Wait {
+                submission_index: None,
+                timeout: None,
+            })
+            .map(|_| ())
+            .map_err(|e| RenderError::Gpu(e.to_string()))
+    }
+
     /// Largest texture side the device allows (px).
     pub fn max_texture_side_px(&self) -> u32 {
         self.device.limits().max_texture_dimension_2d

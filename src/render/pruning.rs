@@ -36,6 +36,26 @@ impl ViewLod {
     }
 }
 
+/// Side scale of the leaf of `rank` out of `count` at kept fraction `lambda`: the CPU twin of
+/// `pruned_side_scale` in shaders/plant.wgsl (same window, same narrowing), used by tests and
+/// reports. Ranks below λ − t keep `√(1/λ)`, above λ + t vanish, and between they shrink
+/// linearly in area; t is narrowed to stay inside [0, 1] so the mean weight is exactly λ.
+pub fn side_scale(rank: usize, count: usize, lambda: f32, transition: f32) -> f32 {
+    if lambda >= 1.0 {
+        return 1.0;
+    }
+    let u = (rank as f32 + 0.5) / count.max(1) as f32;
+    let t = transition.min(lambda).min(1.0 - lambda);
+    let weight = if t > 0.0 {
+        ((lambda + t - u) / (2.0 * t)).clamp(0.0, 1.0)
+    } else if u < lambda {
+        1.0
+    } else {
+        0.0
+    };
+    (weight / lambda).sqrt()
+}
+
 /// λ and bark level for a plant `extent_m` across whose levels are for `level_heights_px`
 /// (`PlantMesh::lods[k].level.plant_height_px`), seen as `view` describes (its distance is the
 /// LOD distance).
@@ -52,5 +72,55 @@ pub fn view_lod(extent_m: f32, level_heights_px: &[f32], lod: &LodOptions, view:
         plant_height_px: height_px,
         kept_fraction: lambda,
         bark_level,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pruning_keeps_the_total_leaf_area() {
+        let n = 10_000;
+        for lambda in [0.02, 0.05, 0.1, 0.15, 0.3, 0.5, 0.85, 0.95, 0.999, 1.0] {
+            let area: f64 = (0..n)
+                .map(|i| (side_scale(i, n, lambda, TRANSITION) as f64).powi(2))
+                .sum();
+            assert!(
+                (area / n as f64 - 1.0).abs() < 2e-3,
+                "λ {lambda}: area ratio {}",
+                area / n as f64
+            );
+            // Everything the window can reach is drawn, nothing beyond it.
+            let lod = ViewLod {
+                kept_fraction: lambda,
+                ..ViewLod::FULL
+            };
+            let drawn = lod.leaves_drawn(n);
+            assert!(
+                (drawn..n).all(|i| side_scale(i, n, lambda, TRANSITION) == 0.0),
+                "λ {lambda}"
+            );
+            assert!(drawn == n || side_scale(drawn - 1, n, lambda, TRANSITION) >= 0.0);
+        }
+    }
+
+    #[test]
+    fn the_shrink_is_continuous_in_lambda() {
+        // A leaf near the cut changes area smoothly as λ moves (linearly across the window):
+        // no pop. Area steps stay within the window's slope, dλ / (2 t λ).
+        let n = 1000;
+        let rank = 300;
+        let area = |lambda: f32| side_scale(rank, n, lambda, TRANSITION).powi(2);
+        let mut last = area(0.2);
+        for step in 1..=400 {
+            let lambda = 0.2 + step as f32 * 0.0005;
+            let a = area(lambda);
+            assert!(
+                (a - last).abs() < 0.0005 / (2.0 * TRANSITION * 0.2) * 1.01,
+                "λ {lambda}: {last} → {a}"
+            );
+            last = a;
+        }
     }
 }

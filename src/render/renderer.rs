@@ -394,7 +394,12 @@ impl PlantRenderer {
             cull,
             alpha_to_coverage: a2c,
         };
-        let sky_depth = depth_state(DEPTH_FORMAT, false, wgpu::CompareFunction::Always, Default::default());
+        let sky_depth = depth_state(
+            DEPTH_FORMAT,
+            false,
+            wgpu::CompareFunction::LessEqual,
+            Default::default(),
+        );
         Self {
             format,
             sky: pipeline(
@@ -648,8 +653,6 @@ impl PlantRenderer {
             multiview_mask: None,
         });
         pass.set_bind_group(0, &self.frame_group, &[]);
-        pass.set_pipeline(&self.sky);
-        pass.draw(0..3, 0..1);
         pass.set_bind_group(1, &self.material_group, &[]);
         pass.set_bind_group(2, &self.shadow_group, &[]);
         pass.set_pipeline(&self.ground);
@@ -667,6 +670,10 @@ impl PlantRenderer {
             pass.set_vertex_buffer(0, leaves.slice(..));
             pass.draw(0..6, 0..frame.leaves_drawn);
         }
+        // Last, at the far plane with a less-or-equal test: only pixels nothing else covered
+        // pay for the sky model.
+        pass.set_pipeline(&self.sky);
+        pass.draw(0..3, 0..1);
     }
 
     /// Records the raw sky model (x, y, Y kcd/m² per pixel, no disc or ground) into a

@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Regenerates docs/gallery/*.png: every preset rendered by `sylva render` with its own seed and
+# the default camera and sky, plus one sunset and one hazy sky. Needs a Vulkan adapter (lavapipe
+# is enough: apt-get install -y mesa-vulkan-drivers libvulkan1). Run from anywhere:
+# scripts/render-gallery.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cargo build --release --quiet
+export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"
+chmod 700 "$XDG_RUNTIME_DIR"
+mkdir -p docs/gallery
+size=(--width 640 --height 360)
+for preset in presets/*.ron; do
+    name=$(basename "$preset" .ron)
+    ./target/release/sylva render --preset "$preset" --out "docs/gallery/$name.png" "${size[@]}"
+done
+# Sunset: the sun 4° up in the west-south-west, the camera looking into it (backlit leaves).
+./target/release/sylva render --preset presets/oak.ron --out docs/gallery/oak_sunset.png "${size[@]}" \
+    --sun-elevation-deg 4 --sun-azimuth-deg 250 --camera-azimuth-deg 80 --camera-elevation-deg 4 --turbidity 4
+# Hazy: turbidity 9 at mid-morning.
+./target/release/sylva render --preset presets/birch.ron --out docs/gallery/birch_hazy.png "${size[@]}" \
+    --turbidity 9 --sun-elevation-deg 30 --sun-azimuth-deg 110
