@@ -91,6 +91,9 @@ pub struct RenderSummary {
     pub adapter: String,
     /// Camera distance (m).
     pub camera_distance_m: f32,
+    /// Plant size on screen (px) at the LOD distance: what λ and the bark level are chosen for
+    /// (absent with --full-detail).
+    pub plant_height_px: Option<f32>,
     /// Kept leaf fraction λ.
     pub kept_fraction: f32,
     /// Leaf cards drawn out of `leaves`.
@@ -181,6 +184,7 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
         height: a.height,
         adapter: offscreen.gpu.adapter_info.name.clone(),
         camera_distance_m: camera.distance_m,
+        plant_height_px: frame.lod.plant_height_px.is_finite().then_some(frame.lod.plant_height_px),
         kept_fraction: frame.lod.kept_fraction,
         leaves_drawn: frame.leaves_drawn,
         leaves: draw.leaf_count,
