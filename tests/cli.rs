@@ -610,6 +610,7 @@ fn render_rejects_bad_input_and_says_what_to_install_without_a_gpu() {
         (vec!["--sun-elevation-deg", "100"], "--sun-elevation-deg"),
         (vec!["--camera-elevation-deg", "90"], "--camera-elevation-deg"),
         (vec!["--lod-distance", "-1"], "--lod-distance"),
+        (vec!["--camera-elevation-deg", "-80"], "below the ground"),
     ] {
         let mut all = vec!["render", "--preset", "presets/birch.ron", "--out", png];
         all.extend(args);

@@ -158,6 +158,18 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
     if let Some(d) = a.camera_distance {
         camera.distance_m = d;
     }
+    let eye_height_m = camera.eye_m().y;
+    if eye_height_m < 0.0 {
+        let lowest_deg = (-camera.target_m.y / camera.distance_m)
+            .clamp(-1.0, 1.0)
+            .asin()
+            .to_degrees();
+        return Err(Failure::input(format!(
+            "--camera-elevation-deg = {}: at {:.2} m from the plant's centre the camera would be {:.2} m below the ground; \
+             the lowest elevation at this distance is {lowest_deg:.1}°",
+            a.camera_elevation_deg, camera.distance_m, -eye_height_m
+        )));
+    }
     let settings = RenderSettings {
         turbidity: a.turbidity,
         sun_elevation_rad: a.sun_elevation_deg.to_radians(),
@@ -184,7 +196,11 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
         height: a.height,
         adapter: offscreen.gpu.adapter_info.name.clone(),
         camera_distance_m: camera.distance_m,
-        plant_height_px: frame.lod.plant_height_px.is_finite().then_some(frame.lod.plant_height_px),
+        plant_height_px: frame
+            .lod
+            .plant_height_px
+            .is_finite()
+            .then_some(frame.lod.plant_height_px),
         kept_fraction: frame.lod.kept_fraction,
         leaves_drawn: frame.leaves_drawn,
         leaves: draw.leaf_count,

@@ -40,7 +40,8 @@ impl Lighting {
         let ambient = sky.sky_irradiance_rgb_lux(24);
         let luminance = |c: [f64; 3]| 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
         let horizontal_lux = luminance(sun) * sky.sun_direction().y.max(0.0) + luminance(ambient);
-        // A night floor keeps the exposure finite when the sky fades out.
+        // Metering stops at starlight (about 0.001 lux): the exposure stays finite and a night
+        // without a moon is dark, as it is.
         let ev100 = (horizontal_lux.max(1e-3) * 100.0 / INCIDENT_METER_C).log2() as f32 - ev_compensation;
         Ok(Self {
             sun_dir,
