@@ -225,13 +225,23 @@ fn backlit_leaves_glow_with_transmission() {
 fn the_pruned_render_at_distance_stays_close_to_the_full_one() {
     let gpu = offscreen();
     let draw = plant(&gpu, "oak", 3);
+    for distance_factor in [2.0, 4.0] {
+        pruned_against_full(&gpu, &draw, distance_factor);
+    }
+}
+
+/// Measured on lavapipe (oak seed 3, 480×270): block difference 0.010 on a mean of 0.120 at 2×
+/// and 4×, the pruned tree 7 % brighter. Nearly all of that is the bark level dropping sub-pixel
+/// twigs (with the finest bark kept the pruned leaves alone differ by 0.004 and 0.5 % in mean),
+/// so the bound on the mean is 10 %.
+fn pruned_against_full(gpu: &Offscreen, draw: &PlantDrawData, distance_factor: f32) {
     let (w, h) = (480u32, 270u32);
-    let mut cam = camera(&draw, 200.0, 8.0, w as f32 / h as f32);
-    cam.distance_m *= 4.0;
+    let mut cam = camera(draw, 200.0, 8.0, w as f32 / h as f32);
+    cam.distance_m *= distance_factor;
     let mut s = settings(40.0, 135.0);
-    let (full, full_frame) = gpu.render(&draw, &cam, w, h, &s).unwrap();
+    let (full, full_frame) = gpu.render(draw, &cam, w, h, &s).unwrap();
     s.lod_distance_m = Some(cam.distance_m);
-    let (pruned, frame) = gpu.render(&draw, &cam, w, h, &s).unwrap();
+    let (pruned, frame) = gpu.render(draw, &cam, w, h, &s).unwrap();
     assert_eq!(full_frame.leaves_drawn, draw.leaf_count);
     assert!(
         frame.leaves_drawn < draw.leaf_count / 2,
@@ -240,7 +250,7 @@ fn the_pruned_render_at_distance_stays_close_to_the_full_one() {
         draw.leaf_count
     );
     // Compare at the scale the eye reads the tree: 4×4 px blocks over the tree's box.
-    let clip = scene_clip_from_world(&cam, &draw, w as f32 / h as f32);
+    let clip = scene_clip_from_world(&cam, draw, w as f32 / h as f32);
     let corners = [
         draw.lo_m,
         draw.hi_m,
@@ -269,7 +279,7 @@ fn the_pruned_render_at_distance_stays_close_to_the_full_one() {
     }
     let (diff, mean_full, mean_pruned) = (diff / blocks, mean_full / blocks, mean_pruned / blocks);
     eprintln!(
-        "λ {:.3}: {} of {} leaves; tree box {}×{} px; mean block difference {diff:.4} on mean {mean_full:.4} (pruned {mean_pruned:.4})",
+        "{distance_factor}× the framing distance, λ {:.3}: {} of {} leaves; tree box {}×{} px; mean block difference {diff:.4} on mean {mean_full:.4} (pruned {mean_pruned:.4})",
         frame.lod.kept_fraction,
         frame.leaves_drawn,
         draw.leaf_count,

@@ -41,3 +41,39 @@ fn every_shader_file_is_loaded() {
         assert!(used, "{name} is in no module");
     }
 }
+
+#[test]
+fn the_frame_uniform_matches_its_wgsl_struct() {
+    use sylva::render::frame::{FRAME_UNIFORM_BYTES, FrameUniform};
+    for (label, source) in modules() {
+        let module = naga::front::wgsl::parse_str(&source).unwrap();
+        let (_, frame) = module
+            .types
+            .iter()
+            .find(|(_, t)| t.name.as_deref() == Some("Frame"))
+            .unwrap_or_else(|| panic!("{label}: no Frame struct"));
+        let naga::TypeInner::Struct { members, span } = &frame.inner else {
+            panic!("{label}: Frame is not a struct");
+        };
+        assert_eq!(*span as u64, FRAME_UNIFORM_BYTES, "{label}: size");
+        // Same members, same order, same offsets as the Rust struct.
+        use std::mem::offset_of;
+        let rust = [
+            ("clip_from_world", offset_of!(FrameUniform, clip_from_world)),
+            ("world_from_clip", offset_of!(FrameUniform, world_from_clip)),
+            ("light_clip_from_world", offset_of!(FrameUniform, light_clip_from_world)),
+            ("camera_pos_m", offset_of!(FrameUniform, camera_pos_m)),
+            ("sun_dir", offset_of!(FrameUniform, sun_dir)),
+            ("sun_lux", offset_of!(FrameUniform, sun_lux)),
+            ("sky_lux", offset_of!(FrameUniform, sky_lux)),
+            ("ground", offset_of!(FrameUniform, ground)),
+            ("leaf_colour", offset_of!(FrameUniform, leaf_colour)),
+            ("leaf_transmission", offset_of!(FrameUniform, leaf_transmission)),
+            ("bark_colour", offset_of!(FrameUniform, bark_colour)),
+            ("pruning", offset_of!(FrameUniform, pruning)),
+            ("sky", offset_of!(FrameUniform, sky)),
+        ];
+        let wgsl: Vec<(&str, usize)> = members.iter().map(|m| (m.name.as_deref().unwrap_or(""), m.offset as usize)).collect();
+        assert_eq!(wgsl, rust, "{label}: members");
+    }
+}

@@ -37,3 +37,4 @@ pub struct FrameUniform {
 
 /// Size of the block on the GPU (bytes).
 pub const FRAME_UNIFORM_BYTES: u64 = std::mem::size_of::<FrameUniform>() as u64;
+
