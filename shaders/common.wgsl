@@ -23,7 +23,7 @@ struct Frame {
     leaf_transmission: vec4<f32>,
     // rgb: bark base colour factor; w: shadow normal offset (texels).
     bark_colour: vec4<f32>,
-    // x: kept leaf fraction λ; y: transition half-width t; z: leaf count N; w: unused.
+    // x: kept leaf fraction λ; y: transition half-width t; z: leaf count N; w: area factor k.
     pruning: vec4<f32>,
     // x: turbidity; y: twilight factor (model::sky::twilight_factor, from the CPU: f32 pow and
     // acos on software drivers miss the f64 value by more than 1e-3); z: sun disc on (1/0).

@@ -102,21 +102,25 @@ struct LeafOut {
 }
 
 // Side scale of the leaf with this rank under stochastic pruning (Cook et al. 2007): ranks below
-// λ − t are kept, above λ + t dropped, and in between shrink linearly; every kept card's area is
-// scaled by 1/λ so the crown's total leaf area stays the same. t is narrowed near 0 and 1 so the
-// window stays inside the order and its mean weight is exactly λ.
-fn pruned_side_scale(rank: u32) -> f32 {
+// λ − t weigh 1, above λ + t nothing, and in between the area weight falls linearly, so a leaf
+// crossing the cut shrinks instead of popping. Every weight is scaled by k = Σa / Σw·a (from the
+// CPU, as the export does) so the drawn leaf area equals the whole plant's. t is narrowed near 0
+// and 1 to stay inside the order. CPU twin: render::pruning::prune_weight.
+fn prune_weight(rank: u32) -> f32 {
     let lambda = frame.pruning.x;
     if (lambda >= 1.0) {
         return 1.0;
     }
     let u = (f32(rank) + 0.5) / frame.pruning.z;
-    let t = min(frame.pruning.y, min(lambda, 1.0 - lambda));
-    var weight = select(0.0, 1.0, u < lambda);
+    let t = max(min(frame.pruning.y, min(lambda, 1.0 - lambda)), 0.0);
     if (t > 0.0) {
-        weight = clamp((lambda + t - u) / (2.0 * t), 0.0, 1.0);
+        return clamp((lambda + t - u) / (2.0 * t), 0.0, 1.0);
     }
-    return sqrt(weight / lambda);
+    return select(0.0, 1.0, u < lambda);
+}
+
+fn pruned_side_scale(rank: u32) -> f32 {
+    return sqrt(prune_weight(rank) * frame.pruning.w);
 }
 
 fn leaf_corner(in: LeafIn, vertex: u32, rank: u32) -> LeafOut {

@@ -545,6 +545,19 @@ fn sky_prints_the_zenith_check_value_and_json() {
     let sky = sylva::model::sky::PreethamSky::new(6.0, 60f64.to_radians(), 0.0).unwrap();
     let s = sky.sample_angles(70f64.to_radians(), 180f64.to_radians());
     assert_eq!(v["Y"].as_f64().unwrap(), s.luminance_kcd_m2);
+    // Negative azimuths read as angles, not flags.
+    let o = sylva(&[
+        "sky",
+        "--sun-zenith-deg",
+        "60",
+        "--sun-azimuth-deg",
+        "-30",
+        "--view-zenith-deg",
+        "70",
+        "--view-azimuth-deg",
+        "-30",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
 }
 
 #[test]
@@ -556,6 +569,10 @@ fn sky_rejects_out_of_range_input_naming_the_flag() {
         (
             vec!["--latitude-deg", "95", "--day-of-year", "10", "--solar-time-h", "12"],
             "--latitude-deg",
+        ),
+        (
+            vec!["--sun-zenith-deg", "30", "--sun-azimuth-deg", "inf"],
+            "--sun-azimuth-deg",
         ),
     ] {
         let mut all = vec!["sky", "--view-zenith-deg", "0", "--view-azimuth-deg", "0"];

@@ -196,10 +196,30 @@ fn the_ground_under_the_tree_is_in_shadow() {
     assert!(shadowed < 0.6 * lit, "shadow {shadowed} vs lit {lit}");
 }
 
+/// Mean luminance and mean red-to-green ratio (linear light) over the pixels where two renders
+/// differ (the leaves), and how many there are.
+fn changed_pixels(a: &RgbaImage, b: &RgbaImage) -> ((f64, f64), (f64, f64), usize) {
+    let lin = |c: u8| ((c as f64 / 255.0 + 0.055) / 1.055).powf(2.4);
+    let red_green = |p: &image::Rgba<u8>| lin(p[0]) / lin(p[1]).max(1e-6);
+    let (mut la, mut lb, mut ba, mut bb, mut n) = (0.0, 0.0, 0.0, 0.0, 0usize);
+    for (pa, pb) in a.pixels().zip(b.pixels()) {
+        if pa != pb {
+            la += luminance(pa);
+            lb += luminance(pb);
+            ba += red_green(pa);
+            bb += red_green(pb);
+            n += 1;
+        }
+    }
+    let m = n.max(1) as f64;
+    ((la / m, ba / m), (lb / m, bb / m), n)
+}
+
 #[test]
 fn backlit_leaves_glow_with_transmission() {
     let gpu = offscreen();
     let draw = plant(&gpu, "oak", 3);
+    let dt = draw.leaf_material.transmission as f64;
     let (w, h) = (320u32, 180u32);
     // Camera south of the tree looking north into a low sun.
     let cam = camera(&draw, 180.0, 5.0, w as f32 / h as f32);
@@ -207,18 +227,57 @@ fn backlit_leaves_glow_with_transmission() {
     let (with, _) = gpu.render(&draw, &cam, w, h, &s).unwrap();
     s.leaf_transmission = false;
     let (without, _) = gpu.render(&draw, &cam, w, h, &s).unwrap();
-    let (mut sum_with, mut sum_without, mut n) = (0.0, 0.0, 0usize);
-    for (a, b) in with.pixels().zip(without.pixels()) {
-        if a != b {
-            sum_with += luminance(a);
-            sum_without += luminance(b);
-            n += 1;
-        }
-    }
+    let ((lum_with, red_green_with), (lum_without, red_green_without), n) = changed_pixels(&with, &without);
     assert!(n > 500, "only {n} pixels changed");
-    let ratio = sum_with / sum_without;
-    eprintln!("backlit leaves over {n} px: {ratio:.2}× brighter with transmission");
+    let ratio = lum_with / lum_without;
+    eprintln!(
+        "backlit leaves over {n} px: {ratio:.2}× brighter with transmission; red/green {red_green_with:.3} against {red_green_without:.3}"
+    );
     assert!(ratio > 1.3, "{ratio}");
+    // The light through the blade takes the transmission colour (0.9, 1.0, 0.3 by default: more
+    // red to its green than the leaf texture has), so the leaves turn yellow.
+    assert!(
+        red_green_with > red_green_without + 0.05,
+        "{red_green_with} vs {red_green_without}"
+    );
+
+    // Lit from the front, the sun shines on the side the camera sees: transmission then adds
+    // only the sky's light through the blades (and takes (1 − dt) off the reflection), so it
+    // must gain far less than against the light. Lit from the wrong side, this would invert.
+    let front = settings(25.0, 180.0);
+    let (with, _) = gpu.render(&draw, &cam, w, h, &front).unwrap();
+    let no_transmission = RenderSettings {
+        leaf_transmission: false,
+        ..front.clone()
+    };
+    let (without, _) = gpu.render(&draw, &cam, w, h, &no_transmission).unwrap();
+    let ((front_with, _), (front_without, _), n) = changed_pixels(&with, &without);
+    let front_ratio = front_with / front_without;
+    eprintln!("front-lit leaves over {n} px: {front_ratio:.2}× with transmission (dt = {dt:.2})");
+    assert!(ratio > front_ratio + 0.5, "backlit {ratio} vs front-lit {front_ratio}");
+}
+
+/// The shaders' own sRGB encoding (for targets that do not encode) matches the hardware's.
+#[test]
+fn a_plain_unorm_target_looks_the_same_as_an_srgb_one() {
+    let srgb = offscreen();
+    let unorm = Offscreen::with_format(wgpu::TextureFormat::Rgba8Unorm).unwrap();
+    let (w, h) = (240u32, 135u32);
+    let draw_a = plant(&srgb, "birch", 9);
+    let draw_b = plant(&unorm, "birch", 9);
+    let cam = camera(&draw_a, 200.0, 8.0, w as f32 / h as f32);
+    let (a, _) = srgb.render(&draw_a, &cam, w, h, &settings(40.0, 135.0)).unwrap();
+    let (b, _) = unorm.render(&draw_b, &cam, w, h, &settings(40.0, 135.0)).unwrap();
+    let diffs: Vec<i32> = a
+        .as_raw()
+        .iter()
+        .zip(b.as_raw())
+        .map(|(x, y)| (*x as i32 - *y as i32).abs())
+        .collect();
+    let mean = diffs.iter().sum::<i32>() as f64 / diffs.len() as f64;
+    // Edges differ a little: MSAA resolves in linear light for sRGB targets, in encoded values here.
+    eprintln!("unorm against sRGB target: mean difference {mean:.3} levels");
+    assert!(mean < 1.0, "{mean}");
 }
 
 #[test]

@@ -73,7 +73,10 @@ fn the_frame_uniform_matches_its_wgsl_struct() {
             ("pruning", offset_of!(FrameUniform, pruning)),
             ("sky", offset_of!(FrameUniform, sky)),
         ];
-        let wgsl: Vec<(&str, usize)> = members.iter().map(|m| (m.name.as_deref().unwrap_or(""), m.offset as usize)).collect();
+        let wgsl: Vec<(&str, usize)> = members
+            .iter()
+            .map(|m| (m.name.as_deref().unwrap_or(""), m.offset as usize))
+            .collect();
         assert_eq!(wgsl, rust, "{label}: members");
     }
 }

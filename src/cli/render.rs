@@ -13,7 +13,7 @@ use crate::model::growth::grow;
 use crate::model::mesh::plant::build_plant_mesh;
 use crate::model::seed::Seed;
 use crate::render::offscreen::Offscreen;
-use crate::render::{OrbitCamera, RenderSettings};
+use crate::render::{OrbitCamera, RenderError, RenderSettings};
 
 /// Arguments of `sylva render`.
 #[derive(Debug, Args)]
@@ -30,11 +30,11 @@ pub struct RenderArgs {
     /// Output PNG.
     #[arg(long)]
     pub out: PathBuf,
-    /// Image width (px).
-    #[arg(long, default_value_t = 1280, value_parser = clap::value_parser!(u32).range(16..=16384))]
+    /// Image width (px), 16–8192 (4× multisampled: about 40 bytes of GPU memory per pixel).
+    #[arg(long, default_value_t = 1280, value_parser = clap::value_parser!(u32).range(16..=8192))]
     pub width: u32,
-    /// Image height (px).
-    #[arg(long, default_value_t = 720, value_parser = clap::value_parser!(u32).range(16..=16384))]
+    /// Image height (px), 16–8192.
+    #[arg(long, default_value_t = 720, value_parser = clap::value_parser!(u32).range(16..=8192))]
     pub height: u32,
     /// Camera distance from the plant's centre (m; default: frames the whole plant).
     #[arg(long, allow_negative_numbers = true)]
@@ -110,6 +110,20 @@ pub struct RenderSummary {
     pub render_secs: f64,
 }
 
+/// A renderer error as one line (wgpu's validation reports span several), exit code 2 for sizes
+/// and sky settings the user chose, 1 otherwise.
+fn render_failure(e: RenderError) -> Failure {
+    let input = matches!(e, RenderError::Size { .. } | RenderError::Sky(_));
+    let text = e.to_string();
+    let line: Vec<&str> = text.lines().map(str::trim).filter(|l| !l.is_empty()).collect();
+    let message = line.join("; ");
+    if input {
+        Failure::input(message)
+    } else {
+        Failure::other(message)
+    }
+}
+
 fn check_range(flag: &str, value: f64, lo: f64, hi: f64) -> Result<(), Failure> {
     if !(value >= lo && value <= hi) {
         return Err(Failure::input(format!("{flag} = {value}: expected {lo} to {hi}")));
@@ -137,7 +151,7 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
     let seed = Seed(a.seed.unwrap_or(preset.seed));
     // The device first: a machine without one fails at once, before any growing.
     let t1 = Instant::now();
-    let offscreen = Offscreen::new().map_err(Failure::other)?;
+    let offscreen = Offscreen::new().map_err(render_failure)?;
     let gpu_setup_secs = t1.elapsed().as_secs_f64();
     let t0 = Instant::now();
     let plant = with_threads(None, || {
@@ -185,7 +199,7 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
     };
     let (image, frame) = offscreen
         .render(&draw, &camera, a.width, a.height, &settings)
-        .map_err(Failure::other)?;
+        .map_err(render_failure)?;
     let rgb = image::DynamicImage::ImageRgba8(image).to_rgb8();
     super::sketch::write_png(&rgb, &a.out).map_err(Failure::other)?;
     let summary = RenderSummary {

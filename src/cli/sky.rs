@@ -1,7 +1,7 @@
 //! `sylva sky`: the Preetham sky's colour in one view direction.
 
 use super::Failure;
-use crate::model::sky::{PreethamSky, sun_from_solar_time};
+use crate::model::sky::{PreethamSky, SkyError, sun_from_solar_time};
 use clap::Args;
 
 /// Arguments of `sylva sky`.
@@ -14,7 +14,12 @@ pub struct SkyArgs {
     #[arg(long, required_unless_present = "latitude_deg", conflicts_with = "latitude_deg")]
     pub sun_zenith_deg: Option<f64>,
     /// Sun azimuth (degrees clockwise from north).
-    #[arg(long, default_value_t = 0.0, conflicts_with = "latitude_deg")]
+    #[arg(
+        long,
+        default_value_t = 0.0,
+        conflicts_with = "latitude_deg",
+        allow_negative_numbers = true
+    )]
     pub sun_azimuth_deg: f64,
     /// Instead of the sun's angles: latitude (degrees, north positive) ...
     #[arg(long, requires_all = ["day_of_year", "solar_time_h"], allow_negative_numbers = true)]
@@ -29,7 +34,7 @@ pub struct SkyArgs {
     #[arg(long)]
     pub view_zenith_deg: f64,
     /// View azimuth (degrees clockwise from north).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub view_azimuth_deg: f64,
     /// Print one JSON object {x, y, Y, rgb} instead of text.
     #[arg(long)]
@@ -62,6 +67,12 @@ pub fn sun_angles(a: &SkyArgs) -> Result<(f64, f64), Failure> {
                     "--sun-zenith-deg must be within 0–180, got {zenith}"
                 )));
             }
+            if !a.sun_azimuth_deg.is_finite() {
+                return Err(Failure::input(format!(
+                    "--sun-azimuth-deg must be a finite angle, got {}",
+                    a.sun_azimuth_deg
+                )));
+            }
             Ok((zenith.to_radians(), a.sun_azimuth_deg.to_radians()))
         }
     }
@@ -79,8 +90,11 @@ pub fn run(a: &SkyArgs) -> Result<(), Failure> {
     if !a.view_azimuth_deg.is_finite() {
         return Err(Failure::input("--view-azimuth-deg must be a finite angle"));
     }
-    let sky = PreethamSky::new(a.turbidity, sun_zenith, sun_azimuth)
-        .map_err(|e| Failure::input(format!("--turbidity: {e}")))?;
+    let sky = PreethamSky::new(a.turbidity, sun_zenith, sun_azimuth).map_err(|e| match e {
+        SkyError::Turbidity(_) => Failure::input(format!("--turbidity = {}: {e}", a.turbidity)),
+        // The angles were checked above; this names the sky's own reason if one slips through.
+        SkyError::Angle { .. } => Failure::input(e),
+    })?;
     let s = sky.sample_angles(a.view_zenith_deg.to_radians(), a.view_azimuth_deg.to_radians());
     let rgb = s.to_linear_srgb();
     if a.json {

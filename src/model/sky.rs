@@ -254,11 +254,7 @@ impl PreethamSky {
     pub fn sample(&self, view_dir: DVec3) -> Xyy {
         let v = view_dir.normalize_or(DVec3::Y);
         // Below the horizon: the horizon's values, so the function stays finite and continuous.
-        let v = if v.y < MIN_COS_VIEW {
-            DVec3::new(v.x, 0.0, v.z).normalize_or(DVec3::X)
-        } else {
-            v
-        };
+        let v = if v.y < MIN_COS_VIEW { horizontal(v) } else { v };
         let cos_theta = v.y.max(MIN_COS_VIEW);
         let gamma = v.dot(self.model_sun_dir()).clamp(-1.0, 1.0).acos();
         let ratio = |i: usize| perez(&self.coefficients[i], cos_theta, gamma) / self.normalisers[i];
@@ -276,16 +272,19 @@ impl PreethamSky {
 
     /// The sun direction the model uses: the real one, lifted to the horizon when below it.
     fn model_sun_dir(&self) -> DVec3 {
-        let (_, azimuth) = angles_from_direction(self.sun_dir);
-        direction_from_angles(self.model_sun_zenith_rad, azimuth)
+        if self.sun_dir.y < 0.0 {
+            horizontal(self.sun_dir)
+        } else {
+            self.sun_dir
+        }
     }
 
     /// Sun illuminance at normal incidence (lux) as linear sRGB whose luminance is the lux value:
-    /// the extraterrestrial sun (taken as white) attenuated per channel. The disc sets over the
-    /// last degree above the horizon and is gone below it.
+    /// the extraterrestrial sun (taken as white) attenuated per channel. The disc fades out over
+    /// the last degree above the horizon, so no direct light ever comes from below it.
     pub fn sun_illuminance_rgb_lux(&self) -> [f64; 3] {
         let m = air_mass(self.model_sun_zenith_rad);
-        let setting = smoothstep(-1f64.to_radians(), 1f64.to_radians(), self.sun_elevation_rad());
+        let setting = smoothstep(0.0, 1f64.to_radians(), self.sun_elevation_rad());
         RGB_WAVELENGTHS_UM.map(|l| SOLAR_ILLUMINANCE_LUX * sun_transmittance(l, self.turbidity, m) * setting)
     }
 
@@ -310,6 +309,12 @@ impl PreethamSky {
         // kcd/m² · sr → lux.
         sum.map(|s| s * 1000.0)
     }
+}
+
+/// The horizontal unit vector along `v`'s azimuth; north (−Z) when `v` is vertical. The WGSL
+/// port has the same fallback.
+pub fn horizontal(v: DVec3) -> DVec3 {
+    DVec3::new(v.x, 0.0, v.z).normalize_or(DVec3::NEG_Z)
 }
 
 /// Hermite step from 0 at `edge0` to 1 at `edge1`.
@@ -346,6 +351,36 @@ mod tests {
             assert!(rel(z.x, x) < 1e-5, "T={t} {deg}°: x {}", z.x);
             assert!(rel(z.y, y) < 1e-5, "T={t} {deg}°: y {}", z.y);
         }
+    }
+
+    #[test]
+    fn azimuths_run_clockwise_from_north() {
+        let at = |az_deg: f64| direction_from_angles(FRAC_PI_2, az_deg.to_radians());
+        let close = |a: DVec3, b: DVec3| (a - b).length() < 1e-12;
+        assert!(close(at(0.0), DVec3::NEG_Z), "north is −Z");
+        assert!(close(at(90.0), DVec3::X), "east is +X");
+        assert!(close(at(180.0), DVec3::Z), "south is +Z");
+        assert!(close(at(270.0), DVec3::NEG_X), "west is −X");
+        assert!(close(direction_from_angles(0.0, 1.0), DVec3::Y));
+        for (z, a) in [(0.3, 0.0), (1.2, 2.0), (2.9, 5.5)] {
+            let (z2, a2) = angles_from_direction(direction_from_angles(z, a));
+            assert!((z - z2).abs() < 1e-12 && (a - a2).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn sun_attenuation_matches_check_values() {
+        // Kasten air mass and the corrected Rayleigh and aerosol terms (REFERENCE §5 errata),
+        // evaluated by hand from the formulas.
+        for (deg, m) in [(0.0, 0.999494), (60.0, 1.992764), (85.0, 10.32308), (90.0, 36.510325)] {
+            assert!(
+                rel(air_mass(f64::to_radians(deg)), m) < 2e-6,
+                "m({deg}°) = {}",
+                air_mass(f64::to_radians(deg))
+            );
+        }
+        assert!(rel(sun_transmittance(0.55, 3.0, 1.0), 0.740009) < 2e-6);
+        assert!(rel(sun_transmittance(0.464, 6.0, air_mass(60f64.to_radians())), 0.192750) < 2e-6);
     }
 
     #[test]

@@ -60,14 +60,12 @@ impl OrbitCamera {
         self.target_m + self.distance_m * dir
     }
 
-    /// View matrix (view from world), Y up.
+    /// View matrix (view from world). The up vector is the orbit's own (perpendicular to the view
+    /// at every elevation), so the image turns smoothly over the top instead of flipping.
     pub fn view_from_world(&self) -> Mat4 {
-        // Looking straight down the vertical, Y cannot be "up": use north instead.
-        let up = if self.elevation_rad.abs() > 1.55 {
-            Vec3::NEG_Z
-        } else {
-            Vec3::Y
-        };
+        let (sin_e, cos_e) = self.elevation_rad.sin_cos();
+        let (sin_a, cos_a) = self.azimuth_rad.sin_cos();
+        let up = Vec3::new(-sin_e * sin_a, cos_e, sin_e * cos_a);
         glam::camera::rh::view::look_at_mat4(self.eye_m(), self.target_m, up)
     }
 

@@ -68,6 +68,8 @@ pub struct PlantDrawData {
     pub leaves: Option<wgpu::Buffer>,
     /// Number of leaf cards.
     pub leaf_count: u32,
+    /// Each card's area (m²) in rank order, for the area-keeping factor of pruning.
+    pub leaf_areas_m2: Vec<f32>,
     /// Bounding box (m), lower corner.
     pub lo_m: Vec3,
     /// Bounding box (m), upper corner.
@@ -138,6 +140,10 @@ impl PlantDrawData {
             leaves: (!instances.is_empty())
                 .then(|| stream(device, "leaf instances", &instances, wgpu::BufferUsages::VERTEX)),
             leaf_count: instances.len() as u32,
+            leaf_areas_m2: instances
+                .iter()
+                .map(|l| 4.0 * Vec3::from(l.half_length_m).length() * Vec3::from(l.half_width_m).length())
+                .collect(),
             lo_m: lo,
             hi_m: hi,
             centre_m,

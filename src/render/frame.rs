@@ -29,7 +29,7 @@ pub struct FrameUniform {
     pub leaf_transmission: [f32; 4],
     /// rgb bark base colour factor; w shadow normal offset (texels).
     pub bark_colour: [f32; 4],
-    /// x kept leaf fraction λ; y transition half-width; z leaf count; w unused.
+    /// x kept leaf fraction λ; y transition half-width; z leaf count; w leaf area factor k.
     pub pruning: [f32; 4],
     /// x turbidity; y twilight factor; z sun disc on (1/0); w unused.
     pub sky: [f32; 4],
@@ -37,4 +37,3 @@ pub struct FrameUniform {
 
 /// Size of the block on the GPU (bytes).
 pub const FRAME_UNIFORM_BYTES: u64 = std::mem::size_of::<FrameUniform>() as u64;
-

@@ -49,7 +49,9 @@ pub enum RenderError {
         source: wgpu::RequestDeviceError,
     },
     /// A target size outside what the adapter supports.
-    #[error("image size {width}×{height} px is outside 1–{max} px per side")]
+    #[error(
+        "image size {width}×{height} px is more than this GPU can draw and read back (at most {max} px per side, and one buffer for the whole image)"
+    )]
     Size {
         /// Requested width.
         width: u32,
@@ -58,6 +60,9 @@ pub enum RenderError {
         /// Largest side the adapter supports.
         max: u32,
     },
+    /// The sky settings are outside the model's range.
+    #[error("{0}")]
+    Sky(#[from] crate::model::sky::SkyError),
     /// Reading the image back from the GPU failed.
     #[error("reading the image back from the GPU failed: {0}")]
     Readback(String),

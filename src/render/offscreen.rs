@@ -18,21 +18,28 @@ pub struct Offscreen {
     pub gpu: GpuContext,
     /// The renderer.
     pub renderer: PlantRenderer,
+    format: wgpu::TextureFormat,
 }
 
 impl Offscreen {
-    /// Opens a device (a software one is fine) and builds the pipelines.
+    /// Opens a device (a software one is fine) and builds the pipelines for sRGB images.
     pub fn new() -> Result<Self, RenderError> {
+        Self::with_format(OFFSCREEN_FORMAT)
+    }
+
+    /// The same for another 8-bit RGBA format: `Rgba8Unorm` exercises the shaders' own sRGB
+    /// encoding, which a window surface without an sRGB format needs.
+    pub fn with_format(format: wgpu::TextureFormat) -> Result<Self, RenderError> {
         let gpu = GpuContext::headless()?;
         let renderer = checked(&gpu, |gpu| {
             Ok(PlantRenderer::new(
                 &gpu.device,
                 &gpu.queue,
-                OFFSCREEN_FORMAT,
+                format,
                 DEFAULT_SHADOW_MAP_PX,
             ))
         })?;
-        Ok(Self { gpu, renderer })
+        Ok(Self { gpu, renderer, format })
     }
 
     /// Uploads a meshed plant grown from `preset`.
@@ -50,7 +57,7 @@ impl Offscreen {
         settings: &RenderSettings,
     ) -> Result<(RgbaImage, PreparedFrame), RenderError> {
         checked(&self.gpu, |gpu| {
-            let target = RenderTarget::new(&gpu.device, width, height, OFFSCREEN_FORMAT)?;
+            let target = RenderTarget::new(&gpu.device, width, height, self.format)?;
             let frame = self.prepare(draw, camera, width, height, settings)?;
             let mut encoder = gpu.device.create_command_encoder(&Default::default());
             self.renderer.encode(&mut encoder, draw, &frame, &target);
@@ -121,7 +128,7 @@ impl Offscreen {
                 height,
                 settings,
             )
-            .map_err(|e| RenderError::Gpu(e.to_string()))
+            .map_err(RenderError::from)
     }
 }
 

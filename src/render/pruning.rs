@@ -26,34 +26,53 @@ impl ViewLod {
         bark_level: 0,
     };
 
-    /// Leaves actually drawn out of `total`: those whose rank lies below λ + t.
+    /// Leaves actually drawn out of `total`: the ranks whose weight is above zero, those with
+    /// `(rank + ½) / total < λ + t`.
     pub fn leaves_drawn(&self, total: usize) -> usize {
         if self.kept_fraction >= 1.0 {
             return total;
         }
-        let t = TRANSITION.min(self.kept_fraction).min(1.0 - self.kept_fraction);
-        (((self.kept_fraction + t) as f64 * total as f64).ceil() as usize).min(total)
+        let t = window(self.kept_fraction, TRANSITION);
+        let reach = (self.kept_fraction + t) as f64 * total as f64 - 0.5;
+        (reach.ceil().max(0.0) as usize).min(total)
     }
 }
 
-/// Side scale of the leaf of `rank` out of `count` at kept fraction `lambda`: the CPU twin of
-/// `pruned_side_scale` in shaders/plant.wgsl (same window, same narrowing), used by tests and
-/// reports. Ranks below λ − t keep `√(1/λ)`, above λ + t vanish, and between they shrink
-/// linearly in area; t is narrowed to stay inside [0, 1] so the mean weight is exactly λ.
-pub fn side_scale(rank: usize, count: usize, lambda: f32, transition: f32) -> f32 {
+/// The shrink window's half-width at λ: `transition`, narrowed near 0 and 1 so the window stays
+/// inside the order.
+fn window(lambda: f32, transition: f32) -> f32 {
+    transition.min(lambda).min(1.0 - lambda).max(0.0)
+}
+
+/// Area weight (0–1) of the leaf of `rank` out of `count` at kept fraction `lambda`: the CPU twin
+/// of `prune_weight` in shaders/plant.wgsl. Ranks below λ − t weigh 1, above λ + t nothing, and
+/// between the weight falls linearly, so a leaf crossing the cut shrinks instead of popping.
+pub fn prune_weight(rank: usize, count: usize, lambda: f32, transition: f32) -> f32 {
     if lambda >= 1.0 {
         return 1.0;
     }
     let u = (rank as f32 + 0.5) / count.max(1) as f32;
-    let t = transition.min(lambda).min(1.0 - lambda);
-    let weight = if t > 0.0 {
+    let t = window(lambda, transition);
+    if t > 0.0 {
         ((lambda + t - u) / (2.0 * t)).clamp(0.0, 1.0)
     } else if u < lambda {
         1.0
     } else {
         0.0
-    };
-    (weight / lambda).sqrt()
+    }
+}
+
+/// Factor on every drawn leaf's weighted area that makes the drawn area equal the whole plant's:
+/// `Σ a / Σ w·a` over the leaves in rank order (`areas_m2`). This is the export's rule (the exact
+/// ratio for the prefix kept, not 1/λ, which drifts for small prefixes); 1 with nothing drawn.
+pub fn area_factor(areas_m2: &[f32], lambda: f32, transition: f32) -> f32 {
+    let n = areas_m2.len();
+    let (mut total, mut weighted) = (0.0f64, 0.0f64);
+    for (rank, &a) in areas_m2.iter().enumerate() {
+        total += a as f64;
+        weighted += (prune_weight(rank, n, lambda, transition) * a) as f64;
+    }
+    if weighted > 0.0 { (total / weighted) as f32 } else { 1.0 }
 }
 
 /// λ and bark level for a plant `extent_m` across whose levels are for `level_heights_px`
@@ -79,48 +98,64 @@ pub fn view_lod(extent_m: f32, level_heights_px: &[f32], lod: &LodOptions, view:
 mod tests {
     use super::*;
 
+    fn areas(n: usize) -> Vec<f32> {
+        // Sizes that vary with rank, as a shuffled order leaves them: any prefix's mean differs.
+        (0..n).map(|i| 0.5 + ((i * 7919) % 1000) as f32 / 1000.0).collect()
+    }
+
     #[test]
-    fn pruning_keeps_the_total_leaf_area() {
+    fn pruning_keeps_the_total_leaf_area_exactly() {
         let n = 10_000;
-        for lambda in [0.02, 0.05, 0.1, 0.15, 0.3, 0.5, 0.85, 0.95, 0.999, 1.0] {
-            let area: f64 = (0..n)
-                .map(|i| (side_scale(i, n, lambda, TRANSITION) as f64).powi(2))
+        let a = areas(n);
+        let total: f64 = a.iter().map(|&x| x as f64).sum();
+        for lambda in [0.0001, 0.02, 0.05, 0.1, 0.1263, 0.15, 0.3, 0.5, 0.85, 0.95, 0.999, 1.0] {
+            let k = area_factor(&a, lambda, TRANSITION);
+            let drawn: f64 = (0..n)
+                .map(|i| (k * prune_weight(i, n, lambda, TRANSITION) * a[i]) as f64)
                 .sum();
             assert!(
-                (area / n as f64 - 1.0).abs() < 2e-3,
+                (drawn / total - 1.0).abs() < 1e-5,
                 "λ {lambda}: area ratio {}",
-                area / n as f64
+                drawn / total
             );
-            // Everything the window can reach is drawn, nothing beyond it.
+            // With equal leaves the factor is 1/λ (the mean weight is exactly λ).
+            let k_equal = area_factor(&vec![1.0; n], lambda, TRANSITION);
+            assert!((k_equal * lambda - 1.0).abs() < 2e-3, "λ {lambda}: {k_equal}");
+            // Exactly the ranks with a weight are drawn.
             let lod = ViewLod {
                 kept_fraction: lambda,
                 ..ViewLod::FULL
             };
-            let drawn = lod.leaves_drawn(n);
+            let count = lod.leaves_drawn(n);
+            assert!(count >= 1, "λ {lambda}");
             assert!(
-                (drawn..n).all(|i| side_scale(i, n, lambda, TRANSITION) == 0.0),
+                (count..n).all(|i| prune_weight(i, n, lambda, TRANSITION) == 0.0),
                 "λ {lambda}"
             );
-            assert!(drawn == n || side_scale(drawn - 1, n, lambda, TRANSITION) >= 0.0);
+            assert!(
+                prune_weight(count - 1, n, lambda, TRANSITION) > 0.0,
+                "λ {lambda}: rank {} drawn at zero area",
+                count - 1
+            );
         }
+        assert_eq!(area_factor(&[], 0.3, TRANSITION), 1.0);
     }
 
     #[test]
     fn the_shrink_is_continuous_in_lambda() {
         // A leaf near the cut changes area smoothly as λ moves (linearly across the window):
-        // no pop. Area steps stay within the window's slope, dλ / (2 t λ).
+        // no pop. Weight steps stay within the window's slope, dλ / (2t).
         let n = 1000;
         let rank = 300;
-        let area = |lambda: f32| side_scale(rank, n, lambda, TRANSITION).powi(2);
-        let mut last = area(0.2);
+        let mut last = prune_weight(rank, n, 0.2, TRANSITION);
         for step in 1..=400 {
             let lambda = 0.2 + step as f32 * 0.0005;
-            let a = area(lambda);
+            let w = prune_weight(rank, n, lambda, TRANSITION);
             assert!(
-                (a - last).abs() < 0.0005 / (2.0 * TRANSITION * 0.2) * 1.01,
-                "λ {lambda}: {last} → {a}"
+                (w - last).abs() <= 0.0005 / (2.0 * TRANSITION) * 1.01,
+                "λ {lambda}: {last} → {w}"
             );
-            last = a;
+            last = w;
         }
     }
 }

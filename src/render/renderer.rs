@@ -4,7 +4,7 @@ use super::camera::OrbitCamera;
 use super::draw_data::{LeafInstance, PlantDrawData};
 use super::frame::{FRAME_UNIFORM_BYTES, FrameUniform};
 use super::lighting::Lighting;
-use super::pruning::{TRANSITION, ViewLod, view_lod};
+use super::pruning::{TRANSITION, ViewLod, area_factor, view_lod};
 use super::shaders;
 use super::shadow::{LightFit, SHADOW_FORMAT, fit_light};
 use super::target::{DEPTH_FORMAT, MSAA_SAMPLES, RenderTarget};
@@ -59,6 +59,8 @@ pub struct PreparedFrame {
     pub lod: ViewLod,
     /// Leaf cards drawn (kept plus those shrinking in the transition window).
     pub leaves_drawn: u32,
+    /// Factor on the drawn leaves' weighted area that keeps the plant's total leaf area.
+    pub leaf_area_factor: f32,
     /// The shadow map's fit.
     pub light: LightFit,
 }
@@ -551,6 +553,7 @@ impl PlantRenderer {
             ),
         };
         let leaves_drawn = lod.leaves_drawn(draw.leaf_count as usize) as u32;
+        let leaf_area_factor = area_factor(&draw.leaf_areas_m2, lod.kept_fraction, TRANSITION);
         let light = fit_light(lighting.sun_dir, draw.centre_m, draw.radius_m, self.shadow_map_px);
         let ground_half_m = GROUND_RADII * draw.radius_m;
         let clip_from_world = scene_clip_from_world(camera, draw, target_aspect);
@@ -573,7 +576,12 @@ impl PlantRenderer {
             leaf_colour: v4(leaves.colour, leaves.alpha_cutoff),
             leaf_transmission: v4(leaves.transmission_colour, transmission),
             bark_colour: [1.0, 1.0, 1.0, SHADOW_NORMAL_OFFSET_TEXELS],
-            pruning: [lod.kept_fraction, TRANSITION, draw.leaf_count.max(1) as f32, 0.0],
+            pruning: [
+                lod.kept_fraction,
+                TRANSITION,
+                draw.leaf_count.max(1) as f32,
+                leaf_area_factor,
+            ],
             sky: [
                 settings.turbidity as f32,
                 twilight_factor(settings.sun_elevation_rad) as f32,
@@ -586,11 +594,15 @@ impl PlantRenderer {
             lighting,
             lod,
             leaves_drawn,
+            leaf_area_factor,
             light,
         })
     }
 
-    /// Records the shadow pass and the main pass (sky, ground, bark, leaves) into `target`.
+    /// Records the shadow pass and the main pass (ground, bark, leaves, then the sky behind them)
+    /// into `target`, for the frame `prepare` last uploaded: there is one frame uniform, so submit
+    /// this frame's commands before preparing the next view. `target` must have the renderer's
+    /// colour format.
     pub fn encode(
         &self,
         encoder: &mut wgpu::CommandEncoder,
@@ -598,7 +610,12 @@ impl PlantRenderer {
         frame: &PreparedFrame,
         target: &RenderTarget,
     ) {
+        assert_eq!(
+            target.format, self.format,
+            "render target format differs from the renderer's"
+        );
         let bark = draw.bark.get(frame.lod.bark_level).and_then(Option::as_ref);
+        let leaves_drawn = frame.leaves_drawn.min(draw.leaf_count);
         {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("sun shadow"),
@@ -626,7 +643,7 @@ impl PlantRenderer {
             if let Some(leaves) = &draw.leaves {
                 pass.set_pipeline(&self.leaf_shadow);
                 pass.set_vertex_buffer(0, leaves.slice(..));
-                pass.draw(0..6, 0..frame.leaves_drawn);
+                pass.draw(0..6, 0..leaves_drawn);
             }
         }
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -668,7 +685,7 @@ impl PlantRenderer {
         if let Some(leaves) = &draw.leaves {
             pass.set_pipeline(&self.leaves);
             pass.set_vertex_buffer(0, leaves.slice(..));
-            pass.draw(0..6, 0..frame.leaves_drawn);
+            pass.draw(0..6, 0..leaves_drawn);
         }
         // Last, at the far plane with a less-or-equal test: only pixels nothing else covered
         // pay for the sky model.

@@ -15,27 +15,31 @@ pub struct LightFit {
     pub texel_m: f32,
 }
 
+/// Radii are rounded up to steps of 2^(1/4) (about 19 %): the texel size then stays the same while
+/// a plant grows a little, and a fixed texel grid is what keeps shadow edges from crawling.
+const RADIUS_STEPS_PER_OCTAVE: f32 = 4.0;
+
 /// Fits an orthographic sun view around the sphere (`centre_m`, `radius_m`) for a square map
-/// of `size_px` texels; `sun_dir` points toward the sun.
+/// of `size_px` texels; `sun_dir` points toward the sun. The view is anchored at the world origin
+/// and the map's window is moved in whole texels, so a caster that stays put lands on the same
+/// texels however the plant's bounds change within a radius step.
 pub fn fit_light(sun_dir: Vec3, centre_m: Vec3, radius_m: f32, size_px: u32) -> LightFit {
     let dir = sun_dir.try_normalize().unwrap_or(Vec3::Y);
-    let radius = radius_m.max(1e-3);
+    let radius = 2f32.powf((radius_m.max(1e-3).log2() * RADIUS_STEPS_PER_OCTAVE).ceil() / RADIUS_STEPS_PER_OCTAVE);
     let up = if dir.y.abs() > 0.99 { Vec3::NEG_Z } else { Vec3::Y };
-    // Eye on the sun's side, outside the sphere; the map spans the sphere's diameter in x, y.
-    let eye = centre_m + dir * (2.0 * radius);
-    let view = glam::camera::rh::view::look_at_mat4(eye, centre_m, up);
+    let view = glam::camera::rh::view::look_to_mat4(Vec3::ZERO, -dir, up);
     let texel_m = 2.0 * radius / size_px.max(1) as f32;
-    // Snap the centre to whole texels so a plant that moves a little does not shimmer.
     let c = view * centre_m.extend(1.0);
     let snap = |v: f32| (v / texel_m).round() * texel_m;
     let (cx, cy) = (snap(c.x), snap(c.y));
+    // View space looks down −z: the sphere spans distances −c.z ± radius from the anchor.
     let proj = glam::camera::rh::proj::directx::orthographic(
         cx - radius,
         cx + radius,
         cy - radius,
         cy + radius,
-        radius,
-        3.0 * radius,
+        -c.z - radius,
+        -c.z + radius,
     );
     LightFit {
         clip_from_world: proj * view,
@@ -53,6 +57,31 @@ pub fn shadow_coords(fit: &LightFit, world_m: Vec3) -> Vec3 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_sub_texel_move_of_the_bounds_keeps_casters_on_their_texels() {
+        let sun = Vec3::new(0.4, 0.8, -0.3);
+        let size = 2048;
+        let point = Vec3::new(1.3, 4.7, -0.9);
+        let base = fit_light(sun, Vec3::new(0.2, 5.0, 0.1), 6.0, size);
+        let texel = |fit: &LightFit| {
+            let p = shadow_coords(fit, point);
+            glam::Vec2::new(p.x, p.y) * size as f32
+        };
+        for (dc, dr) in [
+            (Vec3::new(0.001, 0.0, 0.0), 0.0),
+            (Vec3::new(0.0, 0.004, 0.002), 0.01),
+            (Vec3::splat(-0.003), -0.02),
+        ] {
+            let moved = fit_light(sun, Vec3::new(0.2, 5.0, 0.1) + dc, 6.0 + dr, size);
+            assert_eq!(moved.texel_m, base.texel_m);
+            let shift = texel(&moved) - texel(&base);
+            assert!(
+                (shift - shift.round()).abs().max_element() < 1e-2,
+                "{dc} {dr}: shifted {shift} texels"
+            );
+        }
+    }
 
     #[test]
     fn the_sphere_fits_inside_the_map() {

@@ -36,7 +36,10 @@ impl RenderTarget {
         format: wgpu::TextureFormat,
     ) -> Result<Self, RenderError> {
         let max = device.limits().max_texture_dimension_2d;
-        if width == 0 || height == 0 || width > max || height > max {
+        let readback_bytes =
+            (4 * width as u64).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT as u64) * height as u64;
+        if width == 0 || height == 0 || width > max || height > max || readback_bytes > device.limits().max_buffer_size
+        {
             return Err(RenderError::Size { width, height, max });
         }
         let size = wgpu::Extent3d {

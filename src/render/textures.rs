@@ -48,8 +48,30 @@ impl MaterialTextures {
     }
 }
 
-/// Halves an image with a 2×2 box filter, weighting colour by alpha.
-fn half(img: &RgbaImage) -> RgbaImage {
+/// Halves an image with a 2×2 box filter, weighting colour by alpha (so cut-away texels lend the
+/// edge no colour) and, for sRGB images, averaging in linear light.
+fn half(img: &RgbaImage, srgb: bool) -> RgbaImage {
+    let decode = |c: u8| {
+        let c = c as f32 / 255.0;
+        if !srgb {
+            c
+        } else if c <= 0.04045 {
+            c / 12.92
+        } else {
+            ((c + 0.055) / 1.055).powf(2.4)
+        }
+    };
+    let encode = |c: f32| {
+        let c = c.clamp(0.0, 1.0);
+        let e = if !srgb {
+            c
+        } else if c <= 0.0031308 {
+            12.92 * c
+        } else {
+            1.055 * c.powf(1.0 / 2.4) - 0.055
+        };
+        (e * 255.0).round() as u8
+    };
     let (w, h) = ((img.width() / 2).max(1), (img.height() / 2).max(1));
     RgbaImage::from_fn(w, h, |x, y| {
         let mut sum = [0.0f32; 4];
@@ -57,19 +79,12 @@ fn half(img: &RgbaImage) -> RgbaImage {
             let p = img.get_pixel((2 * x + dx).min(img.width() - 1), (2 * y + dy).min(img.height() - 1));
             let a = p[3] as f32 / 255.0;
             for c in 0..3 {
-                sum[c] += p[c] as f32 * a;
+                sum[c] += decode(p[c]) * a;
             }
             sum[3] += a;
         }
-        let a = sum[3] / 4.0;
-        let colour = |c: usize| {
-            if sum[3] > 0.0 {
-                (sum[c] / sum[3]).round() as u8
-            } else {
-                0
-            }
-        };
-        image::Rgba([colour(0), colour(1), colour(2), (a * 255.0).round() as u8])
+        let colour = |c: usize| if sum[3] > 0.0 { encode(sum[c] / sum[3]) } else { 0 };
+        image::Rgba([colour(0), colour(1), colour(2), (sum[3] / 4.0 * 255.0).round() as u8])
     })
 }
 
@@ -116,7 +131,7 @@ fn upload(
                 depth_or_array_layers: 1,
             },
         );
-        level_img = half(&level_img);
+        level_img = half(&level_img, format.is_srgb());
     }
     texture.create_view(&wgpu::TextureViewDescriptor::default())
 }
