@@ -10,7 +10,7 @@ use sylva::model::mesh::plant::{PlantMesh, build_plant_mesh};
 use sylva::model::preset::Preset;
 use sylva::model::seed::Seed;
 use sylva::render::offscreen::{OFFSCREEN_FORMAT, Offscreen};
-use sylva::render::{OrbitCamera, RenderSettings, RenderTarget};
+use sylva::render::{OrbitCamera, PlantDrawData, RenderSettings, RenderTarget};
 
 const WIDTH: u32 = 1280;
 const HEIGHT: u32 = 720;
@@ -29,6 +29,24 @@ fn largest_preset() -> (Preset, PlantMesh) {
         })
         .max_by_key(|(_, plant)| plant.triangles_per_lod()[0])
         .unwrap()
+}
+
+/// One frame: uniforms, shadow pass, main pass, waited for.
+fn one_frame(
+    gpu: &Offscreen,
+    draw: &PlantDrawData,
+    camera: &OrbitCamera,
+    target: &RenderTarget,
+    settings: &RenderSettings,
+) {
+    let frame = gpu
+        .renderer
+        .prepare(&gpu.gpu.queue, draw, camera, target.aspect(), target.height, settings)
+        .unwrap();
+    let mut encoder = gpu.gpu.device.create_command_encoder(&Default::default());
+    gpu.renderer.encode(&mut encoder, draw, &frame, target);
+    gpu.gpu.queue.submit([encoder.finish()]);
+    gpu.gpu.wait_idle().unwrap();
 }
 
 fn frames(c: &mut Criterion) {
@@ -75,18 +93,7 @@ fn frames(c: &mut Criterion) {
             "{name}: λ {:.3}, {} of {} leaves, bark level {}",
             frame.lod.kept_fraction, frame.leaves_drawn, draw.leaf_count, frame.lod.bark_level
         );
-        group.bench_function(name, |b| {
-            b.iter(|| {
-                let frame = gpu
-                    .renderer
-                    .prepare(&gpu.gpu.queue, &draw, &camera, target.aspect(), HEIGHT, &settings)
-                    .unwrap();
-                let mut encoder = gpu.gpu.device.create_command_encoder(&Default::default());
-                gpu.renderer.encode(&mut encoder, &draw, &frame, &target);
-                gpu.gpu.queue.submit([encoder.finish()]);
-                gpu.gpu.wait_idle().unwrap();
-            })
-        });
+        group.bench_function(name, |b| b.iter(|| one_frame(&gpu, &draw, &camera, &target, &settings)));
     }
     // The floor under every frame: sky and ground alone (an empty plant, the same view).
     let empty = PlantMesh {
@@ -104,16 +111,7 @@ fn frames(c: &mut Criterion) {
     ) = (draw.lo_m, draw.hi_m, draw.centre_m, draw.radius_m);
     let settings = RenderSettings::default();
     group.bench_function("sky_and_ground_only", |b| {
-        b.iter(|| {
-            let frame = gpu
-                .renderer
-                .prepare(&gpu.gpu.queue, &empty_draw, &framed, target.aspect(), HEIGHT, &settings)
-                .unwrap();
-            let mut encoder = gpu.gpu.device.create_command_encoder(&Default::default());
-            gpu.renderer.encode(&mut encoder, &empty_draw, &frame, &target);
-            gpu.gpu.queue.submit([encoder.finish()]);
-            gpu.gpu.wait_idle().unwrap();
-        })
+        b.iter(|| one_frame(&gpu, &empty_draw, &framed, &target, &settings))
     });
     group.finish();
 }
