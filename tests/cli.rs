@@ -610,6 +610,36 @@ fn render_writes_a_png_of_the_requested_size() {
     assert!(v["kept_fraction"].as_f64().unwrap() > 0.0);
     let img = image::open(&out).unwrap();
     assert_eq!((img.width(), img.height()), (160, 90));
+    // The sun from place, day and time: 50°N at 9 h solar time on the June solstice stands
+    // about 46° high in the east-south-east.
+    let o = sylva(&[
+        "render",
+        "--preset",
+        "presets/birch.ron",
+        "--out",
+        out.to_str().unwrap(),
+        "--width",
+        "32",
+        "--height",
+        "18",
+        "--latitude-deg",
+        "50",
+        "--day-of-year",
+        "172",
+        "--solar-time-h",
+        "9",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let sun: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let (elevation, azimuth) = (
+        sun["sun_elevation_deg"].as_f64().unwrap(),
+        sun["sun_azimuth_deg"].as_f64().unwrap(),
+    );
+    assert!(
+        (elevation - 46.2).abs() < 0.5 && (azimuth - 110.4).abs() < 0.5,
+        "{elevation} {azimuth}"
+    );
     // Not one flat colour: sky, ground and a tree.
     let rgb = img.to_rgb8();
     let first = rgb.get_pixel(0, 0);
@@ -628,6 +658,23 @@ fn render_rejects_bad_input_and_says_what_to_install_without_a_gpu() {
         (vec!["--camera-elevation-deg", "90"], "--camera-elevation-deg"),
         (vec!["--lod-distance", "-1"], "--lod-distance"),
         (vec!["--camera-elevation-deg", "-80"], "below the ground"),
+        (
+            vec!["--latitude-deg", "91", "--day-of-year", "172", "--solar-time-h", "9"],
+            "--latitude-deg",
+        ),
+        (
+            vec![
+                "--latitude-deg",
+                "50",
+                "--day-of-year",
+                "172",
+                "--solar-time-h",
+                "9",
+                "--sun-elevation-deg",
+                "3",
+            ],
+            "--sun-elevation-deg",
+        ),
     ] {
         let mut all = vec!["render", "--preset", "presets/birch.ron", "--out", png];
         all.extend(args);

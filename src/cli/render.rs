@@ -49,11 +49,24 @@ pub struct RenderArgs {
     #[arg(long, default_value_t = 40.0)]
     pub fov_deg: f32,
     /// Sun elevation above the horizon (degrees; negative = below it, twilight).
-    #[arg(long, default_value_t = 40.0, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        default_value_t = 40.0,
+        allow_negative_numbers = true,
+        conflicts_with = "latitude_deg"
+    )]
     pub sun_elevation_deg: f64,
     /// Sun azimuth, clockwise from north (degrees).
-    #[arg(long, default_value_t = 135.0, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        default_value_t = 135.0,
+        allow_negative_numbers = true,
+        conflicts_with = "latitude_deg"
+    )]
     pub sun_azimuth_deg: f64,
+    /// Instead of the sun's angles: place, day and time.
+    #[command(flatten)]
+    pub solar_time: super::sky::SolarTimeArgs,
     /// Atmospheric turbidity, 2–10 (2 = very clear, 10 = hazy).
     #[arg(long, default_value_t = 3.0)]
     pub turbidity: f64,
@@ -102,6 +115,10 @@ pub struct RenderSummary {
     pub leaves: u32,
     /// Bark level drawn (0 = finest).
     pub bark_level: usize,
+    /// Sun elevation (degrees), as given or from place, day and time.
+    pub sun_elevation_deg: f64,
+    /// Sun azimuth (degrees clockwise from north).
+    pub sun_azimuth_deg: f64,
     /// Metered exposure value (ISO 100), compensation included.
     pub ev100: f32,
     /// Grow and mesh time (s).
@@ -137,6 +154,10 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
     check_range("--turbidity", a.turbidity, 2.0, 10.0)?;
     check_range("--sun-elevation-deg", a.sun_elevation_deg, -90.0, 90.0)?;
     check_range("--sun-azimuth-deg", a.sun_azimuth_deg, -360.0, 360.0)?;
+    let (sun_elevation_rad, sun_azimuth_rad) = match a.solar_time.sun_angles()? {
+        Some((zenith, azimuth)) => (std::f64::consts::FRAC_PI_2 - zenith, azimuth),
+        None => (a.sun_elevation_deg.to_radians(), a.sun_azimuth_deg.to_radians()),
+    };
     check_range("--camera-azimuth-deg", a.camera_azimuth_deg as f64, -360.0, 360.0)?;
     check_range("--camera-elevation-deg", a.camera_elevation_deg as f64, -89.0, 89.0)?;
     check_range("--fov-deg", a.fov_deg as f64, 1.0, 170.0)?;
@@ -186,8 +207,8 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
     }
     let settings = RenderSettings {
         turbidity: a.turbidity,
-        sun_elevation_rad: a.sun_elevation_deg.to_radians(),
-        sun_azimuth_rad: a.sun_azimuth_deg.to_radians(),
+        sun_elevation_rad,
+        sun_azimuth_rad,
         ev_compensation: a.exposure_ev,
         lod_distance_m: if a.full_detail {
             None
@@ -219,6 +240,8 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
         leaves_drawn: frame.leaves_drawn,
         leaves: draw.leaf_count,
         bark_level: frame.lod.bark_level,
+        sun_elevation_deg: sun_elevation_rad.to_degrees(),
+        sun_azimuth_deg: sun_azimuth_rad.to_degrees(),
         ev100: frame.lighting.ev100,
         model_secs,
         render_secs: gpu_setup_secs + t1.elapsed().as_secs_f64(),

@@ -21,15 +21,9 @@ pub struct SkyArgs {
         allow_negative_numbers = true
     )]
     pub sun_azimuth_deg: f64,
-    /// Instead of the sun's angles: latitude (degrees, north positive) ...
-    #[arg(long, requires_all = ["day_of_year", "solar_time_h"], allow_negative_numbers = true)]
-    pub latitude_deg: Option<f64>,
-    /// ... day of the year (1–366) ...
-    #[arg(long, requires = "latitude_deg")]
-    pub day_of_year: Option<f64>,
-    /// ... and local solar time (hours, 12 = solar noon).
-    #[arg(long, requires = "latitude_deg")]
-    pub solar_time_h: Option<f64>,
+    /// Instead of the sun's angles: place, day and time.
+    #[command(flatten)]
+    pub solar_time: SolarTimeArgs,
     /// View zenith angle (degrees; 0 = straight up).
     #[arg(long)]
     pub view_zenith_deg: f64,
@@ -41,26 +35,49 @@ pub struct SkyArgs {
     pub json: bool,
 }
 
+/// The sun from where and when: `--latitude-deg`, `--day-of-year`, `--solar-time-h` (all three
+/// or none), for `sylva sky` and `sylva render`.
+#[derive(Debug, Args)]
+pub struct SolarTimeArgs {
+    /// Instead of the sun's angles: latitude (degrees, north positive) ...
+    #[arg(long, requires_all = ["day_of_year", "solar_time_h"], allow_negative_numbers = true)]
+    pub latitude_deg: Option<f64>,
+    /// ... day of the year (1–366) ...
+    #[arg(long, requires = "latitude_deg")]
+    pub day_of_year: Option<f64>,
+    /// ... and local solar time (hours, 12 = solar noon).
+    #[arg(long, requires = "latitude_deg")]
+    pub solar_time_h: Option<f64>,
+}
+
+impl SolarTimeArgs {
+    /// The sun's zenith angle and azimuth (rad), when the three flags were given; checked.
+    pub fn sun_angles(&self) -> Result<Option<(f64, f64)>, Failure> {
+        let (Some(lat), Some(day), Some(hours)) = (self.latitude_deg, self.day_of_year, self.solar_time_h) else {
+            return Ok(None);
+        };
+        if !(-90.0..=90.0).contains(&lat) {
+            return Err(Failure::input(format!(
+                "--latitude-deg must be within −90–90, got {lat}"
+            )));
+        }
+        if !(1.0..=366.0).contains(&day) {
+            return Err(Failure::input(format!("--day-of-year must be within 1–366, got {day}")));
+        }
+        if !(0.0..=24.0).contains(&hours) {
+            return Err(Failure::input(format!(
+                "--solar-time-h must be within 0–24, got {hours}"
+            )));
+        }
+        Ok(Some(sun_from_solar_time(lat.to_radians(), day, hours)))
+    }
+}
+
 /// The sun's zenith angle and azimuth (rad) from either form of the arguments.
 pub fn sun_angles(a: &SkyArgs) -> Result<(f64, f64), Failure> {
-    match (a.latitude_deg, a.day_of_year, a.solar_time_h) {
-        (Some(lat), Some(day), Some(hours)) => {
-            if !(-90.0..=90.0).contains(&lat) {
-                return Err(Failure::input(format!(
-                    "--latitude-deg must be within −90–90, got {lat}"
-                )));
-            }
-            if !(1.0..=366.0).contains(&day) {
-                return Err(Failure::input(format!("--day-of-year must be within 1–366, got {day}")));
-            }
-            if !(0.0..=24.0).contains(&hours) {
-                return Err(Failure::input(format!(
-                    "--solar-time-h must be within 0–24, got {hours}"
-                )));
-            }
-            Ok(sun_from_solar_time(lat.to_radians(), day, hours))
-        }
-        _ => {
+    match a.solar_time.sun_angles()? {
+        Some(angles) => Ok(angles),
+        None => {
             let zenith = a.sun_zenith_deg.unwrap_or(0.0);
             if !(0.0..=180.0).contains(&zenith) {
                 return Err(Failure::input(format!(
