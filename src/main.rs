@@ -22,8 +22,36 @@ fn main() {
             std::process::exit(2);
         }
     };
+    #[cfg(all(unix, feature = "render"))]
+    if matches!(cli.command, sylva::cli::Command::Render(_)) {
+        private_runtime_dir();
+    }
     if let Err(f) = sylva::cli::run(cli) {
         eprintln!("sylva: {}", f.message);
         std::process::exit(f.code);
+    }
+}
+
+/// Mesa's Vulkan drivers load libwayland-client, which prints "error: XDG_RUNTIME_DIR is invalid or
+/// not set in the environment" at every device start where the variable is unset (headless
+/// servers, CI, cron). Point it at a private folder of our own so a successful render prints
+/// nothing on stderr; a variable that is set is left alone.
+#[cfg(all(unix, feature = "render"))]
+fn private_runtime_dir() {
+    use std::os::unix::fs::{DirBuilderExt, MetadataExt, PermissionsExt};
+    if std::env::var_os("XDG_RUNTIME_DIR").is_some() {
+        return;
+    }
+    let Ok(me) = std::fs::metadata("/proc/self").map(|m| m.uid()) else {
+        return;
+    };
+    let dir = std::env::temp_dir().join(format!("sylva-runtime-{me}"));
+    let _ = std::fs::DirBuilder::new().mode(0o700).create(&dir);
+    // Only a folder that is ours and private (someone else's would be a trap).
+    let ok = std::fs::symlink_metadata(&dir)
+        .is_ok_and(|m| m.is_dir() && m.uid() == me && m.permissions().mode() & 0o077 == 0);
+    if ok {
+        // SAFETY: called from main before any other thread exists (no reader can race the write).
+        unsafe { std::env::set_var("XDG_RUNTIME_DIR", &dir) };
     }
 }

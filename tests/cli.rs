@@ -658,6 +658,12 @@ fn render_rejects_bad_input_and_says_what_to_install_without_a_gpu() {
         (vec!["--camera-elevation-deg", "90"], "--camera-elevation-deg"),
         (vec!["--lod-distance", "-1"], "--lod-distance"),
         (vec!["--camera-elevation-deg", "-80"], "below the ground"),
+        (vec!["--width", "-5"], "--width"),
+        (
+            vec!["--latitude-deg", "50", "--day-of-year", "10", "--solar-time-h", "-1"],
+            "--solar-time-h",
+        ),
+        (vec!["--ev100", "40"], "--ev100"),
         (
             vec!["--latitude-deg", "91", "--day-of-year", "172", "--solar-time-h", "9"],
             "--latitude-deg",
@@ -691,6 +697,18 @@ fn render_rejects_bad_input_and_says_what_to_install_without_a_gpu() {
         dir.join("x.jpg").to_str().unwrap(),
     ]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    // A folder where the PNG should go is refused before any work.
+    let folder = dir.join("in-the-way.png");
+    std::fs::create_dir_all(&folder).unwrap();
+    let o = sylva(&[
+        "render",
+        "--preset",
+        "presets/birch.ron",
+        "--out",
+        folder.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("folder"), "{}", stderr(&o));
     // No Vulkan driver at all: a message that says what to install, and no file.
     let o = Command::new(env!("CARGO_BIN_EXE_sylva"))
         .args(["render", "--preset", "presets/birch.ron", "--out", png])

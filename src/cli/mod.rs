@@ -80,3 +80,19 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Render(a) => render::run(&a),
     }
 }
+
+/// `Ok` when `value` lies in `lo..=hi`, else a bad-input failure naming the flag and the range.
+pub fn check_range(flag: &str, value: f64, lo: f64, hi: f64) -> Result<(), Failure> {
+    if !(value >= lo && value <= hi) {
+        return Err(Failure::input(format!("{flag} = {value}: expected {lo} to {hi}")));
+    }
+    Ok(())
+}
+
+/// `Ok` for a finite angle (any turn), else a bad-input failure naming the flag.
+pub fn check_finite(flag: &str, value: f64) -> Result<(), Failure> {
+    if !value.is_finite() {
+        return Err(Failure::input(format!("{flag} = {value}: expected a finite angle")));
+    }
+    Ok(())
+}

@@ -7,13 +7,13 @@ use std::time::Instant;
 use clap::Args;
 use serde::Serialize;
 
-use super::Failure;
 use super::grow::{load_with_overrides, with_threads};
+use super::{Failure, check_finite, check_range};
 use crate::model::growth::grow;
 use crate::model::mesh::plant::build_plant_mesh;
 use crate::model::seed::Seed;
 use crate::render::offscreen::Offscreen;
-use crate::render::{OrbitCamera, RenderError, RenderSettings};
+use crate::render::{Exposure, OrbitCamera, RenderError, RenderSettings};
 
 /// Arguments of `sylva render`.
 #[derive(Debug, Args)]
@@ -22,7 +22,7 @@ pub struct RenderArgs {
     #[arg(long)]
     pub preset: PathBuf,
     /// Seed (default: the preset's).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub seed: Option<u64>,
     /// Override a preset field, e.g. `--set leaves.transmission=0.5` (repeatable).
     #[arg(long = "set", value_name = "PATH=VALUE")]
@@ -31,24 +31,27 @@ pub struct RenderArgs {
     #[arg(long)]
     pub out: PathBuf,
     /// Image width (px), 16–8192 (4× multisampled: about 40 bytes of GPU memory per pixel).
-    #[arg(long, default_value_t = 1280, value_parser = clap::value_parser!(u32).range(16..=8192))]
+    #[arg(long, default_value_t = 1280, allow_negative_numbers = true,
+          value_parser = clap::value_parser!(u32).range(16..=8192))]
     pub width: u32,
     /// Image height (px), 16–8192.
-    #[arg(long, default_value_t = 720, value_parser = clap::value_parser!(u32).range(16..=8192))]
+    #[arg(long, default_value_t = 720, allow_negative_numbers = true,
+          value_parser = clap::value_parser!(u32).range(16..=8192))]
     pub height: u32,
     /// Camera distance from the plant's centre (m; default: frames the whole plant).
     #[arg(long, allow_negative_numbers = true)]
     pub camera_distance: Option<f32>,
-    /// Camera direction from the plant, clockwise from north (degrees).
+    /// Camera direction from the plant, clockwise from north (degrees; 200 = from the
+    /// south-south-west).
     #[arg(long, default_value_t = 200.0, allow_negative_numbers = true)]
     pub camera_azimuth_deg: f32,
     /// Camera height above the plant centre's horizon (degrees, −89–89).
     #[arg(long, default_value_t = 8.0, allow_negative_numbers = true)]
     pub camera_elevation_deg: f32,
-    /// Vertical field of view (degrees).
-    #[arg(long, default_value_t = 40.0)]
+    /// Vertical field of view (degrees, 1–170).
+    #[arg(long, default_value_t = 40.0, allow_negative_numbers = true)]
     pub fov_deg: f32,
-    /// Sun elevation above the horizon (degrees; negative = below it, twilight).
+    /// Sun elevation above the horizon (degrees, −90–90; negative = below it, twilight).
     #[arg(
         long,
         default_value_t = 40.0,
@@ -56,7 +59,7 @@ pub struct RenderArgs {
         conflicts_with = "latitude_deg"
     )]
     pub sun_elevation_deg: f64,
-    /// Sun azimuth, clockwise from north (degrees).
+    /// Sun azimuth, clockwise from north (degrees; 135 = south-east).
     #[arg(
         long,
         default_value_t = 135.0,
@@ -68,11 +71,15 @@ pub struct RenderArgs {
     #[command(flatten)]
     pub solar_time: super::sky::SolarTimeArgs,
     /// Atmospheric turbidity, 2–10 (2 = very clear, 10 = hazy).
-    #[arg(long, default_value_t = 3.0)]
+    #[arg(long, default_value_t = 3.0, allow_negative_numbers = true)]
     pub turbidity: f64,
     /// Exposure compensation in stops on top of the metered exposure (positive = brighter).
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, conflicts_with = "ev100")]
     pub exposure_ev: f32,
+    /// A fixed exposure value at ISO 100 instead of metering (15 ≈ sunshine, 12 ≈ sunset,
+    /// 5 ≈ dusk; higher is darker): the same for every sky, for time-of-day sequences.
+    #[arg(long, allow_negative_numbers = true)]
+    pub ev100: Option<f32>,
     /// Distance (m) the level of detail is chosen for (default: the camera distance).
     #[arg(long, conflicts_with = "full_detail", allow_negative_numbers = true)]
     pub lod_distance: Option<f32>,
@@ -87,11 +94,13 @@ pub struct RenderArgs {
     pub json: bool,
 }
 
-/// What `sylva render` reports.
+/// What `sylva render` reports: enough to render the same picture again.
 #[derive(Debug, Serialize)]
 pub struct RenderSummary {
     /// PNG written.
     pub out: String,
+    /// Preset file as given.
+    pub preset: String,
     /// Preset name.
     pub name: String,
     /// Seed used.
@@ -104,6 +113,22 @@ pub struct RenderSummary {
     pub adapter: String,
     /// Camera distance (m).
     pub camera_distance_m: f32,
+    /// Camera azimuth (degrees clockwise from north, 0–360).
+    pub camera_azimuth_deg: f32,
+    /// Camera elevation (degrees).
+    pub camera_elevation_deg: f32,
+    /// Vertical field of view (degrees).
+    pub fov_deg: f32,
+    /// Sun elevation (degrees), as given or from place, day and time.
+    pub sun_elevation_deg: f64,
+    /// Sun azimuth (degrees clockwise from north, 0–360).
+    pub sun_azimuth_deg: f64,
+    /// Turbidity.
+    pub turbidity: f64,
+    /// What the exposure meter read (EV₁₀₀).
+    pub metered_ev100: f32,
+    /// Exposure used (EV₁₀₀; higher is darker): metered, dark-adapted and compensated, or fixed.
+    pub ev100: f32,
     /// Plant size on screen (px) at the LOD distance: what λ and the bark level are chosen for
     /// (absent with --full-detail).
     pub plant_height_px: Option<f32>,
@@ -115,12 +140,8 @@ pub struct RenderSummary {
     pub leaves: u32,
     /// Bark level drawn (0 = finest).
     pub bark_level: usize,
-    /// Sun elevation (degrees), as given or from place, day and time.
-    pub sun_elevation_deg: f64,
-    /// Sun azimuth (degrees clockwise from north).
-    pub sun_azimuth_deg: f64,
-    /// Metered exposure value (ISO 100), compensation included.
-    pub ev100: f32,
+    /// Triangles drawn: the bark level's and two per leaf card.
+    pub triangles: u64,
     /// Grow and mesh time (s).
     pub model_secs: f64,
     /// GPU setup, upload, render and readback time (s).
@@ -141,11 +162,14 @@ fn render_failure(e: RenderError) -> Failure {
     }
 }
 
-fn check_range(flag: &str, value: f64, lo: f64, hi: f64) -> Result<(), Failure> {
-    if !(value >= lo && value <= hi) {
-        return Err(Failure::input(format!("{flag} = {value}: expected {lo} to {hi}")));
+/// An angle in degrees as 0–360, with −0 and rounding dust read as 0.
+fn compass_deg(deg: f64) -> f64 {
+    let d = deg.rem_euclid(360.0);
+    if d.abs() < 1e-9 || (360.0 - d).abs() < 1e-9 {
+        0.0
+    } else {
+        d
     }
-    Ok(())
 }
 
 /// Runs `sylva render`.
@@ -153,15 +177,18 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
     super::sketch::check_png_path("--out", &a.out).map_err(Failure::input)?;
     check_range("--turbidity", a.turbidity, 2.0, 10.0)?;
     check_range("--sun-elevation-deg", a.sun_elevation_deg, -90.0, 90.0)?;
-    check_range("--sun-azimuth-deg", a.sun_azimuth_deg, -360.0, 360.0)?;
+    check_finite("--sun-azimuth-deg", a.sun_azimuth_deg)?;
     let (sun_elevation_rad, sun_azimuth_rad) = match a.solar_time.sun_angles()? {
         Some((zenith, azimuth)) => (std::f64::consts::FRAC_PI_2 - zenith, azimuth),
         None => (a.sun_elevation_deg.to_radians(), a.sun_azimuth_deg.to_radians()),
     };
-    check_range("--camera-azimuth-deg", a.camera_azimuth_deg as f64, -360.0, 360.0)?;
+    check_finite("--camera-azimuth-deg", a.camera_azimuth_deg as f64)?;
     check_range("--camera-elevation-deg", a.camera_elevation_deg as f64, -89.0, 89.0)?;
     check_range("--fov-deg", a.fov_deg as f64, 1.0, 170.0)?;
     check_range("--exposure-ev", a.exposure_ev as f64, -20.0, 20.0)?;
+    if let Some(ev) = a.ev100 {
+        check_range("--ev100", ev as f64, -10.0, 25.0)?;
+    }
     if let Some(d) = a.camera_distance {
         check_range("--camera-distance", d as f64, 1e-3, 1e6)?;
     }
@@ -209,7 +236,12 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
         turbidity: a.turbidity,
         sun_elevation_rad,
         sun_azimuth_rad,
-        ev_compensation: a.exposure_ev,
+        exposure: match a.ev100 {
+            Some(ev100) => Exposure::Fixed { ev100 },
+            None => Exposure::Metered {
+                compensation_ev: a.exposure_ev,
+            },
+        },
         lod_distance_m: if a.full_detail {
             None
         } else {
@@ -223,14 +255,28 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
         .map_err(render_failure)?;
     let rgb = image::DynamicImage::ImageRgba8(image).to_rgb8();
     super::sketch::write_png(&rgb, &a.out).map_err(Failure::other)?;
+    let bark_triangles = draw
+        .bark
+        .get(frame.lod.bark_level)
+        .and_then(Option::as_ref)
+        .map_or(0, |b| b.index_count / 3);
     let summary = RenderSummary {
         out: a.out.display().to_string(),
+        preset: a.preset.display().to_string(),
         name: preset.name.clone(),
         seed: seed.0,
         width: a.width,
         height: a.height,
         adapter: offscreen.gpu.adapter_info.name.clone(),
         camera_distance_m: camera.distance_m,
+        camera_azimuth_deg: compass_deg(a.camera_azimuth_deg as f64) as f32,
+        camera_elevation_deg: a.camera_elevation_deg,
+        fov_deg: a.fov_deg,
+        sun_elevation_deg: sun_elevation_rad.to_degrees(),
+        sun_azimuth_deg: compass_deg(sun_azimuth_rad.to_degrees()),
+        turbidity: a.turbidity,
+        metered_ev100: frame.lighting.metered_ev100,
+        ev100: frame.lighting.ev100,
         plant_height_px: frame
             .lod
             .plant_height_px
@@ -240,31 +286,39 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
         leaves_drawn: frame.leaves_drawn,
         leaves: draw.leaf_count,
         bark_level: frame.lod.bark_level,
-        sun_elevation_deg: sun_elevation_rad.to_degrees(),
-        sun_azimuth_deg: sun_azimuth_rad.to_degrees(),
-        ev100: frame.lighting.ev100,
+        triangles: bark_triangles as u64 + 2 * frame.leaves_drawn as u64,
         model_secs,
         render_secs: gpu_setup_secs + t1.elapsed().as_secs_f64(),
     };
     if a.json {
         println!("{}", serde_json::to_string(&summary).map_err(Failure::other)?);
     } else {
+        let s = &summary;
         println!(
-            "{} seed {}: {}×{} px on {}, camera {:.1} m, λ {:.3} ({} of {} leaves drawn), bark level {}, EV₁₀₀ {:.1}; model {:.2} s, render {:.2} s → {}",
-            summary.name,
-            summary.seed,
-            summary.width,
-            summary.height,
-            summary.adapter,
-            summary.camera_distance_m,
-            summary.kept_fraction,
-            summary.leaves_drawn,
-            summary.leaves,
-            summary.bark_level,
-            summary.ev100,
-            summary.model_secs,
-            summary.render_secs,
-            summary.out
+            "{} seed {}: {}×{} px on {}; camera {:.1} m at {:.0}°/{:.0}°; sun {:.1}° up at {:.0}°, turbidity {}; \
+             EV₁₀₀ {:.1} (metered {:.1}); λ {:.3}: {} of {} leaves, bark level {}, {} triangles; \
+             model {:.2} s, render {:.2} s → {}",
+            s.name,
+            s.seed,
+            s.width,
+            s.height,
+            s.adapter,
+            s.camera_distance_m,
+            s.camera_azimuth_deg,
+            s.camera_elevation_deg,
+            s.sun_elevation_deg,
+            s.sun_azimuth_deg,
+            s.turbidity,
+            s.ev100,
+            s.metered_ev100,
+            s.kept_fraction,
+            s.leaves_drawn,
+            s.leaves,
+            s.bark_level,
+            s.triangles,
+            s.model_secs,
+            s.render_secs,
+            s.out
         );
     }
     Ok(())

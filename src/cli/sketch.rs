@@ -210,6 +210,9 @@ pub fn check_png_path(flag: &str, png: &Path) -> Result<(), String> {
             png.display()
         ));
     }
+    if png.is_dir() {
+        return Err(format!("{flag}: a folder is in the way: {}", png.display()));
+    }
     let folder = parent_dir(png);
     if !folder.is_dir() {
         return Err(format!(

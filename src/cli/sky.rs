@@ -1,17 +1,22 @@
 //! `sylva sky`: the Preetham sky's colour in one view direction.
 
-use super::Failure;
-use crate::model::sky::{PreethamSky, SkyError, sun_from_solar_time};
+use super::{Failure, check_finite, check_range};
+use crate::model::sky::{PreethamSky, sun_from_solar_time};
 use clap::Args;
 
 /// Arguments of `sylva sky`.
 #[derive(Debug, Args)]
 pub struct SkyArgs {
     /// Atmospheric turbidity, 2–10 (2 = very clear, 10 = hazy).
-    #[arg(long, default_value_t = 3.0)]
+    #[arg(long, default_value_t = 3.0, allow_negative_numbers = true)]
     pub turbidity: f64,
     /// Sun zenith angle (degrees; 0 = overhead, 90 = on the horizon, more = below it).
-    #[arg(long, required_unless_present = "latitude_deg", conflicts_with = "latitude_deg")]
+    #[arg(
+        long,
+        required_unless_present = "latitude_deg",
+        conflicts_with = "latitude_deg",
+        allow_negative_numbers = true
+    )]
     pub sun_zenith_deg: Option<f64>,
     /// Sun azimuth (degrees clockwise from north).
     #[arg(
@@ -25,7 +30,7 @@ pub struct SkyArgs {
     #[command(flatten)]
     pub solar_time: SolarTimeArgs,
     /// View zenith angle (degrees; 0 = straight up).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub view_zenith_deg: f64,
     /// View azimuth (degrees clockwise from north).
     #[arg(long, allow_negative_numbers = true)]
@@ -43,10 +48,10 @@ pub struct SolarTimeArgs {
     #[arg(long, requires_all = ["day_of_year", "solar_time_h"], allow_negative_numbers = true)]
     pub latitude_deg: Option<f64>,
     /// ... day of the year (1–366) ...
-    #[arg(long, requires = "latitude_deg")]
+    #[arg(long, requires = "latitude_deg", allow_negative_numbers = true)]
     pub day_of_year: Option<f64>,
-    /// ... and local solar time (hours, 12 = solar noon).
-    #[arg(long, requires = "latitude_deg")]
+    /// ... and local solar time (hours, 0–24, 12 = solar noon: sundial time, not clock time).
+    #[arg(long, requires = "latitude_deg", allow_negative_numbers = true)]
     pub solar_time_h: Option<f64>,
 }
 
@@ -56,19 +61,9 @@ impl SolarTimeArgs {
         let (Some(lat), Some(day), Some(hours)) = (self.latitude_deg, self.day_of_year, self.solar_time_h) else {
             return Ok(None);
         };
-        if !(-90.0..=90.0).contains(&lat) {
-            return Err(Failure::input(format!(
-                "--latitude-deg must be within −90–90, got {lat}"
-            )));
-        }
-        if !(1.0..=366.0).contains(&day) {
-            return Err(Failure::input(format!("--day-of-year must be within 1–366, got {day}")));
-        }
-        if !(0.0..=24.0).contains(&hours) {
-            return Err(Failure::input(format!(
-                "--solar-time-h must be within 0–24, got {hours}"
-            )));
-        }
+        check_range("--latitude-deg", lat, -90.0, 90.0)?;
+        check_range("--day-of-year", day, 1.0, 366.0)?;
+        check_range("--solar-time-h", hours, 0.0, 24.0)?;
         Ok(Some(sun_from_solar_time(lat.to_radians(), day, hours)))
     }
 }
@@ -79,17 +74,8 @@ pub fn sun_angles(a: &SkyArgs) -> Result<(f64, f64), Failure> {
         Some(angles) => Ok(angles),
         None => {
             let zenith = a.sun_zenith_deg.unwrap_or(0.0);
-            if !(0.0..=180.0).contains(&zenith) {
-                return Err(Failure::input(format!(
-                    "--sun-zenith-deg must be within 0–180, got {zenith}"
-                )));
-            }
-            if !a.sun_azimuth_deg.is_finite() {
-                return Err(Failure::input(format!(
-                    "--sun-azimuth-deg must be a finite angle, got {}",
-                    a.sun_azimuth_deg
-                )));
-            }
+            check_range("--sun-zenith-deg", zenith, 0.0, 180.0)?;
+            check_finite("--sun-azimuth-deg", a.sun_azimuth_deg)?;
             Ok((zenith.to_radians(), a.sun_azimuth_deg.to_radians()))
         }
     }
@@ -97,21 +83,12 @@ pub fn sun_angles(a: &SkyArgs) -> Result<(f64, f64), Failure> {
 
 /// Runs `sylva sky`.
 pub fn run(a: &SkyArgs) -> Result<(), Failure> {
+    check_range("--turbidity", a.turbidity, 2.0, 10.0)?;
     let (sun_zenith, sun_azimuth) = sun_angles(a)?;
-    if !(0.0..=180.0).contains(&a.view_zenith_deg) {
-        return Err(Failure::input(format!(
-            "--view-zenith-deg must be within 0–180, got {}",
-            a.view_zenith_deg
-        )));
-    }
-    if !a.view_azimuth_deg.is_finite() {
-        return Err(Failure::input("--view-azimuth-deg must be a finite angle"));
-    }
-    let sky = PreethamSky::new(a.turbidity, sun_zenith, sun_azimuth).map_err(|e| match e {
-        SkyError::Turbidity(_) => Failure::input(format!("--turbidity = {}: {e}", a.turbidity)),
-        // The angles were checked above; this names the sky's own reason if one slips through.
-        SkyError::Angle { .. } => Failure::input(e),
-    })?;
+    check_range("--view-zenith-deg", a.view_zenith_deg, 0.0, 180.0)?;
+    check_finite("--view-azimuth-deg", a.view_azimuth_deg)?;
+    // Every input is checked above; a sky error left would be the model's own reason.
+    let sky = PreethamSky::new(a.turbidity, sun_zenith, sun_azimuth).map_err(Failure::input)?;
     let s = sky.sample_angles(a.view_zenith_deg.to_radians(), a.view_azimuth_deg.to_radians());
     let rgb = s.to_linear_srgb();
     if a.json {

@@ -1,10 +1,34 @@
 //! Sun, sky ambient and exposure, all derived from the sky model.
 
-use crate::model::sky::{PreethamSky, SkyError, direction_from_angles};
+use crate::model::sky::{PreethamSky, SkyError};
 use glam::Vec3;
 
 /// Calibration constant of an incident-light meter (ISO 2720; 250 for a flat receptor).
 pub const INCIDENT_METER_C: f64 = 250.0;
+
+/// Exposure value (ISO 100) of overcast daylight, about the light of a sunset: scenes at least
+/// this bright are shown as metered; darker ones darker (see [`DARK_ADAPTATION`]).
+pub const EV_DAYLIGHT: f32 = 12.0;
+/// Share of each stop of light below [`EV_DAYLIGHT`] that the exposure makes up for: 0.5 shows a
+/// scene 8 stops darker than daylight (civil dusk) 4 stops darker, so dusk looks like dusk and
+/// night like night, as an eye only partly adapted would see them.
+pub const DARK_ADAPTATION: f32 = 0.5;
+
+/// How the exposure is set.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Exposure {
+    /// Metered from the scene (incident light, with dark adaptation), then shifted by this many
+    /// stops (positive = brighter).
+    Metered {
+        /// Compensation (stops).
+        compensation_ev: f32,
+    },
+    /// A fixed exposure value at ISO 100, the same whatever the sky (for time-lapse sequences).
+    Fixed {
+        /// EV₁₀₀.
+        ev100: f32,
+    },
+}
 
 /// What lights one frame.
 #[derive(Clone, Debug, PartialEq)]
@@ -17,18 +41,19 @@ pub struct Lighting {
     pub sun_lux: [f32; 3],
     /// Sky illuminance on a horizontal surface (lux, linear sRGB).
     pub sky_lux: [f32; 3],
-    /// Exposure value at ISO 100 of the scene's horizontal illuminance, compensation included.
+    /// What an incident-light meter reads for the scene's horizontal illuminance (EV₁₀₀).
+    pub metered_ev100: f32,
+    /// The exposure value used (EV₁₀₀): higher is darker.
     pub ev100: f32,
 }
 
 impl Lighting {
-    /// Lighting for turbidity and sun angles, exposed like an incident-light meter would, then
-    /// shifted by `ev_compensation` stops (positive = brighter).
+    /// Lighting for turbidity and sun angles, exposed as `exposure` says.
     pub fn new(
         turbidity: f64,
         sun_elevation_rad: f64,
         sun_azimuth_rad: f64,
-        ev_compensation: f32,
+        exposure: Exposure,
     ) -> Result<Self, SkyError> {
         let sky = PreethamSky::new(
             turbidity,
@@ -40,13 +65,20 @@ impl Lighting {
         let ambient = sky.sky_irradiance_rgb_lux(24);
         let luminance = |c: [f64; 3]| 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
         let horizontal_lux = luminance(sun) * sky.sun_direction().y.max(0.0) + luminance(ambient);
-        // Metering stops at starlight (about 0.001 lux): the exposure stays finite and a night
-        // without a moon is dark, as it is.
-        let ev100 = (horizontal_lux.max(1e-3) * 100.0 / INCIDENT_METER_C).log2() as f32 - ev_compensation;
+        // Metering stops at starlight (about 0.001 lux): the exposure stays finite.
+        let metered_ev100 = (horizontal_lux.max(1e-3) * 100.0 / INCIDENT_METER_C).log2() as f32;
+        let ev100 = match exposure {
+            Exposure::Metered { compensation_ev } => {
+                let dark_stops = (EV_DAYLIGHT - metered_ev100).max(0.0);
+                metered_ev100 + (1.0 - DARK_ADAPTATION) * dark_stops - compensation_ev
+            }
+            Exposure::Fixed { ev100 } => ev100,
+        };
         Ok(Self {
             sun_dir,
             sun_lux: sun.map(|c| c as f32),
             sky_lux: ambient.map(|c| c as f32),
+            metered_ev100,
             ev100,
             sky,
         })
@@ -59,7 +91,41 @@ impl Lighting {
     }
 }
 
-/// Unit vector for an elevation above the horizon and an azimuth clockwise from north (rad).
-pub fn direction_from_elevation(elevation_rad: f64, azimuth_rad: f64) -> Vec3 {
-    direction_from_angles(std::f64::consts::FRAC_PI_2 - elevation_rad, azimuth_rad).as_vec3()
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn lit(elevation_deg: f64) -> Lighting {
+        Lighting::new(
+            3.0,
+            elevation_deg.to_radians(),
+            0.0,
+            Exposure::Metered { compensation_ev: 0.0 },
+        )
+        .unwrap()
+    }
+
+    /// Display brightness (luminance) of a white horizontal surface.
+    fn white_ground(l: &Lighting) -> f32 {
+        let y = |c: [f32; 3]| 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
+        let lux = y(l.sun_lux) * l.sun_dir.y.max(0.0) + y(l.sky_lux);
+        lux / std::f32::consts::PI * l.exposure()
+    }
+
+    #[test]
+    fn daylight_is_metered_and_dusk_and_night_get_darker() {
+        let noon = lit(60.0);
+        assert!((noon.metered_ev100 - 15.5).abs() < 1.0, "{}", noon.metered_ev100);
+        assert_eq!(noon.ev100, noon.metered_ev100);
+        // Metered daylight shows a white surface at the same brightness whatever the sun.
+        assert!((white_ground(&lit(20.0)) / white_ground(&noon) - 1.0).abs() < 1e-3);
+        let mut last = white_ground(&lit(5.0));
+        for elevation in [0.0, -2.0, -4.0, -6.0, -10.0, -18.0] {
+            let b = white_ground(&lit(elevation));
+            assert!(b < last && b.is_finite() && b >= 0.0, "{elevation}°: {b} after {last}");
+            last = b;
+        }
+        let fixed = Lighting::new(3.0, 0.3, 0.0, Exposure::Fixed { ev100: 9.0 }).unwrap();
+        assert_eq!(fixed.ev100, 9.0);
+    }
 }

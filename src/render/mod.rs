@@ -9,7 +9,8 @@
 //!
 //! Light is physical: sky radiance in cd/m² from the sky model, the sun's and the sky's
 //! illuminance in lux, exposure from the scene's illuminance (an incident-light meter reading,
-//! EV₁₀₀ = log₂(E·100/250)), then the ACES filmic curve (Narkowicz's fit) and sRGB.
+//! EV₁₀₀ = log₂(E·100/250), with half of each stop below daylight left dark) or fixed, then the
+//! ACES filmic curve (Narkowicz's fit) and sRGB.
 
 pub mod camera;
 pub mod draw_data;
@@ -27,7 +28,7 @@ mod textures;
 pub use camera::OrbitCamera;
 pub use draw_data::PlantDrawData;
 pub use gpu::GpuContext;
-pub use lighting::Lighting;
+pub use lighting::{Exposure, Lighting};
 pub use renderer::{PlantRenderer, RenderSettings};
 pub use target::RenderTarget;
 

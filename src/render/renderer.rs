@@ -3,7 +3,7 @@
 use super::camera::OrbitCamera;
 use super::draw_data::{LeafInstance, PlantDrawData};
 use super::frame::{FRAME_UNIFORM_BYTES, FrameUniform};
-use super::lighting::Lighting;
+use super::lighting::{Exposure, Lighting};
 use super::pruning::{TRANSITION, ViewLod, area_factor, view_lod};
 use super::shaders;
 use super::shadow::{LightFit, SHADOW_FORMAT, fit_light};
@@ -22,8 +22,8 @@ pub struct RenderSettings {
     pub sun_elevation_rad: f64,
     /// Sun azimuth, clockwise from north (rad).
     pub sun_azimuth_rad: f64,
-    /// Exposure compensation (stops; positive = brighter) on top of the metered exposure.
-    pub ev_compensation: f32,
+    /// How the exposure is set: metered (with compensation) or fixed.
+    pub exposure: Exposure,
     /// Camera distance (m) the level of detail is chosen for; `None` draws full detail.
     pub lod_distance_m: Option<f32>,
     /// Draw the leaves' diffuse transmission (off only to see what it adds).
@@ -40,7 +40,7 @@ impl Default for RenderSettings {
             turbidity: 3.0,
             sun_elevation_rad: 40f64.to_radians(),
             sun_azimuth_rad: 135f64.to_radians(),
-            ev_compensation: 0.0,
+            exposure: Exposure::Metered { compensation_ev: 0.0 },
             lod_distance_m: None,
             leaf_transmission: true,
             sun_disc: true,
@@ -537,7 +537,7 @@ impl PlantRenderer {
             settings.turbidity,
             settings.sun_elevation_rad,
             settings.sun_azimuth_rad,
-            settings.ev_compensation,
+            settings.exposure,
         )?;
         let lod = match settings.lod_distance_m {
             None => ViewLod::FULL,
