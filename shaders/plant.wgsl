@@ -108,7 +108,8 @@ struct LeafOut {
 // and 1 to stay inside the order. CPU twin: render::pruning::prune_weight.
 fn prune_weight(rank: u32) -> f32 {
     let lambda = frame.pruning.x;
-    if (lambda >= 1.0) {
+    // The first leaf always stays whole (the export keeps at least one).
+    if (lambda >= 1.0 || rank == 0u) {
         return 1.0;
     }
     let u = (f32(rank) + 0.5) / frame.pruning.z;

@@ -196,23 +196,27 @@ fn the_ground_under_the_tree_is_in_shadow() {
     assert!(shadowed < 0.6 * lit, "shadow {shadowed} vs lit {lit}");
 }
 
-/// Mean luminance and mean red-to-green ratio (linear light) over the pixels where two renders
-/// differ (the leaves), and how many there are.
+/// Mean luminance and red-to-green ratio (of sums, linear light) over the pixels where two
+/// renders differ (the leaves), and how many there are.
 fn changed_pixels(a: &RgbaImage, b: &RgbaImage) -> ((f64, f64), (f64, f64), usize) {
     let lin = |c: u8| ((c as f64 / 255.0 + 0.055) / 1.055).powf(2.4);
-    let red_green = |p: &image::Rgba<u8>| lin(p[0]) / lin(p[1]).max(1e-6);
-    let (mut la, mut lb, mut ba, mut bb, mut n) = (0.0, 0.0, 0.0, 0.0, 0usize);
+    let (mut la, mut lb, mut n) = (0.0, 0.0, 0usize);
+    let (mut rga, mut rgb) = ([0.0; 2], [0.0; 2]);
     for (pa, pb) in a.pixels().zip(b.pixels()) {
         if pa != pb {
             la += luminance(pa);
             lb += luminance(pb);
-            ba += red_green(pa);
-            bb += red_green(pb);
+            rga = [rga[0] + lin(pa[0]), rga[1] + lin(pa[1])];
+            rgb = [rgb[0] + lin(pb[0]), rgb[1] + lin(pb[1])];
             n += 1;
         }
     }
     let m = n.max(1) as f64;
-    ((la / m, ba / m), (lb / m, bb / m), n)
+    (
+        (la / m, rga[0] / rga[1].max(1e-9)),
+        (lb / m, rgb[0] / rgb[1].max(1e-9)),
+        n,
+    )
 }
 
 #[test]
@@ -234,12 +238,18 @@ fn backlit_leaves_glow_with_transmission() {
         "backlit leaves over {n} px: {ratio:.2}× brighter with transmission; red/green {red_green_with:.3} against {red_green_without:.3}"
     );
     assert!(ratio > 1.3, "{ratio}");
-    // The light through the blade takes the transmission colour (0.9, 1.0, 0.3 by default: more
-    // red to its green than the leaf texture has), so the leaves turn yellow.
-    assert!(
-        red_green_with > red_green_without + 0.05,
-        "{red_green_with} vs {red_green_without}"
+    // The light through the blade takes the transmission colour: swap the preset's yellow
+    // (0.9, 1.0, 0.3) for a cyan (0.3, 1.0, 0.9) and the leaves' red falls against their green.
+    let mut cyan = plant(&gpu, "oak", 3);
+    cyan.leaf_material.transmission_colour = [0.3, 1.0, 0.9];
+    let backlit = settings(25.0, 0.0);
+    let (yellow_img, _) = gpu.render(&draw, &cam, w, h, &backlit).unwrap();
+    let (cyan_img, _) = gpu.render(&cyan, &cam, w, h, &backlit).unwrap();
+    let ((_, rg_yellow), (_, rg_cyan), _) = changed_pixels(&yellow_img, &cyan_img);
+    eprintln!(
+        "red/green of the changed pixels: {rg_yellow:.3} with a yellow transmission colour, {rg_cyan:.3} with cyan"
     );
+    assert!(rg_cyan < 0.7 * rg_yellow, "{rg_cyan} vs {rg_yellow}");
 
     // Lit from the front, the sun shines on the side the camera sees: transmission then adds
     // only the sky's light through the blades (and takes (1 − dt) off the reflection), so it
@@ -268,16 +278,20 @@ fn a_plain_unorm_target_looks_the_same_as_an_srgb_one() {
     let cam = camera(&draw_a, 200.0, 8.0, w as f32 / h as f32);
     let (a, _) = srgb.render(&draw_a, &cam, w, h, &settings(40.0, 135.0)).unwrap();
     let (b, _) = unorm.render(&draw_b, &cam, w, h, &settings(40.0, 135.0)).unwrap();
+    // RGB only (alpha never differs). Edges differ a little: MSAA resolves in linear light for
+    // sRGB targets, in encoded values here; a wrong curve (gamma 2.2) moves a third of all values.
     let diffs: Vec<i32> = a
-        .as_raw()
-        .iter()
-        .zip(b.as_raw())
-        .map(|(x, y)| (*x as i32 - *y as i32).abs())
+        .pixels()
+        .zip(b.pixels())
+        .flat_map(|(x, y)| (0..3).map(move |c| (x[c] as i32 - y[c] as i32).abs()))
         .collect();
     let mean = diffs.iter().sum::<i32>() as f64 / diffs.len() as f64;
-    // Edges differ a little: MSAA resolves in linear light for sRGB targets, in encoded values here.
-    eprintln!("unorm against sRGB target: mean difference {mean:.3} levels");
-    assert!(mean < 1.0, "{mean}");
+    let off = diffs.iter().filter(|&&d| d > 1).count() as f64 / diffs.len() as f64;
+    eprintln!(
+        "unorm against sRGB target: mean difference {mean:.3} levels, {:.1} % more than one level apart",
+        100.0 * off
+    );
+    assert!(mean < 1.0 && off < 0.08, "{mean} {off}");
 }
 
 #[test]
@@ -350,4 +364,35 @@ fn pruned_against_full(gpu: &Offscreen, draw: &PlantDrawData, distance_factor: f
         (mean_full - mean_pruned).abs() < 0.1 * mean_full,
         "{mean_full} vs {mean_pruned}"
     );
+}
+
+/// The shader applies the CPU's area factor k: make the undrawn leaves ten times larger on paper
+/// and the drawn ones must grow to carry the plant's (now larger) leaf area.
+#[test]
+fn the_gpu_keeps_the_leaf_area_the_cpu_asks_for() {
+    let gpu = offscreen();
+    let (w, h) = (320u32, 180u32);
+    let mut draw = plant(&gpu, "oak", 3);
+    let mut cam = camera(&draw, 200.0, 8.0, w as f32 / h as f32);
+    cam.distance_m *= 2.0;
+    let mut s = settings(40.0, 135.0);
+    s.lod_distance_m = Some(cam.distance_m);
+    let (normal, frame) = gpu.render(&draw, &cam, w, h, &s).unwrap();
+    let drawn = frame.leaves_drawn as usize;
+    for a in &mut draw.leaf_areas_m2[drawn..] {
+        *a *= 10.0;
+    }
+    let (grown, grown_frame) = gpu.render(&draw, &cam, w, h, &s).unwrap();
+    assert!(grown_frame.leaf_area_factor > 5.0 * frame.leaf_area_factor);
+    let leaves = draw.leaf_count;
+    draw.leaf_count = 0;
+    let (bare, _) = gpu.render(&draw, &cam, w, h, &s).unwrap();
+    draw.leaf_count = leaves;
+    let covered = |img: &RgbaImage| img.pixels().zip(bare.pixels()).filter(|(a, b)| a != b).count();
+    let (before, after) = (covered(&normal), covered(&grown));
+    eprintln!(
+        "k {:.2} → {:.2}: leaf pixels {before} → {after}",
+        frame.leaf_area_factor, grown_frame.leaf_area_factor
+    );
+    assert!(after as f64 > 1.2 * before as f64, "{before} → {after}");
 }

@@ -314,7 +314,9 @@ impl PreethamSky {
 /// The horizontal unit vector along `v`'s azimuth; north (−Z) when `v` is vertical. The WGSL
 /// port has the same fallback.
 pub fn horizontal(v: DVec3) -> DVec3 {
-    DVec3::new(v.x, 0.0, v.z).normalize_or(DVec3::NEG_Z)
+    let h = DVec3::new(v.x, 0.0, v.z);
+    let len = h.length();
+    if len < 1e-12 { DVec3::NEG_Z } else { h / len }
 }
 
 /// Hermite step from 0 at `edge0` to 1 at `edge1`.
@@ -419,5 +421,11 @@ mod tests {
             .unwrap()
             .sun_illuminance_rgb_lux();
         assert_eq!(below, [0.0; 3]);
+        // No direct light from a sun at or just below the horizon (it would shine through the
+        // ground onto downward faces).
+        for deg in [90.0, 90.5] {
+            let s = PreethamSky::new(3.0, f64::to_radians(deg), 0.0).unwrap();
+            assert_eq!(s.sun_illuminance_rgb_lux(), [0.0; 3], "{deg}°");
+        }
     }
 }

@@ -81,3 +81,35 @@ impl OrbitCamera {
             * self.view_from_world()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_image_turns_smoothly_over_the_top() {
+        // Up to the pole the view's up row changes little per step: no flip near ±89°.
+        for azimuth_deg in [0f32, 90.0, 200.0] {
+            let mut last: Option<glam::Vec4> = None;
+            for step in 0..=60 {
+                let elevation = 1.45 + step as f32 * 0.002;
+                let cam = OrbitCamera {
+                    target_m: Vec3::new(0.0, 3.0, 0.0),
+                    distance_m: 10.0,
+                    azimuth_rad: azimuth_deg.to_radians(),
+                    elevation_rad: elevation,
+                    fov_y_rad: 0.7,
+                };
+                let up = cam.view_from_world().row(1);
+                assert!(up.is_finite());
+                if let Some(prev) = last {
+                    assert!(
+                        (up - prev).length() < 0.05,
+                        "az {azimuth_deg}°, elevation {elevation}: {prev} → {up}"
+                    );
+                }
+                last = Some(up);
+            }
+        }
+    }
+}

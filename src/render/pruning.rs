@@ -34,7 +34,8 @@ impl ViewLod {
         }
         let t = window(self.kept_fraction, TRANSITION);
         let reach = (self.kept_fraction + t) as f64 * total as f64 - 0.5;
-        (reach.ceil().max(0.0) as usize).min(total)
+        // The first leaf always stays, as the export's levels keep at least one.
+        (reach.ceil().max(1.0) as usize).min(total)
     }
 }
 
@@ -46,9 +47,10 @@ fn window(lambda: f32, transition: f32) -> f32 {
 
 /// Area weight (0–1) of the leaf of `rank` out of `count` at kept fraction `lambda`: the CPU twin
 /// of `prune_weight` in shaders/plant.wgsl. Ranks below λ − t weigh 1, above λ + t nothing, and
-/// between the weight falls linearly, so a leaf crossing the cut shrinks instead of popping.
+/// between the weight falls linearly, so a leaf crossing the cut shrinks instead of popping. The
+/// first leaf (rank 0) always weighs 1, so even a plant of a few leaves far away keeps one.
 pub fn prune_weight(rank: usize, count: usize, lambda: f32, transition: f32) -> f32 {
-    if lambda >= 1.0 {
+    if lambda >= 1.0 || rank == 0 {
         return 1.0;
     }
     let u = (rank as f32 + 0.5) / count.max(1) as f32;
@@ -118,9 +120,12 @@ mod tests {
                 "λ {lambda}: area ratio {}",
                 drawn / total
             );
-            // With equal leaves the factor is 1/λ (the mean weight is exactly λ).
+            // With equal leaves the factor is 1/λ (the mean weight is exactly λ), unless the
+            // window is so small that the always-kept first leaf outweighs it.
             let k_equal = area_factor(&vec![1.0; n], lambda, TRANSITION);
-            assert!((k_equal * lambda - 1.0).abs() < 2e-3, "λ {lambda}: {k_equal}");
+            if lambda * n as f32 >= 10.0 {
+                assert!((k_equal * lambda - 1.0).abs() < 2e-3, "λ {lambda}: {k_equal}");
+            }
             // Exactly the ranks with a weight are drawn.
             let lod = ViewLod {
                 kept_fraction: lambda,
@@ -139,6 +144,15 @@ mod tests {
             );
         }
         assert_eq!(area_factor(&[], 0.3, TRANSITION), 1.0);
+        // A plant of five leaves far away keeps one, whole and carrying all the area.
+        let far = ViewLod {
+            kept_fraction: 0.02,
+            ..ViewLod::FULL
+        };
+        assert_eq!(far.leaves_drawn(5), 1);
+        assert_eq!(far.leaves_drawn(0), 0);
+        assert_eq!(prune_weight(0, 5, 0.02, TRANSITION), 1.0);
+        assert!((area_factor(&[1.0; 5], 0.02, TRANSITION) - 5.0).abs() < 1e-6);
     }
 
     #[test]

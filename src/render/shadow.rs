@@ -25,7 +25,9 @@ const RADIUS_STEPS_PER_OCTAVE: f32 = 4.0;
 /// texels however the plant's bounds change within a radius step.
 pub fn fit_light(sun_dir: Vec3, centre_m: Vec3, radius_m: f32, size_px: u32) -> LightFit {
     let dir = sun_dir.try_normalize().unwrap_or(Vec3::Y);
-    let radius = 2f32.powf((radius_m.max(1e-3).log2() * RADIUS_STEPS_PER_OCTAVE).ceil() / RADIUS_STEPS_PER_OCTAVE);
+    // Two texels of margin: snapping moves the window by up to half a texel.
+    let padded = radius_m.max(1e-3) * (1.0 + 2.0 / size_px.max(1) as f32);
+    let radius = 2f32.powf((padded.log2() * RADIUS_STEPS_PER_OCTAVE).ceil() / RADIUS_STEPS_PER_OCTAVE);
     let up = if dir.y.abs() > 0.99 { Vec3::NEG_Z } else { Vec3::Y };
     let view = glam::camera::rh::view::look_to_mat4(Vec3::ZERO, -dir, up);
     let texel_m = 2.0 * radius / size_px.max(1) as f32;

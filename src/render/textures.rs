@@ -135,3 +135,29 @@ fn upload(
     }
     texture.create_view(&wgpu::TextureViewDescriptor::default())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mips_average_in_linear_light_and_ignore_cut_away_colour() {
+        let checker = RgbaImage::from_fn(2, 2, |x, y| {
+            let v = if (x + y) % 2 == 0 { 0 } else { 255 };
+            image::Rgba([v, v, v, 255])
+        });
+        // Half black, half white in linear light is 0.5, which sRGB encodes as 188.
+        assert_eq!(half(&checker, true).get_pixel(0, 0)[0], 188);
+        assert_eq!(half(&checker, false).get_pixel(0, 0)[0], 128);
+        // A cut-away (alpha 0) texel lends no colour, only coverage.
+        let edge = RgbaImage::from_fn(2, 2, |x, _| {
+            if x == 0 {
+                image::Rgba([0, 200, 0, 255])
+            } else {
+                image::Rgba([255, 0, 255, 0])
+            }
+        });
+        let p = *half(&edge, true).get_pixel(0, 0);
+        assert_eq!((p[0], p[1], p[2], p[3]), (0, 200, 0, 128));
+    }
+}

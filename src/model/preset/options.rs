@@ -472,8 +472,8 @@ pub struct LodOptions {
     /// Twigs thinner (in diameter) than this many pixels of the level are left out. Range 0–100,
     /// default 0.5.
     pub twig_cut_px: f32,
-    /// Fewest leaves a level keeps, as a fraction of all (clamps λ; survivors grow by 1/λ in
-    /// area). Range 0.001–1, default 0.02.
+    /// Fewest leaves a level keeps, as a fraction of all (clamps λ; survivors grow so the kept
+    /// leaf area equals the whole plant's). Range 0.001–1, default 0.02.
     pub min_kept_fraction: f32,
     /// Screen height (px) the coverage hints (MSFT_screencoverage) assume when no view is given.
     /// Range 1–100000, default 1080.
