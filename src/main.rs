@@ -1,7 +1,7 @@
 //! The `sylva` binary: parse the command line and run it.
 
-use clap::Parser;
 use clap::error::ErrorKind;
+use clap::{CommandFactory, Parser};
 
 fn main() {
     let cli = match sylva::cli::Cli::try_parse() {
@@ -18,7 +18,13 @@ fn main() {
                 .filter(|l| !l.is_empty())
                 .collect();
             let line = message.join(" ");
-            eprintln!("sylva: {} (see sylva --help)", line.trim_start_matches("error: "));
+            // Point at the subcommand's own help when one was named.
+            let sub = std::env::args()
+                .nth(1)
+                .filter(|a| sylva::cli::Cli::command().find_subcommand(a).is_some())
+                .map(|a| format!("{a} "))
+                .unwrap_or_default();
+            eprintln!("sylva: {} (see sylva {sub}--help)", line.trim_start_matches("error: "));
             std::process::exit(2);
         }
     };

@@ -82,7 +82,15 @@ fn wrong_format_version_and_bad_shapes() {
 #[test]
 fn missing_file() {
     let e = Preset::load(Path::new("/nonexistent/oak.ron")).unwrap_err().to_string();
-    assert!(e.contains("read failed") && e.ends_with("/nonexistent/oak.ron"), "{e}");
+    assert!(
+        e.contains("no preset file") && e.ends_with("/nonexistent/oak.ron"),
+        "{e}"
+    );
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("presets");
+    let e = Preset::load(&dir).unwrap_err().to_string();
+    assert!(e.contains("a folder"), "{e}");
+    let e = Preset::load(&dir.join("oak")).unwrap_err().to_string();
+    assert!(e.contains("did you mean") && e.contains("oak.ron"), "{e}");
 }
 
 #[test]

@@ -28,6 +28,14 @@ pub enum PresetError {
         /// The file.
         path: PathBuf,
     },
+    /// The path names a folder or nothing at all.
+    #[error("no preset file there{hint}: {path}")]
+    NotAFile {
+        /// What to try instead (a folder's presets, or the same name with .ron), or empty.
+        hint: String,
+        /// The path given.
+        path: PathBuf,
+    },
     /// Malformed RON, an unknown field or a wrong type.
     #[error("{location}: {field}{message}: {path}")]
     Parse {
@@ -96,6 +104,24 @@ impl Preset {
 
     /// Reads, parses and validates a preset file.
     pub fn load(path: &Path) -> Result<Self, PresetError> {
+        if path.is_dir() {
+            return Err(PresetError::NotAFile {
+                hint: " (a folder; a preset is a .ron file in it, such as presets/oak.ron)".into(),
+                path: path.to_path_buf(),
+            });
+        }
+        if !path.exists() {
+            let with_ron = path.with_extension("ron");
+            let hint = if path.extension().is_none() && with_ron.is_file() {
+                format!(" (did you mean {}?)", with_ron.display())
+            } else {
+                String::new()
+            };
+            return Err(PresetError::NotAFile {
+                hint,
+                path: path.to_path_buf(),
+            });
+        }
         let text = std::fs::read_to_string(path).map_err(|source| PresetError::Io {
             action: "read",
             source,
