@@ -237,6 +237,11 @@ impl PreethamSky {
         self.sun_dir
     }
 
+    /// Luminance scale of the twilight fade (1 with the sun up; see [`twilight_factor`]).
+    pub fn twilight(&self) -> f64 {
+        self.twilight
+    }
+
     /// Sun elevation above the horizon (rad; negative below it).
     pub fn sun_elevation_rad(&self) -> f64 {
         FRAC_PI_2 - self.sun_dir.y.clamp(-1.0, 1.0).acos()

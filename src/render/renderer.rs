@@ -10,7 +10,8 @@ use super::shadow::{LightFit, SHADOW_FORMAT, fit_light};
 use super::target::{DEPTH_FORMAT, MSAA_SAMPLES, RenderTarget};
 use super::textures::MaterialTextures;
 use crate::model::lod::ViewSpec;
-use crate::model::sky::{SkyError, twilight_factor};
+use crate::model::sky::SkyError;
+use std::sync::Mutex;
 
 /// What a frame shows besides the plant and camera: sky, exposure, level of detail, material
 /// switches for comparisons.
@@ -95,7 +96,13 @@ pub struct PlantRenderer {
     leaves: wgpu::RenderPipeline,
     bark_shadow: wgpu::RenderPipeline,
     leaf_shadow: wgpu::RenderPipeline,
+    /// The last frame's lighting and what it was made from: orbiting the camera or moving the
+    /// LOD does not change the sky, so its hemisphere integral (about 0.3 ms) is not redone.
+    lighting: Mutex<Option<(LightingKey, Lighting)>>,
 }
+
+/// The settings lighting depends on.
+type LightingKey = (f64, f64, f64, Exposure);
 
 const BARK_LAYOUTS: [wgpu::VertexBufferLayout<'static>; 4] = [
     wgpu::VertexBufferLayout {
@@ -149,6 +156,7 @@ fn sampler_entry(binding: u32, kind: wgpu::SamplerBindingType) -> wgpu::BindGrou
 }
 
 /// One pipeline's varying parts.
+#[derive(Clone)]
 struct PipelineSpec<'a> {
     label: &'a str,
     module: &'a wgpu::ShaderModule,
@@ -383,132 +391,109 @@ impl PlantRenderer {
                 clamp: 0.0,
             },
         );
-        let colour = Some((format, MSAA_SAMPLES));
-        let spec = |label, module, layout, vertex, fragment, buffers, colour, depth, cull, a2c| PipelineSpec {
-            label,
-            module,
-            layout,
-            vertex,
-            fragment,
-            buffers,
-            colour,
-            depth,
-            cull,
-            alpha_to_coverage: a2c,
-        };
         let sky_depth = depth_state(
             DEPTH_FORMAT,
             false,
             wgpu::CompareFunction::LessEqual,
             Default::default(),
         );
+        // What the main-pass pipelines share; each below names only what differs.
+        let main = PipelineSpec {
+            label: "",
+            module: &plant_module,
+            layout: &main_layout,
+            vertex: "",
+            fragment: None,
+            buffers: &[],
+            colour: Some((format, MSAA_SAMPLES)),
+            depth: Some(main_depth(true)),
+            cull: None,
+            alpha_to_coverage: false,
+        };
+        let caster = PipelineSpec {
+            layout: &caster_layout,
+            colour: None,
+            depth: Some(caster_depth),
+            ..main.clone()
+        };
+        let sky = PipelineSpec {
+            module: &sky_module,
+            layout: &sky_layout,
+            vertex: "vs_sky",
+            ..main.clone()
+        };
         Self {
             format,
             sky: pipeline(
                 device,
-                spec(
-                    "sky",
-                    &sky_module,
-                    &sky_layout,
-                    "vs_sky",
-                    Some("fs_sky"),
-                    &[],
-                    colour,
-                    Some(sky_depth),
-                    None,
-                    false,
-                ),
+                PipelineSpec {
+                    label: "sky",
+                    fragment: Some("fs_sky"),
+                    depth: Some(sky_depth),
+                    ..sky.clone()
+                },
             ),
             sky_xyy: pipeline(
                 device,
-                spec(
-                    "sky xyY",
-                    &sky_module,
-                    &sky_layout,
-                    "vs_sky",
-                    Some("fs_sky_xyy"),
-                    &[],
-                    Some((wgpu::TextureFormat::Rgba32Float, 1)),
-                    None,
-                    None,
-                    false,
-                ),
+                PipelineSpec {
+                    label: "sky xyY",
+                    fragment: Some("fs_sky_xyy"),
+                    colour: Some((wgpu::TextureFormat::Rgba32Float, 1)),
+                    depth: None,
+                    ..sky
+                },
             ),
             ground: pipeline(
                 device,
-                spec(
-                    "ground",
-                    &plant_module,
-                    &main_layout,
-                    "vs_ground",
-                    Some("fs_ground"),
-                    &[],
-                    colour,
-                    Some(main_depth(true)),
-                    None,
-                    false,
-                ),
+                PipelineSpec {
+                    label: "ground",
+                    vertex: "vs_ground",
+                    fragment: Some("fs_ground"),
+                    ..main.clone()
+                },
             ),
             bark: pipeline(
                 device,
-                spec(
-                    "bark",
-                    &plant_module,
-                    &main_layout,
-                    "vs_bark",
-                    Some("fs_bark"),
-                    &BARK_LAYOUTS,
-                    colour,
-                    Some(main_depth(true)),
-                    Some(wgpu::Face::Back),
-                    false,
-                ),
+                PipelineSpec {
+                    label: "bark",
+                    vertex: "vs_bark",
+                    fragment: Some("fs_bark"),
+                    buffers: &BARK_LAYOUTS,
+                    cull: Some(wgpu::Face::Back),
+                    ..main.clone()
+                },
             ),
             leaves: pipeline(
                 device,
-                spec(
-                    "leaves",
-                    &plant_module,
-                    &main_layout,
-                    "vs_leaf",
-                    Some("fs_leaf"),
-                    &LEAF_LAYOUT,
-                    colour,
-                    Some(main_depth(true)),
-                    None,
-                    true,
-                ),
+                PipelineSpec {
+                    label: "leaves",
+                    vertex: "vs_leaf",
+                    fragment: Some("fs_leaf"),
+                    buffers: &LEAF_LAYOUT,
+                    alpha_to_coverage: true,
+                    ..main
+                },
             ),
             bark_shadow: pipeline(
                 device,
-                spec(
-                    "bark shadow",
-                    &plant_module,
-                    &caster_layout,
-                    "vs_bark_shadow",
-                    None,
-                    &BARK_LAYOUTS[..1],
-                    None,
-                    Some(caster_depth.clone()),
-                    None,
-                    false,
-                ),
+                PipelineSpec {
+                    label: "bark shadow",
+                    vertex: "vs_bark_shadow",
+                    buffers: &BARK_LAYOUTS[..1],
+                    ..caster.clone()
+                },
             ),
             leaf_shadow: pipeline(
                 device,
-                spec(
-                    "leaf shadow",
-                    &plant_module,
-                    &caster_layout,
-                    "vs_leaf_shadow",
-                    Some("fs_leaf_shadow"),
-                    &LEAF_LAYOUT,
-                    None,
-                    Some(caster_depth),
-                    None,
-                    false,
-                ),
+                PipelineSpec {
+                    label: "leaf shadow",
+                    vertex: "vs_leaf_shadow",
+                    fragment: Some("fs_leaf_shadow"),
+                    buffers: &LEAF_LAYOUT,
+                    ..caster
+                },
             ),
+            lighting: Mutex::new(None),
             frame_buffer,
             frame_group,
             material_group,
@@ -516,6 +501,25 @@ impl PlantRenderer {
             shadow_view,
             shadow_map_px,
         }
+    }
+
+    /// Lighting for `settings`, from the cache when the sky and exposure are unchanged.
+    fn lighting(&self, settings: &RenderSettings) -> Result<Lighting, SkyError> {
+        let key = (
+            settings.turbidity,
+            settings.sun_elevation_rad,
+            settings.sun_azimuth_rad,
+            settings.exposure,
+        );
+        let mut cache = self.lighting.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        if let Some((cached_key, lighting)) = cache.as_ref()
+            && *cached_key == key
+        {
+            return Ok(lighting.clone());
+        }
+        let lighting = Lighting::new(key.0, key.1, key.2, key.3)?;
+        *cache = Some((key, lighting.clone()));
+        Ok(lighting)
     }
 
     /// Colour format the pipelines draw into.
@@ -533,12 +537,7 @@ impl PlantRenderer {
         target_height_px: u32,
         settings: &RenderSettings,
     ) -> Result<PreparedFrame, SkyError> {
-        let lighting = Lighting::new(
-            settings.turbidity,
-            settings.sun_elevation_rad,
-            settings.sun_azimuth_rad,
-            settings.exposure,
-        )?;
+        let lighting = self.lighting(settings)?;
         let lod = match settings.lod_distance_m {
             None => ViewLod::FULL,
             Some(distance_m) => view_lod(
@@ -584,7 +583,7 @@ impl PlantRenderer {
             ],
             sky: [
                 settings.turbidity as f32,
-                twilight_factor(settings.sun_elevation_rad) as f32,
+                lighting.sky.twilight() as f32,
                 if settings.sun_disc { 1.0 } else { 0.0 },
                 0.0,
             ],
