@@ -57,9 +57,4 @@ impl GpuContext {
             .map(|_| ())
             .map_err(|e| RenderError::Gpu(e.to_string()))
     }
-
-    /// Largest texture side the device allows (px).
-    pub fn max_texture_side_px(&self) -> u32 {
-        self.device.limits().max_texture_dimension_2d
-    }
 }

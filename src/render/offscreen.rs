@@ -3,7 +3,7 @@
 use super::camera::OrbitCamera;
 use super::draw_data::PlantDrawData;
 use super::renderer::{DEFAULT_SHADOW_MAP_PX, PlantRenderer, PreparedFrame, RenderSettings};
-use super::target::{RenderTarget, read_texture};
+use super::target::{RenderTarget, check_size, read_texture};
 use super::{GpuContext, RenderError};
 use crate::model::mesh::plant::PlantMesh;
 use crate::model::preset::Preset;
@@ -80,10 +80,7 @@ impl Offscreen {
         settings: &RenderSettings,
     ) -> Result<Vec<[f32; 4]>, RenderError> {
         checked(&self.gpu, |gpu| {
-            let max = gpu.max_texture_side_px();
-            if width == 0 || height == 0 || width > max || height > max {
-                return Err(RenderError::Size { width, height, max });
-            }
+            check_size(&gpu.device, width, height, 16)?;
             self.prepare(draw, camera, width, height, settings)?;
             let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
                 label: Some("sky xyY"),

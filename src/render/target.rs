@@ -35,13 +35,7 @@ impl RenderTarget {
         height: u32,
         format: wgpu::TextureFormat,
     ) -> Result<Self, RenderError> {
-        let max = device.limits().max_texture_dimension_2d;
-        let readback_bytes =
-            (4 * width as u64).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT as u64) * height as u64;
-        if width == 0 || height == 0 || width > max || height > max || readback_bytes > device.limits().max_buffer_size
-        {
-            return Err(RenderError::Size { width, height, max });
-        }
+        check_size(device, width, height, 4)?;
         let size = wgpu::Extent3d {
             width,
             height,
@@ -83,6 +77,20 @@ impl RenderTarget {
     pub fn aspect(&self) -> f32 {
         self.width as f32 / self.height as f32
     }
+}
+
+/// `Ok` when a `width × height` image of `bytes_per_pixel` fits the device's textures and can be
+/// read back in one buffer; else the size error with the largest side allowed.
+pub fn check_size(device: &wgpu::Device, width: u32, height: u32, bytes_per_pixel: u32) -> Result<(), RenderError> {
+    let limits = device.limits();
+    let max = limits.max_texture_dimension_2d;
+    let readback_bytes = (bytes_per_pixel as u64 * width as u64)
+        .next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT as u64)
+        * height as u64;
+    if width == 0 || height == 0 || width > max || height > max || readback_bytes > limits.max_buffer_size {
+        return Err(RenderError::Size { width, height, max });
+    }
+    Ok(())
 }
 
 /// Copies a single-sampled texture's first mip back to memory, rows tightly packed.
