@@ -31,12 +31,11 @@ fn every_preset_and_level_is_sane() {
     for (path, p) in all_presets() {
         let plant = mesh_of(&p, p.seed, None);
         assert_eq!(plant.lods.len(), p.lod.levels as usize);
+        plant
+            .sanity_check()
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         for lod in &plant.lods {
             let ctx = format!("{} LOD{}", path.display(), lod.level.index);
-            lod.bark.sanity_check().unwrap_or_else(|e| panic!("{ctx} bark: {e}"));
-            lod.leaves
-                .sanity_check()
-                .unwrap_or_else(|e| panic!("{ctx} leaves: {e}"));
             assert!(lod.bark.triangle_count() > 0, "{ctx}: no bark");
             assert_eq!(lod.leaves.triangle_count(), 2 * lod.leaves_kept, "{ctx}");
         }
@@ -320,11 +319,9 @@ fn extremes_stay_sane() {
     p.geometry.samples_per_internode = 16;
     cases.push(("dense rings", p));
     for (what, p) in cases {
-        let plant = mesh_of(&p, 1, None);
-        for lod in &plant.lods {
-            lod.bark.sanity_check().unwrap_or_else(|e| panic!("{what}: {e}"));
-            lod.leaves.sanity_check().unwrap_or_else(|e| panic!("{what}: {e}"));
-        }
+        mesh_of(&p, 1, None)
+            .sanity_check()
+            .unwrap_or_else(|e| panic!("{what}: {e}"));
     }
     // Far past the plant: the coarsest settings, still sane, never NaN.
     let p = small_preset(10);
@@ -334,11 +331,9 @@ fn extremes_stay_sane() {
             screen_height_px: 1.0,
             fov_y_rad: 0.01,
         };
-        let plant = mesh_of(&p, 1, Some(view));
-        for lod in &plant.lods {
-            lod.bark.sanity_check().unwrap();
-            lod.leaves.sanity_check().unwrap();
-        }
+        mesh_of(&p, 1, Some(view))
+            .sanity_check()
+            .unwrap_or_else(|e| panic!("{distance_m} m: {e}"));
     }
 }
 

@@ -53,15 +53,9 @@ impl LodArgs {
                 "--view-distance = {d}: expected greater than 0, at most 1e7 m"
             )));
         }
-        if !(1.0..=100_000.0).contains(&px) {
-            return Err(Failure::input(format!(
-                "--screen-height-px = {px}: expected 1 to 100000"
-            )));
-        }
+        super::check_range("--screen-height-px", px as f64, 1.0, 100_000.0)?;
         let fov_deg = self.fov_deg.unwrap_or(DEFAULT_FOV_DEG);
-        if !(fov_deg > 0.1 && fov_deg < 179.0) {
-            return Err(Failure::input(format!("--fov-deg = {fov_deg}: expected 0.1 to 179")));
-        }
+        super::check_range("--fov-deg", fov_deg as f64, 0.1, 179.0)?;
         Ok(Some(ViewSpec {
             distance_m: d,
             screen_height_px: px,
@@ -123,7 +117,8 @@ pub fn mesh_and_export(
             out.display()
         ))
     })?;
-    if plant.triangles_per_lod().iter().all(|&t| t == 0) {
+    let triangles_per_lod = plant.triangles_per_lod();
+    if triangles_per_lod.iter().all(|&t| t == 0) {
         return Err(Failure::input(format!(
             "nothing is left to draw: at this view the plant is {:.2} px tall, below what shows; \
              give a nearer --view-distance or a taller --screen-height-px: {}",
@@ -146,7 +141,7 @@ pub fn mesh_and_export(
     let export_secs = t1.elapsed().as_secs_f64();
     let summary = ExportSummary {
         out: out.display().to_string(),
-        triangles_per_lod: plant.triangles_per_lod(),
+        triangles_per_lod,
         leaves: plant.leaves.len(),
         left_out: plant.left_out(),
         mesh_secs,

@@ -48,14 +48,12 @@ pub struct Document<'a> {
     pub json: Value,
     /// The buffer, in order: mesh arrays, zero padding to 4 bytes, textures.
     pub chunks: Vec<Cow<'a, [u8]>>,
-    /// Total buffer length (a multiple of 4).
-    pub bin_len: usize,
 }
 
 impl Document<'_> {
-    /// The whole buffer in one piece (tests, small files).
-    pub fn bin(&self) -> Vec<u8> {
-        self.chunks.concat()
+    /// Total buffer length (a multiple of 4).
+    pub fn bin_len(&self) -> usize {
+        self.chunks.iter().map(|c| c.len()).sum()
     }
 }
 
@@ -274,9 +272,5 @@ pub fn build_document<'a>(plant: &'a PlantMesh, leaves: &LeafOptions, provenance
             json[key] = Value::Array(list);
         }
     }
-    Document {
-        json,
-        chunks: b.chunks,
-        bin_len: b.len,
-    }
+    Document { json, chunks: b.chunks }
 }

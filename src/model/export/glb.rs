@@ -15,29 +15,24 @@ pub fn glb_head(doc: &Document) -> Vec<u8> {
     while !json.len().is_multiple_of(4) {
         json.push(b' ');
     }
-    let bin_chunk = if doc.bin_len > 0 { 8 + doc.bin_len } else { 0 };
+    let bin_chunk = if doc.bin_len() > 0 { 8 + doc.bin_len() } else { 0 };
     let total = 12 + 8 + json.len() + bin_chunk;
     let mut out = Vec::with_capacity(12 + 8 + json.len() + 8);
     for word in [MAGIC, VERSION, total as u32, json.len() as u32, CHUNK_JSON] {
         out.extend_from_slice(&word.to_le_bytes());
     }
     out.extend_from_slice(&json);
-    if doc.bin_len > 0 {
-        out.extend_from_slice(&(doc.bin_len as u32).to_le_bytes());
+    if doc.bin_len() > 0 {
+        out.extend_from_slice(&(doc.bin_len() as u32).to_le_bytes());
         out.extend_from_slice(&CHUNK_BIN.to_le_bytes());
     }
     out
 }
 
-/// Total GLB size in bytes.
-pub fn glb_len(head: &[u8], doc: &Document) -> u64 {
-    head.len() as u64 + doc.bin_len as u64
-}
-
 /// The document as one GLB file's bytes (in memory; files are written from the parts).
 pub fn to_glb(doc: &Document) -> Vec<u8> {
     let head = glb_head(doc);
-    let mut out = Vec::with_capacity(head.len() + doc.bin_len);
+    let mut out = Vec::with_capacity(head.len() + doc.bin_len());
     out.extend_from_slice(&head);
     for c in &doc.chunks {
         out.extend_from_slice(c);

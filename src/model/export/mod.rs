@@ -111,7 +111,7 @@ pub fn write_document(doc: &Document, path: &Path) -> Result<u64, ExportError> {
     match format {
         Format::Glb => {
             let head = glb_head(doc);
-            let len = glb::glb_len(&head, doc);
+            let len = (head.len() + doc.bin_len()) as u64;
             if len > GLB_MAX_BYTES {
                 return Err(ExportError::TooLarge {
                     bytes: len,
@@ -124,7 +124,7 @@ pub fn write_document(doc: &Document, path: &Path) -> Result<u64, ExportError> {
             write_parts_atomically(path, &parts).map_err(|e| io_error(e, path))?;
             Ok(len)
         }
-        Format::Gltf if doc.bin_len == 0 => {
+        Format::Gltf if doc.bin_len() == 0 => {
             let text = serde_json::to_vec_pretty(&doc.json).expect("a serde_json::Value always serialises");
             write_parts_atomically(path, &[&text]).map_err(|e| io_error(e, path))?;
             Ok(text.len() as u64)
@@ -144,7 +144,7 @@ pub fn write_document(doc: &Document, path: &Path) -> Result<u64, ExportError> {
             let gltf = StagedFile::stage(path, &[&text]).map_err(|e| io_error(e, path))?;
             bin.commit().map_err(|e| io_error(e, &bin_path))?;
             gltf.commit().map_err(|e| io_error(e, path))?;
-            Ok((text.len() + doc.bin_len) as u64)
+            Ok((text.len() + doc.bin_len()) as u64)
         }
     }
 }

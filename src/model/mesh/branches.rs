@@ -15,7 +15,7 @@ use glam::{DQuat, DVec3, Vec3};
 
 use super::CpuMesh;
 use super::axes::Axis;
-use super::frames::{double_reflection_step, orthonormal_reference};
+use super::frames::{orthonormal_reference, transport_into};
 use super::sanity::has_area;
 use crate::model::lod::LodLevel;
 use crate::model::preset::GeometryOptions;
@@ -64,8 +64,7 @@ impl TubeParams {
 pub struct BranchMesh {
     /// The tubes (with tangents for the bark normal map).
     pub mesh: CpuMesh,
-    /// Axes meshed (whole or in part).
-    pub axes_kept: usize,
+
     /// Axes left out because they are thinner than the cut radius.
     pub axes_dropped: usize,
     /// Every ring's vertices, in mesh order (for seam and crack checks).
@@ -267,9 +266,7 @@ pub fn build_branches(skeleton: &Skeleton, axes: &[Axis], params: &TubeParams) -
             &mut out,
         );
         // Reach 0: thinner than the cut within its first sample, nothing drawn.
-        if reach[id] > 0 {
-            out.axes_kept += 1;
-        } else {
+        if reach[id] == 0 {
             out.axes_dropped += 1;
         }
     }
@@ -328,14 +325,11 @@ fn sweep_axis(
     choose_rings(samples, tol as f64, rings);
 
     // Frames at the kept rings, then each internode's tip reference for its laterals.
-    references.clear();
-    let mut r = orthonormal_reference(r0, samples[0].tangent);
-    references.push(r);
-    for w in rings.windows(2) {
-        let (a, b) = (&samples[w[0]], &samples[w[1]]);
-        r = double_reflection_step(a.centre, a.tangent, r, b.centre, b.tangent);
-        references.push(r);
-    }
+    transport_into(
+        rings.iter().map(|&i| (samples[i].centre, samples[i].tangent)),
+        r0,
+        references,
+    );
     let mut ring = 0;
     for (j, &node) in axis.internodes.iter().enumerate() {
         let tip_sample = (j + 1) * per;

@@ -46,16 +46,24 @@ pub fn orthonormal_reference(r: DVec3, t: DVec3) -> DVec3 {
 /// Reference vectors along a whole polyline, starting from `r0` (made perpendicular to `t[0]`).
 pub fn transport(points: &[DVec3], tangents: &[DVec3], r0: DVec3) -> Vec<DVec3> {
     let mut out = Vec::with_capacity(points.len());
-    if points.is_empty() {
-        return out;
-    }
-    let mut r = orthonormal_reference(r0, tangents[0]);
-    out.push(r);
-    for i in 1..points.len() {
-        r = double_reflection_step(points[i - 1], tangents[i - 1], r, points[i], tangents[i]);
-        out.push(r);
-    }
+    transport_into(points.iter().copied().zip(tangents.iter().copied()), r0, &mut out);
     out
+}
+
+/// [`transport`] over (position, unit tangent) pairs into a reused buffer (cleared first): the
+/// form the mesher calls on each axis's kept rings.
+pub fn transport_into(mut samples: impl Iterator<Item = (DVec3, DVec3)>, r0: DVec3, out: &mut Vec<DVec3>) {
+    out.clear();
+    let Some((mut x, mut t)) = samples.next() else {
+        return;
+    };
+    let mut r = orthonormal_reference(r0, t);
+    out.push(r);
+    for (x_next, t_next) in samples {
+        r = double_reflection_step(x, t, r, x_next, t_next);
+        out.push(r);
+        (x, t) = (x_next, t_next);
+    }
 }
 
 #[cfg(test)]
@@ -93,9 +101,8 @@ mod tests {
     #[test]
     fn helix_turn_matches_total_torsion() {
         // (cos t, sin t, 0.5t), one turn: the frame ends rotated by −2πb/√(a²+b²) against the
-        // (periodic) Frenet normal.
-        let expected = -TAU * 0.5 / (1.25f64).sqrt();
-        assert!((expected - -2.8099259).abs() < 1e-7);
+        // (periodic) Frenet normal: the REFERENCE §4 check value.
+        let expected = -2.809_925_892_416_29;
         let (x, t) = helix(64);
         let frenet_normal = DVec3::new(-1.0, 0.0, 0.0);
         let r = transport(&x, &t, frenet_normal);

@@ -61,14 +61,4 @@ impl CpuMesh {
             })
             .sum()
     }
-
-    /// Appends `other`, offsetting its indices.
-    pub fn append(&mut self, other: &CpuMesh) {
-        let base = self.positions.len() as u32;
-        self.positions.extend_from_slice(&other.positions);
-        self.normals.extend_from_slice(&other.normals);
-        self.tangents.extend_from_slice(&other.tangents);
-        self.uvs.extend_from_slice(&other.uvs);
-        self.indices.extend(other.indices.iter().map(|i| i + base));
-    }
 }

@@ -26,8 +26,7 @@ pub struct LodMesh {
     pub leaves_kept: usize,
     /// Side scale of every kept leaf (√ of its area scale) that keeps the total leaf area.
     pub leaf_side_scale: f32,
-    /// Axes meshed.
-    pub axes_kept: usize,
+
     /// Axes left out as thinner than the level's cut radius.
     pub axes_dropped: usize,
 }
@@ -135,7 +134,7 @@ pub fn build_plant_mesh(skeleton: &Skeleton, preset: &Preset, seed: Seed, view: 
                 leaves: cards,
                 leaves_kept: kept,
                 leaf_side_scale: side_scale,
-                axes_kept: branches.axes_kept,
+
                 axes_dropped: branches.axes_dropped,
             }
         })
