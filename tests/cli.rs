@@ -1,11 +1,20 @@
 //! The `sylva` binary: JSON summaries, exit codes and one-line errors.
 
+mod support;
+
+use std::path::Path;
 use std::process::{Command, Output};
+use support::fresh_dir;
 
 fn sylva(args: &[&str]) -> Output {
+    sylva_in(Path::new(env!("CARGO_MANIFEST_DIR")), args)
+}
+
+/// `sylva` run from another working folder.
+fn sylva_in(dir: &Path, args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_sylva"))
         .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .current_dir(dir)
         .output()
         .unwrap()
 }
@@ -13,6 +22,16 @@ fn sylva(args: &[&str]) -> Output {
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
+
+/// Bad input: exit code 2 and one line on stderr that contains `needle`; `what` names the case.
+fn assert_input_error(o: &Output, needle: &str, what: &str) {
+    let e = stderr(o);
+    assert_eq!(o.status.code(), Some(2), "{what}: {e}");
+    assert!(e.contains(needle), "{what}: {e}");
+    assert_eq!(e.trim_end().lines().count(), 1, "{what}: one line: {e}");
+}
+
+const OAK: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/presets/oak.ron");
 
 #[test]
 fn grow_json_has_the_summary_fields() {
@@ -151,11 +170,8 @@ fn bad_input_exits_2_with_one_line() {
     ];
     for (args, needle) in cases {
         let o = sylva(&args);
-        let e = stderr(&o);
-        assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
-        assert!(e.contains(needle), "{args:?}: {e}");
-        assert_eq!(e.trim_end().lines().count(), 1, "{args:?}: one line: {e}");
-        assert!(!e.contains("panicked"), "{e}");
+        assert_input_error(&o, needle, &format!("{args:?}"));
+        assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
     }
 }
 
@@ -225,16 +241,9 @@ fn sketch_writes_a_png() {
     assert!(dark > 100, "the sketch shows branches");
 }
 
-fn tmp(name: &str) -> std::path::PathBuf {
-    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
 #[test]
 fn grow_out_writes_glb_and_reports_the_mesh() {
-    let dir = tmp("grow_out");
+    let dir = fresh_dir("grow_out");
     // A young oak exported to `out` with `extra` flags; the --json summary.
     let export = |out: &std::path::Path, extra: &[&str]| -> serde_json::Value {
         let mut args = vec!["grow", "--preset", "presets/oak.ron", "--iterations", "14", "--json"];
@@ -282,7 +291,7 @@ fn grow_out_writes_glb_and_reports_the_mesh() {
 
 #[test]
 fn grow_out_rejects_bad_flags_with_one_line() {
-    let dir = tmp("grow_bad");
+    let dir = fresh_dir("grow_bad");
     let cases: [(&[&str], &str); 8] = [
         (&["--out", "tree.obj"], "NAME.glb or NAME.gltf"),
         (&["--out", "no/such/dir/t.glb"], "folder to export into does not exist"),
@@ -297,44 +306,20 @@ fn grow_out_rejects_bad_flags_with_one_line() {
         (&["--out", "t.glb", "--lods", "9"], "lods"),
     ];
     for (extra, needle) in cases {
-        let mut args = vec!["grow", "--preset", "presets/oak.ron", "--iterations", "3"];
+        let mut args = vec!["grow", "--preset", OAK, "--iterations", "3"];
         args.extend_from_slice(extra);
-        let o = Command::new(env!("CARGO_BIN_EXE_sylva"))
-            .args(args.iter().map(|a| {
-                if *a == "presets/oak.ron" {
-                    concat!(env!("CARGO_MANIFEST_DIR"), "/presets/oak.ron")
-                } else {
-                    a
-                }
-            }))
-            .current_dir(&dir)
-            .output()
-            .unwrap();
-        assert_eq!(o.status.code(), Some(2), "{extra:?}: {}", stderr(&o));
-        let err = stderr(&o);
-        assert!(err.contains(needle), "{extra:?}: {err}");
+        assert_input_error(&sylva_in(&dir, &args), needle, &format!("{extra:?}"));
     }
     assert!(!dir.join("tree.obj").exists() && !dir.join("t.glb").exists());
     // A folder in the way of the file.
     std::fs::create_dir_all(dir.join("taken.glb")).unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_sylva"))
-        .args([
-            "grow",
-            "--preset",
-            concat!(env!("CARGO_MANIFEST_DIR"), "/presets/oak.ron"),
-            "--out",
-            "taken.glb",
-        ])
-        .current_dir(&dir)
-        .output()
-        .unwrap();
-    assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("is a folder"), "{}", stderr(&o));
+    let o = sylva_in(&dir, &["grow", "--preset", OAK, "--out", "taken.glb"]);
+    assert_input_error(&o, "is a folder", "folder in the way");
 }
 
 #[test]
 fn batch_refuses_bad_input_before_any_work() {
-    let dir = tmp("batch_bad");
+    let dir = fresh_dir("batch_bad");
     let (a, b) = (dir.join("a"), dir.join("b"));
     std::fs::create_dir_all(&a).unwrap();
     std::fs::create_dir_all(&b).unwrap();
@@ -362,15 +347,14 @@ fn batch_refuses_bad_input_before_any_work() {
         let mut all = vec!["batch", "--out-dir", out_s];
         all.extend(args.iter().copied());
         let o = sylva(&all);
-        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
-        assert!(stderr(&o).contains(needle), "{args:?}: {}", stderr(&o));
+        assert_input_error(&o, needle, &format!("{args:?}"));
         assert!(!out.join("batch.json").exists(), "{args:?}: work was done");
     }
 }
 
 #[test]
 fn batch_exports_every_item_and_reports_failures() {
-    let dir = tmp("batch");
+    let dir = fresh_dir("batch");
     let bad = dir.join("broken.ron");
     std::fs::write(&bad, "( growth: ( iterations: \"many\" ) )").unwrap();
     let out = dir.join("out");
@@ -419,7 +403,7 @@ fn batch_exports_every_item_and_reports_failures() {
 
 #[test]
 fn batch_shards_partition_the_work() {
-    let dir = tmp("shards");
+    let dir = fresh_dir("shards");
     let run_shard = |shard: &str| {
         sylva(&[
             "batch",
@@ -464,7 +448,7 @@ fn batch_shards_partition_the_work() {
 #[test]
 fn batch_set_is_judged_on_the_presets_it_names() {
     // A path that only topiary has (its volume) is fine for batch as for grow.
-    let dir = tmp("batch_set");
+    let dir = fresh_dir("batch_set");
     let o = sylva(&[
         "batch",
         "--presets",
@@ -482,7 +466,7 @@ fn batch_set_is_judged_on_the_presets_it_names() {
 
 #[test]
 fn an_export_with_nothing_left_to_draw_is_refused() {
-    let dir = tmp("nothing");
+    let dir = fresh_dir("nothing");
     let out = dir.join("e.glb");
     let o = sylva(&[
         "grow",
@@ -499,8 +483,7 @@ fn an_export_with_nothing_left_to_draw_is_refused() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("nothing is left to draw"), "{}", stderr(&o));
+    assert_input_error(&o, "nothing is left to draw", "far view");
     assert!(!out.exists());
 }
 
@@ -577,17 +560,14 @@ fn sky_rejects_out_of_range_input_naming_the_flag() {
     ] {
         let mut all = vec!["sky", "--view-zenith-deg", "0", "--view-azimuth-deg", "0"];
         all.extend(args);
-        let o = sylva(&all);
-        assert_eq!(o.status.code(), Some(2), "{all:?}");
-        let e = stderr(&o);
-        assert!(e.contains(flag) && e.lines().count() == 1, "{all:?}: {e}");
+        assert_input_error(&sylva(&all), flag, &format!("{all:?}"));
     }
 }
 
 #[cfg(feature = "render")]
 #[test]
 fn render_writes_a_png_of_the_requested_size() {
-    let dir = tmp("render");
+    let dir = fresh_dir("render");
     let out = dir.join("birch.png");
     let o = sylva(&[
         "render",
@@ -649,7 +629,7 @@ fn render_writes_a_png_of_the_requested_size() {
 #[cfg(feature = "render")]
 #[test]
 fn render_rejects_bad_input_and_says_what_to_install_without_a_gpu() {
-    let dir = tmp("render-bad");
+    let dir = fresh_dir("render-bad");
     let png = dir.join("x.png");
     let png = png.to_str().unwrap();
     for (args, needle) in [
@@ -684,10 +664,7 @@ fn render_rejects_bad_input_and_says_what_to_install_without_a_gpu() {
     ] {
         let mut all = vec!["render", "--preset", "presets/birch.ron", "--out", png];
         all.extend(args);
-        let o = sylva(&all);
-        assert_eq!(o.status.code(), Some(2), "{all:?}");
-        let e = stderr(&o);
-        assert!(e.contains(needle) && e.lines().count() == 1, "{all:?}: {e}");
+        assert_input_error(&sylva(&all), needle, &format!("{all:?}"));
     }
     let o = sylva(&[
         "render",
@@ -696,7 +673,7 @@ fn render_rejects_bad_input_and_says_what_to_install_without_a_gpu() {
         "--out",
         dir.join("x.jpg").to_str().unwrap(),
     ]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert_input_error(&o, ".png", "a .jpg output");
     // A folder where the PNG should go is refused before any work.
     let folder = dir.join("in-the-way.png");
     std::fs::create_dir_all(&folder).unwrap();
@@ -707,8 +684,7 @@ fn render_rejects_bad_input_and_says_what_to_install_without_a_gpu() {
         "--out",
         folder.to_str().unwrap(),
     ]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("folder"), "{}", stderr(&o));
+    assert_input_error(&o, "folder", "a folder in the way");
     // No Vulkan driver at all: a message that says what to install, and no file.
     let o = Command::new(env!("CARGO_BIN_EXE_sylva"))
         .args(["render", "--preset", "presets/birch.ron", "--out", png])

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use serde_json::Value;
-use support::{all_presets, grown, preset, small_preset};
+use support::{all_presets, fresh_dir, grown, preset, small_preset};
 use sylva::model::export::{Provenance, build_document, to_glb, write_document};
 use sylva::model::mesh::plant::{PlantMesh, build_plant_mesh};
 use sylva::model::preset::Preset;
@@ -25,13 +25,6 @@ fn provenance(p: &Preset, seed: u64) -> Provenance {
         preset_file: String::new(),
         seed,
     }
-}
-
-fn out_dir(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 /// Runs the Khronos validator (tools/gltf-validate) on `files`; one JSON report per file.
@@ -65,7 +58,7 @@ fn assert_clean(report: &Value) {
 
 #[test]
 fn every_preset_passes_the_khronos_validator() {
-    let dir = out_dir("validator");
+    let dir = fresh_dir("validator");
     let mut files = Vec::new();
     for (path, p) in all_presets() {
         let plant = plant_of(&p, p.seed);
@@ -136,7 +129,7 @@ fn a_broken_file_fails_the_validator() {
     let n = plant.lods[0].bark.vertex_count() as u32;
     plant.lods[0].bark.indices[0] = n + 5;
     let doc = build_document(&plant, &p.leaves, &provenance(&p, 1));
-    let file = out_dir("broken").join("broken.glb");
+    let file = fresh_dir("broken").join("broken.glb");
     std::fs::write(&file, to_glb(&doc)).unwrap();
     let report = &validate(std::slice::from_ref(&file))[0];
     assert!(report["errors"].as_u64().unwrap() > 0, "{report}");
@@ -256,7 +249,7 @@ fn same_preset_and_seed_give_the_same_bytes() {
 
 #[test]
 fn a_failed_write_leaves_nothing_behind_and_keeps_what_was_there() {
-    let dir = out_dir("atomic");
+    let dir = fresh_dir("atomic");
     let p = small_preset(5);
     let plant = plant_of(&p, 1);
     let doc = build_document(&plant, &p.leaves, &provenance(&p, 1));

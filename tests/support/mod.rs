@@ -8,6 +8,14 @@ use sylva::model::preset::Preset;
 use sylva::model::seed::Seed;
 use sylva::model::skeleton::{NO_NODE, Skeleton};
 
+/// An empty folder of this name under the test target's scratch space (emptied if it exists).
+pub fn fresh_dir(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
 /// The repository's presets folder.
 pub fn presets_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("presets")
