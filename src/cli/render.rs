@@ -148,17 +148,11 @@ pub struct RenderSummary {
     pub render_secs: f64,
 }
 
-/// A renderer error as one line (wgpu's validation reports span several), exit code 2 for sizes
-/// and sky settings the user chose, 1 otherwise.
+/// A renderer error with its exit code: 2 for sizes and sky settings the user chose, 1 otherwise.
 fn render_failure(e: RenderError) -> Failure {
-    let input = matches!(e, RenderError::Size { .. } | RenderError::Sky(_));
-    let text = e.to_string();
-    let line: Vec<&str> = text.lines().map(str::trim).filter(|l| !l.is_empty()).collect();
-    let message = line.join("; ");
-    if input {
-        Failure::input(message)
-    } else {
-        Failure::other(message)
+    match e {
+        RenderError::Size { .. } | RenderError::Sky(_) => Failure::input(e),
+        _ => Failure::other(e),
     }
 }
 

@@ -136,7 +136,15 @@ fn checked<T>(gpu: &GpuContext, f: impl FnOnce(&GpuContext) -> Result<T, RenderE
     let result = f(gpu);
     let errors = [pollster::block_on(validation.pop()), pollster::block_on(oom.pop())];
     match errors.into_iter().flatten().next() {
-        Some(e) => Err(RenderError::Gpu(e.to_string())),
+        // wgpu's reports span several indented lines; errors here are one line.
+        Some(e) => Err(RenderError::Gpu(
+            e.to_string()
+                .lines()
+                .map(str::trim)
+                .filter(|l| !l.is_empty())
+                .collect::<Vec<_>>()
+                .join("; "),
+        )),
         None => result,
     }
 }
