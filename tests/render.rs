@@ -222,7 +222,7 @@ fn changed_pixels(a: &RgbaImage, b: &RgbaImage) -> ((f64, f64), (f64, f64), usiz
 #[test]
 fn backlit_leaves_glow_with_transmission() {
     let gpu = offscreen();
-    let draw = plant(&gpu, "oak", 3);
+    let mut draw = plant(&gpu, "oak", 3);
     let dt = draw.leaf_material.transmission as f64;
     let (w, h) = (320u32, 180u32);
     // Camera south of the tree looking north into a low sun.
@@ -240,12 +240,11 @@ fn backlit_leaves_glow_with_transmission() {
     assert!(ratio > 1.3, "{ratio}");
     // The light through the blade takes the transmission colour: swap the preset's yellow
     // (0.9, 1.0, 0.3) for a cyan (0.3, 1.0, 0.9) and the leaves' red falls against their green.
-    let mut cyan = plant(&gpu, "oak", 3);
-    cyan.leaf_material.transmission_colour = [0.3, 1.0, 0.9];
-    let backlit = settings(25.0, 0.0);
-    let (yellow_img, _) = gpu.render(&draw, &cam, w, h, &backlit).unwrap();
-    let (cyan_img, _) = gpu.render(&cyan, &cam, w, h, &backlit).unwrap();
-    let ((_, rg_yellow), (_, rg_cyan), _) = changed_pixels(&yellow_img, &cyan_img);
+    let yellow = draw.leaf_material.transmission_colour;
+    draw.leaf_material.transmission_colour = [0.3, 1.0, 0.9];
+    let (cyan_img, _) = gpu.render(&draw, &cam, w, h, &settings(25.0, 0.0)).unwrap();
+    draw.leaf_material.transmission_colour = yellow;
+    let ((_, rg_yellow), (_, rg_cyan), _) = changed_pixels(&with, &cyan_img);
     eprintln!(
         "red/green of the changed pixels: {rg_yellow:.3} with a yellow transmission colour, {rg_cyan:.3} with cyan"
     );
@@ -273,8 +272,10 @@ fn a_plain_unorm_target_looks_the_same_as_an_srgb_one() {
     let srgb = offscreen();
     let unorm = Offscreen::with_format(wgpu::TextureFormat::Rgba8Unorm).unwrap();
     let (w, h) = (240u32, 135u32);
-    let draw_a = plant(&srgb, "birch", 9);
-    let draw_b = plant(&unorm, "birch", 9);
+    // One plant, uploaded to each device.
+    let p = preset("birch");
+    let mesh = build_plant_mesh(&grown(&p, 9).skeleton, &p, Seed(9), None);
+    let (draw_a, draw_b) = (srgb.upload(&mesh, &p), unorm.upload(&mesh, &p));
     let cam = camera(&draw_a, 200.0, 8.0, w as f32 / h as f32);
     let (a, _) = srgb.render(&draw_a, &cam, w, h, &settings(40.0, 135.0)).unwrap();
     let (b, _) = unorm.render(&draw_b, &cam, w, h, &settings(40.0, 135.0)).unwrap();
