@@ -26,7 +26,8 @@ struct Frame {
     // x: kept leaf fraction λ; y: transition half-width t; z: leaf count N; w: area factor k.
     pruning: vec4<f32>,
     // x: turbidity; y: twilight factor (model::sky::twilight_factor, from the CPU: f32 pow and
-    // acos on software drivers miss the f64 value by more than 1e-3); z: sun disc on (1/0).
+    // acos on software drivers miss the f64 value by more than 1e-3); z: sun disc on (1/0);
+    // w: ground grid spacing (m; 0 = no grid).
     sky: vec4<f32>,
 }
 

@@ -211,5 +211,19 @@ fn vs_ground(@builtin(vertex_index) vertex: u32) -> GroundOut {
 
 @fragment
 fn fs_ground(in: GroundOut) -> @location(0) vec4<f32> {
-    return display(ground_radiance(sun_visibility(in.world, vec3<f32>(0.0, 1.0, 0.0))), 1.0);
+    var radiance = ground_radiance(sun_visibility(in.world, vec3<f32>(0.0, 1.0, 0.0)));
+    let spacing = frame.sky.w;
+    if spacing > 0.0 {
+        // Anti-aliased lines one pixel wide, faded out where cells shrink below a few pixels
+        // (no moiré toward the horizon); every fifth line is darker.
+        let cell = in.world.xz / spacing;
+        let px = max(fwidth(cell), vec2<f32>(1e-6));
+        let d = abs(fract(cell - 0.5) - 0.5) / px;
+        let major = abs(fract(cell / 5.0 - 0.5) - 0.5) * 5.0 / px;
+        let fade = clamp(1.0 - 4.0 * max(px.x, px.y), 0.0, 1.0);
+        let line = (1.0 - min(min(d.x, d.y), 1.0)) * fade;
+        let major_line = (1.0 - min(min(major.x, major.y), 1.0)) * clamp(1.0 - 0.8 * max(px.x, px.y), 0.0, 1.0);
+        radiance = radiance * (1.0 - 0.35 * line) * (1.0 - 0.45 * major_line);
+    }
+    return display(radiance, 1.0);
 }

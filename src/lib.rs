@@ -15,6 +15,8 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 #![warn(missing_docs)]
 
+#[cfg(feature = "gui")]
+pub mod app;
 pub mod cli;
 pub mod model;
 #[cfg(feature = "render")]

@@ -29,7 +29,16 @@ fn main() {
         }
     };
     #[cfg(all(unix, feature = "render"))]
-    if matches!(cli.command, sylva::cli::Command::Render(_)) {
+    if !matches!(
+        cli.command,
+        Some(
+            sylva::cli::Command::Grow(_)
+                | sylva::cli::Command::Check(_)
+                | sylva::cli::Command::Batch(_)
+                | sylva::cli::Command::Bench(_)
+                | sylva::cli::Command::Sky(_)
+        )
+    ) {
         private_runtime_dir();
     }
     if let Err(f) = sylva::cli::run(cli) {

@@ -5,11 +5,8 @@
 
 mod support;
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
-
 use serde_json::Value;
-use support::{all_presets, fresh_dir, grown, preset, small_preset};
+use support::{all_presets, assert_clean, fresh_dir, grown, preset, small_preset, validate};
 use sylva::model::export::{Provenance, build_document, to_glb, write_document};
 use sylva::model::mesh::plant::{PlantMesh, build_plant_mesh};
 use sylva::model::preset::Preset;
@@ -25,35 +22,6 @@ fn provenance(p: &Preset, seed: u64) -> Provenance {
         preset_file: String::new(),
         seed,
     }
-}
-
-/// Runs the Khronos validator (tools/gltf-validate) on `files`; one JSON report per file.
-fn validate(files: &[PathBuf]) -> Vec<Value> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    assert!(
-        root.join("tools/gltf-validate/node_modules/gltf-validator").exists(),
-        "the glTF validator is not installed: run `npm ci --prefix tools/gltf-validate`"
-    );
-    let out = Command::new("node")
-        .arg(root.join("tools/gltf-validate/validate.mjs"))
-        .args(files)
-        .output()
-        .expect("node (Node.js) must be installed to run the glTF validator");
-    let text = String::from_utf8_lossy(&out.stdout);
-    let reports: Vec<Value> = text.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
-    assert_eq!(
-        reports.len(),
-        files.len(),
-        "validator output: {text} {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    reports
-}
-
-fn assert_clean(report: &Value) {
-    assert!(report.get("fatal").is_none(), "{report}");
-    assert_eq!(report["errors"], 0, "{report}");
-    assert_eq!(report["warnings"], 0, "{report}");
 }
 
 #[test]

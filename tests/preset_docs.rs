@@ -1,56 +1,16 @@
-//! docs/presets.md is generated from the doc comments in src/model/preset/options.rs, and every
-//! numeric option states its range and default. Regenerate with
-//! `SYLVA_BLESS=1 cargo test --release --test preset_docs`.
+//! docs/presets.md is generated from the doc comments in src/model/preset/options.rs, as read by
+//! `sylva::model::preset::schema`, and every numeric option states its range and default.
+//! Regenerate with `SYLVA_BLESS=1 cargo test --release --test preset_docs`.
 
-const OPTIONS_RS: &str = include_str!("../src/model/preset/options.rs");
+use sylva::model::preset::schema::{self, StructInfo};
 
-struct Field {
-    name: String,
-    ty: String,
-    doc: String,
-}
-
-/// (struct name, struct doc, fields) in source order.
-fn parse() -> Vec<(String, String, Vec<Field>)> {
-    let mut out = Vec::new();
-    let mut doc: Vec<String> = Vec::new();
-    let mut current: Option<(String, String, Vec<Field>)> = None;
-    for line in OPTIONS_RS.lines() {
-        let t = line.trim();
-        if let Some(d) = t.strip_prefix("///") {
-            doc.push(d.trim().to_string());
-        } else if let Some(rest) = t.strip_prefix("pub struct ") {
-            let name = rest.split_whitespace().next().unwrap().to_string();
-            current = Some((name, doc.join(" "), Vec::new()));
-            doc.clear();
-        } else if let (Some(rest), Some(cur)) = (t.strip_prefix("pub "), current.as_mut()) {
-            if let Some((name, ty)) = rest.split_once(':') {
-                cur.2.push(Field {
-                    name: name.trim().into(),
-                    ty: ty.trim().trim_end_matches(',').into(),
-                    doc: doc.join(" "),
-                });
-            }
-            doc.clear();
-        } else if t == "}" {
-            if let Some(cur) = current.take() {
-                out.push(cur);
-            }
-            doc.clear();
-        } else if !t.starts_with('#') {
-            doc.clear();
-        }
-    }
-    out
-}
-
-fn render(structs: &[(String, String, Vec<Field>)]) -> String {
+fn render(structs: &[StructInfo]) -> String {
     let mut md = String::from(
         "# Preset options\n\nGenerated from the doc comments in `src/model/preset/options.rs` by `tests/preset_docs.rs`\n\
          (`SYLVA_BLESS=1 cargo test --release --test preset_docs`). Metres, radians, Y up, plant space.\n\
          Every field may be left out (it takes its default); unknown fields are errors.\n",
     );
-    for (name, doc, fields) in structs {
+    for StructInfo { name, doc, fields } in structs {
         md.push_str(&format!(
             "\n## {name}\n\n{doc}\n\n| field | type | meaning, unit, range, default |\n|---|---|---|\n"
         ));
@@ -80,13 +40,14 @@ fn render(structs: &[(String, String, Vec<Field>)]) -> String {
 
 #[test]
 fn every_numeric_option_states_range_and_default() {
-    for (name, _, fields) in parse() {
-        for f in fields {
+    for s in schema::structs() {
+        for f in &s.fields {
             let numeric = ["f32", "f64", "u32", "u64"].contains(&f.ty.as_str());
             if numeric {
                 assert!(
-                    f.doc.contains("Range"),
-                    "{name}.{}: doc gives no range: {}",
+                    f.range.is_some(),
+                    "{}.{}: doc gives no range (`Range lo–hi`): {}",
+                    s.name,
                     f.name,
                     f.doc
                 );
@@ -94,7 +55,8 @@ fn every_numeric_option_states_range_and_default() {
             if numeric || f.ty == "bool" || f.ty == "String" {
                 assert!(
                     f.doc.to_lowercase().contains("default"),
-                    "{name}.{}: doc gives no default: {}",
+                    "{}.{}: doc gives no default: {}",
+                    s.name,
                     f.name,
                     f.doc
                 );
@@ -105,7 +67,7 @@ fn every_numeric_option_states_range_and_default() {
 
 #[test]
 fn docs_presets_md_is_current() {
-    let md = render(&parse());
+    let md = render(schema::structs());
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/presets.md");
     if std::env::var_os("SYLVA_BLESS").is_some() {
         std::fs::write(&path, &md).unwrap();

@@ -1,10 +1,13 @@
 //! The command line: `sylva grow`, `sylva batch`, `sylva check`, `sylva bench`,
-//! `sylva sky` and (with the `render` feature) `sylva render`. Each command is a plain struct
+//! `sylva sky`, (with the `render` feature) `sylva render` and (with `gui`) `sylva edit`, which is
+//! also what `sylva` alone runs. Each command is a plain struct
 //! parsed once; errors carry an exit code (2 for bad input) and a one-line message.
 
 pub mod batch;
 pub mod bench;
 pub mod check;
+#[cfg(feature = "gui")]
+pub mod edit;
 pub mod export;
 pub mod grow;
 #[cfg(feature = "render")]
@@ -18,9 +21,9 @@ use clap::{Parser, Subcommand};
 #[derive(Debug, Parser)]
 #[command(name = "sylva", version, about)]
 pub struct Cli {
-    /// What to do.
+    /// What to do (none: open the editor, in builds with the editor).
     #[command(subcommand)]
-    pub command: Command,
+    pub command: Option<Command>,
 }
 
 /// The subcommands.
@@ -39,6 +42,9 @@ pub enum Command {
     /// Grow, mesh and render a plant offscreen to PNG (Preetham sky, sun shadows, translucent leaves).
     #[cfg(feature = "render")]
     Render(render::RenderArgs),
+    /// Open the editor: live regrowth, painting growth volumes, presets, export.
+    #[cfg(feature = "gui")]
+    Edit(edit::EditArgs),
 }
 
 /// A failed command: exit code and a one-line message.
@@ -70,7 +76,18 @@ impl Failure {
 
 /// Runs a parsed command line.
 pub fn run(cli: Cli) -> Result<(), Failure> {
-    match cli.command {
+    let Some(command) = cli.command else {
+        #[cfg(feature = "gui")]
+        return edit::run(&edit::EditArgs {
+            presets_dir: "presets".into(),
+            ..Default::default()
+        });
+        #[cfg(not(feature = "gui"))]
+        return Err(Failure::input(
+            "no command given and this build has no editor (feature `gui`): see sylva --help",
+        ));
+    };
+    match command {
         Command::Grow(a) => grow::run(&a),
         Command::Check(a) => check::run(&a),
         Command::Batch(a) => batch::run(&a),
@@ -78,6 +95,8 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Sky(a) => sky::run(&a),
         #[cfg(feature = "render")]
         Command::Render(a) => render::run(&a),
+        #[cfg(feature = "gui")]
+        Command::Edit(a) => edit::run(&a),
     }
 }
 

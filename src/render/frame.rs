@@ -31,7 +31,7 @@ pub struct FrameUniform {
     pub bark_colour: [f32; 4],
     /// x kept leaf fraction λ; y transition half-width; z leaf count; w leaf area factor k.
     pub pruning: [f32; 4],
-    /// x turbidity; y twilight factor; z sun disc on (1/0); w unused.
+    /// x turbidity; y twilight factor; z sun disc on (1/0); w ground grid spacing (m, 0 = none).
     pub sky: [f32; 4],
 }
 

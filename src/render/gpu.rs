@@ -15,7 +15,14 @@ pub struct GpuContext {
 impl GpuContext {
     /// Opens the first adapter that works, preferring a real GPU, falling back to a CPU one.
     pub fn headless() -> Result<Self, RenderError> {
-        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let mut descriptor = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+        // Vulkan only, as the crate is built for (lavapipe where there is no GPU): a build whose
+        // dependencies also enable GL (the editor's UI tests do) must not fall back to a GL
+        // adapter that cannot draw our Rgba32Float targets. WGPU_BACKEND still overrides.
+        if std::env::var_os("WGPU_BACKEND").is_none() {
+            descriptor.backends = wgpu::Backends::VULKAN;
+        }
+        let instance = wgpu::Instance::new(descriptor);
         let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
             power_preference: wgpu::PowerPreference::HighPerformance,
             force_fallback_adapter: false,

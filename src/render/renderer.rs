@@ -33,6 +33,8 @@ pub struct RenderSettings {
     pub sun_disc: bool,
     /// Ground albedo (linear RGB).
     pub ground_albedo: [f32; 3],
+    /// Spacing (m) of grid lines drawn on the ground (the editor's); `None` draws no grid.
+    pub ground_grid_m: Option<f32>,
 }
 
 impl Default for RenderSettings {
@@ -47,6 +49,7 @@ impl Default for RenderSettings {
             sun_disc: true,
             // Grass and soil (a typical field albedo of about 0.2).
             ground_albedo: [0.14, 0.18, 0.08],
+            ground_grid_m: None,
         }
     }
 }
@@ -597,7 +600,10 @@ impl PlantRenderer {
                 settings.turbidity as f32,
                 lighting.sky.twilight() as f32,
                 if settings.sun_disc { 1.0 } else { 0.0 },
-                0.0,
+                settings
+                    .ground_grid_m
+                    .filter(|g| g.is_finite() && *g > 0.0)
+                    .unwrap_or(0.0),
             ],
         };
         queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&uniform));

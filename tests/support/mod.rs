@@ -2,6 +2,9 @@
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use serde_json::Value;
 
 use sylva::model::growth::{Grown, grow};
 use sylva::model::preset::Preset;
@@ -81,4 +84,34 @@ pub fn assert_sane(skel: &Skeleton, exponent: f32, context: &str) {
             "{context}: internode {i} r^n {own} < Σ children {sum}"
         );
     }
+}
+
+/// Runs the Khronos validator (tools/gltf-validate) on `files`; one JSON report per file.
+pub fn validate(files: &[PathBuf]) -> Vec<Value> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    assert!(
+        root.join("tools/gltf-validate/node_modules/gltf-validator").exists(),
+        "the glTF validator is not installed: run `npm ci --prefix tools/gltf-validate`"
+    );
+    let out = Command::new("node")
+        .arg(root.join("tools/gltf-validate/validate.mjs"))
+        .args(files)
+        .output()
+        .expect("node (Node.js) must be installed to run the glTF validator");
+    let text = String::from_utf8_lossy(&out.stdout);
+    let reports: Vec<Value> = text.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    assert_eq!(
+        reports.len(),
+        files.len(),
+        "validator output: {text} {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    reports
+}
+
+/// Asserts a validator report has no fatal error, no error and no warning.
+pub fn assert_clean(report: &Value) {
+    assert!(report.get("fatal").is_none(), "{report}");
+    assert_eq!(report["errors"], 0, "{report}");
+    assert_eq!(report["warnings"], 0, "{report}");
 }

@@ -1,5 +1,6 @@
 //! Environments that give every bud an exposure `Q` and an optimal growth direction `V`.
 
+pub mod brush;
 pub mod markers;
 pub mod shadow_grid;
 pub mod volume;

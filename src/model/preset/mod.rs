@@ -3,6 +3,7 @@
 
 mod options;
 mod overrides;
+pub mod schema;
 mod validate;
 
 pub use options::*;

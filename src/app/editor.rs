@@ -1,0 +1,614 @@
+//! The editor window: menu, panels, viewport, status bar, dialogs and shortcuts, on top of
+//! [`EditorState`] (all document logic) and [`Viewport`] (all drawing).
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use egui::{Key, KeyboardShortcut, Modifiers};
+
+use super::files::{FileDialog, PresetBrowser};
+use super::paint::PaintTool;
+use super::panels;
+use super::state::{EditorState, Notice};
+use super::viewport::Viewport;
+use crate::model::preset::Preset;
+use crate::render::{Exposure, RenderSettings};
+
+/// How the editor was started.
+#[derive(Clone, Debug, Default)]
+pub struct EditorOptions {
+    /// Preset to open (`None`: presets/oak.ron when present, else the built-in default).
+    pub preset: Option<PathBuf>,
+    /// Folder the preset browser lists.
+    pub presets_dir: PathBuf,
+    /// Measure frame times (idle orbit, then during a regrowth) and quit, printing a report.
+    pub bench_frames: Option<u32>,
+}
+
+/// A request that must pass the unsaved-changes guard.
+#[derive(Clone, Debug, PartialEq)]
+enum Guarded {
+    Open(PathBuf),
+    Quit,
+}
+
+/// Frame times of the last frames (ms), for the stats panel.
+#[derive(Default)]
+struct FrameTimes {
+    last: Option<Instant>,
+    ms: std::collections::VecDeque<f64>,
+}
+
+impl FrameTimes {
+    fn tick(&mut self) {
+        let now = Instant::now();
+        if let Some(t) = self.last.replace(now) {
+            self.ms.push_back(now.duration_since(t).as_secs_f64() * 1e3);
+            if self.ms.len() > 120 {
+                self.ms.pop_front();
+            }
+        }
+    }
+
+    fn median_ms(&self) -> Option<f64> {
+        median(self.ms.iter().copied().collect())
+    }
+}
+
+fn median(mut v: Vec<f64>) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    Some(v[v.len() / 2])
+}
+
+/// The frame benchmark: orbit for `frames` idle frames, then regrow a large tree and keep
+/// orbiting until it lands.
+struct FrameBench {
+    frames: u32,
+    phase: u8,
+    idle_ms: Vec<f64>,
+    growing_ms: Vec<f64>,
+    last: Option<Instant>,
+    waited_for_plant: bool,
+}
+
+/// The editor application.
+pub struct EditorApp {
+    /// Document, history and background jobs.
+    pub state: EditorState,
+    /// Camera and renderer.
+    pub viewport: Viewport,
+    /// Brush and volume tools.
+    pub paint: PaintTool,
+    file_dialog: Option<FileDialog>,
+    browser: PresetBrowser,
+    guard: Option<Guarded>,
+    allow_close: bool,
+    notify: Arc<dyn Fn() + Send + Sync>,
+    notify_installed: bool,
+    frame_times: FrameTimes,
+    bench: Option<FrameBench>,
+    /// The export dialog's settings.
+    pub export: panels::ExportSettings,
+}
+
+impl EditorApp {
+    /// The editor on `state`, drawing with `render_state` when there is one. Workers wake the UI
+    /// once the first frame has given the app its egui context.
+    pub fn new(render_state: Option<&egui_wgpu::RenderState>, state: EditorState, options: &EditorOptions) -> Self {
+        let notify: Arc<dyn Fn() + Send + Sync> = Arc::new(|| {});
+        Self {
+            state,
+            viewport: Viewport::new(render_state),
+            paint: PaintTool::default(),
+            file_dialog: None,
+            browser: PresetBrowser::new(options.presets_dir.clone()),
+            guard: None,
+            allow_close: false,
+            notify,
+            notify_installed: false,
+            frame_times: FrameTimes::default(),
+            bench: options.bench_frames.map(|frames| FrameBench {
+                frames: frames.max(10),
+                phase: 0,
+                idle_ms: Vec::new(),
+                growing_ms: Vec::new(),
+                last: None,
+                waited_for_plant: false,
+            }),
+            export: panels::ExportSettings::default(),
+        }
+    }
+
+    /// Opens `path` if nothing unsaved would be lost, else asks first.
+    pub fn request_open(&mut self, path: PathBuf) {
+        if self.state.is_dirty() {
+            self.guard = Some(Guarded::Open(path));
+        } else {
+            self.open_now(&path);
+        }
+    }
+
+    fn open_now(&mut self, path: &Path) {
+        match self.state.open_in_place(path, self.notify.clone()) {
+            Ok(()) => {
+                self.viewport.reset_framing();
+                self.state.notice = Some(Notice::Info(format!("opened {}", path.display())));
+            }
+            Err(e) => self.state.notice = Some(Notice::Error(e)),
+        }
+    }
+
+    /// The sky and light settings of the document as the renderer takes them.
+    fn render_settings(&self) -> RenderSettings {
+        let sky = &self.state.doc.sky;
+        self.viewport.settings(RenderSettings {
+            turbidity: sky.turbidity,
+            sun_elevation_rad: sky.sun_elevation_rad,
+            sun_azimuth_rad: sky.sun_azimuth_rad,
+            exposure: Exposure::Metered {
+                compensation_ev: sky.exposure_compensation_ev,
+            },
+            leaf_transmission: sky.leaf_transmission,
+            sun_disc: sky.sun_disc,
+            ..RenderSettings::default()
+        })
+    }
+
+    /// One frame of the whole UI.
+    pub fn ui(&mut self, ui: &mut egui::Ui) {
+        let ctx = ui.ctx().clone();
+        if !self.notify_installed {
+            let repaint = ctx.clone();
+            self.notify = Arc::new(move || repaint.request_repaint());
+            self.state.set_notify(self.notify.clone());
+            self.notify_installed = true;
+        }
+        self.frame_times.tick();
+        self.shortcuts(&ctx);
+        self.close_guard(&ctx);
+        self.state.update();
+        if let Some(shown) = &self.state.shown {
+            let (mesh, preset, version) = (shown.mesh.clone(), shown.preset.clone(), self.state.shown_version);
+            self.viewport.set_plant(&mesh, &preset, version);
+        }
+
+        egui::Panel::top("menu").show(ui, |ui| self.menu_bar(ui));
+        egui::Panel::bottom("status").show(ui, |ui| self.status_bar(ui));
+        egui::Panel::left("parameters")
+            .resizable(true)
+            .default_size(340.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| {
+                    panels::parameters(ui, &mut self.state);
+                });
+            });
+        egui::Panel::right("tools")
+            .resizable(true)
+            .default_size(300.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| {
+                    self.paint.tools_ui(ui, &mut self.state);
+                    ui.separator();
+                    panels::view_panel(ui, &mut self.state, &mut self.viewport);
+                    ui.separator();
+                    panels::stats(ui, &self.state, &self.viewport, self.frame_times.median_ms());
+                });
+            });
+        egui::CentralPanel::default()
+            .frame(egui::Frame::NONE)
+            .show(ui, |ui| self.central(ui));
+        self.dialogs(&ctx);
+
+        // Edits become one undo step once no drag is in progress (a slider drag is one step).
+        let dragging = ctx.input(|i| i.pointer.any_down());
+        if !dragging {
+            self.state.commit();
+        }
+        if self.state.growth_progress().is_some() || self.state.meshing() || self.state.exporting() {
+            ctx.request_repaint_after(Duration::from_millis(100));
+        }
+        self.run_bench(&ctx);
+    }
+
+    fn central(&mut self, ui: &mut egui::Ui) {
+        let rect = ui.available_rect_before_wrap();
+        let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
+        let painting = self.paint.handle_input(ui, &response, &mut self.state, &self.viewport);
+        if !painting {
+            navigate(ui, &response, &mut self.viewport, self.paint.active());
+        }
+        let settings = self.render_settings();
+        self.viewport.show(ui, rect, settings);
+        self.paint.overlay(ui, &self.state, &self.viewport);
+        if let Some(p) = self.state.growth_progress() {
+            let bar = egui::Rect::from_min_size(rect.left_top() + egui::vec2(12.0, 12.0), egui::vec2(260.0, 22.0));
+            ui.put(
+                bar,
+                egui::ProgressBar::new(p)
+                    .text(format!("growing… {:.0}%", 100.0 * p))
+                    .animate(true),
+            );
+        }
+    }
+
+    fn menu_bar(&mut self, ui: &mut egui::Ui) {
+        egui::MenuBar::new().ui(ui, |ui| {
+            ui.menu_button("File", |ui| {
+                if ui.button("Open…  (Ctrl+O)").clicked() {
+                    self.file_dialog = Some(FileDialog::open(&self.browser));
+                }
+                if ui.button("Save  (Ctrl+S)").clicked() {
+                    self.save();
+                }
+                if ui.button("Save as…").clicked() {
+                    self.file_dialog = Some(FileDialog::save_as(self.state.path.as_deref(), &self.browser));
+                }
+                ui.separator();
+                if ui.button("Export glTF…").clicked() {
+                    self.file_dialog = Some(FileDialog::export(self.state.path.as_deref()));
+                }
+                if ui.button("Screenshot PNG…").clicked() {
+                    self.file_dialog = Some(FileDialog::screenshot(self.state.path.as_deref()));
+                }
+                ui.separator();
+                if ui.button("Quit").clicked() {
+                    self.request_quit(ui.ctx());
+                }
+            });
+            ui.menu_button("Edit", |ui| {
+                let (can_undo, can_redo) = self.state.can_undo_redo();
+                if ui.add_enabled(can_undo, egui::Button::new("Undo  (Ctrl+Z)")).clicked() {
+                    self.state.undo();
+                }
+                if ui
+                    .add_enabled(can_redo, egui::Button::new("Redo  (Ctrl+Shift+Z / Ctrl+Y)"))
+                    .clicked()
+                {
+                    self.state.redo();
+                }
+            });
+            ui.menu_button("View", |ui| {
+                if ui.button("Frame plant  (F)").clicked() {
+                    self.viewport.frame_plant();
+                }
+            });
+            ui.separator();
+            let name = self
+                .state
+                .path
+                .as_ref()
+                .map(|p| p.display().to_string())
+                .unwrap_or_else(|| "unsaved preset".into());
+            let dirty = if self.state.is_dirty() { " •" } else { "" };
+            ui.label(format!("{}{dirty}", name));
+        });
+    }
+
+    fn status_bar(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal(|ui| {
+            if let Some(p) = self.state.growth_progress() {
+                ui.add(egui::ProgressBar::new(p).desired_width(160.0).show_percentage());
+                if ui.button("Cancel growth").clicked() {
+                    self.state.cancel_growth();
+                }
+            } else if self.state.meshing() {
+                ui.spinner();
+                ui.label("meshing…");
+            }
+            if let Some(e) = &self.state.growth_error {
+                ui.colored_label(egui::Color32::from_rgb(255, 110, 90), format!("growth: {e}"));
+            }
+            if !self.state.problems.is_empty() {
+                ui.colored_label(egui::Color32::from_rgb(255, 180, 80), self.state.problems.join("; "));
+            }
+            match &self.state.notice {
+                Some(Notice::Info(t)) => {
+                    ui.label(t);
+                }
+                Some(Notice::Error(t)) => {
+                    ui.colored_label(egui::Color32::from_rgb(255, 110, 90), t);
+                }
+                None => {}
+            }
+            if let Some(e) = &self.viewport.gpu_error {
+                ui.colored_label(egui::Color32::from_rgb(255, 110, 90), e);
+            }
+        });
+    }
+
+    fn save(&mut self) {
+        if self.state.path.is_none() {
+            self.file_dialog = Some(FileDialog::save_as(None, &self.browser));
+            return;
+        }
+        if let Err(e) = self.state.save() {
+            self.state.notice = Some(Notice::Error(e));
+        }
+    }
+
+    fn request_quit(&mut self, ctx: &egui::Context) {
+        if self.state.is_dirty() {
+            self.guard = Some(Guarded::Quit);
+        } else {
+            self.allow_close = true;
+            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+        }
+    }
+
+    fn close_guard(&mut self, ctx: &egui::Context) {
+        if ctx.input(|i| i.viewport().close_requested()) && !self.allow_close && self.state.is_dirty() {
+            ctx.send_viewport_cmd(egui::ViewportCommand::CancelClose);
+            self.guard = Some(Guarded::Quit);
+        }
+    }
+
+    fn shortcuts(&mut self, ctx: &egui::Context) {
+        let cmd = |m: Modifiers, k: Key| KeyboardShortcut::new(m, k);
+        let shift_cmd = Modifiers::COMMAND | Modifiers::SHIFT;
+        // Shift first: Ctrl+Z also matches Ctrl+Shift+Z logically.
+        if ctx.input_mut(|i| {
+            i.consume_shortcut(&cmd(shift_cmd, Key::Z)) || i.consume_shortcut(&cmd(Modifiers::COMMAND, Key::Y))
+        }) {
+            self.state.redo();
+        }
+        if ctx.input_mut(|i| i.consume_shortcut(&cmd(Modifiers::COMMAND, Key::Z))) {
+            self.state.undo();
+        }
+        if ctx.input_mut(|i| i.consume_shortcut(&cmd(Modifiers::COMMAND, Key::S))) {
+            self.save();
+        }
+        if ctx.input_mut(|i| i.consume_shortcut(&cmd(Modifiers::COMMAND, Key::O))) {
+            self.file_dialog = Some(FileDialog::open(&self.browser));
+        }
+        // Plain letters only when no text field has the keyboard.
+        if ctx.egui_wants_keyboard_input() {
+            return;
+        }
+        let pressed = |k: Key| ctx.input_mut(|i| i.consume_key(Modifiers::NONE, k));
+        if pressed(Key::F) {
+            self.viewport.frame_plant();
+        }
+        if pressed(Key::B) {
+            self.paint
+                .select_brush(crate::model::environment::volume::StrokeMode::Add);
+        }
+        if pressed(Key::E) {
+            self.paint
+                .select_brush(crate::model::environment::volume::StrokeMode::Erase);
+        }
+        if pressed(Key::Escape) {
+            self.paint.select_navigate();
+        }
+    }
+
+    fn dialogs(&mut self, ctx: &egui::Context) {
+        if let Some(dialog) = self.file_dialog.as_mut() {
+            match dialog.show(ctx, &mut self.browser, &mut self.export) {
+                super::files::DialogResult::Open(p) => {
+                    self.file_dialog = None;
+                    self.request_open(p);
+                }
+                super::files::DialogResult::SaveAs(p) => match self.state.save_as(&p) {
+                    Ok(()) => {
+                        self.file_dialog = None;
+                        self.browser.refresh();
+                    }
+                    Err(e) => dialog.error = Some(e),
+                },
+                super::files::DialogResult::Export(p) => {
+                    match self.state.export(&p, Some(self.export.levels), self.export.view()) {
+                        Ok(()) => self.file_dialog = None,
+                        Err(e) => dialog.error = Some(e),
+                    }
+                }
+                super::files::DialogResult::Screenshot(p) => match save_screenshot(&self.viewport, &p) {
+                    Ok(()) => {
+                        self.file_dialog = None;
+                        self.state.notice = Some(Notice::Info(format!("wrote {}", p.display())));
+                    }
+                    Err(e) => dialog.error = Some(e),
+                },
+                super::files::DialogResult::Cancel => self.file_dialog = None,
+                super::files::DialogResult::Pending => {}
+            }
+        }
+        if let Some(guard) = self.guard.clone() {
+            let what = match &guard {
+                Guarded::Open(p) => format!("Open {} and lose the unsaved changes?", p.display()),
+                Guarded::Quit => "Quit and lose the unsaved changes?".to_string(),
+            };
+            let modal = egui::Modal::new(egui::Id::unique("unsaved")).show(ctx, |ui| {
+                ui.heading("Unsaved changes");
+                ui.label(what);
+                let mut choice = None;
+                ui.horizontal(|ui| {
+                    if ui.button("Save").clicked() {
+                        choice = Some(0);
+                    }
+                    if ui.button("Discard").clicked() {
+                        choice = Some(1);
+                    }
+                    if ui.button("Cancel").clicked() {
+                        choice = Some(2);
+                    }
+                });
+                choice
+            });
+            match modal.inner {
+                Some(0) => {
+                    self.save();
+                    if !self.state.is_dirty() {
+                        self.guard = None;
+                        self.proceed(guard, ctx);
+                    }
+                }
+                Some(1) => {
+                    self.guard = None;
+                    self.proceed(guard, ctx);
+                }
+                Some(_) => self.guard = None,
+                None => {}
+            }
+        }
+    }
+
+    fn proceed(&mut self, guard: Guarded, ctx: &egui::Context) {
+        match guard {
+            Guarded::Open(p) => self.open_now(&p),
+            Guarded::Quit => {
+                self.allow_close = true;
+                ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+            }
+        }
+    }
+
+    /// The frame benchmark (`sylva edit --bench-frames N`): orbits every frame, first idle, then
+    /// while a tree twice as old regrows, and prints the median and 95th percentile frame times.
+    fn run_bench(&mut self, ctx: &egui::Context) {
+        let Some(b) = self.bench.as_mut() else { return };
+        ctx.request_repaint();
+        // Wait for the first plant before measuring anything.
+        if !b.waited_for_plant {
+            if self.state.shown.is_some() && self.state.growth_progress().is_none() && !self.state.meshing() {
+                b.waited_for_plant = true;
+            }
+            return;
+        }
+        self.viewport.orbit(egui::vec2(2.0, 0.0));
+        let now = Instant::now();
+        let dt = b.last.replace(now).map(|t| now.duration_since(t).as_secs_f64() * 1e3);
+        match b.phase {
+            0 => {
+                if let Some(dt) = dt {
+                    b.idle_ms.push(dt);
+                }
+                if b.idle_ms.len() as u32 >= b.frames {
+                    b.phase = 1;
+                    let g = &mut self.state.doc.preset.growth;
+                    g.iterations = g.iterations.saturating_mul(2).max(10);
+                    self.state.commit();
+                }
+            }
+            1 => {
+                if let Some(dt) = dt {
+                    b.growing_ms.push(dt);
+                }
+                let done = self.state.growth_progress().is_none() && !self.state.meshing() && b.growing_ms.len() > 2;
+                if done {
+                    let pct = |v: &[f64], q: f64| {
+                        let mut s = v.to_vec();
+                        s.sort_by(f64::total_cmp);
+                        s[((s.len() - 1) as f64 * q).round() as usize]
+                    };
+                    let shown = self.state.shown.as_ref();
+                    println!(
+                        "frame benchmark on {}: viewport {:?} px\n  idle (orbiting): {} frames, median {:.1} ms, p95 {:.1} ms\n  while regrowing to {} iterations ({} internodes, grown in {:.2} s): {} frames, median {:.1} ms, p95 {:.1} ms, worst {:.1} ms",
+                        self.viewport.adapter_name().unwrap_or_else(|| "no GPU".into()),
+                        self.viewport.report.as_ref().map(|r| r.size_px),
+                        b.idle_ms.len(),
+                        pct(&b.idle_ms, 0.5),
+                        pct(&b.idle_ms, 0.95),
+                        self.state.doc.preset.growth.iterations,
+                        shown.map_or(0, |s| s.stats.internodes),
+                        self.state.grown.as_ref().map_or(0.0, |g| g.grow_secs),
+                        b.growing_ms.len(),
+                        pct(&b.growing_ms, 0.5),
+                        pct(&b.growing_ms, 0.95),
+                        pct(&b.growing_ms, 1.0),
+                    );
+                    b.phase = 2;
+                    self.allow_close = true;
+                    ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+                }
+            }
+            _ => {}
+        }
+    }
+}
+
+/// Orbit (left drag, or right drag while a brush is active), pan (middle drag or Shift+drag),
+/// zoom (scroll).
+fn navigate(ui: &egui::Ui, response: &egui::Response, viewport: &mut Viewport, brush_active: bool) {
+    let shift = ui.input(|i| i.modifiers.shift);
+    let orbit_button = if brush_active {
+        egui::PointerButton::Secondary
+    } else {
+        egui::PointerButton::Primary
+    };
+    if response.dragged_by(egui::PointerButton::Middle) || (shift && response.dragged_by(orbit_button)) {
+        viewport.pan(response.drag_delta());
+    } else if response.dragged_by(orbit_button)
+        || (!brush_active && response.dragged_by(egui::PointerButton::Secondary))
+    {
+        viewport.orbit(response.drag_delta());
+    }
+    if response.hovered() {
+        let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+        if scroll != 0.0 {
+            viewport.zoom(scroll);
+        }
+    }
+}
+
+fn save_screenshot(viewport: &Viewport, path: &Path) -> Result<(), String> {
+    if path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .as_deref()
+        != Some("png")
+    {
+        return Err(format!("a screenshot is a .png file: {}", path.display()));
+    }
+    let img = viewport.screenshot()?;
+    let mut bytes = Vec::new();
+    img.write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
+        .map_err(|e| e.to_string())?;
+    crate::model::atomic_write::write_atomically(path, &bytes)
+        .map_err(|(action, e)| format!("{action} failed: {e}: {}", path.display()))
+}
+
+impl eframe::App for EditorApp {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        EditorApp::ui(self, ui);
+    }
+}
+
+/// The preset the editor opens with no file named: presets/oak.ron when it is there.
+pub fn default_preset(options: &EditorOptions) -> Result<(Preset, Option<PathBuf>), String> {
+    let path = options
+        .preset
+        .clone()
+        .or_else(|| Some(options.presets_dir.join("oak.ron")).filter(|p| p.is_file()));
+    match path {
+        Some(p) => Preset::load(&p)
+            .map(|preset| (preset, Some(p)))
+            .map_err(|e| e.to_string()),
+        None => Ok((Preset::default(), None)),
+    }
+}
+
+/// Opens the editor window and runs until it is closed.
+pub fn run(options: EditorOptions) -> Result<(), String> {
+    let (preset, path) = default_preset(&options)?;
+    let native = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_title("Sylva")
+            .with_inner_size([1440.0, 900.0]),
+        renderer: eframe::Renderer::Wgpu,
+        ..Default::default()
+    };
+    eframe::run_native(
+        "Sylva",
+        native,
+        Box::new(move |cc| {
+            let state = EditorState::new(preset, path);
+            Ok(Box::new(EditorApp::new(cc.wgpu_render_state.as_ref(), state, &options)))
+        }),
+    )
+    .map_err(|e| format!("the editor window could not start: {e}"))
+}

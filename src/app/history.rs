@@ -1,0 +1,114 @@
+//! Undo and redo as two stacks of whole states: a document is small (a preset with its strokes),
+//! so storing states rather than inverse operations makes every edit undoable the same way.
+
+/// Undo/redo stacks of earlier and later states.
+#[derive(Clone, Debug)]
+pub struct History<T> {
+    undo: Vec<T>,
+    redo: Vec<T>,
+    limit: usize,
+}
+
+/// Undo steps kept unless the caller asks otherwise.
+pub const DEFAULT_UNDO_LIMIT: usize = 500;
+
+impl<T> Default for History<T> {
+    fn default() -> Self {
+        Self::with_limit(DEFAULT_UNDO_LIMIT)
+    }
+}
+
+impl<T> History<T> {
+    /// Empty history keeping at most `limit` undo steps (at least 1).
+    pub fn with_limit(limit: usize) -> Self {
+        Self {
+            undo: Vec::new(),
+            redo: Vec::new(),
+            limit: limit.max(1),
+        }
+    }
+
+    /// Records the state before an edit; a new edit forgets what could be redone.
+    pub fn record(&mut self, before: T) {
+        self.redo.clear();
+        self.undo.push(before);
+        if self.undo.len() > self.limit {
+            self.undo.remove(0);
+        }
+    }
+
+    /// The state before the last edit, with `current` kept for redo; `None` when nothing to undo.
+    pub fn undo(&mut self, current: T) -> Result<T, T> {
+        match self.undo.pop() {
+            Some(before) => {
+                self.redo.push(current);
+                Ok(before)
+            }
+            None => Err(current),
+        }
+    }
+
+    /// The state the last undo left, with `current` kept for undo; `Err(current)` when nothing to redo.
+    pub fn redo(&mut self, current: T) -> Result<T, T> {
+        match self.redo.pop() {
+            Some(after) => {
+                self.undo.push(current);
+                Ok(after)
+            }
+            None => Err(current),
+        }
+    }
+
+    /// Whether there is an edit to undo.
+    pub fn can_undo(&self) -> bool {
+        !self.undo.is_empty()
+    }
+
+    /// Whether there is an undone edit to redo.
+    pub fn can_redo(&self) -> bool {
+        !self.redo.is_empty()
+    }
+
+    /// Forgets everything (after opening another file).
+    pub fn clear(&mut self) {
+        self.undo.clear();
+        self.redo.clear();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn undo_redo_walks_back_and_forth_and_a_new_edit_drops_redo() {
+        let mut h = History::default();
+        let mut s = 0;
+        for next in 1..=3 {
+            h.record(s);
+            s = next;
+        }
+        s = h.undo(s).unwrap();
+        assert_eq!(s, 2);
+        s = h.undo(s).unwrap();
+        assert_eq!(s, 1);
+        s = h.redo(s).unwrap();
+        assert_eq!(s, 2);
+        h.record(s);
+        s = 10;
+        assert!(!h.can_redo());
+        assert_eq!(h.redo(s), Err(10));
+        assert_eq!(h.undo(s), Ok(2));
+    }
+
+    #[test]
+    fn limit_drops_the_oldest() {
+        let mut h = History::with_limit(2);
+        for s in 0..5 {
+            h.record(s);
+        }
+        assert_eq!(h.undo(5), Ok(4));
+        assert_eq!(h.undo(4), Ok(3));
+        assert_eq!(h.undo(3), Err(3));
+    }
+}

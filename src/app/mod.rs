@@ -1,0 +1,20 @@
+//! The Sylva editor (feature `gui`): eframe + egui on wgpu, previewing with the same
+//! [`crate::render::PlantRenderer`] as `sylva render`.
+//!
+//! Data flow: the UI edits [`state::EditorState::doc`] (a preset plus sky settings); the state
+//! commits edits as undo steps, and when the preset asks for a plant that is not there it starts
+//! growth or meshing on a named background thread ([`jobs::Worker`]: newest job wins, stale
+//! results are dropped). Finished meshes are uploaded to the viewport, which renders the scene
+//! into its own texture in a paint callback and shows it as an image.
+
+pub mod editor;
+pub mod files;
+pub mod history;
+pub mod jobs;
+pub mod paint;
+pub mod panels;
+pub mod plant;
+pub mod state;
+pub mod viewport;
+
+pub use editor::{EditorApp, EditorOptions, run};

@@ -1,0 +1,552 @@
+//! The editor's state without any UI: the document being edited, its undo history, whether it
+//! is saved, and the background growth, meshing and export that follow it. The egui layer only
+//! reads this and calls its methods, so everything here is unit-tested without a window.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use super::history::History;
+use super::jobs::Worker;
+use super::plant::{ExportDone, GrowOutput, GrownPlant, MeshedPlant, export_job, grow_job, mesh_skeleton};
+use crate::model::lod::ViewSpec;
+use crate::model::preset::{GeometryOptions, LeafOptions, LodOptions, Preset, validate};
+use crate::model::seed::mix64;
+
+/// Sky and light of the preview: part of the undo history, not of the preset file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SkySettings {
+    /// Atmospheric turbidity, 2–10.
+    pub turbidity: f64,
+    /// Sun elevation above the horizon (rad).
+    pub sun_elevation_rad: f64,
+    /// Sun azimuth, clockwise from north (rad).
+    pub sun_azimuth_rad: f64,
+    /// Exposure compensation on the metered exposure (EV).
+    pub exposure_compensation_ev: f32,
+    /// Draw the leaves' diffuse transmission.
+    pub leaf_transmission: bool,
+    /// Draw the sun disc.
+    pub sun_disc: bool,
+}
+
+impl Default for SkySettings {
+    fn default() -> Self {
+        Self {
+            turbidity: 3.0,
+            sun_elevation_rad: 40f64.to_radians(),
+            sun_azimuth_rad: 135f64.to_radians(),
+            exposure_compensation_ev: 0.0,
+            leaf_transmission: true,
+            sun_disc: true,
+        }
+    }
+}
+
+/// Everything an undo step restores.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Document {
+    /// The preset (with its growth volume and strokes).
+    pub preset: Preset,
+    /// The preview's sky and light.
+    pub sky: SkySettings,
+}
+
+/// The part of a preset that growth depends on: geometry, leaf and LOD options (and the name)
+/// only change the mesh, so editing them re-meshes without regrowing.
+fn growth_key(p: &Preset) -> Preset {
+    Preset {
+        name: String::new(),
+        description: String::new(),
+        geometry: GeometryOptions::default(),
+        leaves: LeafOptions::default(),
+        lod: LodOptions::default(),
+        ..p.clone()
+    }
+}
+
+/// The options the mesh depends on besides the skeleton.
+fn mesh_key(p: &Preset) -> (GeometryOptions, LeafOptions, LodOptions) {
+    (p.geometry.clone(), p.leaves.clone(), p.lod.clone())
+}
+
+/// A line for the status bar: what happened last.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Notice {
+    /// Something worked (saved, exported).
+    Info(String),
+    /// Something failed; the document is unchanged.
+    Error(String),
+}
+
+/// The editor's state.
+pub struct EditorState {
+    /// The document as the UI edits it (may be ahead of the last undo step while a slider drags).
+    pub doc: Document,
+    committed: Document,
+    history: History<Document>,
+    saved: Preset,
+    /// The file the preset was opened from or saved to.
+    pub path: Option<PathBuf>,
+    grow_worker: Worker<GrowOutput>,
+    mesh_worker: Worker<MeshedPlant>,
+    export_worker: Worker<ExportDone>,
+    /// Growth key of the running or finished growth, and of a cancelled one (not restarted).
+    growth_requested: Option<Preset>,
+    growth_cancelled: Option<Preset>,
+    mesh_requested: Option<(u32, (GeometryOptions, LeafOptions, LodOptions))>,
+    /// The latest finished growth.
+    pub grown: Option<Arc<GrownPlant>>,
+    /// The plant on screen.
+    pub shown: Option<MeshedPlant>,
+    /// Bumped whenever `shown` changes (the viewport re-uploads).
+    pub shown_version: u64,
+    /// Iteration the scrubber shows; `None` = the grown plant.
+    pub scrub_iteration: Option<u32>,
+    /// Validation problems that keep the plant from regrowing.
+    pub problems: Vec<String>,
+    /// The last growth error (the previous plant stays on screen).
+    pub growth_error: Option<String>,
+    /// Status bar message.
+    pub notice: Option<Notice>,
+}
+
+impl EditorState {
+    /// Starts editing `preset` (from `path`, if any). Growth starts on the first [`Self::update`].
+    pub fn new(preset: Preset, path: Option<PathBuf>) -> Self {
+        let doc = Document {
+            preset: preset.clone(),
+            sky: SkySettings::default(),
+        };
+        Self {
+            committed: doc.clone(),
+            doc,
+            history: History::default(),
+            saved: preset,
+            path,
+            grow_worker: Worker::new("sylva-regrow"),
+            mesh_worker: Worker::new("sylva-mesh"),
+            export_worker: Worker::new("sylva-export"),
+            growth_requested: None,
+            growth_cancelled: None,
+            mesh_requested: None,
+            grown: None,
+            shown: None,
+            shown_version: 0,
+            scrub_iteration: None,
+            problems: Vec::new(),
+            growth_error: None,
+            notice: None,
+        }
+    }
+
+    /// Opens a preset file; on failure the document is untouched and the error returned.
+    pub fn open(path: &Path) -> Result<Self, String> {
+        let preset = Preset::load(path).map_err(|e| e.to_string())?;
+        Ok(Self::new(preset, Some(path.to_path_buf())))
+    }
+
+    /// Wakes the UI from the worker threads (progress and results).
+    pub fn set_notify(&mut self, notify: Arc<dyn Fn() + Send + Sync>) {
+        self.grow_worker.set_notify(notify.clone());
+        self.mesh_worker.set_notify(notify.clone());
+        self.export_worker.set_notify(notify);
+    }
+
+    /// Replaces this document with another file's, keeping workers' notify hooks; on failure
+    /// nothing changes.
+    pub fn open_in_place(&mut self, path: &Path, notify: Arc<dyn Fn() + Send + Sync>) -> Result<(), String> {
+        let mut fresh = Self::open(path)?;
+        fresh.set_notify(notify);
+        fresh.doc.sky = self.doc.sky.clone();
+        fresh.committed.sky = self.doc.sky.clone();
+        *self = fresh;
+        Ok(())
+    }
+
+    /// Records the edits made to `doc` since the last call as one undo step; returns whether
+    /// there were any. The UI calls it when no drag is in progress, so a slider drag is one step.
+    pub fn commit(&mut self) -> bool {
+        if self.doc == self.committed {
+            return false;
+        }
+        let before = std::mem::replace(&mut self.committed, self.doc.clone());
+        self.history.record(before);
+        true
+    }
+
+    /// Undoes the last edit (committing any pending one first).
+    pub fn undo(&mut self) -> bool {
+        self.commit();
+        match self.history.undo(self.committed.clone()) {
+            Ok(before) => {
+                self.committed = before.clone();
+                self.doc = before;
+                true
+            }
+            Err(_) => false,
+        }
+    }
+
+    /// Redoes the last undone edit.
+    pub fn redo(&mut self) -> bool {
+        self.commit();
+        match self.history.redo(self.committed.clone()) {
+            Ok(after) => {
+                self.committed = after.clone();
+                self.doc = after;
+                true
+            }
+            Err(_) => false,
+        }
+    }
+
+    /// Whether undo / redo would do anything.
+    pub fn can_undo_redo(&self) -> (bool, bool) {
+        (
+            self.history.can_undo() || self.doc != self.committed,
+            self.history.can_redo(),
+        )
+    }
+
+    /// True when the preset differs from the file it was opened from or last saved to (sky
+    /// settings are not saved in presets, so they never make the document dirty).
+    pub fn is_dirty(&self) -> bool {
+        self.doc.preset != self.saved
+    }
+
+    /// Saves the preset to `path` (atomically) and makes it the document's file.
+    pub fn save_as(&mut self, path: &Path) -> Result<(), String> {
+        let problems = validate(&self.doc.preset);
+        if !problems.is_empty() {
+            let list: Vec<String> = problems.iter().map(|p| p.to_string()).collect();
+            return Err(format!("not saved, fix first: {}", list.join("; ")));
+        }
+        self.doc.preset.save(path).map_err(|e| e.to_string())?;
+        self.saved = self.doc.preset.clone();
+        self.path = Some(path.to_path_buf());
+        self.notice = Some(Notice::Info(format!("saved {}", path.display())));
+        Ok(())
+    }
+
+    /// Saves to the document's file; `Err` asks for a path when there is none.
+    pub fn save(&mut self) -> Result<(), String> {
+        match self.path.clone() {
+            Some(p) => self.save_as(&p),
+            None => Err("no file yet: use Save as".into()),
+        }
+    }
+
+    /// A new seed (a step of the seed's hash), as an undoable edit.
+    pub fn new_seed(&mut self) {
+        self.commit();
+        self.doc.preset.seed = mix64(self.doc.preset.seed.wrapping_add(1)) % 1_000_000;
+        self.commit();
+    }
+
+    /// Polls the workers and starts growth or meshing when the document asks for a plant that
+    /// is not there yet. Call once per frame.
+    pub fn update(&mut self) {
+        if let Some(result) = self.grow_worker.poll() {
+            match result {
+                Ok(out) => {
+                    self.grown = Some(out.grown);
+                    self.growth_error = None;
+                    self.mesh_requested = Some((out.meshed.iteration, mesh_key(&out.meshed.preset)));
+                    self.set_shown(out.meshed);
+                }
+                Err(e) => self.growth_error = Some(e),
+            }
+        }
+        if let Some(result) = self.mesh_worker.poll() {
+            match result {
+                Ok(m) => self.set_shown(m),
+                Err(e) => self.growth_error = Some(e),
+            }
+        }
+        if let Some(result) = self.export_worker.poll() {
+            self.notice = Some(match result {
+                Ok(done) => Notice::Info(format!(
+                    "exported {} ({} bytes; triangles per LOD {:?})",
+                    done.path.display(),
+                    done.bytes,
+                    done.triangles_per_lod
+                )),
+                Err(e) => Notice::Error(format!("export failed: {e}")),
+            });
+        }
+        self.problems = validate(&self.doc.preset).iter().map(|p| p.to_string()).collect();
+        if !self.problems.is_empty() {
+            return;
+        }
+        let key = growth_key(&self.doc.preset);
+        if self.growth_requested.as_ref() != Some(&key) && self.growth_cancelled.as_ref() != Some(&key) {
+            self.start_growth(key);
+            return;
+        }
+        if self.grow_worker.is_running() {
+            return;
+        }
+        // Growth is current: re-mesh if the shown iteration or the mesh options changed.
+        let Some(grown) = &self.grown else { return };
+        let wanted = self.scrub_iteration.unwrap_or(u32::MAX);
+        let Some((iteration, skeleton)) = grown.snapshots.at(wanted) else {
+            return;
+        };
+        let mesh_req = (iteration, mesh_key(&self.doc.preset));
+        if self.mesh_requested.as_ref() != Some(&mesh_req) {
+            self.mesh_requested = Some(mesh_req);
+            let preset = Preset {
+                geometry: self.doc.preset.geometry.clone(),
+                leaves: self.doc.preset.leaves.clone(),
+                lod: self.doc.preset.lod.clone(),
+                ..grown.preset.clone()
+            };
+            let started = self
+                .mesh_worker
+                .start(move |ctx| (!ctx.is_cancelled()).then(|| mesh_skeleton(&skeleton, iteration, &preset)));
+            if let Err(e) = started {
+                self.growth_error = Some(e);
+            }
+        }
+    }
+
+    fn start_growth(&mut self, key: Preset) {
+        self.mesh_worker.cancel();
+        self.growth_requested = Some(key);
+        self.growth_cancelled = None;
+        let preset = self.doc.preset.clone();
+        if let Err(e) = self.grow_worker.start(move |ctx| grow_job(preset, ctx)) {
+            self.growth_error = Some(e);
+        }
+    }
+
+    fn set_shown(&mut self, m: MeshedPlant) {
+        self.shown = Some(m);
+        self.shown_version += 1;
+    }
+
+    /// Stops the running growth; the plant on screen stays, and growth restarts on the next edit.
+    pub fn cancel_growth(&mut self) {
+        if self.grow_worker.is_running() {
+            self.grow_worker.cancel();
+            self.growth_cancelled = self.growth_requested.take();
+            self.notice = Some(Notice::Info("growth cancelled".into()));
+        }
+    }
+
+    /// Growth progress (0–1) while a growth runs.
+    pub fn growth_progress(&self) -> Option<f32> {
+        self.grow_worker.progress()
+    }
+
+    /// Whether meshing (after a scrub or a mesh option change) is running.
+    pub fn meshing(&self) -> bool {
+        self.mesh_worker.is_running()
+    }
+
+    /// Whether an export is running.
+    pub fn exporting(&self) -> bool {
+        self.export_worker.is_running()
+    }
+
+    /// Growth results dropped because a newer growth had started.
+    pub fn stale_growths_dropped(&self) -> u64 {
+        self.grow_worker.stale_dropped()
+    }
+
+    /// Exports the plant on screen (the scrubbed iteration) to `path` in the background, with
+    /// `levels` levels of detail (default: the preset's) for `view` (detail that would not show
+    /// there is left out).
+    pub fn export(&mut self, path: &Path, levels: Option<u32>, view: Option<ViewSpec>) -> Result<(), String> {
+        crate::model::export::check_destination(path).map_err(|e| e.to_string())?;
+        let grown = self.grown.as_ref().ok_or("nothing grown yet")?;
+        let wanted = self.scrub_iteration.unwrap_or(u32::MAX);
+        let (_, skeleton) = grown.snapshots.at(wanted).ok_or("nothing grown yet")?;
+        let mut preset = Preset {
+            geometry: self.doc.preset.geometry.clone(),
+            leaves: self.doc.preset.leaves.clone(),
+            lod: self.doc.preset.lod.clone(),
+            name: self.doc.preset.name.clone(),
+            ..grown.preset.clone()
+        };
+        if let Some(n) = levels {
+            preset.lod.levels = n.clamp(1, 8);
+        }
+        let file = self.path.clone();
+        let out = path.to_path_buf();
+        self.export_worker
+            .start(move |_| Some(export_job(&skeleton, &preset, file.as_deref(), view, &out)))?;
+        self.notice = Some(Notice::Info(format!("exporting {}…", path.display())));
+        Ok(())
+    }
+
+    /// Blocks until no growth, meshing or export runs (tests and the frame benchmark).
+    pub fn wait_idle(&mut self, timeout: std::time::Duration) -> bool {
+        let t0 = std::time::Instant::now();
+        loop {
+            self.update();
+            if !self.grow_worker.is_running() && !self.mesh_worker.is_running() && !self.export_worker.is_running() {
+                return true;
+            }
+            if t0.elapsed() > timeout {
+                return false;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(5));
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::time::Duration;
+
+    const WAIT: Duration = Duration::from_secs(120);
+
+    fn small() -> Preset {
+        let mut p = Preset::default();
+        p.growth.iterations = 6;
+        p
+    }
+
+    #[test]
+    fn edits_commit_as_undo_steps_and_dirty_follows_the_saved_preset() {
+        let mut s = EditorState::new(small(), None);
+        assert!(!s.is_dirty());
+        assert!(!s.commit(), "no edit, no step");
+        // A slider drag: many changes, one step.
+        for k in 1..=5 {
+            s.doc.preset.allocation.alpha = 2.0 + k as f32 * 0.1;
+        }
+        assert!(s.is_dirty());
+        assert!(s.commit());
+        s.doc.preset.growth.iterations = 7;
+        s.commit();
+        assert!(s.undo());
+        assert_eq!(s.doc.preset.growth.iterations, 6);
+        assert!(s.is_dirty(), "alpha is still changed");
+        assert!(s.undo());
+        assert_eq!(s.doc.preset, small());
+        assert!(!s.is_dirty(), "undone back to the saved preset");
+        assert!(!s.undo(), "nothing left to undo");
+        assert!(s.redo());
+        assert!((s.doc.preset.allocation.alpha - 2.5).abs() < 1e-6);
+        // An uncommitted edit is committed by undo, then undone.
+        s.doc.preset.seed = 99;
+        assert!(s.undo());
+        assert_eq!(s.doc.preset.seed, small().seed);
+        // Sky changes are undoable but do not dirty the preset.
+        let mut s = EditorState::new(small(), None);
+        s.doc.sky.turbidity = 7.0;
+        s.commit();
+        assert!(!s.is_dirty());
+        assert!(s.undo());
+        assert_eq!(s.doc.sky.turbidity, 3.0);
+    }
+
+    #[test]
+    fn save_clears_dirty_and_open_round_trips_with_strokes() {
+        let dir = std::env::temp_dir().join(format!("sylva-state-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("painted.ron");
+        let mut s = EditorState::new(small(), None);
+        assert!(s.save().is_err(), "no file yet");
+        s.doc.preset.volume = Some(crate::model::environment::volume::GrowthVolume::sphere(
+            glam::Vec3::Y,
+            1.5,
+        ));
+        s.doc
+            .preset
+            .volume
+            .as_mut()
+            .unwrap()
+            .add_stamp(crate::model::environment::volume::BrushStamp {
+                centre_m: glam::Vec3::new(0.5, 2.0, 0.0),
+                radius_m: 0.4,
+                mode: crate::model::environment::volume::StrokeMode::Erase,
+            });
+        assert!(s.is_dirty());
+        s.save_as(&path).unwrap();
+        assert!(!s.is_dirty());
+        let reopened = EditorState::open(&path).unwrap();
+        assert_eq!(reopened.doc.preset, s.doc.preset);
+        // A bad value is refused and the good file stays.
+        s.doc.preset.growth.internode_length_m = -1.0;
+        assert!(s.save_as(&path).unwrap_err().contains("growth.internode_length_m"));
+        assert_eq!(
+            EditorState::open(&path).unwrap().doc.preset.growth.internode_length_m,
+            0.1
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn regrowth_follows_edits_drops_stale_results_and_cancels() {
+        let mut s = EditorState::new(small(), None);
+        s.update();
+        // Edit again before the first growth ends: the first result must never be shown.
+        s.doc.preset.growth.iterations = 8;
+        s.update();
+        assert!(s.wait_idle(WAIT));
+        let grown = s.grown.clone().unwrap();
+        assert_eq!(grown.preset.growth.iterations, 8, "only the newest growth is shown");
+        assert_eq!(grown.report.iterations_run, 8);
+        let shown = s.shown.clone().unwrap();
+        assert_eq!(shown.iteration, 8);
+        // Every iteration can be shown again without regrowing.
+        assert_eq!(grown.snapshots.iterations(), (0..=8).collect::<Vec<_>>());
+        s.scrub_iteration = Some(3);
+        assert!(s.wait_idle(WAIT));
+        assert_eq!(s.shown.as_ref().unwrap().iteration, 3);
+        assert!(
+            Arc::ptr_eq(s.grown.as_ref().unwrap(), &grown),
+            "scrubbing does not regrow"
+        );
+        assert!(s.shown.as_ref().unwrap().stats.internodes < shown.stats.internodes);
+        // A leaf option re-meshes without regrowing.
+        s.doc.preset.leaves.length_m = 0.2;
+        s.update();
+        assert!(s.wait_idle(WAIT));
+        assert!(Arc::ptr_eq(s.grown.as_ref().unwrap(), &grown));
+        assert_eq!(s.shown.as_ref().unwrap().preset.leaves.length_m, 0.2);
+        // Cancel: the old plant stays, nothing restarts until the next edit.
+        s.doc.preset.growth.iterations = 400;
+        s.update();
+        assert!(s.growth_progress().is_some());
+        s.cancel_growth();
+        assert!(s.growth_progress().is_none());
+        assert!(s.wait_idle(WAIT));
+        assert!(
+            Arc::ptr_eq(s.grown.as_ref().unwrap(), &grown),
+            "cancelled growth never lands"
+        );
+        s.update();
+        assert!(s.growth_progress().is_none(), "a cancelled growth is not restarted");
+        s.doc.preset.growth.iterations = 5;
+        s.update();
+        assert!(s.growth_progress().is_some(), "the next edit regrows");
+        assert!(s.wait_idle(WAIT));
+        assert_eq!(s.grown.as_ref().unwrap().report.iterations_run, 5);
+    }
+
+    #[test]
+    fn invalid_values_do_not_regrow_and_growth_errors_keep_the_plant() {
+        let mut s = EditorState::new(small(), None);
+        assert!(s.wait_idle(WAIT));
+        let before = s.shown_version;
+        s.doc.preset.environment.shadow.voxel_size_m = 0.0;
+        s.update();
+        assert!(s.problems.iter().any(|p| p.contains("environment.shadow.voxel_size_m")));
+        assert!(s.growth_progress().is_none());
+        s.doc.preset.environment.shadow.voxel_size_m = 0.1;
+        s.doc.preset.environment.kind = crate::model::preset::EnvironmentKind::SpaceColonisation;
+        s.update();
+        assert!(s.wait_idle(WAIT));
+        assert!(
+            s.growth_error.as_ref().unwrap().contains("volume"),
+            "{:?}",
+            s.growth_error
+        );
+        assert_eq!(s.shown_version, before, "the old plant stays on screen");
+    }
+}

@@ -1,0 +1,425 @@
+//! The 3D viewport: the renderer of `sylva render` drawn into a texture of our own in an
+//! egui_wgpu paint callback's `prepare` (egui's pass has no depth buffer), shown as an egui image,
+//! with orbit, pan, zoom and framing. The scene is only re-rendered when something it shows
+//! changed; an idle editor costs no GPU time.
+
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+use egui_wgpu::{CallbackTrait, RenderState};
+use glam::{Mat4, Vec3};
+
+use crate::model::mesh::plant::PlantMesh;
+use crate::model::preset::Preset;
+use crate::render::offscreen::OFFSCREEN_FORMAT;
+use crate::render::renderer::{DEFAULT_SHADOW_MAP_PX, PreparedFrame, scene_clip_from_world};
+use crate::render::target::read_texture;
+use crate::render::{GpuContext, OrbitCamera, PlantDrawData, PlantRenderer, RenderSettings, RenderTarget};
+
+/// Default camera angles: from the south-west, a little above.
+const DEFAULT_AZIMUTH_RAD: f32 = 200f32.to_radians();
+const DEFAULT_ELEVATION_RAD: f32 = 12f32.to_radians();
+const DEFAULT_FOV_Y_RAD: f32 = 45f32.to_radians();
+/// Steepest the orbit goes (just short of straight down or up, rad).
+const MAX_ELEVATION_RAD: f32 = 1.55;
+
+/// What a frame depends on: when it equals the last one, the texture already shows it.
+#[derive(Clone, Debug, PartialEq)]
+struct FrameKey {
+    camera: OrbitCamera,
+    settings: RenderSettings,
+    draw_version: u64,
+    width: u32,
+    height: u32,
+}
+
+/// Figures of the last rendered frame, for the stats panel.
+#[derive(Clone, Debug)]
+pub struct FrameReport {
+    /// What `prepare` decided (λ, leaves drawn, bark level, exposure).
+    pub frame: PreparedFrame,
+    /// CPU time of prepare and encode (ms).
+    pub encode_ms: f64,
+    /// Render size (px).
+    pub size_px: [u32; 2],
+}
+
+/// GPU resources of the viewport.
+struct ViewportGpu {
+    gpu: GpuContext,
+    renderer: Arc<PlantRenderer>,
+    egui_renderer: Arc<egui::mutex::RwLock<egui_wgpu::Renderer>>,
+    target: Option<Arc<RenderTarget>>,
+    texture: Option<egui::TextureId>,
+    draw: Option<Arc<PlantDrawData>>,
+    draw_version: u64,
+    /// The frame the texture holds, written by the callback once it really ran (a frame whose
+    /// output is never rendered, as in UI tests, does not count).
+    rendered: Arc<Mutex<Option<FrameKey>>>,
+    report: Arc<Mutex<Option<Result<FrameReport, String>>>>,
+}
+
+/// Camera, display options and (with a GPU) the renderer.
+pub struct Viewport {
+    /// The orbit camera.
+    pub camera: OrbitCamera,
+    /// Choose leaf pruning from the camera's real distance (else from `lod_distance_m`).
+    pub lod_from_camera: bool,
+    /// Distance (m) the level of detail is chosen for when not from the camera.
+    pub lod_distance_m: f32,
+    /// Show every leaf and the finest bark regardless of distance.
+    pub full_detail: bool,
+    /// Ground grid spacing (m), `None` = off.
+    pub grid_m: Option<f32>,
+    /// Fraction of the window's pixels rendered (software drivers: 0.5 is 4× faster).
+    pub resolution_scale: f32,
+    gpu: Option<ViewportGpu>,
+    /// Why there is no 3D view, when there is none.
+    pub gpu_error: Option<String>,
+    framed_for: Option<u64>,
+    /// The screen rect of the image last frame (for picking).
+    pub rect: egui::Rect,
+    /// Last frame's figures.
+    pub report: Option<FrameReport>,
+}
+
+impl Viewport {
+    /// A viewport drawing with `render_state`'s device; without one, the UI works without a 3D view.
+    pub fn new(render_state: Option<&RenderState>) -> Self {
+        let mut v = Self {
+            camera: OrbitCamera::framing(
+                Vec3::new(0.0, 2.0, 0.0),
+                3.0,
+                DEFAULT_AZIMUTH_RAD,
+                DEFAULT_ELEVATION_RAD,
+                DEFAULT_FOV_Y_RAD,
+            ),
+            lod_from_camera: true,
+            lod_distance_m: 20.0,
+            full_detail: false,
+            grid_m: Some(1.0),
+            resolution_scale: 1.0,
+            gpu: None,
+            gpu_error: None,
+            framed_for: None,
+            rect: egui::Rect::NOTHING,
+            report: None,
+        };
+        match render_state {
+            None => v.gpu_error = Some("no wgpu device: the 3D view is off".into()),
+            Some(rs) => {
+                let gpu = GpuContext {
+                    adapter_info: rs.adapter.get_info(),
+                    device: rs.device.clone(),
+                    queue: rs.queue.clone(),
+                };
+                let renderer = PlantRenderer::new(&gpu.device, &gpu.queue, OFFSCREEN_FORMAT, DEFAULT_SHADOW_MAP_PX);
+                v.gpu = Some(ViewportGpu {
+                    gpu,
+                    renderer: Arc::new(renderer),
+                    egui_renderer: rs.renderer.clone(),
+                    target: None,
+                    texture: None,
+                    draw: None,
+                    draw_version: 0,
+                    rendered: Arc::new(Mutex::new(None)),
+                    report: Arc::new(Mutex::new(None)),
+                });
+            }
+        }
+        v
+    }
+
+    /// The adapter drawing the view ("llvmpipe (LLVM …)" on lavapipe), if any.
+    pub fn adapter_name(&self) -> Option<String> {
+        self.gpu.as_ref().map(|g| g.gpu.adapter_info.name.clone())
+    }
+
+    /// Uploads a newly meshed plant (when `version` is new) and frames it the first time.
+    pub fn set_plant(&mut self, mesh: &PlantMesh, preset: &Preset, version: u64) {
+        let Some(g) = self.gpu.as_mut() else { return };
+        if g.draw_version == version {
+            return;
+        }
+        let draw = PlantDrawData::new(&g.gpu.device, mesh, &preset.leaves, &preset.lod);
+        g.draw = Some(Arc::new(draw));
+        g.draw_version = version;
+        if self.framed_for.is_none() {
+            self.frame_plant();
+            self.framed_for = Some(version);
+        }
+    }
+
+    /// Frames the next plant uploaded (after opening another preset).
+    pub fn reset_framing(&mut self) {
+        self.framed_for = None;
+    }
+
+    /// The plant's bounding box (m), when one is uploaded.
+    pub fn plant_bounds_m(&self) -> Option<(Vec3, Vec3)> {
+        let d = self.gpu.as_ref()?.draw.as_ref()?;
+        Some((d.lo_m, d.hi_m))
+    }
+
+    /// Points the camera at the whole plant (F).
+    pub fn frame_plant(&mut self) {
+        let aspect = if self.rect.is_positive() {
+            self.rect.aspect_ratio()
+        } else {
+            16.0 / 9.0
+        };
+        if let Some((lo, hi)) = self.plant_bounds_m() {
+            let c = self.camera;
+            self.camera = OrbitCamera::framing_box(lo, hi, c.azimuth_rad, c.elevation_rad, c.fov_y_rad, aspect);
+        }
+    }
+
+    /// Orbit by a pointer drag (points).
+    pub fn orbit(&mut self, delta: egui::Vec2) {
+        self.camera.azimuth_rad = (self.camera.azimuth_rad - delta.x * 0.008).rem_euclid(std::f32::consts::TAU);
+        self.camera.elevation_rad =
+            (self.camera.elevation_rad + delta.y * 0.006).clamp(-MAX_ELEVATION_RAD, MAX_ELEVATION_RAD);
+    }
+
+    /// Pan the target in the view plane by a pointer drag (points), keeping the point under the
+    /// cursor under it.
+    pub fn pan(&mut self, delta: egui::Vec2) {
+        let view = self.camera.view_from_world();
+        let right = view.row(0).truncate();
+        let up = view.row(1).truncate();
+        let m_per_point =
+            2.0 * self.camera.distance_m * (0.5 * self.camera.fov_y_rad).tan() / self.rect.height().max(1.0);
+        self.camera.target_m += (-delta.x * right + delta.y * up) * m_per_point;
+    }
+
+    /// Zoom by scroll steps (positive = nearer).
+    pub fn zoom(&mut self, steps: f32) {
+        self.camera.distance_m = (self.camera.distance_m * (-steps * 0.0015).exp()).clamp(0.05, 5e4);
+    }
+
+    /// Clip from world as the renderer draws it for the current rect.
+    pub fn clip_from_world(&self) -> Mat4 {
+        let aspect = self.rect.aspect_ratio().max(1e-3);
+        match self.gpu.as_ref().and_then(|g| g.draw.as_ref()) {
+            Some(d) => scene_clip_from_world(&self.camera, d, aspect),
+            None => self.camera.clip_from_world(aspect, 5.0, 100.0),
+        }
+    }
+
+    /// The world-space ray through a screen point: (origin, unit direction).
+    pub fn ray(&self, pos: egui::Pos2) -> Option<(Vec3, Vec3)> {
+        if !self.rect.is_positive() {
+            return None;
+        }
+        let ndc_x = (pos.x - self.rect.min.x) / self.rect.width() * 2.0 - 1.0;
+        let ndc_y = 1.0 - (pos.y - self.rect.min.y) / self.rect.height() * 2.0;
+        let inv = self.clip_from_world().inverse();
+        let near = inv.project_point3(Vec3::new(ndc_x, ndc_y, 0.0));
+        let far = inv.project_point3(Vec3::new(ndc_x, ndc_y, 1.0));
+        let dir = (far - near).normalize_or_zero();
+        (dir != Vec3::ZERO && near.is_finite()).then_some((self.camera.eye_m(), dir))
+    }
+
+    /// A world point on screen (points), `None` behind the camera.
+    pub fn project(&self, clip_from_world: &Mat4, p: Vec3) -> Option<egui::Pos2> {
+        let c = *clip_from_world * p.extend(1.0);
+        if c.w <= 1e-6 {
+            return None;
+        }
+        let ndc = c.truncate() / c.w;
+        Some(egui::pos2(
+            self.rect.min.x + (ndc.x + 1.0) * 0.5 * self.rect.width(),
+            self.rect.min.y + (1.0 - ndc.y) * 0.5 * self.rect.height(),
+        ))
+    }
+
+    /// The render settings of this view for `sky`-derived `base` settings.
+    pub fn settings(&self, mut base: RenderSettings) -> RenderSettings {
+        base.lod_distance_m = if self.full_detail {
+            None
+        } else if self.lod_from_camera {
+            Some(self.camera.distance_m)
+        } else {
+            Some(self.lod_distance_m)
+        };
+        base.ground_grid_m = self.grid_m;
+        base
+    }
+
+    /// Lays out the viewport in `rect`: renders the scene when it changed and shows it.
+    pub fn show(&mut self, ui: &mut egui::Ui, rect: egui::Rect, settings: RenderSettings) {
+        self.rect = rect;
+        let ppp = ui.ctx().pixels_per_point();
+        let Some(g) = self.gpu.as_mut() else {
+            ui.painter().rect_filled(rect, 0.0, egui::Color32::from_gray(40));
+            let text = self.gpu_error.clone().unwrap_or_default();
+            ui.painter().text(
+                rect.center(),
+                egui::Align2::CENTER_CENTER,
+                text,
+                egui::FontId::proportional(14.0),
+                egui::Color32::LIGHT_GRAY,
+            );
+            return;
+        };
+        if let Some(r) = g.report.lock().ok().and_then(|mut r| r.take()) {
+            match r {
+                Ok(r) => {
+                    self.report = Some(r);
+                    self.gpu_error = None;
+                }
+                Err(e) => self.gpu_error = Some(e),
+            }
+        }
+        let scale = self.resolution_scale.clamp(0.25, 2.0) * ppp;
+        let width = ((rect.width() * scale).round() as u32).clamp(1, 8192);
+        let height = ((rect.height() * scale).round() as u32).clamp(1, 8192);
+        let resized = g.target.as_ref().is_none_or(|t| t.width != width || t.height != height);
+        if resized {
+            match RenderTarget::new(&g.gpu.device, width, height, OFFSCREEN_FORMAT) {
+                Ok(t) => {
+                    let mut er = g.egui_renderer.write();
+                    match g.texture {
+                        Some(id) => er.update_egui_texture_from_wgpu_texture(
+                            &g.gpu.device,
+                            &t.resolved_view,
+                            wgpu::FilterMode::Linear,
+                            id,
+                        ),
+                        None => {
+                            g.texture = Some(er.register_native_texture(
+                                &g.gpu.device,
+                                &t.resolved_view,
+                                wgpu::FilterMode::Linear,
+                            ))
+                        }
+                    }
+                    g.target = Some(Arc::new(t));
+                    g.invalidate();
+                }
+                Err(e) => self.gpu_error = Some(e.to_string()),
+            }
+        }
+        let (Some(target), Some(texture)) = (g.target.clone(), g.texture) else {
+            return;
+        };
+        let Some(draw) = g.draw.clone() else {
+            ui.painter().rect_filled(rect, 0.0, egui::Color32::from_gray(40));
+            return;
+        };
+        let key = FrameKey {
+            camera: self.camera,
+            settings: settings.clone(),
+            draw_version: g.draw_version,
+            width,
+            height,
+        };
+        let current = g.rendered.lock().is_ok_and(|r| r.as_ref() == Some(&key));
+        if !current {
+            ui.painter().add(egui_wgpu::Callback::new_paint_callback(
+                rect,
+                SceneCallback {
+                    key,
+                    rendered: g.rendered.clone(),
+                    renderer: g.renderer.clone(),
+                    draw,
+                    target,
+                    camera: self.camera,
+                    settings,
+                    report: g.report.clone(),
+                },
+            ));
+        }
+        ui.painter().image(
+            texture,
+            rect,
+            egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)),
+            egui::Color32::WHITE,
+        );
+    }
+
+    /// The last rendered image (what the viewport shows) as RGBA8 sRGB.
+    pub fn screenshot(&self) -> Result<image::RgbaImage, String> {
+        let g = self.gpu.as_ref().ok_or("no 3D view to capture")?;
+        let t = g.target.as_ref().ok_or("nothing rendered yet")?;
+        let pixels = read_texture(&g.gpu, &t.resolved, 4).map_err(|e| e.to_string())?;
+        image::RgbaImage::from_raw(t.width, t.height, pixels).ok_or_else(|| "short screenshot read-back".into())
+    }
+
+    /// Forces the next frame to render (after the GPU lost the texture or for benchmarks).
+    pub fn invalidate(&mut self) {
+        if let Some(g) = self.gpu.as_mut() {
+            g.invalidate();
+        }
+    }
+}
+
+impl ViewportGpu {
+    fn invalidate(&self) {
+        if let Ok(mut r) = self.rendered.lock() {
+            *r = None;
+        }
+    }
+}
+
+/// Renders the plant into the viewport's own target before egui's pass.
+struct SceneCallback {
+    key: FrameKey,
+    rendered: Arc<Mutex<Option<FrameKey>>>,
+    renderer: Arc<PlantRenderer>,
+    draw: Arc<PlantDrawData>,
+    target: Arc<RenderTarget>,
+    camera: OrbitCamera,
+    settings: RenderSettings,
+    report: Arc<Mutex<Option<Result<FrameReport, String>>>>,
+}
+
+impl CallbackTrait for SceneCallback {
+    fn prepare(
+        &self,
+        _device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        _screen: &egui_wgpu::ScreenDescriptor,
+        encoder: &mut wgpu::CommandEncoder,
+        _resources: &mut egui_wgpu::CallbackResources,
+    ) -> Vec<wgpu::CommandBuffer> {
+        let t0 = Instant::now();
+        let result = self
+            .renderer
+            .prepare(
+                queue,
+                &self.draw,
+                &self.camera,
+                self.target.aspect(),
+                self.target.height,
+                &self.settings,
+            )
+            .map(|frame| {
+                self.renderer.encode(encoder, &self.draw, &frame, &self.target);
+                FrameReport {
+                    frame,
+                    encode_ms: t0.elapsed().as_secs_f64() * 1e3,
+                    size_px: [self.target.width, self.target.height],
+                }
+            })
+            .map_err(|e| e.to_string());
+        if result.is_ok()
+            && let Ok(mut r) = self.rendered.lock()
+        {
+            *r = Some(self.key.clone());
+        }
+        if let Ok(mut r) = self.report.lock() {
+            *r = Some(result);
+        }
+        Vec::new()
+    }
+
+    fn paint(
+        &self,
+        _info: egui::PaintCallbackInfo,
+        _pass: &mut wgpu::RenderPass<'static>,
+        _resources: &egui_wgpu::CallbackResources,
+    ) {
+        // The image is drawn by egui's own textured quad right after this callback.
+    }
+}

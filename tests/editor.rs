@@ -1,0 +1,275 @@
+//! The editor driven through its real UI with egui_kittest on a wgpu device (lavapipe in CI):
+//! a slider regrows the plant, a painted stroke changes the volume, the regrown tree and the
+//! saved preset, save then open round-trips, and export writes a valid .glb.
+#![cfg(feature = "gui")]
+
+mod support;
+
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use egui::accesskit::Role;
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use glam::Vec3;
+use support::{assert_clean, fresh_dir, small_preset, validate};
+use sylva::app::state::EditorState;
+use sylva::app::{EditorApp, EditorOptions};
+use sylva::model::environment::volume::GrowthVolume;
+use sylva::model::preset::Preset;
+
+const WAIT: Duration = Duration::from_secs(180);
+
+fn harness(preset: Preset, path: Option<&Path>) -> Harness<'static, EditorApp> {
+    let render_state = egui_kittest::wgpu::create_render_state(
+        egui_kittest::wgpu::default_wgpu_setup(),
+        egui_wgpu::RendererOptions::PREDICTABLE,
+    );
+    let app = EditorApp::new(
+        Some(&render_state),
+        EditorState::new(preset, path.map(Path::to_path_buf)),
+        &EditorOptions {
+            presets_dir: support::presets_dir(),
+            ..Default::default()
+        },
+    );
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1400.0, 900.0))
+        .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(render_state))
+        .build_ui_state(|ui, app: &mut EditorApp| app.ui(ui), app);
+    settle(&mut h);
+    h
+}
+
+/// Steps the UI until no growth, meshing or export runs.
+fn settle(h: &mut Harness<'static, EditorApp>) {
+    let t0 = Instant::now();
+    loop {
+        h.step();
+        let s = &h.state().state;
+        if s.growth_progress().is_none() && !s.meshing() && !s.exporting() {
+            h.step();
+            let s = &h.state().state;
+            if s.growth_progress().is_none() && !s.meshing() && !s.exporting() {
+                return;
+            }
+        }
+        assert!(t0.elapsed() < WAIT, "the editor did not settle");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+/// The slider labelled `label` (its value box has the same label).
+fn slider<'h>(h: &'h Harness<'static, EditorApp>, label: &'h str) -> egui_kittest::Node<'h> {
+    h.get_by_role_and_label(Role::Slider, label)
+}
+
+/// The path field of the open file dialog.
+fn path_field<'h>(h: &'h Harness<'static, EditorApp>) -> egui_kittest::Node<'h> {
+    h.get_by_role_and_label(Role::TextInput, "File:")
+}
+
+fn internodes(h: &Harness<'static, EditorApp>) -> usize {
+    h.state()
+        .state
+        .shown
+        .as_ref()
+        .expect("a plant is shown")
+        .stats
+        .internodes
+}
+
+/// A preset growing inside a sphere volume, small enough for tests.
+fn volume_preset() -> Preset {
+    let mut p = small_preset(10);
+    p.volume = Some(GrowthVolume::sphere(Vec3::new(0.0, 1.0, 0.0), 1.2));
+    p
+}
+
+#[test]
+fn a_slider_change_regrows_the_plant_and_undo_restores_it() {
+    let mut h = harness(small_preset(6), None);
+    let before = internodes(&h);
+    assert_eq!(h.state().state.grown.as_ref().unwrap().report.iterations_run, 6);
+    slider(&h, "iterations").set_value_accesskit(9.0);
+    h.step();
+    assert_eq!(h.state().state.doc.preset.growth.iterations, 9);
+    settle(&mut h);
+    assert_eq!(h.state().state.grown.as_ref().unwrap().report.iterations_run, 9);
+    assert!(internodes(&h) > before, "nine iterations grow more than six");
+    assert!(h.state().state.is_dirty());
+    // Ctrl+Z undoes the slider change, and the plant follows.
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    h.step();
+    assert_eq!(h.state().state.doc.preset.growth.iterations, 6);
+    settle(&mut h);
+    assert_eq!(internodes(&h), before);
+    assert!(!h.state().state.is_dirty());
+}
+
+#[test]
+fn a_painted_stroke_changes_the_volume_the_tree_and_the_saved_preset() {
+    let dir = fresh_dir("editor-paint");
+    let path = dir.join("painted.ron");
+    volume_preset().save(&path).unwrap();
+    let mut h = harness(volume_preset(), Some(&path));
+    let before_hash = {
+        let g = h.state().state.grown.as_ref().unwrap();
+        g.snapshots.last().unwrap().1.hash()
+    };
+    // Brush tool, painting on the view plane through the orbit target (the sphere's middle).
+    h.get_by_label("Brush").click();
+    h.get_by_label("on view plane").click();
+    h.run_steps(3);
+    let app = h.state_mut();
+    app.paint.brush.radius_m = 0.6;
+    app.viewport.camera.target_m = Vec3::new(0.0, 1.0, 0.0);
+    let rect = app.viewport.rect;
+    assert!(rect.is_positive(), "the viewport was laid out");
+    // Drag from the centre to the right edge of the sphere and beyond.
+    let from = rect.center();
+    let to = from + egui::vec2(rect.width() * 0.3, -rect.height() * 0.2);
+    h.drag_at(from);
+    for k in 1..=10 {
+        h.hover_at(from + (to - from) * (k as f32 / 10.0));
+        h.step();
+    }
+    h.drop_at(to);
+    h.step();
+    let strokes = h.state().state.doc.preset.volume.as_ref().unwrap().strokes.len();
+    assert!(strokes >= 3, "the drag stamped along its path: {strokes}");
+    let painted = h.state().state.doc.preset.volume.clone().unwrap();
+    let far = painted.strokes.last().unwrap().centre_m;
+    assert!(painted.contains(far), "the volume now reaches the stroke's end");
+    assert!(
+        !volume_preset().volume.unwrap().contains(far),
+        "which the sphere alone did not"
+    );
+    settle(&mut h);
+    let after_hash = h
+        .state()
+        .state
+        .grown
+        .as_ref()
+        .unwrap()
+        .snapshots
+        .last()
+        .unwrap()
+        .1
+        .hash();
+    assert_ne!(before_hash, after_hash, "the tree regrew into the painted volume");
+    // One stroke is one undo step.
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    h.step();
+    assert!(h.state().state.doc.preset.volume.as_ref().unwrap().strokes.is_empty());
+    h.key_press_modifiers(egui::Modifiers::COMMAND | egui::Modifiers::SHIFT, egui::Key::Z);
+    h.step();
+    assert_eq!(
+        h.state().state.doc.preset.volume.as_ref().unwrap().strokes.len(),
+        strokes
+    );
+    // Ctrl+S saves the strokes in the preset file.
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::S);
+    h.step();
+    let saved = Preset::load(&path).unwrap();
+    assert_eq!(saved.volume.unwrap(), painted);
+    assert!(!h.state().state.is_dirty());
+}
+
+#[test]
+fn save_as_then_open_round_trips_and_the_guard_keeps_unsaved_work() {
+    let dir = fresh_dir("editor-save-open");
+    let path = dir.join("mine.ron");
+    let mut h = harness(small_preset(5), None);
+    h.state_mut().state.doc.preset.allocation.alpha = 2.5;
+    h.state_mut().state.doc.preset.name = "Mine".into();
+    h.step();
+    // File → Save as…, type the path, Save.
+    h.get_by_label("File").click();
+    h.run_steps(3);
+    h.get_by_label("Save as…").click();
+    h.run_steps(3);
+    let field = path_field(&h);
+    field.focus();
+    field.set_text_value_accesskit(path.to_str().unwrap());
+    h.step();
+    h.get_by_label("Save").click();
+    h.run_steps(3);
+    assert!(path.is_file(), "saved");
+    assert!(!h.state().state.is_dirty());
+    let written = h.state().state.doc.preset.clone();
+    assert_eq!(Preset::load(&path).unwrap(), written);
+    // An unsaved edit, then Open: the guard asks first; Cancel keeps the edit.
+    h.state_mut().state.doc.preset.allocation.alpha = 3.0;
+    h.step();
+    h.state_mut().request_open(path.clone());
+    h.run_steps(3);
+    h.get_by_label("Cancel").click();
+    h.run_steps(3);
+    assert_eq!(
+        h.state().state.doc.preset.allocation.alpha,
+        3.0,
+        "cancel keeps the edit"
+    );
+    // Open again and discard: the file's preset comes back exactly.
+    h.state_mut().request_open(path.clone());
+    h.run_steps(3);
+    h.get_by_label("Discard").click();
+    h.run_steps(3);
+    assert_eq!(h.state().state.doc.preset, written);
+    assert_eq!(h.state().state.path.as_deref(), Some(path.as_path()));
+    assert!(!h.state().state.is_dirty());
+    // A broken file is reported and loses nothing.
+    let broken = dir.join("broken.ron");
+    std::fs::write(&broken, "(growth: (iterations: \"many\"))").unwrap();
+    h.state_mut().state.doc.preset.seed = 77;
+    h.step();
+    h.state_mut().request_open(broken.clone());
+    h.run_steps(3);
+    h.get_by_label("Discard").click();
+    h.run_steps(3);
+    assert_eq!(h.state().state.doc.preset.seed, 77, "the document is untouched");
+    match &h.state().state.notice {
+        Some(sylva::app::state::Notice::Error(e)) => assert!(e.contains("growth.iterations"), "{e}"),
+        other => panic!("expected an error notice, got {other:?}"),
+    }
+}
+
+#[test]
+fn export_writes_a_valid_glb_and_a_screenshot() {
+    let dir = fresh_dir("editor-export");
+    let glb = dir.join("plant.glb");
+    let mut h = harness(small_preset(7), None);
+    h.get_by_label("File").click();
+    h.run_steps(3);
+    h.get_by_label("Export glTF…").click();
+    h.run_steps(3);
+    path_field(&h).set_text_value_accesskit(glb.to_str().unwrap());
+    h.step();
+    h.get_by_label("Export").click();
+    h.run_steps(3);
+    settle(&mut h);
+    assert!(glb.is_file(), "{:?}", h.state().state.notice);
+    assert_clean(&validate(std::slice::from_ref(&glb))[0]);
+    let gltf = gltf::Gltf::from_slice(&std::fs::read(&glb).unwrap()).unwrap();
+    assert!(gltf.meshes().count() >= 1);
+    assert!(gltf.document.nodes().count() >= 1);
+    // The viewport renders through the renderer on this device; its screenshot is the plant.
+    h.render().expect("render");
+    let png = dir.join("shot.png");
+    h.get_by_label("File").click();
+    h.run_steps(3);
+    h.get_by_label("Screenshot PNG…").click();
+    h.run_steps(3);
+    path_field(&h).set_text_value_accesskit(png.to_str().unwrap());
+    h.step();
+    h.get_by_label("Save PNG").click();
+    h.run_steps(3);
+    let img = image::open(&png).expect("screenshot written").to_rgba8();
+    assert!(img.width() > 100 && img.height() > 100);
+    // Sky above, ground below, something else in the middle: a rendered scene, not a clear colour.
+    let top = img.get_pixel(img.width() / 2, 2).0;
+    let bottom = img.get_pixel(img.width() / 2, img.height() - 3).0;
+    assert!(top[2] > top[0], "blue sky at the top: {top:?}");
+    assert_ne!(top, bottom);
+}
