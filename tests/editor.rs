@@ -255,7 +255,7 @@ fn export_writes_a_valid_glb_and_a_screenshot() {
     assert!(gltf.meshes().count() >= 1);
     assert!(gltf.document.nodes().count() >= 1);
     // The viewport renders through the renderer on this device; its screenshot is the plant.
-    h.render().expect("render");
+    let window = h.render().expect("render");
     let png = dir.join("shot.png");
     h.get_by_label("File").click();
     h.run_steps(3);
@@ -272,4 +272,20 @@ fn export_writes_a_valid_glb_and_a_screenshot() {
     let bottom = img.get_pixel(img.width() / 2, img.height() - 3).0;
     assert!(top[2] > top[0], "blue sky at the top: {top:?}");
     assert_ne!(top, bottom);
+    // What the window shows in the viewport is the screenshot's pixels, not darker or lighter
+    // (egui samples textures as gamma-encoded: an sRGB texture would be decoded twice).
+    let rect = h.state().viewport.rect;
+    let (sx, sy) = (img.width() as f32 / rect.width(), img.height() as f32 / rect.height());
+    let mut worst = 0i32;
+    for (fx, fy) in [(0.5, 0.05), (0.5, 0.95), (0.1, 0.9), (0.9, 0.5)] {
+        let p = rect.min + egui::vec2(rect.width() * fx, rect.height() * fy);
+        let shown = window.get_pixel(p.x as u32, p.y as u32).0;
+        let shot = img
+            .get_pixel(((p.x - rect.min.x) * sx) as u32, ((p.y - rect.min.y) * sy) as u32)
+            .0;
+        for c in 0..3 {
+            worst = worst.max((shown[c] as i32 - shot[c] as i32).abs());
+        }
+    }
+    assert!(worst <= 6, "window and screenshot differ by {worst} levels");
 }

@@ -7,6 +7,7 @@ use std::time::{Duration, Instant};
 
 use egui::{Key, KeyboardShortcut, Modifiers};
 
+use super::bench::FrameBench;
 use super::files::{FileDialog, PresetBrowser};
 use super::paint::PaintTool;
 use super::panels;
@@ -22,8 +23,10 @@ pub struct EditorOptions {
     pub preset: Option<PathBuf>,
     /// Folder the preset browser lists.
     pub presets_dir: PathBuf,
-    /// Measure frame times (idle orbit, then during a regrowth) and quit, printing a report.
+    /// Measure frame times (idle, orbiting, orbiting during a regrowth) and quit, printing a report.
     pub bench_frames: Option<u32>,
+    /// Fraction of the viewport's pixels rendered (`None`: 1, or 0.5 on a software adapter).
+    pub resolution_scale: Option<f32>,
 }
 
 /// A request that must pass the unsaved-changes guard.
@@ -51,8 +54,10 @@ impl FrameTimes {
         }
     }
 
+    /// Median frame interval while frames follow each other (an idle editor draws nothing, so
+    /// gaps of a second or more are waiting, not drawing).
     fn median_ms(&self) -> Option<f64> {
-        median(self.ms.iter().copied().collect())
+        median(self.ms.iter().copied().filter(|&ms| ms < 1000.0).collect())
     }
 }
 
@@ -62,17 +67,6 @@ fn median(mut v: Vec<f64>) -> Option<f64> {
     }
     v.sort_by(f64::total_cmp);
     Some(v[v.len() / 2])
-}
-
-/// The frame benchmark: orbit for `frames` idle frames, then regrow a large tree and keep
-/// orbiting until it lands.
-struct FrameBench {
-    frames: u32,
-    phase: u8,
-    idle_ms: Vec<f64>,
-    growing_ms: Vec<f64>,
-    last: Option<Instant>,
-    waited_for_plant: bool,
 }
 
 /// The editor application.
@@ -100,9 +94,13 @@ impl EditorApp {
     /// once the first frame has given the app its egui context.
     pub fn new(render_state: Option<&egui_wgpu::RenderState>, state: EditorState, options: &EditorOptions) -> Self {
         let notify: Arc<dyn Fn() + Send + Sync> = Arc::new(|| {});
+        let mut viewport = Viewport::new(render_state);
+        if let Some(scale) = options.resolution_scale {
+            viewport.resolution_scale = scale.clamp(0.25, 1.0);
+        }
         Self {
             state,
-            viewport: Viewport::new(render_state),
+            viewport,
             paint: PaintTool::default(),
             file_dialog: None,
             browser: PresetBrowser::new(options.presets_dir.clone()),
@@ -111,14 +109,7 @@ impl EditorApp {
             notify,
             notify_installed: false,
             frame_times: FrameTimes::default(),
-            bench: options.bench_frames.map(|frames| FrameBench {
-                frames: frames.max(10),
-                phase: 0,
-                idle_ms: Vec::new(),
-                growing_ms: Vec::new(),
-                last: None,
-                waited_for_plant: false,
-            }),
+            bench: options.bench_frames.map(FrameBench::new),
             export: panels::ExportSettings::default(),
         }
     }
@@ -466,66 +457,13 @@ impl EditorApp {
         }
     }
 
-    /// The frame benchmark (`sylva edit --bench-frames N`): orbits every frame, first idle, then
-    /// while a tree twice as old regrows, and prints the median and 95th percentile frame times.
     fn run_bench(&mut self, ctx: &egui::Context) {
         let Some(b) = self.bench.as_mut() else { return };
         ctx.request_repaint();
-        // Wait for the first plant before measuring anything.
-        if !b.waited_for_plant {
-            if self.state.shown.is_some() && self.state.growth_progress().is_none() && !self.state.meshing() {
-                b.waited_for_plant = true;
-            }
-            return;
-        }
-        self.viewport.orbit(egui::vec2(2.0, 0.0));
-        let now = Instant::now();
-        let dt = b.last.replace(now).map(|t| now.duration_since(t).as_secs_f64() * 1e3);
-        match b.phase {
-            0 => {
-                if let Some(dt) = dt {
-                    b.idle_ms.push(dt);
-                }
-                if b.idle_ms.len() as u32 >= b.frames {
-                    b.phase = 1;
-                    let g = &mut self.state.doc.preset.growth;
-                    g.iterations = g.iterations.saturating_mul(2).max(10);
-                    self.state.commit();
-                }
-            }
-            1 => {
-                if let Some(dt) = dt {
-                    b.growing_ms.push(dt);
-                }
-                let done = self.state.growth_progress().is_none() && !self.state.meshing() && b.growing_ms.len() > 2;
-                if done {
-                    let pct = |v: &[f64], q: f64| {
-                        let mut s = v.to_vec();
-                        s.sort_by(f64::total_cmp);
-                        s[((s.len() - 1) as f64 * q).round() as usize]
-                    };
-                    let shown = self.state.shown.as_ref();
-                    println!(
-                        "frame benchmark on {}: viewport {:?} px\n  idle (orbiting): {} frames, median {:.1} ms, p95 {:.1} ms\n  while regrowing to {} iterations ({} internodes, grown in {:.2} s): {} frames, median {:.1} ms, p95 {:.1} ms, worst {:.1} ms",
-                        self.viewport.adapter_name().unwrap_or_else(|| "no GPU".into()),
-                        self.viewport.report.as_ref().map(|r| r.size_px),
-                        b.idle_ms.len(),
-                        pct(&b.idle_ms, 0.5),
-                        pct(&b.idle_ms, 0.95),
-                        self.state.doc.preset.growth.iterations,
-                        shown.map_or(0, |s| s.stats.internodes),
-                        self.state.grown.as_ref().map_or(0.0, |g| g.grow_secs),
-                        b.growing_ms.len(),
-                        pct(&b.growing_ms, 0.5),
-                        pct(&b.growing_ms, 0.95),
-                        pct(&b.growing_ms, 1.0),
-                    );
-                    b.phase = 2;
-                    self.allow_close = true;
-                    ctx.send_viewport_cmd(egui::ViewportCommand::Close);
-                }
-            }
-            _ => {}
+        if let Some(report) = b.frame(&mut self.state, &mut self.viewport) {
+            println!("{report}");
+            self.allow_close = true;
+            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
         }
     }
 }

@@ -7,6 +7,7 @@
 //! results are dropped). Finished meshes are uploaded to the viewport, which renders the scene
 //! into its own texture in a paint callback and shows it as an image.
 
+pub mod bench;
 pub mod editor;
 pub mod files;
 pub mod history;

@@ -31,8 +31,8 @@ pub enum VolumeDisplay {
     Markers,
 }
 
-/// Grid cells along the volume's longest side when sampling it for display.
-const DISPLAY_CELLS: f32 = 44.0;
+/// Lattice cells along a shape's or stamp's longest side when sampling it for display.
+const DISPLAY_CELLS: f32 = 24.0;
 /// Most points drawn per list.
 const DISPLAY_MAX_POINTS: usize = 40_000;
 
@@ -124,8 +124,7 @@ impl PaintTool {
     ) -> Option<crate::model::environment::brush::SurfaceHit> {
         let (origin, dir) = viewport.ray(pos)?;
         let ray = Ray::new(origin, dir)?;
-        let reach = 4.0 * viewport.camera.distance_m + 100.0;
-        pick(&ray, on, state.doc.preset.volume.as_ref(), reach)
+        pick(&ray, on, state.doc.preset.volume.as_ref(), paint_reach_m(viewport))
     }
 
     /// Turns brush drags (and clicks) into stamps; returns whether the pointer was the brush's.
@@ -361,6 +360,11 @@ impl PaintTool {
     }
 }
 
+/// How far from the camera a stamp may land: the ground near the horizon is not a place to paint.
+fn paint_reach_m(viewport: &Viewport) -> f32 {
+    2.0 * viewport.camera.distance_m
+}
+
 fn new_shapes() -> [(&'static str, Shape); 5] {
     let c = Vec3::new(0.0, 2.5, 0.0);
     [
@@ -496,12 +500,20 @@ fn edit_shape(ui: &mut egui::Ui, shape: &mut Shape) {
     }
 }
 
-/// Samples the volume on a grid for display: surface cells (Shell) or all inside cells
-/// (Markers, jittered like markers), and the obstacles' surfaces.
+/// Samples the volume for display: surface cells (Shell) or all inside cells (Markers, jittered
+/// like markers), and the obstacles' surfaces. Each shape and stamp is sampled on a lattice of
+/// its own size, so a small stamp far from the rest still shows and a big volume stays cheap.
 fn sample_display(volume: &GrowthVolume, display: VolumeDisplay) -> DisplayCache {
     let mut inside = Vec::new();
     let mut obstacles = Vec::new();
-    if let Some((lo, hi)) = volume.bounds_m() {
+    let parts = volume.shapes.iter().map(Shape::bounds_m).chain(
+        volume
+            .strokes
+            .iter()
+            .filter(|s| s.mode == StrokeMode::Add)
+            .map(|s| (s.centre_m - s.radius_m, s.centre_m + s.radius_m)),
+    );
+    for (lo, hi) in parts {
         sample_grid(lo, hi, &mut inside, |p, cell| {
             let d = volume.signed_distance_m(p);
             match display {
@@ -514,7 +526,7 @@ fn sample_display(volume: &GrowthVolume, display: VolumeDisplay) -> DisplayCache
         shapes: volume.obstacles.clone(),
         ..Default::default()
     };
-    if let Some((lo, hi)) = obstacle_volume.bounds_m() {
+    for (lo, hi) in volume.obstacles.iter().map(Shape::bounds_m) {
         sample_grid(lo, hi, &mut obstacles, |p, cell| {
             let d = obstacle_volume.signed_distance_m(p);
             d <= 0.0 && d > -cell
@@ -534,6 +546,9 @@ fn sample_grid(lo: Vec3, hi: Vec3, out: &mut Vec<Vec3>, keep: impl Fn(Vec3, f32)
         return;
     }
     let cell = size.max_element() / DISPLAY_CELLS;
+    if out.len() >= DISPLAY_MAX_POINTS {
+        return;
+    }
     let n = (size / cell).ceil().as_uvec3() + 1;
     let mut k = 0u32;
     for ix in 0..n.x {
@@ -553,6 +568,29 @@ fn sample_grid(lo: Vec3, hi: Vec3, out: &mut Vec<Vec3>, keep: impl Fn(Vec3, f32)
                     }
                 }
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_display_samples_the_shell_and_the_inside() {
+        let mut v = GrowthVolume::sphere(Vec3::new(0.0, 2.5, 0.0), 3.0);
+        v.obstacles.push(Shape::Box {
+            centre_m: Vec3::new(3.0, 1.0, 0.0),
+            half_extents_m: Vec3::splat(0.5),
+        });
+        let shell = sample_display(&v, VolumeDisplay::Shell);
+        let inside = sample_display(&v, VolumeDisplay::Markers);
+        assert!(shell.inside.len() > 1000, "{}", shell.inside.len());
+        assert!(inside.inside.len() > 3 * shell.inside.len());
+        assert!(!shell.obstacles.is_empty());
+        for p in &shell.inside {
+            let d = v.signed_distance_m(*p);
+            assert!(d <= 0.0 && d > -6.0 / DISPLAY_CELLS, "{p} at {d}");
         }
     }
 }

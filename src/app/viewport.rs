@@ -11,10 +11,14 @@ use glam::{Mat4, Vec3};
 
 use crate::model::mesh::plant::PlantMesh;
 use crate::model::preset::Preset;
-use crate::render::offscreen::OFFSCREEN_FORMAT;
 use crate::render::renderer::{DEFAULT_SHADOW_MAP_PX, PreparedFrame, scene_clip_from_world};
 use crate::render::target::read_texture;
 use crate::render::{GpuContext, OrbitCamera, PlantDrawData, PlantRenderer, RenderSettings, RenderTarget};
+
+/// Colour format of the viewport's texture: egui samples textures as gamma-encoded values, so
+/// the scene is drawn into a plain `Rgba8Unorm` target and the shaders encode sRGB themselves (an
+/// sRGB texture would be decoded to linear on sampling and shown too dark).
+pub const VIEWPORT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 
 /// Default camera angles: from the south-west, a little above.
 const DEFAULT_AZIMUTH_RAD: f32 = 200f32.to_radians();
@@ -113,7 +117,11 @@ impl Viewport {
                     device: rs.device.clone(),
                     queue: rs.queue.clone(),
                 };
-                let renderer = PlantRenderer::new(&gpu.device, &gpu.queue, OFFSCREEN_FORMAT, DEFAULT_SHADOW_MAP_PX);
+                let renderer = PlantRenderer::new(&gpu.device, &gpu.queue, VIEWPORT_FORMAT, DEFAULT_SHADOW_MAP_PX);
+                // A software rasteriser pays for every pixel on the CPU: start at half size.
+                if gpu.adapter_info.device_type == wgpu::DeviceType::Cpu {
+                    v.resolution_scale = 0.5;
+                }
                 v.gpu = Some(ViewportGpu {
                     gpu,
                     renderer: Arc::new(renderer),
@@ -276,7 +284,7 @@ impl Viewport {
         let height = ((rect.height() * scale).round() as u32).clamp(1, 8192);
         let resized = g.target.as_ref().is_none_or(|t| t.width != width || t.height != height);
         if resized {
-            match RenderTarget::new(&g.gpu.device, width, height, OFFSCREEN_FORMAT) {
+            match RenderTarget::new(&g.gpu.device, width, height, VIEWPORT_FORMAT) {
                 Ok(t) => {
                     let mut er = g.egui_renderer.write();
                     match g.texture {

@@ -19,10 +19,17 @@ pub struct EditArgs {
     /// print the report and quit.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(10..=100_000))]
     pub bench_frames: Option<u32>,
+    /// Fraction of the viewport's pixels rendered, 0.25–1 (default 1, or 0.5 on a software
+    /// adapter such as lavapipe).
+    #[arg(long, value_name = "SCALE")]
+    pub resolution: Option<f32>,
 }
 
 /// Runs the editor until its window closes.
 pub fn run(a: &EditArgs) -> Result<(), Failure> {
+    if let Some(r) = a.resolution {
+        super::check_range("--resolution", r as f64, 0.25, 1.0)?;
+    }
     if let Some(p) = &a.preset {
         // Fail on the command line, before a window opens, for a file that cannot be read.
         crate::model::preset::Preset::load(p).map_err(Failure::input)?;
@@ -35,6 +42,7 @@ pub fn run(a: &EditArgs) -> Result<(), Failure> {
             a.presets_dir.clone()
         },
         bench_frames: a.bench_frames,
+        resolution_scale: a.resolution,
     })
     .map_err(Failure::other)
 }
