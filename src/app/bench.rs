@@ -15,6 +15,7 @@ pub struct FrameBench {
     frames: u32,
     phase: usize,
     ms: [Vec<f64>; 3],
+    ui_ms: [Vec<f64>; 3],
     last: Option<Instant>,
     grow_started: Option<Instant>,
 }
@@ -26,13 +27,15 @@ impl FrameBench {
             frames: frames.max(10),
             phase: 0,
             ms: Default::default(),
+            ui_ms: Default::default(),
             last: None,
             grow_started: None,
         }
     }
 
-    /// Called once per frame; returns the report when done.
-    pub fn frame(&mut self, state: &mut EditorState, viewport: &mut Viewport) -> Option<String> {
+    /// Called once per frame with the CPU time the frame's UI code took (ms); returns the
+    /// report when done.
+    pub fn frame(&mut self, state: &mut EditorState, viewport: &mut Viewport, ui_ms: f64) -> Option<String> {
         let busy = state.growth_progress().is_some() || state.meshing();
         // The first plant must be on screen before anything is measured.
         if self.phase == 0 && self.last.is_none() && (busy || state.shown.is_none()) {
@@ -44,6 +47,7 @@ impl FrameBench {
         let now = Instant::now();
         if let Some(t) = self.last.replace(now) {
             self.ms[self.phase].push(now.duration_since(t).as_secs_f64() * 1e3);
+            self.ui_ms[self.phase].push(ui_ms);
         }
         if self.phase >= 1 {
             viewport.orbit(egui::vec2(3.0, 0.0));
@@ -68,16 +72,20 @@ impl FrameBench {
     }
 
     fn report(&self, state: &EditorState, viewport: &Viewport) -> String {
-        let stats = |v: &[f64]| {
+        let quantile = |v: &[f64], f: f64| {
             let mut s = v.to_vec();
             s.sort_by(f64::total_cmp);
-            let q = |f: f64| s[((s.len() - 1) as f64 * f).round() as usize];
+            s[((s.len() - 1) as f64 * f).round() as usize]
+        };
+        let stats = |k: usize| {
+            let v = &self.ms[k];
             format!(
-                "{} frames, median {:.1} ms, p95 {:.1} ms, worst {:.1} ms",
-                s.len(),
-                q(0.5),
-                q(0.95),
-                q(1.0)
+                "{} frames, median {:.1} ms, p95 {:.1} ms, worst {:.1} ms (UI code {:.1} ms)",
+                v.len(),
+                quantile(v, 0.5),
+                quantile(v, 0.95),
+                quantile(v, 1.0),
+                quantile(&self.ui_ms[k], 0.5)
             )
         };
         let grown = state.grown.as_ref();
@@ -86,13 +94,13 @@ impl FrameBench {
             viewport.adapter_name().unwrap_or_else(|| "no GPU".into()),
             viewport.report.as_ref().map(|r| r.size_px),
             viewport.resolution_scale,
-            stats(&self.ms[0]),
-            stats(&self.ms[1]),
+            stats(0),
+            stats(1),
             state.doc.preset.growth.iterations,
             state.shown.as_ref().map_or(0, |s| s.stats.internodes),
             grown.map_or(0.0, |g| g.grow_secs),
             self.grow_started.map_or(0.0, |t| t.elapsed().as_secs_f64()),
-            stats(&self.ms[2]),
+            stats(2),
         )
     }
 }

@@ -151,6 +151,7 @@ impl EditorApp {
 
     /// One frame of the whole UI.
     pub fn ui(&mut self, ui: &mut egui::Ui) {
+        let started = Instant::now();
         let ctx = ui.ctx().clone();
         if !self.notify_installed {
             let repaint = ctx.clone();
@@ -193,6 +194,7 @@ impl EditorApp {
             .frame(egui::Frame::NONE)
             .show(ui, |ui| self.central(ui));
         self.dialogs(&ctx);
+        self.state.hold_regrowth = self.paint.stroking();
 
         // Edits become one undo step once no drag is in progress (a slider drag is one step).
         let dragging = ctx.input(|i| i.pointer.any_down());
@@ -202,7 +204,8 @@ impl EditorApp {
         if self.state.growth_progress().is_some() || self.state.meshing() || self.state.exporting() {
             ctx.request_repaint_after(Duration::from_millis(100));
         }
-        self.run_bench(&ctx);
+        let ui_ms = started.elapsed().as_secs_f64() * 1e3;
+        self.run_bench(&ctx, ui_ms);
     }
 
     fn central(&mut self, ui: &mut egui::Ui) {
@@ -457,10 +460,10 @@ impl EditorApp {
         }
     }
 
-    fn run_bench(&mut self, ctx: &egui::Context) {
+    fn run_bench(&mut self, ctx: &egui::Context, ui_ms: f64) {
         let Some(b) = self.bench.as_mut() else { return };
         ctx.request_repaint();
-        if let Some(report) = b.frame(&mut self.state, &mut self.viewport) {
+        if let Some(report) = b.frame(&mut self.state, &mut self.viewport, ui_ms) {
             println!("{report}");
             self.allow_close = true;
             ctx.send_viewport_cmd(egui::ViewportCommand::Close);

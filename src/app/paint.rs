@@ -91,6 +91,11 @@ impl PaintTool {
         self.tool == Tool::Brush
     }
 
+    /// Whether a brush stroke is in progress.
+    pub fn stroking(&self) -> bool {
+        self.stroke.is_some()
+    }
+
     /// Brush in `mode` (B: add, E: erase).
     pub fn select_brush(&mut self, mode: StrokeMode) {
         self.tool = Tool::Brush;
@@ -513,8 +518,11 @@ fn sample_display(volume: &GrowthVolume, display: VolumeDisplay) -> DisplayCache
             .filter(|s| s.mode == StrokeMode::Add)
             .map(|s| (s.centre_m - s.radius_m, s.centre_m + s.radius_m)),
     );
+    // Cells no smaller than 1/80 of the whole: overlapping stamps do not pile up points.
+    let min_cell = |b: Option<(Vec3, Vec3)>| b.map_or(0.0, |(lo, hi)| (hi - lo).max_element() / 80.0);
+    let volume_cell = min_cell(volume.bounds_m());
     for (lo, hi) in parts {
-        sample_grid(lo, hi, &mut inside, |p, cell| {
+        sample_grid(lo, hi, volume_cell, &mut inside, |p, cell| {
             let d = volume.signed_distance_m(p);
             match display {
                 VolumeDisplay::Shell => d <= 0.0 && d > -cell,
@@ -526,8 +534,9 @@ fn sample_display(volume: &GrowthVolume, display: VolumeDisplay) -> DisplayCache
         shapes: volume.obstacles.clone(),
         ..Default::default()
     };
+    let obstacle_cell = min_cell(obstacle_volume.bounds_m());
     for (lo, hi) in volume.obstacles.iter().map(Shape::bounds_m) {
-        sample_grid(lo, hi, &mut obstacles, |p, cell| {
+        sample_grid(lo, hi, obstacle_cell, &mut obstacles, |p, cell| {
             let d = obstacle_volume.signed_distance_m(p);
             d <= 0.0 && d > -cell
         });
@@ -540,12 +549,12 @@ fn sample_display(volume: &GrowthVolume, display: VolumeDisplay) -> DisplayCache
     }
 }
 
-fn sample_grid(lo: Vec3, hi: Vec3, out: &mut Vec<Vec3>, keep: impl Fn(Vec3, f32) -> bool) {
+fn sample_grid(lo: Vec3, hi: Vec3, min_cell_m: f32, out: &mut Vec<Vec3>, keep: impl Fn(Vec3, f32) -> bool) {
     let size = (hi - lo).max(Vec3::splat(1e-3));
     if !size.is_finite() {
         return;
     }
-    let cell = size.max_element() / DISPLAY_CELLS;
+    let cell = (size.max_element() / DISPLAY_CELLS).max(min_cell_m);
     if out.len() >= DISPLAY_MAX_POINTS {
         return;
     }

@@ -108,6 +108,9 @@ pub struct EditorState {
     pub growth_error: Option<String>,
     /// Status bar message.
     pub notice: Option<Notice>,
+    /// While true (a brush stroke in progress) edits do not start growth: the plant regrows once,
+    /// for the whole stroke, when it ends.
+    pub hold_regrowth: bool,
 }
 
 impl EditorState {
@@ -136,6 +139,7 @@ impl EditorState {
             problems: Vec::new(),
             growth_error: None,
             notice: None,
+            hold_regrowth: false,
         }
     }
 
@@ -275,7 +279,7 @@ impl EditorState {
             });
         }
         self.problems = validate(&self.doc.preset).iter().map(|p| p.to_string()).collect();
-        if !self.problems.is_empty() {
+        if !self.problems.is_empty() || self.hold_regrowth {
             return;
         }
         let key = growth_key(&self.doc.preset);
@@ -527,6 +531,21 @@ mod tests {
         assert!(s.growth_progress().is_some(), "the next edit regrows");
         assert!(s.wait_idle(WAIT));
         assert_eq!(s.grown.as_ref().unwrap().report.iterations_run, 5);
+    }
+
+    #[test]
+    fn a_held_stroke_regrows_once_when_released() {
+        let mut s = EditorState::new(small(), None);
+        assert!(s.wait_idle(WAIT));
+        s.hold_regrowth = true;
+        s.doc.preset.growth.iterations = 7;
+        s.update();
+        assert!(s.growth_progress().is_none(), "no growth while the stroke is held");
+        s.hold_regrowth = false;
+        s.update();
+        assert!(s.growth_progress().is_some());
+        assert!(s.wait_idle(WAIT));
+        assert_eq!(s.grown.as_ref().unwrap().report.iterations_run, 7);
     }
 
     #[test]
