@@ -236,6 +236,29 @@ fn save_as_then_open_round_trips_and_the_guard_keeps_unsaved_work() {
 }
 
 #[test]
+fn saving_an_untitled_preset_from_the_guard_asks_for_a_name_then_opens() {
+    let dir = fresh_dir("editor-guard-save");
+    let other = dir.join("other.ron");
+    small_preset(3).save(&other).unwrap();
+    let named = dir.join("named.ron");
+    let mut h = harness(small_preset(4), None);
+    h.state_mut().state.doc.preset.seed = 42;
+    h.step();
+    h.state_mut().request_open(other.clone());
+    h.run_steps(3);
+    h.get_by_label("Save").click();
+    h.run_steps(3);
+    // The guard gave way to Save as; naming the file saves the edit, then Open goes on.
+    path_field(&h).set_text_value_accesskit(named.to_str().unwrap());
+    h.step();
+    h.get_by_label("Save").click();
+    h.run_steps(3);
+    assert_eq!(Preset::load(&named).unwrap().seed, 42, "the edit was saved first");
+    assert_eq!(h.state().state.path.as_deref(), Some(other.as_path()), "then the other file opened");
+    assert_eq!(h.state().state.doc.preset.growth.iterations, 3);
+}
+
+#[test]
 fn export_writes_a_valid_glb_and_a_screenshot() {
     let dir = fresh_dir("editor-export");
     let glb = dir.join("plant.glb");
@@ -288,4 +311,42 @@ fn export_writes_a_valid_glb_and_a_screenshot() {
         }
     }
     assert!(worst <= 6, "window and screenshot differ by {worst} levels");
+}
+
+#[test]
+fn the_preset_browser_lists_presets_with_thumbnails_and_opens_one() {
+    let mut h = harness(small_preset(4), None);
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::O);
+    h.run_steps(3);
+    let names: Vec<String> = h
+        .state()
+        .browser
+        .entries
+        .iter()
+        .map(|e| e.name.clone().unwrap())
+        .collect();
+    assert!(names.contains(&"Oak".to_string()) && names.len() >= 7, "{names:?}");
+    // Thumbnails are grown in the background and arrive while the dialog is open.
+    let t0 = Instant::now();
+    while !h.state().browser.entries[0].has_thumbnail() {
+        assert!(t0.elapsed() < WAIT, "no thumbnail arrived");
+        h.step();
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    h.get_by_label_contains("oak.ron").scroll_to_me();
+    h.run_steps(3);
+    h.get_by_label_contains("oak.ron").click();
+    h.run_steps(3);
+    assert_eq!(h.state().state.doc.preset.name, "Oak");
+    assert!(h.state().state.path.as_ref().unwrap().ends_with("presets/oak.ron"));
+    // The viewport draws the new plant, not the old one.
+    let before = h.state().viewport.plant_bounds_m().unwrap();
+    settle(&mut h);
+    let app = h.state();
+    assert_eq!(app.viewport.uploaded_version(), app.state.shown_version);
+    assert_ne!(
+        app.viewport.plant_bounds_m().unwrap(),
+        before,
+        "the oak is not the small plant"
+    );
 }

@@ -8,7 +8,8 @@ use std::time::{Duration, Instant};
 use egui::{Key, KeyboardShortcut, Modifiers};
 
 use super::bench::FrameBench;
-use super::files::{FileDialog, PresetBrowser};
+use super::browser::PresetBrowser;
+use super::dialogs::{DialogResult, ExportSettings, FileDialog};
 use super::paint::PaintTool;
 use super::panels;
 use super::state::{EditorState, Notice};
@@ -78,15 +79,18 @@ pub struct EditorApp {
     /// Brush and volume tools.
     pub paint: PaintTool,
     file_dialog: Option<FileDialog>,
-    browser: PresetBrowser,
+    /// The preset browser of the Open dialog.
+    pub browser: PresetBrowser,
     guard: Option<Guarded>,
+    /// What the guard's Save was for, when it needed Save as first (an untitled preset).
+    after_save_as: Option<Guarded>,
     allow_close: bool,
     notify: Arc<dyn Fn() + Send + Sync>,
     notify_installed: bool,
     frame_times: FrameTimes,
     bench: Option<FrameBench>,
     /// The export dialog's settings.
-    pub export: panels::ExportSettings,
+    pub export: ExportSettings,
 }
 
 impl EditorApp {
@@ -105,12 +109,13 @@ impl EditorApp {
             file_dialog: None,
             browser: PresetBrowser::new(options.presets_dir.clone()),
             guard: None,
+            after_save_as: None,
             allow_close: false,
             notify,
             notify_installed: false,
             frame_times: FrameTimes::default(),
             bench: options.bench_frames.map(FrameBench::new),
-            export: panels::ExportSettings::default(),
+            export: ExportSettings::default(),
         }
     }
 
@@ -119,18 +124,20 @@ impl EditorApp {
         if self.state.is_dirty() {
             self.guard = Some(Guarded::Open(path));
         } else {
-            self.open_now(&path);
+            let _ = self.open_now(&path);
         }
     }
 
-    fn open_now(&mut self, path: &Path) {
-        match self.state.open_in_place(path, self.notify.clone()) {
+    fn open_now(&mut self, path: &Path) -> Result<(), String> {
+        let opened = self.state.open_in_place(path, self.notify.clone());
+        match &opened {
             Ok(()) => {
                 self.viewport.reset_framing();
                 self.state.notice = Some(Notice::Info(format!("opened {}", path.display())));
             }
-            Err(e) => self.state.notice = Some(Notice::Error(e)),
+            Err(e) => self.state.notice = Some(Notice::Error(e.clone())),
         }
+        opened
     }
 
     /// The sky and light settings of the document as the renderer takes them.
@@ -185,7 +192,7 @@ impl EditorApp {
                 egui::ScrollArea::vertical().show(ui, |ui| {
                     self.paint.tools_ui(ui, &mut self.state);
                     ui.separator();
-                    panels::view_panel(ui, &mut self.state, &mut self.viewport);
+                    panels::view_panel(ui, &mut self.viewport);
                     ui.separator();
                     panels::stats(ui, &self.state, &self.viewport, self.frame_times.median_ms());
                 });
@@ -196,9 +203,10 @@ impl EditorApp {
         self.dialogs(&ctx);
         self.state.hold_regrowth = self.paint.stroking();
 
-        // Edits become one undo step once no drag is in progress (a slider drag is one step).
-        let dragging = ctx.input(|i| i.pointer.any_down());
-        if !dragging {
+        // Edits become one undo step once no drag is in progress and no text field is being
+        // typed in (a slider drag, a stroke or a typed value is one step).
+        let busy = ctx.input(|i| i.pointer.any_down()) || ctx.egui_wants_keyboard_input();
+        if !busy {
             self.state.commit();
         }
         if self.state.growth_progress().is_some() || self.state.meshing() || self.state.exporting() {
@@ -341,15 +349,23 @@ impl EditorApp {
     }
 
     fn shortcuts(&mut self, ctx: &egui::Context) {
+        // A dialog or the unsaved-changes question has the keyboard.
+        if self.file_dialog.is_some() || self.guard.is_some() {
+            return;
+        }
         let cmd = |m: Modifiers, k: Key| KeyboardShortcut::new(m, k);
         let shift_cmd = Modifiers::COMMAND | Modifiers::SHIFT;
+        // In a text field, Ctrl+Z is the field's own undo.
+        let typing = ctx.egui_wants_keyboard_input();
         // Shift first: Ctrl+Z also matches Ctrl+Shift+Z logically.
-        if ctx.input_mut(|i| {
-            i.consume_shortcut(&cmd(shift_cmd, Key::Z)) || i.consume_shortcut(&cmd(Modifiers::COMMAND, Key::Y))
-        }) {
+        if !typing
+            && ctx.input_mut(|i| {
+                i.consume_shortcut(&cmd(shift_cmd, Key::Z)) || i.consume_shortcut(&cmd(Modifiers::COMMAND, Key::Y))
+            })
+        {
             self.state.redo();
         }
-        if ctx.input_mut(|i| i.consume_shortcut(&cmd(Modifiers::COMMAND, Key::Z))) {
+        if !typing && ctx.input_mut(|i| i.consume_shortcut(&cmd(Modifiers::COMMAND, Key::Z))) {
             self.state.undo();
         }
         if ctx.input_mut(|i| i.consume_shortcut(&cmd(Modifiers::COMMAND, Key::S))) {
@@ -374,7 +390,8 @@ impl EditorApp {
             self.paint
                 .select_brush(crate::model::environment::volume::StrokeMode::Erase);
         }
-        if pressed(Key::Escape) {
+        // Esc leaves the brush; otherwise it stays egui's (closing menus and popups).
+        if self.paint.active() && pressed(Key::Escape) {
             self.paint.select_navigate();
         }
     }
@@ -382,32 +399,41 @@ impl EditorApp {
     fn dialogs(&mut self, ctx: &egui::Context) {
         if let Some(dialog) = self.file_dialog.as_mut() {
             match dialog.show(ctx, &mut self.browser, &mut self.export) {
-                super::files::DialogResult::Open(p) => {
+                DialogResult::Open(p) if self.state.is_dirty() => {
                     self.file_dialog = None;
-                    self.request_open(p);
+                    self.guard = Some(Guarded::Open(p));
                 }
-                super::files::DialogResult::SaveAs(p) => match self.state.save_as(&p) {
+                DialogResult::Open(p) => {
+                    if self.open_now(&p).is_ok() {
+                        self.file_dialog = None;
+                    }
+                }
+                DialogResult::SaveAs(p) => match self.state.save_as(&p) {
                     Ok(()) => {
                         self.file_dialog = None;
                         self.browser.refresh();
+                        if let Some(then) = self.after_save_as.take() {
+                            self.proceed(then, ctx);
+                        }
                     }
                     Err(e) => dialog.error = Some(e),
                 },
-                super::files::DialogResult::Export(p) => {
-                    match self.state.export(&p, Some(self.export.levels), self.export.view()) {
-                        Ok(()) => self.file_dialog = None,
-                        Err(e) => dialog.error = Some(e),
-                    }
-                }
-                super::files::DialogResult::Screenshot(p) => match save_screenshot(&self.viewport, &p) {
+                DialogResult::Export(p) => match self.state.export(&p, Some(self.export.levels), self.export.view()) {
+                    Ok(()) => self.file_dialog = None,
+                    Err(e) => dialog.error = Some(e),
+                },
+                DialogResult::Screenshot(p) => match save_screenshot(&self.viewport, &p) {
                     Ok(()) => {
                         self.file_dialog = None;
                         self.state.notice = Some(Notice::Info(format!("wrote {}", p.display())));
                     }
                     Err(e) => dialog.error = Some(e),
                 },
-                super::files::DialogResult::Cancel => self.file_dialog = None,
-                super::files::DialogResult::Pending => {}
+                DialogResult::Cancel => {
+                    self.file_dialog = None;
+                    self.after_save_as = None;
+                }
+                DialogResult::Pending => {}
             }
         }
         if let Some(guard) = self.guard.clone() {
@@ -433,10 +459,16 @@ impl EditorApp {
                 choice
             });
             match modal.inner {
+                // An untitled preset needs a name first: Save as, then carry on.
+                Some(0) if self.state.path.is_none() => {
+                    self.guard = None;
+                    self.after_save_as = Some(guard);
+                    self.file_dialog = Some(FileDialog::save_as(None, &self.browser));
+                }
                 Some(0) => {
                     self.save();
+                    self.guard = None;
                     if !self.state.is_dirty() {
-                        self.guard = None;
                         self.proceed(guard, ctx);
                     }
                 }
@@ -452,7 +484,9 @@ impl EditorApp {
 
     fn proceed(&mut self, guard: Guarded, ctx: &egui::Context) {
         match guard {
-            Guarded::Open(p) => self.open_now(&p),
+            Guarded::Open(p) => {
+                let _ = self.open_now(&p);
+            }
             Guarded::Quit => {
                 self.allow_close = true;
                 ctx.send_viewport_cmd(egui::ViewportCommand::Close);
@@ -480,7 +514,9 @@ fn navigate(ui: &egui::Ui, response: &egui::Response, viewport: &mut Viewport, b
     } else {
         egui::PointerButton::Primary
     };
-    if response.dragged_by(egui::PointerButton::Middle) || (shift && response.dragged_by(orbit_button)) {
+    let any_drag =
+        response.dragged_by(egui::PointerButton::Primary) || response.dragged_by(egui::PointerButton::Secondary);
+    if response.dragged_by(egui::PointerButton::Middle) || (shift && any_drag) {
         viewport.pan(response.drag_delta());
     } else if response.dragged_by(orbit_button)
         || (!brush_active && response.dragged_by(egui::PointerButton::Secondary))

@@ -68,12 +68,6 @@ impl<T> History<T> {
     pub fn can_redo(&self) -> bool {
         !self.redo.is_empty()
     }
-
-    /// Forgets everything (after opening another file).
-    pub fn clear(&mut self) {
-        self.undo.clear();
-        self.redo.clear();
-    }
 }
 
 #[cfg(test)]

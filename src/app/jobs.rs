@@ -1,9 +1,9 @@
 //! Background work on named threads where only the newest job counts: starting a job cancels
-//! the one before, and a result that arrives from an older job is dropped, so the UI never shows
-//! a plant for settings it no longer has.
+//! the one before, and a result that arrives from a cancelled or superseded job is dropped, so
+//! the UI never shows a plant for settings it has moved on from.
 
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU32, AtomicUsize, Ordering};
 use std::sync::mpsc::{Receiver, Sender, channel};
 
 /// What a running job can see: whether it should stop, and where to report progress.
@@ -46,6 +46,7 @@ pub struct Worker<T> {
     rx: Receiver<(u64, JobResult<T>)>,
     notify: Arc<dyn Fn() + Send + Sync>,
     stale_dropped: u64,
+    live: Arc<AtomicUsize>,
 }
 
 impl<T: Send + 'static> Worker<T> {
@@ -60,6 +61,7 @@ impl<T: Send + 'static> Worker<T> {
             rx,
             notify: Arc::new(|| {}),
             stale_dropped: 0,
+            live: Arc::new(AtomicUsize::new(0)),
         }
     }
 
@@ -88,33 +90,28 @@ impl<T: Send + 'static> Worker<T> {
             progress: ctx.progress.clone(),
         });
         let tx = self.tx.clone();
-        std::thread::Builder::new()
-            .name(self.name.clone())
-            .spawn(move || {
-                let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| job(&ctx)));
-                let result = match outcome {
-                    Ok(Some(r)) => Some(r),
-                    Ok(None) => None,
-                    Err(panic) => Some(Err(format!("internal error (please report): {}", panic_text(&panic)))),
-                };
-                if let Some(r) = result {
-                    // The receiver may be gone (editor closed); nothing to do then.
-                    let _ = tx.send((generation, r));
-                }
-                (ctx.notify)();
-            })
-            .map_err(|e| {
-                self.running = None;
-                format!("could not start a {} thread: {e}", self.name)
-            })?;
-        Ok(generation)
-    }
-
-    /// Asks the running job to stop; its result, if it still sends one, is dropped.
-    pub fn cancel(&mut self) {
-        if let Some(r) = self.running.take() {
-            r.cancel.store(true, Ordering::Relaxed);
+        let live = self.live.clone();
+        live.fetch_add(1, Ordering::SeqCst);
+        let spawned = std::thread::Builder::new().name(self.name.clone()).spawn(move || {
+            let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| job(&ctx)));
+            let result = match outcome {
+                Ok(Some(r)) => Some(r),
+                Ok(None) => None,
+                Err(panic) => Some(Err(format!("internal error (please report): {}", panic_text(&panic)))),
+            };
+            if let Some(r) = result {
+                // The receiver may be gone (editor closed); nothing to do then.
+                let _ = tx.send((generation, r));
+            }
+            live.fetch_sub(1, Ordering::SeqCst);
+            (ctx.notify)();
+        });
+        if let Err(e) = spawned {
+            self.live.fetch_sub(1, Ordering::SeqCst);
+            self.running = None;
+            return Err(format!("could not start a {} thread: {e}", self.name));
         }
+        Ok(generation)
     }
 
     /// The newest job's result once it has arrived; results of older jobs are dropped.
@@ -144,17 +141,29 @@ impl<T: Send + 'static> Worker<T> {
             .map(|r| f32::from_bits(r.progress.load(Ordering::Relaxed)))
     }
 
+    /// Threads of this worker still running, cancelled ones included.
+    pub fn live_threads(&self) -> usize {
+        self.live.load(Ordering::SeqCst)
+    }
+
     /// Results that arrived from superseded or cancelled jobs and were dropped.
     pub fn stale_dropped(&self) -> u64 {
         self.stale_dropped
     }
 }
 
-impl<T> Drop for Worker<T> {
-    fn drop(&mut self) {
+impl<T> Worker<T> {
+    /// Asks the running job to stop; its result, if it still sends one, is dropped.
+    pub fn cancel(&mut self) {
         if let Some(r) = self.running.take() {
             r.cancel.store(true, Ordering::Relaxed);
         }
+    }
+}
+
+impl<T> Drop for Worker<T> {
+    fn drop(&mut self) {
+        self.cancel();
     }
 }
 
@@ -230,6 +239,11 @@ mod tests {
         w.cancel();
         assert!(!w.is_running());
         done_rx.recv_timeout(Duration::from_secs(10)).expect("the job stopped");
+        let t0 = Instant::now();
+        while w.live_threads() > 0 {
+            assert!(t0.elapsed() < Duration::from_secs(10), "the cancelled thread ended");
+            std::thread::sleep(Duration::from_millis(1));
+        }
         assert_eq!(w.poll(), None);
         assert_eq!(w.progress(), None);
     }

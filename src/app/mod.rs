@@ -8,14 +8,17 @@
 //! into its own texture in a paint callback and shows it as an image.
 
 pub mod bench;
+pub mod browser;
+pub mod dialogs;
 pub mod editor;
-pub mod files;
 pub mod history;
 pub mod jobs;
 pub mod paint;
 pub mod panels;
 pub mod plant;
+pub mod shapes;
 pub mod state;
 pub mod viewport;
+pub mod volume_display;
 
 pub use editor::{EditorApp, EditorOptions, run};

@@ -1,13 +1,12 @@
 //! The parameter panels: every preset option, grouped, with its unit and its doc comment as the
 //! tooltip — all read from the option structs' doc comments ([`crate::model::preset::schema`]),
-//! so a new option appears here with its range and help without UI code. Also the sky, view,
-//! export and stats panels.
+//! so a new option appears here with its range and help without UI code. Also the sky, view
+//! and stats panels.
 
 use serde_json::Value;
 
 use super::state::EditorState;
 use super::viewport::Viewport;
-use crate::model::lod::ViewSpec;
 use crate::model::preset::Preset;
 use crate::model::preset::schema::{self, FieldInfo, Unit};
 
@@ -226,11 +225,10 @@ fn edit_field(ui: &mut egui::Ui, path: &str, info: &FieldInfo, value: &mut Value
             r.inner
         }
         "[f32; 3]" | "[f64; 3]" => {
-            let mut c = rgb_of(value).map(|x| x as f64);
-            if let Some(a) = value.as_array() {
-                for (k, x) in a.iter().enumerate().take(3) {
-                    c[k] = x.as_f64().unwrap_or(0.0);
-                }
+            // f64 straight from the tree: world offsets need more than f32.
+            let mut c = [0.0f64; 3];
+            for (k, x) in value.as_array().into_iter().flatten().enumerate().take(3) {
+                c[k] = x.as_f64().unwrap_or(0.0);
             }
             let r = ui.horizontal(|ui| {
                 let mut any = ui.label(&label);
@@ -273,10 +271,8 @@ fn edit_field(ui: &mut egui::Ui, path: &str, info: &FieldInfo, value: &mut Value
 
 fn rgb_of(value: &Value) -> [f32; 3] {
     let mut c = [0.0; 3];
-    if let Some(a) = value.as_array() {
-        for (k, x) in a.iter().enumerate().take(3) {
-            c[k] = x.as_f64().unwrap_or(0.0) as f32;
-        }
+    for (k, x) in value.as_array().into_iter().flatten().enumerate().take(3) {
+        c[k] = x.as_f64().unwrap_or(0.0) as f32;
     }
     c
 }
@@ -320,7 +316,7 @@ fn sky_panel(ui: &mut egui::Ui, state: &mut EditorState) {
 }
 
 /// View options: level of detail distance, grid, resolution.
-pub fn view_panel(ui: &mut egui::Ui, _state: &mut EditorState, viewport: &mut Viewport) {
+pub fn view_panel(ui: &mut egui::Ui, viewport: &mut Viewport) {
     ui.heading("View");
     ui.checkbox(&mut viewport.full_detail, "full detail")
         .on_hover_text("Every leaf and the finest bark, whatever the distance.");
@@ -349,71 +345,6 @@ pub fn view_panel(ui: &mut egui::Ui, _state: &mut EditorState, viewport: &mut Vi
     ui.add(egui::Slider::new(&mut viewport.resolution_scale, 0.25..=1.0).text("resolution"))
         .on_hover_text("Fraction of the window's pixels rendered; lower is faster on software drivers.");
     ui.label(format!("camera distance {:.1} m", viewport.camera.distance_m));
-}
-
-/// Export options: levels and the view the export is for.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ExportSettings {
-    /// Levels of detail, 1–8.
-    pub levels: u32,
-    /// Leave out what would not show at this view.
-    pub for_view: bool,
-    /// Closest view distance (m).
-    pub distance_m: f32,
-    /// Screen height (px).
-    pub screen_height_px: f32,
-    /// Vertical field of view (degrees).
-    pub fov_deg: f32,
-}
-
-impl Default for ExportSettings {
-    fn default() -> Self {
-        Self {
-            levels: 4,
-            for_view: false,
-            distance_m: 30.0,
-            screen_height_px: 1080.0,
-            fov_deg: 45.0,
-        }
-    }
-}
-
-impl ExportSettings {
-    /// The view the export is for, if any.
-    pub fn view(&self) -> Option<ViewSpec> {
-        self.for_view.then(|| ViewSpec {
-            distance_m: self.distance_m,
-            screen_height_px: self.screen_height_px,
-            fov_y_rad: self.fov_deg.to_radians(),
-        })
-    }
-}
-
-/// The export dialog's options.
-pub fn export_options(ui: &mut egui::Ui, e: &mut ExportSettings) {
-    ui.add(egui::Slider::new(&mut e.levels, 1..=8).text("levels of detail"))
-        .on_hover_text("MSFT_lod levels, full detail first; each keeps about half the leaves of the one before.");
-    ui.checkbox(&mut e.for_view, "model only what this view requires")
-        .on_hover_text("Leave out detail that would not show from this distance on this screen.");
-    ui.add_enabled_ui(e.for_view, |ui| {
-        ui.add(
-            egui::Slider::new(&mut e.distance_m, 0.5..=5000.0)
-                .logarithmic(true)
-                .text("closest distance")
-                .suffix(" m"),
-        );
-        ui.add(
-            egui::Slider::new(&mut e.screen_height_px, 64.0..=8192.0)
-                .logarithmic(true)
-                .text("screen height")
-                .suffix(" px"),
-        );
-        ui.add(
-            egui::Slider::new(&mut e.fov_deg, 5.0..=120.0)
-                .text("field of view")
-                .suffix("°"),
-        );
-    });
 }
 
 /// Stats: skeleton, leaves, triangles per level, timings.

@@ -69,6 +69,18 @@ fn mesh_key(p: &Preset) -> (GeometryOptions, LeafOptions, LodOptions) {
     (p.geometry.clone(), p.leaves.clone(), p.lod.clone())
 }
 
+/// The preset a grown plant is meshed and exported with: what it was grown from, with the
+/// document's mesh options and name (those do not need regrowth).
+fn mesh_preset(grown: &GrownPlant, doc: &Preset) -> Preset {
+    Preset {
+        name: doc.name.clone(),
+        geometry: doc.geometry.clone(),
+        leaves: doc.leaves.clone(),
+        lod: doc.lod.clone(),
+        ..grown.preset.clone()
+    }
+}
+
 /// A line for the status bar: what happened last.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Notice {
@@ -77,6 +89,9 @@ pub enum Notice {
     /// Something failed; the document is unchanged.
     Error(String),
 }
+
+/// Growth threads (running or winding down after a cancel) before a new growth waits.
+const MAX_LIVE_GROWTHS: usize = 2;
 
 /// The editor's state.
 pub struct EditorState {
@@ -163,6 +178,8 @@ impl EditorState {
         fresh.set_notify(notify);
         fresh.doc.sky = self.doc.sky.clone();
         fresh.committed.sky = self.doc.sky.clone();
+        // Versions keep counting up, so the viewport never mistakes the new plant for the old.
+        fresh.shown_version = self.shown_version;
         *self = fresh;
         Ok(())
     }
@@ -255,6 +272,8 @@ impl EditorState {
                 Ok(out) => {
                     self.grown = Some(out.grown);
                     self.growth_error = None;
+                    // A new growth has a history of its own: show it grown.
+                    self.scrub_iteration = None;
                     self.mesh_requested = Some((out.meshed.iteration, mesh_key(&out.meshed.preset)));
                     self.set_shown(out.meshed);
                 }
@@ -263,7 +282,10 @@ impl EditorState {
         }
         if let Some(result) = self.mesh_worker.poll() {
             match result {
-                Ok(m) => self.set_shown(m),
+                Ok(m) => {
+                    self.growth_error = None;
+                    self.set_shown(m);
+                }
                 Err(e) => self.growth_error = Some(e),
             }
         }
@@ -284,7 +306,13 @@ impl EditorState {
         }
         let key = growth_key(&self.doc.preset);
         if self.growth_requested.as_ref() != Some(&key) && self.growth_cancelled.as_ref() != Some(&key) {
-            self.start_growth(key);
+            // A slider drag changes the preset every frame: cancel the old growth at once, but
+            // start the next only when the cancelled ones have wound down (setting up a shadow
+            // grid or sampling markers cannot be interrupted), so a drag cannot pile up threads.
+            self.grow_worker.cancel();
+            if self.grow_worker.live_threads() < MAX_LIVE_GROWTHS {
+                self.start_growth(key);
+            }
             return;
         }
         if self.grow_worker.is_running() {
@@ -299,12 +327,7 @@ impl EditorState {
         let mesh_req = (iteration, mesh_key(&self.doc.preset));
         if self.mesh_requested.as_ref() != Some(&mesh_req) {
             self.mesh_requested = Some(mesh_req);
-            let preset = Preset {
-                geometry: self.doc.preset.geometry.clone(),
-                leaves: self.doc.preset.leaves.clone(),
-                lod: self.doc.preset.lod.clone(),
-                ..grown.preset.clone()
-            };
+            let preset = mesh_preset(grown, &self.doc.preset);
             let started = self
                 .mesh_worker
                 .start(move |ctx| (!ctx.is_cancelled()).then(|| mesh_skeleton(&skeleton, iteration, &preset)));
@@ -353,26 +376,24 @@ impl EditorState {
         self.export_worker.is_running()
     }
 
-    /// Growth results dropped because a newer growth had started.
-    pub fn stale_growths_dropped(&self) -> u64 {
-        self.grow_worker.stale_dropped()
-    }
-
     /// Exports the plant on screen (the scrubbed iteration) to `path` in the background, with
     /// `levels` levels of detail (default: the preset's) for `view` (detail that would not show
     /// there is left out).
     pub fn export(&mut self, path: &Path, levels: Option<u32>, view: Option<ViewSpec>) -> Result<(), String> {
+        if self.export_worker.is_running() {
+            return Err("an export is still running".into());
+        }
+        if !self.problems.is_empty() {
+            return Err(format!("not exported, fix first: {}", self.problems.join("; ")));
+        }
         crate::model::export::check_destination(path).map_err(|e| e.to_string())?;
         let grown = self.grown.as_ref().ok_or("nothing grown yet")?;
+        if self.grow_worker.is_running() || self.growth_requested.as_ref() != Some(&growth_key(&grown.preset)) {
+            return Err("the plant on screen is not grown from the current options yet: let growth finish".into());
+        }
         let wanted = self.scrub_iteration.unwrap_or(u32::MAX);
         let (_, skeleton) = grown.snapshots.at(wanted).ok_or("nothing grown yet")?;
-        let mut preset = Preset {
-            geometry: self.doc.preset.geometry.clone(),
-            leaves: self.doc.preset.leaves.clone(),
-            lod: self.doc.preset.lod.clone(),
-            name: self.doc.preset.name.clone(),
-            ..grown.preset.clone()
-        };
+        let mut preset = mesh_preset(grown, &self.doc.preset);
         if let Some(n) = levels {
             preset.lod.levels = n.clamp(1, 8);
         }
@@ -384,7 +405,7 @@ impl EditorState {
         Ok(())
     }
 
-    /// Blocks until no growth, meshing or export runs (tests and the frame benchmark).
+    /// Blocks until no growth, meshing or export runs (tests).
     pub fn wait_idle(&mut self, timeout: std::time::Duration) -> bool {
         let t0 = std::time::Instant::now();
         loop {
@@ -567,5 +588,12 @@ mod tests {
             s.growth_error
         );
         assert_eq!(s.shown_version, before, "the old plant stays on screen");
+        // Nothing current to export: refused, with the reason.
+        let out = std::env::temp_dir().join(format!("sylva-state-export-{}.glb", std::process::id()));
+        assert!(s.export(&out, None, None).unwrap_err().contains("not grown from the current options"));
+        s.doc.preset.geometry.min_sides = 40;
+        s.update();
+        assert!(s.export(&out, None, None).unwrap_err().contains("geometry.max_sides"));
+        assert!(!out.exists());
     }
 }

@@ -158,6 +158,11 @@ impl Viewport {
         }
     }
 
+    /// Version of the plant uploaded (the state's `shown_version` it came from; 0 before any).
+    pub fn uploaded_version(&self) -> u64 {
+        self.gpu.as_ref().map_or(0, |g| g.draw_version)
+    }
+
     /// Frames the next plant uploaded (after opening another preset).
     pub fn reset_framing(&mut self) {
         self.framed_for = None;
@@ -352,13 +357,6 @@ impl Viewport {
         let t = g.target.as_ref().ok_or("nothing rendered yet")?;
         let pixels = read_texture(&g.gpu, &t.resolved, 4).map_err(|e| e.to_string())?;
         image::RgbaImage::from_raw(t.width, t.height, pixels).ok_or_else(|| "short screenshot read-back".into())
-    }
-
-    /// Forces the next frame to render (after the GPU lost the texture or for benchmarks).
-    pub fn invalidate(&mut self) {
-        if let Some(g) = self.gpu.as_mut() {
-            g.invalidate();
-        }
     }
 }
 

@@ -7,22 +7,36 @@ use clap::Args;
 use super::Failure;
 
 /// Arguments of `sylva edit`.
-#[derive(Debug, Default, Args)]
+#[derive(Debug, Args)]
 pub struct EditArgs {
     /// Preset to open (default: presets/oak.ron when present, else the built-in default).
     #[arg(long)]
     pub preset: Option<PathBuf>,
     /// Folder the preset browser lists.
-    #[arg(long, default_value = "presets")]
+    #[arg(long, default_value = DEFAULT_PRESETS_DIR)]
     pub presets_dir: PathBuf,
-    /// Measure frame times for N frames orbiting idle, then while a tree twice as old regrows;
-    /// print the report and quit.
+    /// Measure frame times for N frames idle, N orbiting, then orbiting while the tree regrows
+    /// to 2.5× its iterations (at least 90); print the report and quit.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(10..=100_000))]
     pub bench_frames: Option<u32>,
     /// Fraction of the viewport's pixels rendered, 0.25–1 (default 1, or 0.5 on a software
     /// adapter such as lavapipe).
     #[arg(long, value_name = "SCALE")]
     pub resolution: Option<f32>,
+}
+
+/// The folder the preset browser lists unless `--presets-dir` says otherwise.
+pub const DEFAULT_PRESETS_DIR: &str = "presets";
+
+impl Default for EditArgs {
+    fn default() -> Self {
+        Self {
+            preset: None,
+            presets_dir: DEFAULT_PRESETS_DIR.into(),
+            bench_frames: None,
+            resolution: None,
+        }
+    }
 }
 
 /// Runs the editor until its window closes.
@@ -36,11 +50,7 @@ pub fn run(a: &EditArgs) -> Result<(), Failure> {
     }
     crate::app::run(crate::app::EditorOptions {
         preset: a.preset.clone(),
-        presets_dir: if a.presets_dir.as_os_str().is_empty() {
-            PathBuf::from("presets")
-        } else {
-            a.presets_dir.clone()
-        },
+        presets_dir: a.presets_dir.clone(),
         bench_frames: a.bench_frames,
         resolution_scale: a.resolution,
     })

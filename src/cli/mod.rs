@@ -78,10 +78,7 @@ impl Failure {
 pub fn run(cli: Cli) -> Result<(), Failure> {
     let Some(command) = cli.command else {
         #[cfg(feature = "gui")]
-        return edit::run(&edit::EditArgs {
-            presets_dir: "presets".into(),
-            ..Default::default()
-        });
+        return edit::run(&edit::EditArgs::default());
         #[cfg(not(feature = "gui"))]
         return Err(Failure::input(
             "no command given and this build has no editor (feature `gui`): see sylva --help",

@@ -318,11 +318,6 @@ impl Stroke {
         }
     }
 
-    /// The brush, with radius and strength clamped.
-    pub fn brush(&self) -> &Brush {
-        &self.brush
-    }
-
     /// Distance between consecutive stamps along the drag (m): half the brush radius.
     pub fn spacing_m(&self) -> f32 {
         0.5 * self.brush.radius_m

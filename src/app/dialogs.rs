@@ -1,0 +1,250 @@
+//! File dialogs (open, save as, export, screenshot) as egui windows with a path field — the
+//! editor's own, so the build needs no GTK or desktop portal — and the export options.
+
+use std::path::{Path, PathBuf};
+
+use super::browser::PresetBrowser;
+use crate::model::lod::ViewSpec;
+
+/// Export options: levels and the view the export is for.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExportSettings {
+    /// Levels of detail, 1–8.
+    pub levels: u32,
+    /// Leave out what would not show at this view.
+    pub for_view: bool,
+    /// Closest view distance (m).
+    pub distance_m: f32,
+    /// Screen height (px).
+    pub screen_height_px: f32,
+    /// Vertical field of view (degrees).
+    pub fov_deg: f32,
+}
+
+impl Default for ExportSettings {
+    fn default() -> Self {
+        Self {
+            levels: 4,
+            for_view: false,
+            distance_m: 30.0,
+            screen_height_px: 1080.0,
+            fov_deg: 45.0,
+        }
+    }
+}
+
+impl ExportSettings {
+    /// The view the export is for, if any.
+    pub fn view(&self) -> Option<ViewSpec> {
+        self.for_view.then(|| ViewSpec {
+            distance_m: self.distance_m,
+            screen_height_px: self.screen_height_px,
+            fov_y_rad: self.fov_deg.to_radians(),
+        })
+    }
+}
+
+/// The export dialog's options.
+pub fn export_options(ui: &mut egui::Ui, e: &mut ExportSettings) {
+    ui.add(egui::Slider::new(&mut e.levels, 1..=8).text("levels of detail"))
+        .on_hover_text("MSFT_lod levels, full detail first; each keeps about half the leaves of the one before.");
+    ui.checkbox(&mut e.for_view, "model only what this view requires")
+        .on_hover_text("Leave out detail that would not show from this distance on this screen.");
+    ui.add_enabled_ui(e.for_view, |ui| {
+        ui.add(
+            egui::Slider::new(&mut e.distance_m, 0.5..=5000.0)
+                .logarithmic(true)
+                .text("closest distance")
+                .suffix(" m"),
+        );
+        ui.add(
+            egui::Slider::new(&mut e.screen_height_px, 64.0..=8192.0)
+                .logarithmic(true)
+                .text("screen height")
+                .suffix(" px"),
+        );
+        ui.add(
+            egui::Slider::new(&mut e.fov_deg, 5.0..=120.0)
+                .text("field of view")
+                .suffix("°"),
+        );
+    });
+}
+
+/// What a dialog is for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DialogKind {
+    /// Open a preset.
+    Open,
+    /// Save the preset under a new name.
+    SaveAs,
+    /// Export glTF.
+    Export,
+    /// Save the viewport as PNG.
+    Screenshot,
+}
+
+/// What the user chose this frame.
+#[derive(Clone, Debug, PartialEq)]
+pub enum DialogResult {
+    /// Still open.
+    Pending,
+    /// Closed without a choice.
+    Cancel,
+    /// Open this preset.
+    Open(PathBuf),
+    /// Save the preset here.
+    SaveAs(PathBuf),
+    /// Export glTF here.
+    Export(PathBuf),
+    /// Write the screenshot here.
+    Screenshot(PathBuf),
+}
+
+/// A file dialog: a path field (and, to open, the preset browser).
+pub struct FileDialog {
+    /// What it is for.
+    pub kind: DialogKind,
+    /// The path typed.
+    pub path: String,
+    /// Why the last try failed (shown in the dialog, which stays open).
+    pub error: Option<String>,
+    /// A file that exists and was confirmed to be replaced (a second click on the action).
+    overwrite: Option<PathBuf>,
+}
+
+fn stem(current: Option<&Path>) -> String {
+    current
+        .and_then(Path::file_stem)
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "plant".into())
+}
+
+impl FileDialog {
+    /// Open a preset.
+    pub fn open(browser: &PresetBrowser) -> Self {
+        Self {
+            kind: DialogKind::Open,
+            path: browser.dir.join("").display().to_string(),
+            error: None,
+            overwrite: None,
+        }
+    }
+
+    /// Save as, starting from the current file's name.
+    pub fn save_as(current: Option<&Path>, browser: &PresetBrowser) -> Self {
+        Self {
+            kind: DialogKind::SaveAs,
+            path: match current {
+                Some(p) => p.display().to_string(),
+                None => browser.dir.join("untitled.ron").display().to_string(),
+            },
+            error: None,
+            overwrite: None,
+        }
+    }
+
+    /// Export glTF, named after the preset, in the working folder.
+    pub fn export(current: Option<&Path>) -> Self {
+        Self {
+            kind: DialogKind::Export,
+            path: format!("{}.glb", stem(current)),
+            error: None,
+            overwrite: None,
+        }
+    }
+
+    /// Screenshot, named after the preset, in the working folder.
+    pub fn screenshot(current: Option<&Path>) -> Self {
+        Self {
+            kind: DialogKind::Screenshot,
+            path: format!("{}.png", stem(current)),
+            error: None,
+            overwrite: None,
+        }
+    }
+
+    /// Shows the dialog window.
+    pub fn show(
+        &mut self,
+        ctx: &egui::Context,
+        browser: &mut PresetBrowser,
+        export: &mut ExportSettings,
+    ) -> DialogResult {
+        let (title, action) = match self.kind {
+            DialogKind::Open => ("Open preset", "Open"),
+            DialogKind::SaveAs => ("Save preset as", "Save"),
+            DialogKind::Export => ("Export glTF", "Export"),
+            DialogKind::Screenshot => ("Screenshot", "Save PNG"),
+        };
+        let mut result = DialogResult::Pending;
+        let mut open = true;
+        let mut submit = false;
+        egui::Window::new(title)
+            .collapsible(false)
+            .open(&mut open)
+            .default_width(460.0)
+            .show(ctx, |ui| {
+                if self.kind == DialogKind::Open {
+                    ui.label(format!("Presets in {}:", browser.dir.display()));
+                    egui::ScrollArea::vertical().max_height(360.0).show(ui, |ui| {
+                        if let Some(p) = browser.ui(ui) {
+                            result = DialogResult::Open(p);
+                        }
+                    });
+                    ui.separator();
+                }
+                if self.kind == DialogKind::Export {
+                    export_options(ui, export);
+                    ui.separator();
+                }
+                ui.horizontal(|ui| {
+                    let label = ui.label("File:");
+                    let field = ui
+                        .add(
+                            egui::TextEdit::singleline(&mut self.path)
+                                .desired_width(320.0)
+                                .id_salt("dialog path"),
+                        )
+                        .labelled_by(label.id);
+                    if field.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter)) {
+                        submit = true;
+                    }
+                    field.on_hover_text(match self.kind {
+                        DialogKind::Export => "NAME.glb (one file) or NAME.gltf (with NAME.bin beside it)",
+                        DialogKind::Screenshot => "NAME.png",
+                        _ => "a .ron preset file",
+                    });
+                });
+                if let Some(e) = &self.error {
+                    ui.colored_label(egui::Color32::from_rgb(255, 110, 90), e);
+                }
+                ui.horizontal(|ui| {
+                    submit |= ui.button(action).clicked();
+                    if submit {
+                        let p = PathBuf::from(self.path.trim());
+                        // Replacing a file takes a second click (writes are atomic, but a good
+                        // file should not go by accident).
+                        if self.kind != DialogKind::Open && p.exists() && self.overwrite.as_ref() != Some(&p) {
+                            self.error = Some(format!("{} exists: {action} again to replace it", p.display()));
+                            self.overwrite = Some(p);
+                            return;
+                        }
+                        result = match self.kind {
+                            DialogKind::Open => DialogResult::Open(p),
+                            DialogKind::SaveAs => DialogResult::SaveAs(p),
+                            DialogKind::Export => DialogResult::Export(p),
+                            DialogKind::Screenshot => DialogResult::Screenshot(p),
+                        };
+                    }
+                    if ui.button("Cancel").clicked() {
+                        result = DialogResult::Cancel;
+                    }
+                });
+            });
+        if !open {
+            return DialogResult::Cancel;
+        }
+        result
+    }
+}
