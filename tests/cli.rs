@@ -697,3 +697,32 @@ fn render_rejects_bad_input_and_says_what_to_install_without_a_gpu() {
     assert!(stderr(&o).contains("mesa-vulkan-drivers"), "{}", stderr(&o));
     assert!(!std::path::Path::new(png).exists());
 }
+
+#[cfg(feature = "gui")]
+#[test]
+fn edit_refuses_bad_input_before_a_window_and_says_why_it_cannot_open_one() {
+    assert_input_error(
+        &sylva(&["edit", "--preset", "nope.ron"]),
+        "nope.ron",
+        "a missing preset",
+    );
+    assert_input_error(
+        &sylva(&["edit", "--resolution", "3"]),
+        "--resolution",
+        "a resolution out of range",
+    );
+    // No display at all: one line that says so, exit 1, not a panic.
+    let o = Command::new(env!("CARGO_BIN_EXE_sylva"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .env_remove("WAYLAND_SOCKET")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("the editor window could not start"),
+        "{}",
+        stderr(&o)
+    );
+}

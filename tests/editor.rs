@@ -254,7 +254,11 @@ fn saving_an_untitled_preset_from_the_guard_asks_for_a_name_then_opens() {
     h.get_by_label("Save").click();
     h.run_steps(3);
     assert_eq!(Preset::load(&named).unwrap().seed, 42, "the edit was saved first");
-    assert_eq!(h.state().state.path.as_deref(), Some(other.as_path()), "then the other file opened");
+    assert_eq!(
+        h.state().state.path.as_deref(),
+        Some(other.as_path()),
+        "then the other file opened"
+    );
     assert_eq!(h.state().state.doc.preset.growth.iterations, 3);
 }
 

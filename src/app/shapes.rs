@@ -27,8 +27,26 @@ pub fn shapes_ui(ui: &mut egui::Ui, volume: &mut GrowthVolume, selected: &mut Op
     });
     let n_shapes = volume.shapes.len();
     let mut remove = None;
+    // Painted obstacle balls are many and small: counted, not listed one by one.
+    let balls = volume
+        .obstacles
+        .iter()
+        .filter(|o| matches!(o, Shape::Sphere { .. }))
+        .count();
+    if balls > 0 {
+        ui.horizontal(|ui| {
+            ui.label(format!("{balls} painted obstacle balls"));
+            if ui.small_button("clear").clicked() {
+                volume.obstacles.retain(|o| !matches!(o, Shape::Sphere { .. }));
+                *selected = None;
+            }
+        });
+    }
     let all = volume.shapes.iter_mut().chain(volume.obstacles.iter_mut());
     for (k, shape) in all.enumerate() {
+        if k >= n_shapes && matches!(shape, Shape::Sphere { .. }) {
+            continue;
+        }
         let name = format!("{}{}", if k >= n_shapes { "obstacle " } else { "" }, shape_name(shape));
         let open = *selected == Some(k);
         ui.horizontal(|ui| {

@@ -590,7 +590,11 @@ mod tests {
         assert_eq!(s.shown_version, before, "the old plant stays on screen");
         // Nothing current to export: refused, with the reason.
         let out = std::env::temp_dir().join(format!("sylva-state-export-{}.glb", std::process::id()));
-        assert!(s.export(&out, None, None).unwrap_err().contains("not grown from the current options"));
+        assert!(
+            s.export(&out, None, None)
+                .unwrap_err()
+                .contains("not grown from the current options")
+        );
         s.doc.preset.geometry.min_sides = 40;
         s.update();
         assert!(s.export(&out, None, None).unwrap_err().contains("geometry.max_sides"));
