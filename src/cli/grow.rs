@@ -44,6 +44,11 @@ pub struct GrowArgs {
     /// Level-of-detail and view flags (used with --out).
     #[command(flatten)]
     pub lod: super::export::LodArgs,
+    /// Error budget (mean ΔE of 4×4-pixel blocks against full detail, 0.1–100) for the view of
+    /// --view-distance: Sylva measures renders (GPU) to choose the cheapest voxel size, tube
+    /// tolerance, twig cut-off and leaf pruning that stay within it.
+    #[arg(long, value_name = "DELTA_E", requires = "view_distance")]
+    pub error_budget: Option<f32>,
     /// Draw the meshed plant's levels of detail (front views, CPU) to this PNG (needs --out).
     #[arg(long, value_name = "PNG", requires = "out")]
     pub mesh_sketch: Option<PathBuf>,
@@ -143,8 +148,14 @@ pub fn run(a: &GrowArgs) -> Result<(), Failure> {
         }
         None => {}
     }
-    let grown = with_threads(a.threads, || grow(&preset, seed))?
-        .map_err(|e| Failure::input(format!("{e}: {}", a.preset.display())))?;
+    let (preset, view, grown) = match (a.error_budget, view) {
+        (Some(max_delta_e), Some(view)) => fit_to_budget(&preset, view, max_delta_e, &a.preset)?,
+        _ => {
+            let grown = with_threads(a.threads, || grow(&preset, seed))?
+                .map_err(|e| Failure::input(format!("{e}: {}", a.preset.display())))?;
+            (preset, view, grown)
+        }
+    };
     let grow_secs = t0.elapsed().as_secs_f64();
     let stats = grown.skeleton.stats();
     let mut summary = GrowSummary {
@@ -211,6 +222,56 @@ pub fn run(a: &GrowArgs) -> Result<(), Failure> {
         }
     }
     Ok(())
+}
+
+/// Chooses the cheapest settings within `max_delta_e` at `view` by measuring renders, prints
+/// what was chosen, and returns the fitted preset with its grown plant.
+#[cfg(feature = "render")]
+fn fit_to_budget(
+    preset: &Preset,
+    view: crate::model::lod::ViewSpec,
+    max_delta_e: f32,
+    file: &std::path::Path,
+) -> Result<(Preset, Option<crate::model::lod::ViewSpec>, crate::model::growth::Grown), Failure> {
+    super::check_range("--error-budget", max_delta_e as f64, 0.1, 100.0)?;
+    let off = crate::render::offscreen::Offscreen::new().map_err(super::render::render_failure)?;
+    let fitted = crate::render::budget::fit(&off, preset, crate::render::budget::SceneBudget { view, max_delta_e })
+        .map_err(|e| Failure::input(format!("{e}: {}", file.display())))?;
+    eprintln!(
+        "error budget ΔE {max_delta_e}: voxel size ×{}, tolerance {} px, twig cut {} px, half-leaves ratio {}; measured ΔE {:.2}, {} of {} triangles",
+        fitted.voxel_factor,
+        fitted.preset.lod.tolerance_px,
+        fitted.preset.lod.twig_cut_px,
+        fitted.preset.lod.half_leaves_size_ratio,
+        fitted.delta_e,
+        fitted.triangles,
+        fitted.triangles_full
+    );
+    for (knob, value, e, n, kept) in &fitted.tried {
+        eprintln!(
+            "  tried {knob} {value}: ΔE {e:.2}, {n} triangles{}",
+            if *kept { "" } else { " (refused)" }
+        );
+    }
+    let grown = crate::model::growth::grow(&fitted.preset, Seed(fitted.preset.seed))
+        .map_err(|e| Failure::input(format!("{e}: {}", file.display())))?;
+    if fitted.view.is_none() {
+        eprintln!("  even the finest rules exceed the budget at this view: exporting full detail");
+    }
+    Ok((fitted.preset, fitted.view, grown))
+}
+
+/// Without the renderer there is nothing to measure with.
+#[cfg(not(feature = "render"))]
+fn fit_to_budget(
+    _: &Preset,
+    _: crate::model::lod::ViewSpec,
+    _: f32,
+    _: &std::path::Path,
+) -> Result<(Preset, Option<crate::model::lod::ViewSpec>, crate::model::growth::Grown), Failure> {
+    Err(Failure::input(
+        "--error-budget measures renders: this build has no renderer (feature `render`)",
+    ))
 }
 
 /// Runs `f` on a pool of `threads` workers (or the global pool).

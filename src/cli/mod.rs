@@ -14,6 +14,8 @@ pub mod grow;
 pub mod render;
 pub mod sketch;
 pub mod sky;
+#[cfg(feature = "render")]
+pub mod tradeoff;
 
 use clap::{Parser, Subcommand};
 
@@ -42,6 +44,9 @@ pub enum Command {
     /// Grow, mesh and render a plant offscreen to PNG (Preetham sky, sun shadows, translucent leaves).
     #[cfg(feature = "render")]
     Render(render::RenderArgs),
+    /// Sweep every knob that trades speed for accuracy and write a report with plots.
+    #[cfg(feature = "render")]
+    Tradeoff(tradeoff::TradeoffArgs),
     /// Open the editor: live regrowth, painting growth volumes, presets, export.
     #[cfg(feature = "gui")]
     Edit(edit::EditArgs),
@@ -92,6 +97,8 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Sky(a) => sky::run(&a),
         #[cfg(feature = "render")]
         Command::Render(a) => render::run(&a),
+        #[cfg(feature = "render")]
+        Command::Tradeoff(a) => tradeoff::run(&a),
         #[cfg(feature = "gui")]
         Command::Edit(a) => edit::run(&a),
     }

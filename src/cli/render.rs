@@ -149,7 +149,7 @@ pub struct RenderSummary {
 }
 
 /// A renderer error with its exit code: 2 for sizes and sky settings the user chose, 1 otherwise.
-fn render_failure(e: RenderError) -> Failure {
+pub fn render_failure(e: RenderError) -> Failure {
     match e {
         RenderError::Size { .. } | RenderError::Sky(_) => Failure::input(e),
         _ => Failure::other(e),

@@ -12,6 +12,7 @@
 //! EV₁₀₀ = log₂(E·100/250), with half of each stop below daylight left dark) or fixed, then the
 //! ACES filmic curve (Narkowicz's fit) and sRGB.
 
+pub mod budget;
 pub mod camera;
 pub mod draw_data;
 pub mod frame;

@@ -30,13 +30,19 @@ impl Offscreen {
     /// The same for another 8-bit RGBA format: `Rgba8Unorm` exercises the shaders' own sRGB
     /// encoding, which a window surface without an sRGB format needs.
     pub fn with_format(format: wgpu::TextureFormat) -> Result<Self, RenderError> {
+        Self::with_shadow_map(format, DEFAULT_SHADOW_MAP_PX)
+    }
+
+    /// The same with a shadow map of `shadow_map_px`² texels (64 to the device's texture limit).
+    pub fn with_shadow_map(format: wgpu::TextureFormat, shadow_map_px: u32) -> Result<Self, RenderError> {
         let gpu = GpuContext::headless()?;
+        check_size(&gpu.device, shadow_map_px.max(64), shadow_map_px.max(64), 4)?;
         let renderer = checked(&gpu, |gpu| {
             Ok(PlantRenderer::new(
                 &gpu.device,
                 &gpu.queue,
                 format,
-                DEFAULT_SHADOW_MAP_PX,
+                shadow_map_px.max(64),
             ))
         })?;
         Ok(Self { gpu, renderer, format })

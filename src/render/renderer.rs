@@ -35,6 +35,12 @@ pub struct RenderSettings {
     pub ground_albedo: [f32; 3],
     /// Spacing (m) of grid lines drawn on the ground (the editor's); `None` draws no grid.
     pub ground_grid_m: Option<f32>,
+    /// Draw this kept leaf fraction λ instead of the one the view asks for (the trade-off
+    /// report's sweeps); the bark level still follows the view. Clamped to 0–1.
+    pub kept_fraction_override: Option<f32>,
+    /// Grow the kept leaves so the plant keeps its leaf area (Cook et al. 2007); off only to
+    /// measure what that compensation buys.
+    pub leaf_area_compensation: bool,
 }
 
 impl Default for RenderSettings {
@@ -50,6 +56,8 @@ impl Default for RenderSettings {
             // Grass and soil (a typical field albedo of about 0.2).
             ground_albedo: [0.14, 0.18, 0.08],
             ground_grid_m: None,
+            kept_fraction_override: None,
+            leaf_area_compensation: true,
         }
     }
 }
@@ -566,8 +574,16 @@ impl PlantRenderer {
                 },
             ),
         };
+        let mut lod = lod;
+        if let Some(lambda) = settings.kept_fraction_override.filter(|l| l.is_finite()) {
+            lod.kept_fraction = lambda.clamp(0.0, 1.0);
+        }
         let leaves_drawn = lod.leaves_drawn(draw.leaf_count as usize) as u32;
-        let leaf_area_factor = area_factor(&draw.leaf_areas_m2, lod.kept_fraction, TRANSITION);
+        let leaf_area_factor = if settings.leaf_area_compensation {
+            area_factor(&draw.leaf_areas_m2, lod.kept_fraction, TRANSITION)
+        } else {
+            1.0
+        };
         let light = fit_light(lighting.sun_dir, draw.centre_m, draw.radius_m, self.shadow_map_px);
         let ground_half_m = GROUND_RADII * draw.radius_m;
         let clip_from_world = scene_clip_from_world(camera, draw, target_aspect);

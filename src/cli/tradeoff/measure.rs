@@ -1,0 +1,183 @@
+//! What every sweep measures with: renders of a plant from a fixed camera, the same view without
+//! the plant (which pixels the plant covers), and form figures of a skeleton.
+
+use std::time::Instant;
+
+use glam::Vec3;
+use image::RgbaImage;
+
+use crate::model::image_diff::{ImageDiff, compare};
+use crate::model::mesh::CpuMesh;
+use crate::model::mesh::plant::{LodMesh, PlantMesh};
+use crate::model::preset::Preset;
+use crate::model::skeleton::Skeleton;
+use crate::render::offscreen::{OFFSCREEN_FORMAT, Offscreen};
+use crate::render::renderer::PreparedFrame;
+use crate::render::{OrbitCamera, PlantDrawData, RenderError, RenderSettings};
+
+/// The camera every render of a sweep shares: the reference plant's box, from the south-west.
+pub fn camera_for(draw: &PlantDrawData) -> OrbitCamera {
+    OrbitCamera::framing_box(
+        draw.lo_m,
+        draw.hi_m,
+        200f32.to_radians(),
+        10f32.to_radians(),
+        45f32.to_radians(),
+        1.0,
+    )
+}
+
+/// A square render target and the device that draws it.
+pub struct Scene {
+    /// The device and renderer.
+    pub offscreen: Offscreen,
+    /// Image side (px).
+    pub size_px: u32,
+}
+
+/// A render and its cost.
+pub struct Shot {
+    /// The image.
+    pub image: RgbaImage,
+    /// Wall time of the fastest of the timed renders (ms), readback included.
+    pub ms: f64,
+    /// What the renderer chose (λ, leaves drawn).
+    pub frame: PreparedFrame,
+}
+
+impl Scene {
+    /// A scene of `size_px`² renders with a `shadow_map_px` shadow map.
+    pub fn new(size_px: u32, shadow_map_px: u32) -> Result<Self, RenderError> {
+        Ok(Self {
+            offscreen: Offscreen::with_shadow_map(OFFSCREEN_FORMAT, shadow_map_px)?,
+            size_px,
+        })
+    }
+
+    /// Uploads `plant`; with `bounds_of`, the draw data takes that plant's box, so near and far
+    /// planes, ground and shadow fit (and so the background) are the same for every variant.
+    pub fn upload(&self, plant: &PlantMesh, preset: &Preset, bounds_of: Option<&PlantDrawData>) -> PlantDrawData {
+        let mut d = self.offscreen.upload(plant, preset);
+        if let Some(r) = bounds_of {
+            (d.lo_m, d.hi_m, d.centre_m, d.radius_m, d.extent_m) = (r.lo_m, r.hi_m, r.centre_m, r.radius_m, r.extent_m);
+        }
+        d
+    }
+
+    /// The same view with nothing in it (sky, ground and no shadow).
+    pub fn background(
+        &self,
+        like: &PlantDrawData,
+        plant: &PlantMesh,
+        preset: &Preset,
+        camera: &OrbitCamera,
+    ) -> Result<RgbaImage, RenderError> {
+        let empty = PlantMesh {
+            lods: plant
+                .lods
+                .iter()
+                .map(|l| LodMesh {
+                    bark: CpuMesh::default(),
+                    leaves: CpuMesh::default(),
+                    ..l.clone()
+                })
+                .collect(),
+            leaves: Vec::new(),
+            crown_centre_m: Vec3::ZERO,
+            extent_m: plant.extent_m,
+        };
+        let draw = self.upload(&empty, preset, Some(like));
+        Ok(self.shot(&draw, camera, &RenderSettings::default(), 1)?.image)
+    }
+
+    /// Renders `runs` times (after one untimed warm-up when `runs > 1`) and keeps the fastest.
+    pub fn shot(
+        &self,
+        draw: &PlantDrawData,
+        camera: &OrbitCamera,
+        settings: &RenderSettings,
+        runs: u32,
+    ) -> Result<Shot, RenderError> {
+        if runs > 1 {
+            self.offscreen
+                .render(draw, camera, self.size_px, self.size_px, settings)?;
+        }
+        let mut best: Option<Shot> = None;
+        for _ in 0..runs.max(1) {
+            let t0 = Instant::now();
+            let (image, frame) = self
+                .offscreen
+                .render(draw, camera, self.size_px, self.size_px, settings)?;
+            let ms = t0.elapsed().as_secs_f64() * 1e3;
+            if best.as_ref().is_none_or(|b| ms < b.ms) {
+                best = Some(Shot { image, ms, frame });
+            }
+        }
+        Ok(best.expect("at least one run"))
+    }
+}
+
+/// `image` against `reference`, both in front of `background`.
+pub fn diff(image: &RgbaImage, reference: &RgbaImage, background: &RgbaImage) -> ImageDiff {
+    compare(image, reference, background).expect("renders of one scene share its size")
+}
+
+/// Form figures of a grown plant.
+#[derive(Clone, Copy, Debug)]
+pub struct Form {
+    /// Internodes.
+    pub internodes: f64,
+    /// Height (m).
+    pub height_m: f64,
+    /// Crown width (m).
+    pub width_m: f64,
+    /// Volume of the 0.25 m cells that hold a node (m³): the space the crown fills.
+    pub crown_volume_m3: f64,
+}
+
+/// Cell edge of the crown volume (m).
+const CROWN_CELL_M: f32 = 0.25;
+
+impl Form {
+    /// The figures of `skeleton`.
+    pub fn of(skeleton: &Skeleton) -> Self {
+        let s = skeleton.stats();
+        let mut cells: Vec<(i32, i32, i32)> = skeleton
+            .internodes
+            .iter()
+            .map(|n| {
+                let c = (n.tip_plant_m() / CROWN_CELL_M).floor();
+                (c.x as i32, c.y as i32, c.z as i32)
+            })
+            .collect();
+        cells.sort_unstable();
+        cells.dedup();
+        Self {
+            internodes: s.internodes as f64,
+            height_m: s.height_m as f64,
+            width_m: s.crown_width_m as f64,
+            crown_volume_m3: cells.len() as f64 * (CROWN_CELL_M as f64).powi(3),
+        }
+    }
+
+    /// Largest relative difference of the four figures from `reference`'s.
+    pub fn worst_relative_error(&self, reference: &Form) -> f64 {
+        let rel = |a: f64, b: f64| {
+            if b == 0.0 {
+                (a != 0.0) as u8 as f64
+            } else {
+                (a - b).abs() / b
+            }
+        };
+        rel(self.internodes, reference.internodes)
+            .max(rel(self.height_m, reference.height_m))
+            .max(rel(self.width_m, reference.width_m))
+            .max(rel(self.crown_volume_m3, reference.crown_volume_m3))
+    }
+}
+
+/// Bytes a mesh takes in the export's vertex layout (position, normal, tangent, uv: 48 B a
+/// vertex) plus 4 B an index.
+pub fn mesh_bytes(m: &CpuMesh) -> usize {
+    m.positions.len() * 48 + m.indices.len() * 4
+}

@@ -1,0 +1,473 @@
+//! The knobs, each swept from fine to coarse and measured against its finest setting.
+
+use std::time::Instant;
+
+use super::measure::{Form, Scene, camera_for, diff, mesh_bytes};
+use super::plot::Series;
+use crate::model::growth::grow;
+use crate::model::mesh::plant::build_plant_mesh;
+use crate::model::preset::Preset;
+use crate::model::seed::Seed;
+use crate::render::RenderSettings;
+
+/// One setting's row: its name, then cost and error figures in the sweep's column order.
+pub struct Row {
+    /// The setting ("0.05 m").
+    pub setting: String,
+    /// Cost figures.
+    pub costs: Vec<f64>,
+    /// Error figures.
+    pub errors: Vec<f64>,
+}
+
+/// A measured sweep: a table and the series of its plot.
+pub struct Sweep {
+    /// Heading.
+    pub title: String,
+    /// What was swept and what the reference is.
+    pub about: String,
+    /// Names of the cost columns (the first is the plot's x).
+    pub cost_names: Vec<&'static str>,
+    /// Names of the error columns (the first is the plot's y).
+    pub error_names: Vec<&'static str>,
+    /// Rows, finest first.
+    pub rows: Vec<Row>,
+    /// The plot's lines (one per group of rows).
+    pub series: Vec<Series>,
+    /// Plot x on a log scale.
+    pub log_x: bool,
+    /// File stem of the plot.
+    pub id: &'static str,
+}
+
+/// How much of each sweep to run.
+#[derive(Clone, Copy, Debug)]
+pub struct Plan {
+    /// Fewer settings and distances (tests).
+    pub quick: bool,
+}
+
+fn pick<T: Copy>(plan: Plan, all: &[T], quick: &[usize]) -> Vec<T> {
+    if plan.quick {
+        quick.iter().map(|&k| all[k]).collect()
+    } else {
+        all.to_vec()
+    }
+}
+
+/// A growth knob: `variants` are (label, preset), finest first; each is grown, timed, meshed and
+/// rendered from the finest one's camera.
+fn growth_sweep(
+    scene: &Scene,
+    title: &str,
+    about: &str,
+    id: &'static str,
+    variants: Vec<(String, Preset)>,
+) -> Result<Sweep, String> {
+    let mut measured = Vec::new();
+    for (label, p) in &variants {
+        let t0 = Instant::now();
+        let grown = grow(p, Seed(p.seed)).map_err(|e| format!("{title}, {label}: {e}"))?;
+        let secs = t0.elapsed().as_secs_f64();
+        let mesh = build_plant_mesh(&grown.skeleton, p, Seed(p.seed), None);
+        measured.push((label.clone(), p.clone(), grown, secs, mesh));
+    }
+    let (_, ref_preset, _, _, ref_mesh) = &measured[0];
+    let ref_draw = scene.upload(ref_mesh, ref_preset, None);
+    let camera = camera_for(&ref_draw);
+    let full = RenderSettings::default();
+    let background = scene
+        .background(&ref_draw, ref_mesh, ref_preset, &camera)
+        .map_err(|e| e.to_string())?;
+    let reference = scene
+        .shot(&ref_draw, &camera, &full, 1)
+        .map_err(|e| e.to_string())?
+        .image;
+    let ref_form = Form::of(&measured[0].2.skeleton);
+    let mut rows = Vec::new();
+    for (label, p, grown, secs, mesh) in &measured {
+        let draw = scene.upload(mesh, p, Some(&ref_draw));
+        let img = scene.shot(&draw, &camera, &full, 1).map_err(|e| e.to_string())?.image;
+        let d = diff(&img, &reference, &background);
+        let form = Form::of(&grown.skeleton);
+        rows.push(Row {
+            setting: label.clone(),
+            costs: vec![*secs, grown.report.environment_bytes as f64 / 1e6, form.internodes],
+            errors: vec![
+                d.mean_delta_e as f64,
+                d.silhouette_difference as f64,
+                form.worst_relative_error(&ref_form),
+                (form.height_m - ref_form.height_m) / ref_form.height_m.max(1e-9),
+                (form.crown_volume_m3 - ref_form.crown_volume_m3) / ref_form.crown_volume_m3.max(1e-9),
+            ],
+        });
+    }
+    let series = vec![Series {
+        label: id.into(),
+        points: rows.iter().map(|r| (r.costs[0], r.errors[0])).collect(),
+    }];
+    Ok(Sweep {
+        title: title.into(),
+        about: about.into(),
+        cost_names: vec!["grow s", "environment MB", "internodes"],
+        error_names: vec![
+            "ΔE mean",
+            "silhouette diff",
+            "worst form error",
+            "height error",
+            "crown volume error",
+        ],
+        rows,
+        series,
+        log_x: true,
+        id,
+    })
+}
+
+/// Shadow-grid voxel size, q_max and iteration count on `preset`; marker density and perception
+/// radius on `markers` (a space-colonisation preset).
+pub fn growth(scene: &Scene, preset: &Preset, markers: &Preset, plan: Plan) -> Result<Vec<Sweep>, String> {
+    let mut out = Vec::new();
+    let v0 = preset.environment.shadow.voxel_size_m;
+    let factors = pick(plan, &[0.5f32, 0.75, 1.0, 1.5, 2.0, 3.0], &[0, 2, 5]);
+    let variants = factors
+        .iter()
+        .map(|&f| {
+            let mut p = preset.clone();
+            p.environment.shadow.voxel_size_m = v0 * f;
+            (format!("{:.3} m", v0 * f), p)
+        })
+        .collect();
+    out.push(growth_sweep(
+        scene,
+        "Shadow grid: voxel size",
+        &format!(
+            "`environment.shadow.voxel_size_m` from {:.3} m (the reference, half the preset's) up to 3×.",
+            v0 * 0.5
+        ),
+        "voxel_size",
+        variants,
+    )?);
+    let qs = pick(plan, &[8u32, 6, 4, 3, 2], &[0, 2, 4]);
+    let variants = qs
+        .iter()
+        .map(|&q| {
+            let mut p = preset.clone();
+            p.environment.shadow.q_max = q;
+            (format!("q_max {q}"), p)
+        })
+        .collect();
+    out.push(growth_sweep(
+        scene,
+        "Shadow grid: pyramid depth q_max",
+        "`environment.shadow.q_max`; the reference is 8 (the preset's is 6).",
+        "q_max",
+        variants,
+    )?);
+    let n = preset.growth.iterations;
+    let fractions = pick(plan, &[1.0f32, 0.9, 0.75, 0.5, 0.25], &[0, 2, 4]);
+    let variants = fractions
+        .iter()
+        .map(|&f| {
+            let mut p = preset.clone();
+            p.growth.iterations = ((n as f32 * f).round() as u32).max(1);
+            (format!("{} iterations", p.growth.iterations), p)
+        })
+        .collect();
+    out.push(growth_sweep(
+        scene,
+        "Iteration count",
+        "`growth.iterations` as a fraction of the preset's; the reference is the preset's count. A younger tree is a different tree: this is what stopping early costs in form.",
+        "iterations",
+        variants,
+    )?);
+    let d0 = markers.environment.markers.density_per_m3;
+    let densities = pick(plan, &[2.0f64, 1.0, 0.5, 0.25, 0.125], &[0, 2, 4]);
+    let variants = densities
+        .iter()
+        .map(|&f| {
+            let mut p = markers.clone();
+            p.environment.markers.density_per_m3 = d0 * f;
+            (format!("{:.0} /m³", d0 * f), p)
+        })
+        .collect();
+    out.push(growth_sweep(
+        scene,
+        "Space colonisation: marker density",
+        &format!(
+            "`environment.markers.density_per_m3` on `{}`; the reference is twice the preset's ({:.0} /m³).",
+            markers.name,
+            2.0 * d0
+        ),
+        "marker_density",
+        variants,
+    )?);
+    let r0 = markers.environment.markers.perception_radius_internodes;
+    let radii = pick(plan, &[2.0f32, 1.5, 1.0, 0.75], &[0, 2, 3]);
+    let occupancy = markers.environment.markers.occupancy_radius_internodes;
+    let variants = radii
+        .iter()
+        .filter(|&&f| r0 * f > occupancy)
+        .map(|&f| {
+            let mut p = markers.clone();
+            p.environment.markers.perception_radius_internodes = r0 * f;
+            (format!("r {:.2} internodes", r0 * f), p)
+        })
+        .collect();
+    out.push(growth_sweep(
+        scene,
+        "Space colonisation: perception radius",
+        &format!("`environment.markers.perception_radius_internodes` on `{}`; the reference is twice the preset's (a bud that sees farther finds more markers; the preset's choice is a trade of form against search cost).", markers.name),
+        "perception_radius",
+        variants,
+    )?);
+    Ok(out)
+}
+
+/// A geometry knob: title, description, plot id and its (label, preset) variants, finest first.
+type Knob = (&'static str, &'static str, &'static str, Vec<(String, Preset)>);
+
+/// Chord tolerance, samples per internode and twig cut-off on one grown `preset`, bark only
+/// (leaves hide what geometry changes).
+pub fn geometry(scene: &Scene, preset: &Preset, plan: Plan) -> Result<Vec<Sweep>, String> {
+    let mut bare = preset.clone();
+    bare.leaves.enabled = false;
+    bare.lod.levels = 1;
+    let grown = grow(&bare, Seed(bare.seed)).map_err(|e| e.to_string())?;
+    let mut out = Vec::new();
+    let knobs: Vec<Knob> = vec![
+        (
+            "Tubes: chord tolerance",
+            "`geometry.chord_tolerance_m` (sets sides per ring and ring spacing); the reference is 0.25 mm. Bark only, full detail, camera framing the tree.",
+            "tolerance",
+            pick(
+                plan,
+                &[0.00025f32, 0.0005, 0.001, 0.002, 0.004, 0.008, 0.016, 0.032],
+                &[0, 3, 7],
+            )
+            .into_iter()
+            .map(|t| {
+                let mut p = bare.clone();
+                p.geometry.chord_tolerance_m = t;
+                (format!("{:.2} mm", t * 1e3), p)
+            })
+            .collect(),
+        ),
+        (
+            "Tubes: curve samples per internode",
+            "`geometry.samples_per_internode` (where rings may go along the smoothed axis); the reference is 16.",
+            "samples",
+            pick(plan, &[16u32, 8, 4, 2, 1], &[0, 2, 4])
+                .into_iter()
+                .map(|n| {
+                    let mut p = bare.clone();
+                    p.geometry.samples_per_internode = n;
+                    (format!("{n} samples"), p)
+                })
+                .collect(),
+        ),
+        (
+            "Twig cut-off radius",
+            "`geometry.min_radius_m`: axes thinner than this are left out; the reference keeps all.",
+            "twig_cut",
+            pick(plan, &[0.0f32, 0.002, 0.004, 0.006, 0.01, 0.02, 0.04], &[0, 3, 6])
+                .into_iter()
+                .map(|r| {
+                    let mut p = bare.clone();
+                    p.geometry.min_radius_m = r;
+                    (format!("{:.1} mm", r * 1e3), p)
+                })
+                .collect(),
+        ),
+    ];
+    for (title, about, id, variants) in knobs {
+        let mut meshes = Vec::new();
+        for (label, p) in &variants {
+            let t0 = Instant::now();
+            let mesh = build_plant_mesh(&grown.skeleton, p, Seed(p.seed), None);
+            meshes.push((label.clone(), p.clone(), mesh, t0.elapsed().as_secs_f64()));
+        }
+        let (_, p0, m0, _) = &meshes[0];
+        let ref_draw = scene.upload(m0, p0, None);
+        let camera = camera_for(&ref_draw);
+        let full = RenderSettings::default();
+        let background = scene
+            .background(&ref_draw, m0, p0, &camera)
+            .map_err(|e| e.to_string())?;
+        let reference = scene
+            .shot(&ref_draw, &camera, &full, 1)
+            .map_err(|e| e.to_string())?
+            .image;
+        let mut rows = Vec::new();
+        for (label, p, mesh, secs) in &meshes {
+            let draw = scene.upload(mesh, p, Some(&ref_draw));
+            let img = scene.shot(&draw, &camera, &full, 1).map_err(|e| e.to_string())?.image;
+            let d = diff(&img, &reference, &background);
+            let bark = &mesh.lods[0].bark;
+            rows.push(Row {
+                setting: label.clone(),
+                costs: vec![bark.triangle_count() as f64, mesh_bytes(bark) as f64 / 1e6, *secs],
+                errors: vec![
+                    d.mean_delta_e as f64,
+                    d.silhouette_difference as f64,
+                    d.p95_delta_e as f64,
+                ],
+            });
+        }
+        out.push(Sweep {
+            title: title.into(),
+            about: about.into(),
+            cost_names: vec!["triangles", "MB", "mesh s"],
+            error_names: vec!["ΔE mean", "silhouette diff", "ΔE p95"],
+            series: vec![Series {
+                label: id.into(),
+                points: rows.iter().map(|r| (r.costs[0], r.errors[0])).collect(),
+            }],
+            rows,
+            log_x: true,
+            id,
+        });
+    }
+    Ok(out)
+}
+
+/// Stochastic pruning: the kept fraction λ at several distances, with and without area
+/// compensation, against every leaf drawn at that distance.
+pub fn leaves(scene: &Scene, preset: &Preset, plan: Plan) -> Result<Vec<Sweep>, String> {
+    let grown = grow(preset, Seed(preset.seed)).map_err(|e| e.to_string())?;
+    let mesh = build_plant_mesh(&grown.skeleton, preset, Seed(preset.seed), None);
+    let draw = scene.upload(&mesh, preset, None);
+    let framing = camera_for(&draw);
+    let distances = pick(plan, &[1.0f32, 2.5, 6.0, 15.0], &[0, 3]);
+    let lambdas = pick(plan, &[1.0f32, 0.5, 0.25, 0.12, 0.06, 0.03], &[0, 2, 5]);
+    let mut out = Vec::new();
+    for compensate in [true, false] {
+        let mut rows = Vec::new();
+        let mut series = Vec::new();
+        for &f in &distances {
+            let camera = crate::render::OrbitCamera {
+                distance_m: framing.distance_m * f,
+                ..framing
+            };
+            let background = scene
+                .background(&draw, &mesh, preset, &camera)
+                .map_err(|e| e.to_string())?;
+            let settings = |lambda: Option<f32>| RenderSettings {
+                lod_distance_m: Some(camera.distance_m),
+                kept_fraction_override: lambda,
+                leaf_area_compensation: compensate,
+                ..RenderSettings::default()
+            };
+            let reference = scene
+                .shot(&draw, &camera, &settings(Some(1.0)), 1)
+                .map_err(|e| e.to_string())?
+                .image;
+            let mut points = Vec::new();
+            for lambda in lambdas.iter().copied().map(Some).chain([None]) {
+                let s = scene
+                    .shot(&draw, &camera, &settings(lambda), 3)
+                    .map_err(|e| e.to_string())?;
+                let d = diff(&s.image, &reference, &background);
+                let label = match lambda {
+                    Some(l) => format!("{:.0} m, λ {l}", camera.distance_m),
+                    None => format!(
+                        "{:.0} m, automatic λ {:.3}",
+                        camera.distance_m, s.frame.lod.kept_fraction
+                    ),
+                };
+                if lambda.is_some() {
+                    points.push((s.frame.leaves_drawn as f64, d.block_delta_e as f64));
+                }
+                rows.push(Row {
+                    setting: label,
+                    costs: vec![s.frame.leaves_drawn as f64, s.ms],
+                    errors: vec![
+                        d.block_delta_e as f64,
+                        d.mean_delta_e as f64,
+                        (d.coverage - d.coverage_reference) as f64 / (d.coverage_reference as f64).max(1e-9),
+                        d.silhouette_difference as f64,
+                    ],
+                });
+            }
+            series.push(Series {
+                label: format!("{:.0} m", camera.distance_m),
+                points,
+            });
+        }
+        let (title, about, id) = if compensate {
+            (
+                "Stochastic pruning with area compensation",
+                "Leaves kept λ at four camera distances (the tree about 90%, 36%, 15% and 6% of a 480 px image), survivors grown so the leaf area stays (Cook et al. 2007); the reference at each distance draws every leaf. The last row of each distance is the λ the renderer picks by itself.",
+                "lambda_compensated",
+            )
+        } else {
+            (
+                "Stochastic pruning without area compensation",
+                "The same, survivors left at their own size: the crown thins and lightens.",
+                "lambda_uncompensated",
+            )
+        };
+        out.push(Sweep {
+            title: title.into(),
+            about: about.into(),
+            cost_names: vec!["leaves drawn", "render ms"],
+            error_names: vec!["ΔE 4×4 blocks", "ΔE per pixel", "coverage change", "silhouette diff"],
+            rows,
+            series,
+            log_x: true,
+            id,
+        });
+    }
+    Ok(out)
+}
+
+/// Shadow-map resolution against the largest.
+pub fn rendering(size_px: u32, preset: &Preset, plan: Plan) -> Result<Vec<Sweep>, String> {
+    let grown = grow(preset, Seed(preset.seed)).map_err(|e| e.to_string())?;
+    let mesh = build_plant_mesh(&grown.skeleton, preset, Seed(preset.seed), None);
+    let sizes = pick(plan, &[4096u32, 2048, 1024, 512, 256], &[0, 2, 4]);
+    let mut shots = Vec::new();
+    let mut background = None;
+    for &px in &sizes {
+        let scene = Scene::new(size_px, px).map_err(|e| e.to_string())?;
+        let draw = scene.upload(&mesh, preset, None);
+        let camera = camera_for(&draw);
+        if background.is_none() {
+            background = Some(
+                scene
+                    .background(&draw, &mesh, preset, &camera)
+                    .map_err(|e| e.to_string())?,
+            );
+        }
+        let s = scene
+            .shot(&draw, &camera, &RenderSettings::default(), 3)
+            .map_err(|e| e.to_string())?;
+        shots.push((px, s));
+    }
+    let background = background.expect("at least one size");
+    let reference = shots[0].1.image.clone();
+    let rows: Vec<Row> = shots
+        .iter()
+        .map(|(px, s)| {
+            let d = diff(&s.image, &reference, &background);
+            Row {
+                setting: format!("{px}² shadow map"),
+                costs: vec![s.ms],
+                errors: vec![d.mean_delta_e as f64, d.p95_delta_e as f64],
+            }
+        })
+        .collect();
+    Ok(vec![Sweep {
+        title: "Shadow map size".into(),
+        about: "The sun's shadow map (`PlantRenderer::new`'s `shadow_map_px`); the reference is 4096². Full detail, one frame including read-back, fastest of 3.".into(),
+        cost_names: vec!["render ms"],
+        error_names: vec!["ΔE mean", "ΔE p95"],
+        series: vec![Series {
+            label: "shadow map".into(),
+            points: rows.iter().map(|r| (r.costs[0], r.errors[0])).collect(),
+        }],
+        rows,
+        log_x: false,
+        id: "shadow_map",
+    }])
+}

@@ -1,0 +1,158 @@
+//! "Model only what a scene requires": for a view and an error budget, the chosen settings stay
+//! within the budget — measured here again, independently of the search — on every preset at
+//! three distances, and are strictly cheaper than full detail far away. Plus the extremes of the
+//! knobs the search and the report turn.
+#![cfg(feature = "render")]
+
+mod support;
+
+use glam::Vec3;
+use support::all_presets;
+use sylva::model::image_diff::compare;
+use sylva::model::lod::ViewSpec;
+use sylva::model::mesh::CpuMesh;
+use sylva::model::mesh::plant::{LodMesh, PlantMesh, build_plant_mesh};
+use sylva::model::seed::Seed;
+use sylva::render::budget::{SceneBudget, fit, measuring_camera};
+use sylva::render::offscreen::{OFFSCREEN_FORMAT, Offscreen};
+use sylva::render::{PlantDrawData, RenderSettings};
+
+const BUDGET: f32 = 3.0;
+const SCREEN_PX: f32 = 720.0;
+
+fn with_bounds(mut d: PlantDrawData, like: &PlantDrawData) -> PlantDrawData {
+    (d.lo_m, d.hi_m, d.centre_m, d.radius_m) = (like.lo_m, like.hi_m, like.centre_m, like.radius_m);
+    d
+}
+
+#[test]
+fn the_automatic_choice_keeps_the_budget_on_every_preset_at_three_distances() {
+    let off = Offscreen::new().expect("a Vulkan adapter (lavapipe is enough)");
+    for (path, preset) in all_presets() {
+        let seed = Seed(preset.seed);
+        let full = sylva::model::growth::grow(&preset, seed).unwrap();
+        let full_mesh = build_plant_mesh(&full.skeleton, &preset, seed, None);
+        let reference_draw = off.upload(&full_mesh, &preset);
+        let fov = 45f32.to_radians();
+        // The plant 600, 150 and 30 px tall on a 720 px screen.
+        for target_px in [600.0f32, 150.0, 30.0] {
+            let distance_m = full_mesh.extent_m / (2.0 * (0.5 * fov).tan()) * SCREEN_PX / target_px;
+            let view = ViewSpec {
+                distance_m,
+                screen_height_px: SCREEN_PX,
+                fov_y_rad: fov,
+            };
+            let fitted = fit(
+                &off,
+                &preset,
+                SceneBudget {
+                    view,
+                    max_delta_e: BUDGET,
+                },
+            )
+            .unwrap();
+            let context = format!("{} at {target_px} px ({distance_m:.1} m)", path.display());
+            // Measure the choice again: the export's own mesh for the view, rendered as the
+            // renderer would draw it there, against every leaf and twig.
+            let (camera, size) = measuring_camera(reference_draw.centre_m, &view);
+            let all = RenderSettings {
+                lod_distance_m: None,
+                ..RenderSettings::default()
+            };
+            let (reference, _) = off.render(&reference_draw, &camera, size, size, &all).unwrap();
+            let empty = PlantMesh {
+                lods: full_mesh
+                    .lods
+                    .iter()
+                    .map(|l| LodMesh {
+                        bark: CpuMesh::default(),
+                        leaves: CpuMesh::default(),
+                        ..l.clone()
+                    })
+                    .collect(),
+                leaves: Vec::new(),
+                crown_centre_m: Vec3::ZERO,
+                extent_m: full_mesh.extent_m,
+            };
+            let bg_draw = with_bounds(off.upload(&empty, &preset), &reference_draw);
+            let (background, _) = off.render(&bg_draw, &camera, size, size, &all).unwrap();
+            let chosen = build_plant_mesh(&fitted.skeleton, &fitted.preset, Seed(fitted.preset.seed), fitted.view);
+            let draw = with_bounds(off.upload(&chosen, &fitted.preset), &reference_draw);
+            let at_view = RenderSettings {
+                lod_distance_m: fitted.view.map(|v| v.distance_m),
+                ..RenderSettings::default()
+            };
+            let (image, _) = off.render(&draw, &camera, size, size, &at_view).unwrap();
+            let d = compare(&image, &reference, &background).unwrap();
+            assert!(
+                d.block_delta_e <= BUDGET + 0.05,
+                "{context}: ΔE {} over budget {BUDGET}",
+                d.block_delta_e
+            );
+            assert!(d.block_delta_e.is_finite());
+            if target_px == 30.0 {
+                assert!(
+                    fitted.triangles < fitted.triangles_full,
+                    "{context}: far away the choice must be cheaper ({} vs {})",
+                    fitted.triangles,
+                    fitted.triangles_full
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn knob_extremes_give_clear_errors_or_sane_results() {
+    let off = Offscreen::new().unwrap();
+    let preset = support::small_preset(8);
+    let view = ViewSpec {
+        distance_m: 20.0,
+        screen_height_px: 720.0,
+        fov_y_rad: 0.8,
+    };
+    // The budget itself: NaN, zero and huge are refused with the range.
+    for bad in [f32::NAN, 0.0, 1000.0] {
+        let e = fit(&off, &preset, SceneBudget { view, max_delta_e: bad }).unwrap_err();
+        assert!(e.contains("0.1 to 100"), "{e}");
+    }
+    // A huge budget takes the coarsest of everything and stays finite.
+    let f = fit(
+        &off,
+        &preset,
+        SceneBudget {
+            view,
+            max_delta_e: 100.0,
+        },
+    )
+    .unwrap();
+    assert!(f.delta_e.is_finite() && f.triangles <= f.triangles_full);
+    // λ → 0: one leaf survives (rank 0), nothing is NaN.
+    let g = support::grown(&preset, 1);
+    let mesh = build_plant_mesh(&g.skeleton, &preset, Seed(1), None);
+    let draw = off.upload(&mesh, &preset);
+    let camera = sylva::render::OrbitCamera::framing_box(draw.lo_m, draw.hi_m, 3.5, 0.2, 0.8, 1.0);
+    for lambda in [0.0, 1e-9, f32::NAN] {
+        let s = RenderSettings {
+            kept_fraction_override: Some(lambda),
+            lod_distance_m: Some(camera.distance_m),
+            ..RenderSettings::default()
+        };
+        let (img, frame) = off.render(&draw, &camera, 96, 96, &s).unwrap();
+        assert!(
+            frame.leaves_drawn >= 1 && frame.leaf_area_factor.is_finite(),
+            "λ {lambda}: {frame:?}"
+        );
+        assert!(img.pixels().any(|p| p[3] == 255));
+    }
+    // Shadow maps: the smallest works, one past the device limit is a clear error.
+    assert!(Offscreen::with_shadow_map(OFFSCREEN_FORMAT, 64).is_ok());
+    let e = Offscreen::with_shadow_map(OFFSCREEN_FORMAT, 1 << 20)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        e.contains("65536") || e.contains("1048576") || e.to_lowercase().contains("size"),
+        "{e}"
+    );
+}
