@@ -156,3 +156,59 @@ fn knob_extremes_give_clear_errors_or_sane_results() {
         "{e}"
     );
 }
+
+#[test]
+fn area_compensation_keeps_the_crown_where_plain_pruning_thins_it() {
+    // Cook et al. 2007: pruned leaves grown to keep the total area keep the plant's look; left
+    // at their size, the crown thins. Measured on the oak at a distance, λ = 0.1.
+    let off = Offscreen::new().unwrap();
+    let preset = support::preset("oak");
+    let g = support::grown(&preset, preset.seed);
+    let mesh = build_plant_mesh(&g.skeleton, &preset, Seed(preset.seed), None);
+    let draw = off.upload(&mesh, &preset);
+    let view = ViewSpec {
+        distance_m: 4.0 * mesh.extent_m / (2.0 * (0.4f32).tan()),
+        screen_height_px: 384.0,
+        fov_y_rad: 0.8,
+    };
+    let (camera, size) = measuring_camera(draw.centre_m, &view);
+    let render = |lambda: f32, compensate: bool| {
+        let s = RenderSettings {
+            lod_distance_m: Some(view.distance_m),
+            kept_fraction_override: Some(lambda),
+            leaf_area_compensation: compensate,
+            ..RenderSettings::default()
+        };
+        off.render(&draw, &camera, size, size, &s).unwrap().0
+    };
+    let empty = PlantMesh {
+        lods: mesh
+            .lods
+            .iter()
+            .map(|l| LodMesh {
+                bark: CpuMesh::default(),
+                leaves: CpuMesh::default(),
+                ..l.clone()
+            })
+            .collect(),
+        leaves: Vec::new(),
+        crown_centre_m: Vec3::ZERO,
+        extent_m: mesh.extent_m,
+    };
+    let bg_draw = with_bounds(off.upload(&empty, &preset), &draw);
+    let (background, _) = off
+        .render(&bg_draw, &camera, size, size, &RenderSettings::default())
+        .unwrap();
+    let reference = render(1.0, true);
+    let kept = compare(&render(0.1, true), &reference, &background).unwrap();
+    let thinned = compare(&render(0.1, false), &reference, &background).unwrap();
+    let change = |d: &sylva::model::image_diff::ImageDiff| (d.coverage / d.coverage_reference - 1.0).abs();
+    assert!(change(&kept) < 0.1, "compensated coverage change {}", change(&kept));
+    assert!(
+        change(&thinned) > 2.0 * change(&kept),
+        "{} vs {}",
+        change(&thinned),
+        change(&kept)
+    );
+    assert!(thinned.block_delta_e > kept.block_delta_e, "{thinned:?} vs {kept:?}");
+}

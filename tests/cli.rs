@@ -726,3 +726,67 @@ fn edit_refuses_bad_input_before_a_window_and_says_why_it_cannot_open_one() {
         stderr(&o)
     );
 }
+
+#[cfg(feature = "render")]
+#[test]
+fn tradeoff_writes_a_report_with_a_plot_per_sweep_and_refuses_bad_input() {
+    let dir = fresh_dir("cli-tradeoff");
+    let out = dir.join("report");
+    let o = sylva(&[
+        "tradeoff",
+        "--quick",
+        "--size",
+        "96",
+        "--out-dir",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let md = std::fs::read_to_string(out.join("README.md")).unwrap();
+    let sections: Vec<&str> = md.lines().filter(|l| l.starts_with("## ")).collect();
+    assert_eq!(sections.len(), 12, "{sections:?}");
+    for heading in [
+        "voxel size",
+        "marker density",
+        "chord tolerance",
+        "with area compensation",
+        "Shadow map",
+        "Model only",
+    ] {
+        assert!(md.contains(heading), "no {heading} section");
+    }
+    // Every plot exists and decodes; every sweep's first row is its reference (no error).
+    for link in md
+        .split("](")
+        .skip(1)
+        .filter_map(|s| s.split(')').next())
+        .filter(|s| s.ends_with(".png"))
+    {
+        image::open(out.join(link)).unwrap_or_else(|e| panic!("{link}: {e}"));
+    }
+    let sweeps = md.split("## Model only").next().unwrap();
+    for table in sweeps.split("|---|").skip(1) {
+        let first = table.lines().nth(1).unwrap();
+        assert!(
+            first.trim_end().ends_with("| 0 |"),
+            "the reference row has no error: {first}"
+        );
+    }
+    assert_input_error(
+        &sylva(&[
+            "tradeoff",
+            "--markers-preset",
+            "presets/oak.ron",
+            "--out-dir",
+            out.to_str().unwrap(),
+        ]),
+        "SpaceColonisation",
+        "a shadow preset for the marker sweeps",
+    );
+    let file = dir.join("a-file");
+    std::fs::write(&file, "x").unwrap();
+    assert_input_error(
+        &sylva(&["tradeoff", "--out-dir", file.to_str().unwrap()]),
+        "--out-dir",
+        "a file as out dir",
+    );
+}

@@ -278,6 +278,17 @@ fn export_writes_a_valid_glb_and_a_screenshot() {
     settle(&mut h);
     assert!(glb.is_file(), "{:?}", h.state().state.notice);
     assert_clean(&validate(std::slice::from_ref(&glb))[0]);
+    // "Model only what this view requires" within an error budget: fitted by measuring, then
+    // written, valid, and smaller than the full-detail file.
+    let fitted = dir.join("fitted.glb");
+    let app = h.state_mut();
+    (app.export.for_view, app.export.distance_m, app.export.error_budget) = (true, 60.0, Some(5.0));
+    let (levels, view, budget) = (Some(app.export.levels), app.export.view(), app.export.budget());
+    app.state.export(&fitted, levels, view, budget).unwrap();
+    settle(&mut h);
+    assert!(fitted.is_file(), "{:?}", h.state().state.notice);
+    assert_clean(&validate(std::slice::from_ref(&fitted))[0]);
+    assert!(std::fs::metadata(&fitted).unwrap().len() < std::fs::metadata(&glb).unwrap().len());
     let gltf = gltf::Gltf::from_slice(&std::fs::read(&glb).unwrap()).unwrap();
     assert!(gltf.meshes().count() >= 1);
     assert!(gltf.document.nodes().count() >= 1);

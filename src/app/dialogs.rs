@@ -19,6 +19,8 @@ pub struct ExportSettings {
     pub screen_height_px: f32,
     /// Vertical field of view (degrees).
     pub fov_deg: f32,
+    /// Choose the cheapest settings within this ΔE at the view, by measuring renders.
+    pub error_budget: Option<f32>,
 }
 
 impl Default for ExportSettings {
@@ -29,11 +31,17 @@ impl Default for ExportSettings {
             distance_m: 30.0,
             screen_height_px: 1080.0,
             fov_deg: 45.0,
+            error_budget: None,
         }
     }
 }
 
 impl ExportSettings {
+    /// The error budget, when a view is given.
+    pub fn budget(&self) -> Option<f32> {
+        self.error_budget.filter(|_| self.for_view)
+    }
+
     /// The view the export is for, if any.
     pub fn view(&self) -> Option<ViewSpec> {
         self.for_view.then(|| ViewSpec {
@@ -68,6 +76,20 @@ pub fn export_options(ui: &mut egui::Ui, e: &mut ExportSettings) {
                 .text("field of view")
                 .suffix("°"),
         );
+        let mut on = e.error_budget.is_some();
+        ui.horizontal(|ui| {
+            ui.checkbox(&mut on, "within an error budget").on_hover_text(
+                "Measure renders at this view and choose the cheapest voxel size, tube tolerance, twig cut-off and \
+                 leaf pruning whose image stays within this ΔE (4×4-pixel blocks) of full detail. Uses the grown \
+                 plant, not a scrubbed iteration.",
+            );
+            let mut budget = e.error_budget.unwrap_or(3.0);
+            ui.add_enabled(
+                on,
+                egui::Slider::new(&mut budget, 0.5..=20.0).logarithmic(true).text("ΔE"),
+            );
+            e.error_budget = on.then_some(budget);
+        });
     });
 }
 

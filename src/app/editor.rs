@@ -418,10 +418,15 @@ impl EditorApp {
                     }
                     Err(e) => dialog.error = Some(e),
                 },
-                DialogResult::Export(p) => match self.state.export(&p, Some(self.export.levels), self.export.view()) {
-                    Ok(()) => self.file_dialog = None,
-                    Err(e) => dialog.error = Some(e),
-                },
+                DialogResult::Export(p) => {
+                    match self
+                        .state
+                        .export(&p, Some(self.export.levels), self.export.view(), self.export.budget())
+                    {
+                        Ok(()) => self.file_dialog = None,
+                        Err(e) => dialog.error = Some(e),
+                    }
+                }
                 DialogResult::Screenshot(p) => match save_screenshot(&self.viewport, &p) {
                     Ok(()) => {
                         self.file_dialog = None;

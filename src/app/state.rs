@@ -379,7 +379,16 @@ impl EditorState {
     /// Exports the plant on screen (the scrubbed iteration) to `path` in the background, with
     /// `levels` levels of detail (default: the preset's) for `view` (detail that would not show
     /// there is left out).
-    pub fn export(&mut self, path: &Path, levels: Option<u32>, view: Option<ViewSpec>) -> Result<(), String> {
+    ///
+    /// With `budget` (a ΔE, needs `view`) the settings are fitted to it by measuring renders on a
+    /// device of the export thread's own ([`crate::render::budget::fit`]), from the grown plant.
+    pub fn export(
+        &mut self,
+        path: &Path,
+        levels: Option<u32>,
+        view: Option<ViewSpec>,
+        budget: Option<f32>,
+    ) -> Result<(), String> {
         if self.export_worker.is_running() {
             return Err("an export is still running".into());
         }
@@ -397,10 +406,26 @@ impl EditorState {
         if let Some(n) = levels {
             preset.lod.levels = n.clamp(1, 8);
         }
+        if budget.is_some() && self.scrub_iteration.is_some() {
+            return Err("an error-budget export fits the grown plant: move the scrubber to the end".into());
+        }
         let file = self.path.clone();
         let out = path.to_path_buf();
-        self.export_worker
-            .start(move |_| Some(export_job(&skeleton, &preset, file.as_deref(), view, &out)))?;
+        self.export_worker.start(move |_| {
+            Some(match (budget, view) {
+                (Some(max_delta_e), Some(view)) => crate::render::offscreen::Offscreen::new()
+                    .map_err(|e| e.to_string())
+                    .and_then(|off| {
+                        crate::render::budget::fit(
+                            &off,
+                            &preset,
+                            crate::render::budget::SceneBudget { view, max_delta_e },
+                        )
+                    })
+                    .and_then(|f| export_job(&f.skeleton, &f.preset, file.as_deref(), f.view, &out)),
+                _ => export_job(&skeleton, &preset, file.as_deref(), view, &out),
+            })
+        })?;
         self.notice = Some(Notice::Info(format!("exporting {}…", path.display())));
         Ok(())
     }
@@ -591,13 +616,17 @@ mod tests {
         // Nothing current to export: refused, with the reason.
         let out = std::env::temp_dir().join(format!("sylva-state-export-{}.glb", std::process::id()));
         assert!(
-            s.export(&out, None, None)
+            s.export(&out, None, None, None)
                 .unwrap_err()
                 .contains("not grown from the current options")
         );
         s.doc.preset.geometry.min_sides = 40;
         s.update();
-        assert!(s.export(&out, None, None).unwrap_err().contains("geometry.max_sides"));
+        assert!(
+            s.export(&out, None, None, None)
+                .unwrap_err()
+                .contains("geometry.max_sides")
+        );
         assert!(!out.exists());
     }
 }

@@ -86,6 +86,11 @@ pub struct RenderArgs {
     /// Draw every leaf and the finest bark whatever the distance.
     #[arg(long)]
     pub full_detail: bool,
+    /// Error budget (mean ΔE of 4×4-pixel blocks against full detail, 0.1–100) at this view:
+    /// renders are measured to choose the cheapest voxel size, tube tolerance, twig cut-off and
+    /// leaf pruning that stay within it, and the plant is drawn with them.
+    #[arg(long, value_name = "DELTA_E", conflicts_with = "full_detail")]
+    pub error_budget: Option<f32>,
     /// Leave the leaves' diffuse transmission out (to see what it adds).
     #[arg(long)]
     pub no_transmission: bool,
@@ -226,6 +231,36 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
             a.camera_elevation_deg, camera.distance_m, -eye_height_m
         )));
     }
+    let (draw, preset) = match a.error_budget {
+        None => (draw, preset),
+        Some(max_delta_e) => {
+            check_range("--error-budget", max_delta_e as f64, 0.1, 100.0)?;
+            let view = crate::model::lod::ViewSpec {
+                distance_m: a.lod_distance.unwrap_or(camera.distance_m),
+                screen_height_px: a.height as f32,
+                fov_y_rad: camera.fov_y_rad,
+            };
+            let seeded = crate::model::preset::Preset { seed: seed.0, ..preset };
+            let fitted = crate::render::budget::fit(
+                &offscreen,
+                &seeded,
+                crate::render::budget::SceneBudget { view, max_delta_e },
+            )
+            .map_err(|e| Failure::input(format!("{e}: {}", a.preset.display())))?;
+            eprintln!(
+                "error budget ΔE {max_delta_e}: voxel size ×{}, tolerance {} px, twig cut {} px, half-leaves ratio {}; measured ΔE {:.2}, {} of {} triangles",
+                fitted.voxel_factor,
+                fitted.preset.lod.tolerance_px,
+                fitted.preset.lod.twig_cut_px,
+                fitted.preset.lod.half_leaves_size_ratio,
+                fitted.delta_e,
+                fitted.triangles,
+                fitted.triangles_full
+            );
+            let mesh = build_plant_mesh(&fitted.skeleton, &fitted.preset, seed, fitted.view);
+            (offscreen.upload(&mesh, &fitted.preset), fitted.preset)
+        }
+    };
     let settings = RenderSettings {
         turbidity: a.turbidity,
         sun_elevation_rad,

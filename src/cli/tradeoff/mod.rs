@@ -2,7 +2,8 @@
 //! q_max, iterations, marker density, perception radius), geometry (chord tolerance, curve
 //! samples, twig cut-off), leaves (kept fraction λ with and without area compensation, at four
 //! distances) and rendering (shadow-map size) — measures both sides against the finest setting,
-//! and writes a markdown report with one cost-against-error plot per knob.
+//! shows what the error-budget fit chooses for a few views, and writes a markdown report with one
+//! cost-against-error plot per knob.
 
 mod measure;
 pub mod plot;
@@ -32,6 +33,9 @@ pub struct TradeoffArgs {
     /// Side of the square renders (px), 64–2048.
     #[arg(long, default_value_t = 320, value_parser = clap::value_parser!(u32).range(64..=2048))]
     pub size: u32,
+    /// Error budget (ΔE) of the "model only what a scene requires" section, 0.1–100.
+    #[arg(long, default_value_t = 3.0)]
+    pub error_budget: f32,
     /// Three settings per knob and two distances (for tests and a first look).
     #[arg(long)]
     pub quick: bool,
@@ -39,6 +43,7 @@ pub struct TradeoffArgs {
 
 /// Runs `sylva tradeoff`.
 pub fn run(a: &TradeoffArgs) -> Result<(), Failure> {
+    super::check_range("--error-budget", a.error_budget as f64, 0.1, 100.0)?;
     let preset = Preset::load(&a.preset).map_err(Failure::input)?;
     let markers = Preset::load(&a.markers_preset).map_err(Failure::input)?;
     if markers.environment.kind != crate::model::preset::EnvironmentKind::SpaceColonisation {
@@ -62,11 +67,16 @@ pub fn run(a: &TradeoffArgs) -> Result<(), Failure> {
     let adapter = scene.offscreen.gpu.adapter_info.name.clone();
     let mut all = Vec::new();
     type Step<'a> = Box<dyn Fn() -> Result<Vec<sweeps::Sweep>, String> + 'a>;
-    let steps: [(&str, Step); 4] = [
+    let fit_presets = [preset.clone(), markers.clone()];
+    let steps: [(&str, Step); 5] = [
         ("growth", Box::new(|| sweeps::growth(&scene, &preset, &markers, plan))),
         ("geometry", Box::new(|| sweeps::geometry(&scene, &preset, plan))),
         ("leaves", Box::new(|| sweeps::leaves(&scene, &preset, plan))),
         ("rendering", Box::new(|| sweeps::rendering(a.size, &preset, plan))),
+        (
+            "scene fits",
+            Box::new(|| sweeps::scene_fits(&scene, &fit_presets, a.error_budget, plan)),
+        ),
     ];
     for (name, step) in steps {
         let ts = Instant::now();

@@ -71,12 +71,14 @@ pub fn write(dir: &Path, sweeps: &[Sweep], ctx: &Context) -> Result<PathBuf, Str
     );
     for s in sweeps {
         let png = format!("{}.png", s.id);
-        let img = plot(
-            &s.series,
-            s.cost_names[0],
-            s.error_names[0].trim_start_matches("Δ"),
-            s.log_x,
-        );
+        // The plot's own font is ASCII.
+        let ascii = |t: &str| {
+            t.replace('Δ', "delta ")
+                .replace('×', "x")
+                .replace('²', "2")
+                .replace('³', "3")
+        };
+        let img = plot(&s.series, &ascii(s.cost_names[0]), &ascii(s.error_names[0]), s.log_x);
         let mut bytes = Vec::new();
         img.write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
             .map_err(|e| format!("could not encode PNG: {e}"))?;

@@ -84,6 +84,8 @@ fn growth_sweep(
         .map_err(|e| e.to_string())?
         .image;
     let ref_form = Form::of(&measured[0].2.skeleton);
+    // Growth is chaotic: any change grows another individual, so per-pixel ΔE is large even
+    // when the form figures barely move (said in the report).
     let mut rows = Vec::new();
     for (label, p, grown, secs, mesh) in &measured {
         let draw = scene.upload(mesh, p, Some(&ref_draw));
@@ -108,7 +110,9 @@ fn growth_sweep(
     }];
     Ok(Sweep {
         title: title.into(),
-        about: about.into(),
+        about: format!(
+            "{about} Any change to growth grows another individual (other branches in other places), so per-pixel ΔE stays high even where the form figures barely move: read the form columns for how far the habit changes."
+        ),
         cost_names: vec!["grow s", "environment MB", "internodes"],
         error_names: vec![
             "ΔE mean",
@@ -397,7 +401,7 @@ pub fn leaves(scene: &Scene, preset: &Preset, plan: Plan) -> Result<Vec<Sweep>, 
         let (title, about, id) = if compensate {
             (
                 "Stochastic pruning with area compensation",
-                "Leaves kept λ at four camera distances (the tree about 90%, 36%, 15% and 6% of a 480 px image), survivors grown so the leaf area stays (Cook et al. 2007); the reference at each distance draws every leaf. The last row of each distance is the λ the renderer picks by itself.",
+                "Leaves kept λ at four camera distances (the tree about 90%, 36%, 15% and 6% of the image height), survivors grown so the leaf area stays (Cook et al. 2007); the reference at each distance draws every leaf. *ΔE 4×4 blocks* is the appearance measure (single leaves moving below what the eye resolves do not count); per-pixel ΔE counts every leaf that moved. The last row of each distance is the λ the renderer picks by itself for that size.",
                 "lambda_compensated",
             )
         } else {
@@ -469,5 +473,72 @@ pub fn rendering(size_px: u32, preset: &Preset, plan: Plan) -> Result<Vec<Sweep>
         rows,
         log_x: false,
         id: "shadow_map",
+    }])
+}
+
+/// Model only what a scene requires: the settings [`crate::render::budget::fit`] chooses within
+/// a ΔE budget for each preset at three on-screen sizes, what it measured and what it saved.
+pub fn scene_fits(scene: &Scene, presets: &[Preset], max_delta_e: f32, plan: Plan) -> Result<Vec<Sweep>, String> {
+    let sizes = pick(plan, &[600.0f32, 150.0, 30.0], &[0, 2]);
+    let fov = 45f32.to_radians();
+    let screen_px = 720.0;
+    let mut rows = Vec::new();
+    let mut series = Vec::new();
+    for preset in presets {
+        let grown = grow(preset, Seed(preset.seed)).map_err(|e| e.to_string())?;
+        let s = grown.skeleton.stats();
+        let extent_m = s.height_m.max(s.crown_width_m);
+        let mut points = Vec::new();
+        for &px in &sizes {
+            let view = crate::model::lod::ViewSpec {
+                distance_m: extent_m / (2.0 * (0.5 * fov).tan()) * screen_px / px,
+                screen_height_px: screen_px,
+                fov_y_rad: fov,
+            };
+            let f = crate::render::budget::fit(
+                &scene.offscreen,
+                preset,
+                crate::render::budget::SceneBudget { view, max_delta_e },
+            )?;
+            let p = &f.preset;
+            rows.push(Row {
+                setting: format!(
+                    "{}, {px:.0} px ({:.0} m): {}",
+                    preset.name,
+                    view.distance_m,
+                    match f.view {
+                        None => "full detail".to_string(),
+                        Some(_) => format!(
+                            "voxel ×{}, tolerance {} px, twig cut {} px, h {}",
+                            f.voxel_factor, p.lod.tolerance_px, p.lod.twig_cut_px, p.lod.half_leaves_size_ratio
+                        ),
+                    }
+                ),
+                costs: vec![
+                    f.triangles as f64,
+                    f.triangles_full as f64,
+                    100.0 * (1.0 - f.triangles as f64 / f.triangles_full.max(1) as f64),
+                    f.grow_secs.0,
+                ],
+                errors: vec![f.delta_e as f64, max_delta_e as f64],
+            });
+            points.push((f.triangles as f64, f.delta_e as f64));
+        }
+        series.push(Series {
+            label: preset.name.clone(),
+            points,
+        });
+    }
+    Ok(vec![Sweep {
+        title: "Model only what a scene requires".into(),
+        about: format!(
+            "For a view (the plant 600, 150 or 30 px tall on a 720 px screen, 45° field of view) and an error budget of ΔE {max_delta_e} (4×4-pixel blocks against every leaf and twig), `render::budget::fit` starts from the finest LOD rules and coarsens, one knob at a time and each as far as the measured error allows: leaf pruning (`lod.half_leaves_size_ratio` h), twig cut-off and tube tolerance (pixels of the view), then the shadow-grid voxel size. `sylva grow --out … --view-distance D --screen-height-px H --error-budget E`, `sylva render --error-budget E` and the editor's export use it. *saved %* is triangles drawn at the view against full detail."
+        ),
+        cost_names: vec!["triangles", "full detail", "saved %", "grow s"],
+        error_names: vec!["ΔE measured", "budget"],
+        rows,
+        series,
+        log_x: true,
+        id: "scene_fit",
     }])
 }
