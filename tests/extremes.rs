@@ -313,4 +313,9 @@ fn space_colonisation_at_parameter_extremes() {
     p.environment.markers.density_per_m3 = 1e9;
     let e = grow(&p, Seed(1)).unwrap_err().to_string();
     assert!(e.contains("density_per_m3"), "{e}");
+    // The sparsest density allowed leaves the volume empty: a clear error naming the field.
+    p.environment.markers.perception_radius_internodes = 4.0;
+    p.environment.markers.density_per_m3 = 1e-3;
+    let e = grow(&p, Seed(1)).unwrap_err().to_string();
+    assert!(e.contains("density_per_m3") && e.contains("no markers"), "{e}");
 }
