@@ -6,24 +6,17 @@
 
 mod support;
 
-use glam::Vec3;
 use support::all_presets;
 use sylva::model::image_diff::compare;
 use sylva::model::lod::ViewSpec;
-use sylva::model::mesh::CpuMesh;
-use sylva::model::mesh::plant::{LodMesh, PlantMesh, build_plant_mesh};
+use sylva::model::mesh::plant::build_plant_mesh;
 use sylva::model::seed::Seed;
+use sylva::render::RenderSettings;
 use sylva::render::budget::{SceneBudget, fit, measuring_camera};
 use sylva::render::offscreen::{OFFSCREEN_FORMAT, Offscreen};
-use sylva::render::{PlantDrawData, RenderSettings};
 
 const BUDGET: f32 = 3.0;
 const SCREEN_PX: f32 = 720.0;
-
-fn with_bounds(mut d: PlantDrawData, like: &PlantDrawData) -> PlantDrawData {
-    (d.lo_m, d.hi_m, d.centre_m, d.radius_m) = (like.lo_m, like.hi_m, like.centre_m, like.radius_m);
-    d
-}
 
 #[test]
 fn the_automatic_choice_keeps_the_budget_on_every_preset_at_three_distances() {
@@ -60,24 +53,12 @@ fn the_automatic_choice_keeps_the_budget_on_every_preset_at_three_distances() {
                 ..RenderSettings::default()
             };
             let (reference, _) = off.render(&reference_draw, &camera, size, size, &all).unwrap();
-            let empty = PlantMesh {
-                lods: full_mesh
-                    .lods
-                    .iter()
-                    .map(|l| LodMesh {
-                        bark: CpuMesh::default(),
-                        leaves: CpuMesh::default(),
-                        ..l.clone()
-                    })
-                    .collect(),
-                leaves: Vec::new(),
-                crown_centre_m: Vec3::ZERO,
-                extent_m: full_mesh.extent_m,
-            };
-            let bg_draw = with_bounds(off.upload(&empty, &preset), &reference_draw);
+            let bg_draw = off
+                .upload(&full_mesh.without_plant(), &preset)
+                .with_bounds_of(&reference_draw);
             let (background, _) = off.render(&bg_draw, &camera, size, size, &all).unwrap();
             let chosen = build_plant_mesh(&fitted.skeleton, &fitted.preset, Seed(fitted.preset.seed), fitted.view);
-            let draw = with_bounds(off.upload(&chosen, &fitted.preset), &reference_draw);
+            let draw = off.upload(&chosen, &fitted.preset).with_bounds_of(&reference_draw);
             let at_view = RenderSettings {
                 lod_distance_m: fitted.view.map(|v| v.distance_m),
                 ..RenderSettings::default()
@@ -181,21 +162,7 @@ fn area_compensation_keeps_the_crown_where_plain_pruning_thins_it() {
         };
         off.render(&draw, &camera, size, size, &s).unwrap().0
     };
-    let empty = PlantMesh {
-        lods: mesh
-            .lods
-            .iter()
-            .map(|l| LodMesh {
-                bark: CpuMesh::default(),
-                leaves: CpuMesh::default(),
-                ..l.clone()
-            })
-            .collect(),
-        leaves: Vec::new(),
-        crown_centre_m: Vec3::ZERO,
-        extent_m: mesh.extent_m,
-    };
-    let bg_draw = with_bounds(off.upload(&empty, &preset), &draw);
+    let bg_draw = off.upload(&mesh.without_plant(), &preset).with_bounds_of(&draw);
     let (background, _) = off
         .render(&bg_draw, &camera, size, size, &RenderSettings::default())
         .unwrap();

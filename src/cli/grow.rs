@@ -237,16 +237,7 @@ fn fit_to_budget(
     let off = crate::render::offscreen::Offscreen::new().map_err(super::render::render_failure)?;
     let fitted = crate::render::budget::fit(&off, preset, crate::render::budget::SceneBudget { view, max_delta_e })
         .map_err(|e| Failure::input(format!("{e}: {}", file.display())))?;
-    eprintln!(
-        "error budget ΔE {max_delta_e}: voxel size ×{}, tolerance {} px, twig cut {} px, half-leaves ratio {}; measured ΔE {:.2}, {} of {} triangles",
-        fitted.voxel_factor,
-        fitted.preset.lod.tolerance_px,
-        fitted.preset.lod.twig_cut_px,
-        fitted.preset.lod.half_leaves_size_ratio,
-        fitted.delta_e,
-        fitted.triangles,
-        fitted.triangles_full
-    );
+    eprintln!("error budget ΔE {max_delta_e}: {}", fitted.summary());
     for (knob, value, e, n, kept) in &fitted.tried {
         eprintln!(
             "  tried {knob} {value}: ΔE {e:.2}, {n} triangles{}",
@@ -255,9 +246,6 @@ fn fit_to_budget(
     }
     let grown = crate::model::growth::grow(&fitted.preset, Seed(fitted.preset.seed))
         .map_err(|e| Failure::input(format!("{e}: {}", file.display())))?;
-    if fitted.view.is_none() {
-        eprintln!("  even the finest rules exceed the budget at this view: exporting full detail");
-    }
     Ok((fitted.preset, fitted.view, grown))
 }
 

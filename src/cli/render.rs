@@ -247,16 +247,7 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
                 crate::render::budget::SceneBudget { view, max_delta_e },
             )
             .map_err(|e| Failure::input(format!("{e}: {}", a.preset.display())))?;
-            eprintln!(
-                "error budget ΔE {max_delta_e}: voxel size ×{}, tolerance {} px, twig cut {} px, half-leaves ratio {}; measured ΔE {:.2}, {} of {} triangles",
-                fitted.voxel_factor,
-                fitted.preset.lod.tolerance_px,
-                fitted.preset.lod.twig_cut_px,
-                fitted.preset.lod.half_leaves_size_ratio,
-                fitted.delta_e,
-                fitted.triangles,
-                fitted.triangles_full
-            );
+            eprintln!("error budget ΔE {max_delta_e}: {}", fitted.summary());
             let mesh = build_plant_mesh(&fitted.skeleton, &fitted.preset, seed, fitted.view);
             (offscreen.upload(&mesh, &fitted.preset), fitted.preset)
         }

@@ -17,8 +17,7 @@ use super::{OrbitCamera, PlantDrawData, RenderSettings};
 use crate::model::growth::grow;
 use crate::model::image_diff::compare;
 use crate::model::lod::ViewSpec;
-use crate::model::mesh::CpuMesh;
-use crate::model::mesh::plant::{LodMesh, PlantMesh, build_plant_mesh};
+use crate::model::mesh::plant::{PlantMesh, build_plant_mesh};
 use crate::model::preset::{EnvironmentKind, Preset, validate};
 use crate::model::seed::Seed;
 use crate::model::skeleton::Skeleton;
@@ -68,6 +67,28 @@ pub struct Fitted {
     pub tried: Vec<(String, f32, f32, usize, bool)>,
 }
 
+impl Fitted {
+    /// One line: what was chosen and what it measured (the CLI prints it).
+    pub fn summary(&self) -> String {
+        match self.view {
+            None => format!(
+                "full detail ({} triangles): the finest rules tried exceed the budget",
+                self.triangles_full
+            ),
+            Some(_) => format!(
+                "voxel size ×{}, tolerance {} px, twig cut {} px, half-leaves ratio {}; measured ΔE {:.2}, {} of {} triangles",
+                self.voxel_factor,
+                self.preset.lod.tolerance_px,
+                self.preset.lod.twig_cut_px,
+                self.preset.lod.half_leaves_size_ratio,
+                self.delta_e,
+                self.triangles,
+                self.triangles_full
+            ),
+        }
+    }
+}
+
 /// The measuring camera and image for `view`: the plant's centre from the south-west at the
 /// view distance, the field of view narrowed so a `MEASURE_PX` image shows the plant at the
 /// view's pixel size.
@@ -108,9 +129,7 @@ impl Measure<'_> {
     /// Block ΔE and triangles of `preset` grown as `skeleton`, meshed for the view.
     fn eval(&self, skeleton: &Skeleton, preset: &Preset) -> Result<(f32, usize), String> {
         let plant = build_plant_mesh(skeleton, preset, Seed(preset.seed), Some(self.budget.view));
-        let mut draw = self.off.upload(&plant, preset);
-        let r = &self.reference_draw;
-        (draw.lo_m, draw.hi_m, draw.centre_m, draw.radius_m) = (r.lo_m, r.hi_m, r.centre_m, r.radius_m);
+        let draw = self.off.upload(&plant, preset).with_bounds_of(&self.reference_draw);
         let settings = RenderSettings {
             lod_distance_m: Some(self.budget.view.distance_m),
             ..RenderSettings::default()
@@ -143,28 +162,9 @@ pub fn fit(off: &Offscreen, preset: &Preset, budget: SceneBudget) -> Result<Fitt
     let (reference, _) = off
         .render(&reference_draw, &camera, size, size, &everything)
         .map_err(|e| e.to_string())?;
-    let empty = PlantMesh {
-        lods: full_mesh
-            .lods
-            .iter()
-            .map(|l| LodMesh {
-                bark: CpuMesh::default(),
-                leaves: CpuMesh::default(),
-                ..l.clone()
-            })
-            .collect(),
-        leaves: Vec::new(),
-        crown_centre_m: Vec3::ZERO,
-        extent_m: full_mesh.extent_m,
-    };
-    let mut empty_draw = off.upload(&empty, preset);
-    let r = &reference_draw;
-    (
-        empty_draw.lo_m,
-        empty_draw.hi_m,
-        empty_draw.centre_m,
-        empty_draw.radius_m,
-    ) = (r.lo_m, r.hi_m, r.centre_m, r.radius_m);
+    let empty_draw = off
+        .upload(&full_mesh.without_plant(), preset)
+        .with_bounds_of(&reference_draw);
     let (background, _) = off
         .render(&empty_draw, &camera, size, size, &everything)
         .map_err(|e| e.to_string())?;

@@ -114,6 +114,13 @@ fn bark_buffers(device: &wgpu::Device, mesh: &CpuMesh) -> Option<BarkBuffers> {
 }
 
 impl PlantDrawData {
+    /// This plant drawn inside `other`'s box (near and far planes, ground, shadow fit), so
+    /// images of two variants, or of the empty view, share everything but the plant.
+    pub fn with_bounds_of(mut self, other: &PlantDrawData) -> Self {
+        (self.lo_m, self.hi_m, self.centre_m, self.radius_m) = (other.lo_m, other.hi_m, other.centre_m, other.radius_m);
+        self
+    }
+
     /// Uploads `plant`, meshed from a preset with these leaf and LOD options.
     pub fn new(device: &wgpu::Device, plant: &PlantMesh, leaves: &LeafOptions, lod: &LodOptions) -> Self {
         let instances = leaf_instances(plant, leaves);

@@ -3,12 +3,11 @@
 
 use std::time::Instant;
 
-use glam::Vec3;
 use image::RgbaImage;
 
 use crate::model::image_diff::{ImageDiff, compare};
 use crate::model::mesh::CpuMesh;
-use crate::model::mesh::plant::{LodMesh, PlantMesh};
+use crate::model::mesh::plant::PlantMesh;
 use crate::model::preset::Preset;
 use crate::model::skeleton::Skeleton;
 use crate::render::offscreen::{OFFSCREEN_FORMAT, Offscreen};
@@ -72,21 +71,7 @@ impl Scene {
         preset: &Preset,
         camera: &OrbitCamera,
     ) -> Result<RgbaImage, RenderError> {
-        let empty = PlantMesh {
-            lods: plant
-                .lods
-                .iter()
-                .map(|l| LodMesh {
-                    bark: CpuMesh::default(),
-                    leaves: CpuMesh::default(),
-                    ..l.clone()
-                })
-                .collect(),
-            leaves: Vec::new(),
-            crown_centre_m: Vec3::ZERO,
-            extent_m: plant.extent_m,
-        };
-        let draw = self.upload(&empty, preset, Some(like));
+        let draw = self.upload(&plant.without_plant(), preset, Some(like));
         Ok(self.shot(&draw, camera, &RenderSettings::default(), 1)?.image)
     }
 

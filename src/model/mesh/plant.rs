@@ -68,6 +68,25 @@ impl PlantMesh {
         checks.into_iter().collect()
     }
 
+    /// The same levels with no bark and no leaves: the view without the plant (backgrounds for
+    /// image comparisons).
+    pub fn without_plant(&self) -> PlantMesh {
+        PlantMesh {
+            lods: self
+                .lods
+                .iter()
+                .map(|l| LodMesh {
+                    bark: CpuMesh::default(),
+                    leaves: CpuMesh::default(),
+                    ..l.clone()
+                })
+                .collect(),
+            leaves: Vec::new(),
+            crown_centre_m: self.crown_centre_m,
+            extent_m: self.extent_m,
+        }
+    }
+
     /// Triangles per level, finest first.
     pub fn triangles_per_lod(&self) -> Vec<usize> {
         self.lods.iter().map(LodMesh::triangle_count).collect()
