@@ -11,7 +11,8 @@ struct Frame {
     camera_pos_m: vec4<f32>,
     // xyz: unit direction toward the sun; w: shadow-map texel size (m).
     sun_dir: vec4<f32>,
-    // rgb: sun illuminance at normal incidence (lux, linear sRGB); w: unused.
+    // rgb: sun illuminance at normal incidence (lux, linear sRGB); w: 1 = alpha-test leaves
+    // (one sample per pixel, no alpha to coverage).
     sun_lux: vec4<f32>,
     // rgb: sky illuminance on a horizontal surface (lux, linear sRGB); w: 1 = encode sRGB here.
     sky_lux: vec4<f32>,

@@ -158,6 +158,10 @@ fn fs_leaf(in: LeafOut, @builtin(front_facing) front: bool) -> LeafFragment {
     // and is about one pixel wide whatever the mip level.
     let cutoff = frame.leaf_colour.w;
     let coverage = clamp((texel.a - cutoff) / max(fwidth(texel.a), 1e-4) + 0.5, 0.0, 1.0);
+    // One sample per pixel has no alpha to coverage: test against the cutoff instead.
+    if (frame.sun_lux.w > 0.5 && coverage < 0.5) {
+        discard;
+    }
     // Double-sided: the normal on the side the viewer sees.
     let n = select(-1.0, 1.0, front) * normalize(in.normal);
     let sun = frame.sun_dir.xyz;

@@ -3,6 +3,10 @@
 use clap::error::ErrorKind;
 use clap::{CommandFactory, Parser};
 
+/// Counts heap bytes so `sylva tradeoff` can report the peak memory of growth.
+#[global_allocator]
+static ALLOCATOR: sylva::model::heap::CountingAlloc = sylva::model::heap::CountingAlloc;
+
 fn main() {
     let cli = match sylva::cli::Cli::try_parse() {
         Ok(cli) => cli,

@@ -12,7 +12,7 @@ use sylva::model::lod::ViewSpec;
 use sylva::model::mesh::plant::build_plant_mesh;
 use sylva::model::seed::Seed;
 use sylva::render::RenderSettings;
-use sylva::render::budget::{SceneBudget, fit, measuring_camera};
+use sylva::render::budget::{SceneBudget, as_exported, fit, measuring_camera};
 use sylva::render::offscreen::{OFFSCREEN_FORMAT, Offscreen};
 
 const BUDGET: f32 = 3.0;
@@ -45,25 +45,31 @@ fn the_automatic_choice_keeps_the_budget_on_every_preset_at_three_distances() {
             )
             .unwrap();
             let context = format!("{} at {target_px} px ({distance_m:.1} m)", path.display());
-            // Measure the choice again: the export's own mesh for the view, rendered as the
-            // renderer would draw it there, against every leaf and twig.
+            // Measure the choice again, independently: mesh the fitted plant as the export does
+            // for the view (all its levels), take the finest level as written and render it
+            // against every leaf and twig.
             let (camera, size) = measuring_camera(reference_draw.centre_m, &view);
-            let all = RenderSettings {
-                lod_distance_m: None,
-                ..RenderSettings::default()
-            };
+            let all = as_exported();
             let (reference, _) = off.render(&reference_draw, &camera, size, size, &all).unwrap();
             let bg_draw = off
                 .upload(&full_mesh.without_plant(), &preset)
                 .with_bounds_of(&reference_draw);
             let (background, _) = off.render(&bg_draw, &camera, size, size, &all).unwrap();
-            let chosen = build_plant_mesh(&fitted.skeleton, &fitted.preset, Seed(fitted.preset.seed), fitted.view);
-            let draw = off.upload(&chosen, &fitted.preset).with_bounds_of(&reference_draw);
-            let at_view = RenderSettings {
-                lod_distance_m: fitted.view.map(|v| v.distance_m),
-                ..RenderSettings::default()
-            };
-            let (image, _) = off.render(&draw, &camera, size, size, &at_view).unwrap();
+            let chosen = build_plant_mesh(
+                &fitted.grown.skeleton,
+                &fitted.preset,
+                Seed(fitted.preset.seed),
+                fitted.view,
+            );
+            assert_eq!(
+                chosen.lods[0].triangle_count(),
+                fitted.triangles,
+                "{context}: the exported level is the one measured"
+            );
+            let draw = off
+                .upload(&chosen.level_as_exported(0), &fitted.preset)
+                .with_bounds_of(&reference_draw);
+            let (image, _) = off.render(&draw, &camera, size, size, &all).unwrap();
             let d = compare(&image, &reference, &background).unwrap();
             assert!(
                 d.block_delta_e <= BUDGET + 0.05,

@@ -566,6 +566,113 @@ fn sky_rejects_out_of_range_input_naming_the_flag() {
 
 #[cfg(feature = "render")]
 #[test]
+fn grow_and_render_fit_an_error_budget_and_refuse_a_bad_one() {
+    let dir = fresh_dir("cli-budget");
+    let out = dir.join("far.glb");
+    let far = [
+        "--view-distance",
+        "120",
+        "--screen-height-px",
+        "720",
+        "--error-budget",
+        "3",
+    ];
+    let grow = |seed: &str| {
+        let mut args = vec![
+            "grow",
+            "--preset",
+            "presets/oak.ron",
+            "--iterations",
+            "14",
+            "--seed",
+            seed,
+        ];
+        args.extend(["--json", "--out", out.to_str().unwrap()]);
+        args.extend_from_slice(&far);
+        let o = sylva(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        (
+            serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap(),
+            stderr(&o),
+        )
+    };
+    let (v, e) = grow("3");
+    // It says what it chose and what it measured, and exports the choice: far away, fewer
+    // triangles than full detail.
+    assert!(e.contains("error budget ΔE 3: ") && e.contains("measured ΔE"), "{e}");
+    assert!(e.contains("(taken)"), "{e}");
+    let fitted = v["triangles_per_lod"][0].as_u64().unwrap();
+    let full = sylva(&[
+        "grow",
+        "--preset",
+        "presets/oak.ron",
+        "--iterations",
+        "14",
+        "--seed",
+        "3",
+        "--json",
+        "--out",
+        dir.join("full.glb").to_str().unwrap(),
+    ]);
+    let full: serde_json::Value = serde_json::from_slice(&full.stdout).unwrap();
+    assert!(fitted < full["triangles_per_lod"][0].as_u64().unwrap(), "{v}");
+    // --seed is the seed the fit grows: same seed, same fit; another seed, another plant.
+    assert_eq!(v["seed"], 3);
+    let (again, _) = grow("3");
+    assert_eq!(again["skeleton_hash"], v["skeleton_hash"], "same seed, same fit");
+    let (other, _) = grow("4");
+    assert_ne!(other["skeleton_hash"], v["skeleton_hash"], "--seed reaches the fit");
+
+    let png = dir.join("fit.png");
+    let o = sylva(&[
+        "render",
+        "--preset",
+        "presets/oak.ron",
+        "--out",
+        png.to_str().unwrap(),
+        "--width",
+        "128",
+        "--height",
+        "128",
+        "--error-budget",
+        "4",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("error budget ΔE 4: "), "{}", stderr(&o));
+    assert_eq!(image::open(&png).unwrap().width(), 128);
+    for bad in ["0", "nan", "1000"] {
+        assert_input_error(
+            &sylva(&[
+                "render",
+                "--preset",
+                "presets/oak.ron",
+                "--out",
+                png.to_str().unwrap(),
+                "--error-budget",
+                bad,
+            ]),
+            "--error-budget",
+            bad,
+        );
+    }
+    // A budget needs a view to fit for.
+    assert_input_error(
+        &sylva(&[
+            "grow",
+            "--preset",
+            "presets/oak.ron",
+            "--out",
+            out.to_str().unwrap(),
+            "--error-budget",
+            "3",
+        ]),
+        "--view-distance",
+        "a budget without a view",
+    );
+}
+
+#[cfg(feature = "render")]
+#[test]
 fn render_writes_a_png_of_the_requested_size() {
     let dir = fresh_dir("render");
     let out = dir.join("birch.png");
@@ -743,11 +850,13 @@ fn tradeoff_writes_a_report_with_a_plot_per_sweep_and_refuses_bad_input() {
     assert!(o.status.success(), "{}", stderr(&o));
     let md = std::fs::read_to_string(out.join("README.md")).unwrap();
     let sections: Vec<&str> = md.lines().filter(|l| l.starts_with("## ")).collect();
-    assert_eq!(sections.len(), 12, "{sections:?}");
+    assert_eq!(sections.len(), 14, "{sections:?}");
     for heading in [
         "voxel size",
         "marker density",
         "chord tolerance",
+        "sides per ring",
+        "MSAA samples",
         "with area compensation",
         "Shadow map",
         "Model only",
@@ -763,6 +872,8 @@ fn tradeoff_writes_a_report_with_a_plot_per_sweep_and_refuses_bad_input() {
     {
         image::open(out.join(link)).unwrap_or_else(|e| panic!("{link}: {e}"));
     }
+    // The binary counts heap bytes: growth rows give their peak memory.
+    assert!(md.contains("peak heap MB"));
     let sweeps = md.split("## Model only").next().unwrap();
     for table in sweeps.split("|---|").skip(1) {
         let first = table.lines().nth(1).unwrap();

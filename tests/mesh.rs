@@ -148,6 +148,39 @@ fn pruned_levels_keep_the_leaf_area() {
     }
 }
 
+#[test]
+fn a_level_as_exported_draws_exactly_the_exported_cards() {
+    // What the error-budget fit renders must be the exported level itself: its kept leaves,
+    // grown by its side scale, card for card.
+    let p = preset("oak");
+    let plant = mesh_of(&p, p.seed, None);
+    for k in 1..plant.lods.len() {
+        let level = &plant.lods[k];
+        let alone = plant.level_as_exported(k);
+        assert_eq!(alone.lods.len(), 1);
+        assert_eq!(alone.lods[0].bark, level.bark);
+        assert_eq!(alone.leaves.len(), level.leaves_kept);
+        let cards = sylva::model::mesh::leaves::leaf_cards(
+            &alone.leaves,
+            alone.leaves.len(),
+            1.0,
+            p.leaves.outward_normals,
+            alone.crown_centre_m,
+        );
+        assert_eq!(cards.positions.len(), level.leaves.positions.len());
+        let worst = cards
+            .positions
+            .iter()
+            .zip(&level.leaves.positions)
+            .map(|(a, b)| (Vec3::from(*a) - Vec3::from(*b)).length())
+            .fold(0.0f32, f32::max);
+        assert!(worst < 1e-5, "LOD{k}: cards differ by {worst} m");
+        assert_eq!(cards.normals, level.leaves.normals);
+    }
+    // Past the last level: nothing, not a panic.
+    assert!(plant.level_as_exported(99).leaves.is_empty());
+}
+
 /// Pearson correlation.
 fn correlation(x: &[f64], y: &[f64]) -> f64 {
     let n = x.len() as f64;
@@ -334,6 +367,49 @@ fn extremes_stay_sane() {
         mesh_of(&p, 1, Some(view))
             .sanity_check()
             .unwrap_or_else(|e| panic!("{distance_m} m: {e}"));
+    }
+    // The LOD knobs the error-budget fit turns, at both ends of their documented ranges, for a
+    // near and a far view: valid presets, sane meshes, λ in (0, 1].
+    type Set = fn(&mut Preset, f32);
+    let knobs: [(&str, Set, [f32; 2]); 4] = [
+        (
+            "lod.full_detail_height_px",
+            |p, v| p.lod.full_detail_height_px = v,
+            [1.0, 100_000.0],
+        ),
+        ("lod.tolerance_px", |p, v| p.lod.tolerance_px = v, [0.01, 100.0]),
+        ("lod.twig_cut_px", |p, v| p.lod.twig_cut_px = v, [0.0, 100.0]),
+        (
+            "lod.half_leaves_size_ratio",
+            |p, v| p.lod.half_leaves_size_ratio = v,
+            [0.05, 0.9],
+        ),
+    ];
+    let g = grown(&p, 1);
+    for (name, set, ends) in knobs {
+        for v in ends {
+            let mut q = p.clone();
+            set(&mut q, v);
+            assert!(
+                sylva::model::preset::validate(&q).is_empty(),
+                "{name} = {v} is in range"
+            );
+            for distance_m in [2.0, 500.0] {
+                let view = ViewSpec {
+                    distance_m,
+                    screen_height_px: 720.0,
+                    fov_y_rad: 0.8,
+                };
+                let m = build_plant_mesh(&g.skeleton, &q, Seed(1), Some(view));
+                m.sanity_check()
+                    .unwrap_or_else(|e| panic!("{name} = {v} at {distance_m} m: {e}"));
+                for l in &m.lods {
+                    let lambda = l.level.kept_fraction;
+                    assert!(lambda > 0.0 && lambda <= 1.0, "{name} = {v}: λ {lambda}");
+                    assert!(l.leaf_side_scale.is_finite() && l.leaf_side_scale >= 1.0);
+                }
+            }
+        }
     }
 }
 

@@ -422,7 +422,7 @@ impl EditorState {
                             crate::render::budget::SceneBudget { view, max_delta_e },
                         )
                     })
-                    .and_then(|f| export_job(&f.skeleton, &f.preset, file.as_deref(), f.view, &out)),
+                    .and_then(|f| export_job(&f.grown.skeleton, &f.preset, file.as_deref(), f.view, &out)),
                 _ => export_job(&skeleton, &preset, file.as_deref(), view, &out),
             })
         })?;

@@ -149,7 +149,10 @@ pub fn run(a: &GrowArgs) -> Result<(), Failure> {
         None => {}
     }
     let (preset, view, grown) = match (a.error_budget, view) {
-        (Some(max_delta_e), Some(view)) => fit_to_budget(&preset, view, max_delta_e, &a.preset)?,
+        (Some(max_delta_e), Some(view)) => {
+            let seeded = Preset { seed: seed.0, ..preset };
+            fit_to_budget(&seeded, view, max_delta_e, &a.preset)?
+        }
         _ => {
             let grown = with_threads(a.threads, || grow(&preset, seed))?
                 .map_err(|e| Failure::input(format!("{e}: {}", a.preset.display())))?;
@@ -238,15 +241,17 @@ fn fit_to_budget(
     let fitted = crate::render::budget::fit(&off, preset, crate::render::budget::SceneBudget { view, max_delta_e })
         .map_err(|e| Failure::input(format!("{e}: {}", file.display())))?;
     eprintln!("error budget ΔE {max_delta_e}: {}", fitted.summary());
-    for (knob, value, e, n, kept) in &fitted.tried {
+    for t in &fitted.tried {
         eprintln!(
-            "  tried {knob} {value}: ΔE {e:.2}, {n} triangles{}",
-            if *kept { "" } else { " (refused)" }
+            "  tried {} {}: ΔE {:.2}, {} triangles{}",
+            t.knob,
+            t.value,
+            t.delta_e,
+            t.triangles,
+            if t.taken { " (taken)" } else { "" }
         );
     }
-    let grown = crate::model::growth::grow(&fitted.preset, Seed(fitted.preset.seed))
-        .map_err(|e| Failure::input(format!("{e}: {}", file.display())))?;
-    Ok((fitted.preset, fitted.view, grown))
+    Ok((fitted.preset, fitted.view, fitted.grown))
 }
 
 /// Without the renderer there is nothing to measure with.

@@ -231,8 +231,9 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
             a.camera_elevation_deg, camera.distance_m, -eye_height_m
         )));
     }
-    let (draw, preset) = match a.error_budget {
-        None => (draw, preset),
+    // With a budget the fitted level is drawn as exported (every leaf of it, no pruning on top).
+    let (draw, preset, as_exported) = match a.error_budget {
+        None => (draw, preset, false),
         Some(max_delta_e) => {
             check_range("--error-budget", max_delta_e as f64, 0.1, 100.0)?;
             let view = crate::model::lod::ViewSpec {
@@ -248,8 +249,14 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
             )
             .map_err(|e| Failure::input(format!("{e}: {}", a.preset.display())))?;
             eprintln!("error budget ΔE {max_delta_e}: {}", fitted.summary());
-            let mesh = build_plant_mesh(&fitted.skeleton, &fitted.preset, seed, fitted.view);
-            (offscreen.upload(&mesh, &fitted.preset), fitted.preset)
+            // Draw exactly what the export for this view holds: its finest level as written.
+            let mesh = build_plant_mesh(&fitted.grown.skeleton, &fitted.preset, seed, fitted.view);
+            let mesh = if fitted.view.is_some() {
+                mesh.level_as_exported(0)
+            } else {
+                mesh
+            };
+            (offscreen.upload(&mesh, &fitted.preset), fitted.preset, true)
         }
     };
     let settings = RenderSettings {
@@ -262,7 +269,7 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
                 compensation_ev: a.exposure_ev,
             },
         },
-        lod_distance_m: if a.full_detail {
+        lod_distance_m: if a.full_detail || as_exported {
             None
         } else {
             Some(a.lod_distance.unwrap_or(camera.distance_m))

@@ -5,6 +5,7 @@ pub mod atomic_write;
 pub mod environment;
 pub mod export;
 pub mod growth;
+pub mod heap;
 pub mod image_diff;
 pub mod lod;
 pub mod mesh;

@@ -1,11 +1,15 @@
 //! Model only what a scene requires: for a view (distance, screen height, field of view) and an
-//! error budget (ΔE), find the cheapest settings whose render stays within the budget of the
-//! full-detail plant's, by measuring. Starting from the finest rules, knobs are coarsened greedily
-//! one after another, each kept at the coarsest value that stays within budget: the rate at which
-//! leaves are pruned (`lod.half_leaves_size_ratio`, so λ; leaves are most of the triangles), the
-//! twig cut-off and the tube tolerance (pixels of the view), then the shadow-grid voxel size
-//! (shadow propagation only; it regrows the plant). When even the finest rules exceed the budget
-//! the plant is exported at full detail.
+//! error budget (ΔE), find the cheapest settings whose exported level for that view stays within
+//! the budget of the full-detail plant, by measuring.
+//!
+//! Each try meshes the plant for the view and renders that level exactly as the export writes it
+//! (its kept leaves grown by its side scale, its bark; [`crate::model::mesh::plant::PlantMesh::level_as_exported`]) against
+//! every leaf and twig. The search starts at full detail and takes, round after round, the next
+//! coarser value of whichever knob saves the most triangles while staying within budget: how
+//! early leaves are pruned (`lod.full_detail_height_px` as a multiple of the plant's on-screen
+//! height, so λ), the twig cut-off and the tube tolerance (pixels of the view). The shadow-grid
+//! voxel size (shadow propagation only; it regrows the plant) is coarsened last. When even the
+//! first step exceeds the budget the plant is exported at full detail.
 
 use std::time::Instant;
 
@@ -14,10 +18,10 @@ use image::RgbaImage;
 
 use super::offscreen::Offscreen;
 use super::{OrbitCamera, PlantDrawData, RenderSettings};
-use crate::model::growth::grow;
+use crate::model::growth::{Grown, grow};
 use crate::model::image_diff::compare;
 use crate::model::lod::ViewSpec;
-use crate::model::mesh::plant::{PlantMesh, build_plant_mesh};
+use crate::model::mesh::plant::build_plant_mesh;
 use crate::model::preset::{EnvironmentKind, Preset, validate};
 use crate::model::seed::Seed;
 use crate::model::skeleton::Skeleton;
@@ -25,15 +29,21 @@ use crate::model::skeleton::Skeleton;
 /// Largest side of the measuring renders (px): the view is cropped to it, the plant keeps its
 /// on-screen pixel size.
 pub const MEASURE_PX: u32 = 384;
+/// Azimuth of the measuring camera (rad, clockwise from north): from the south-west, as the
+/// trade-off report's renders.
+pub const MEASURE_AZIMUTH_RAD: f32 = 200.0 * std::f32::consts::PI / 180.0;
+/// Elevation of the measuring camera (rad).
+pub const MEASURE_ELEVATION_RAD: f32 = 10.0 * std::f32::consts::PI / 180.0;
 /// Voxel size factors tried (× the preset's).
 const VOXEL_FACTORS: [f32; 3] = [1.5, 2.0, 3.0];
-/// `lod.tolerance_px` values tried, finest first.
-const TOLERANCE_PX: [f32; 6] = [0.25, 0.5, 1.0, 2.0, 4.0, 8.0];
+/// `lod.full_detail_height_px` tried, as multiples of the plant's height at the view (1 = full
+/// detail; m keeps λ = (1/m)^(log ½ / log h) of the leaves).
+const FULL_DETAIL_MULTIPLES: [f32; 13] = [1.0, 1.1, 1.25, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0, 32.0, 64.0];
 /// `lod.twig_cut_px` values tried, finest first (0 keeps every twig: sub-pixel twigs still
 /// darken the crown together).
 const TWIG_CUT_PX: [f32; 7] = [0.0, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0];
-/// `lod.half_leaves_size_ratio` values tried, finest first (λ falls faster with each).
-const HALF_LEAVES: [f32; 8] = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8];
+/// `lod.tolerance_px` values tried, finest first.
+const TOLERANCE_PX: [f32; 6] = [0.25, 0.5, 1.0, 2.0, 4.0, 8.0];
 
 /// A view and how much it may differ from full detail.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -44,6 +54,21 @@ pub struct SceneBudget {
     pub max_delta_e: f32,
 }
 
+/// One setting the search measured.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Tried {
+    /// The knob turned ("lod.twig_cut_px").
+    pub knob: &'static str,
+    /// Its value.
+    pub value: f32,
+    /// Measured block ΔE.
+    pub delta_e: f32,
+    /// Triangles of the exported level.
+    pub triangles: usize,
+    /// Taken (within budget and the largest saving of its round).
+    pub taken: bool,
+}
+
 /// What [`fit`] chose and measured.
 #[derive(Clone, Debug)]
 pub struct Fitted {
@@ -51,20 +76,22 @@ pub struct Fitted {
     pub preset: Preset,
     /// The view to mesh for; `None` when only full detail stays within the budget.
     pub view: Option<ViewSpec>,
-    /// The grown plant it was measured with (regrown when the voxel size changed).
-    pub skeleton: Skeleton,
+    /// The grown plant it was measured with (regrown when the voxel size changed): export this.
+    pub grown: Grown,
     /// The chosen voxel size factor (1 = the preset's).
     pub voxel_factor: f32,
-    /// Measured block ΔE of the choice against full detail.
+    /// The chosen `lod.full_detail_height_px` as a multiple of the plant's height at the view.
+    pub full_detail_multiple: f32,
+    /// Measured block ΔE of the exported level against full detail.
     pub delta_e: f32,
-    /// Triangles drawn at the view: bark plus two per kept leaf.
+    /// Triangles of the exported level for the view (bark plus two per kept leaf).
     pub triangles: usize,
     /// The same at full detail.
     pub triangles_full: usize,
     /// Growth wall time of the chosen and the preset's voxel size (s).
     pub grow_secs: (f64, f64),
-    /// Each setting tried: knob, value, ΔE, triangles, kept.
-    pub tried: Vec<(String, f32, f32, usize, bool)>,
+    /// Each setting tried, in order.
+    pub tried: Vec<Tried>,
 }
 
 impl Fitted {
@@ -72,15 +99,15 @@ impl Fitted {
     pub fn summary(&self) -> String {
         match self.view {
             None => format!(
-                "full detail ({} triangles): the finest rules tried exceed the budget",
+                "full detail ({} triangles): the first step down exceeds the budget",
                 self.triangles_full
             ),
             Some(_) => format!(
-                "voxel size ×{}, tolerance {} px, twig cut {} px, half-leaves ratio {}; measured ΔE {:.2}, {} of {} triangles",
-                self.voxel_factor,
-                self.preset.lod.tolerance_px,
+                "full detail at {}× the plant's height, twig cut {} px, tolerance {} px, voxel size ×{}; measured ΔE {:.2}, {} of {} triangles",
+                self.full_detail_multiple,
                 self.preset.lod.twig_cut_px,
-                self.preset.lod.half_leaves_size_ratio,
+                self.preset.lod.tolerance_px,
+                self.voxel_factor,
                 self.delta_e,
                 self.triangles,
                 self.triangles_full
@@ -99,25 +126,32 @@ pub fn measuring_camera(centre_m: Vec3, view: &ViewSpec) -> (OrbitCamera, u32) {
         OrbitCamera {
             target_m: centre_m,
             distance_m: view.distance_m,
-            azimuth_rad: 200f32.to_radians(),
-            elevation_rad: 10f32.to_radians(),
+            azimuth_rad: MEASURE_AZIMUTH_RAD,
+            elevation_rad: MEASURE_ELEVATION_RAD,
             fov_y_rad: fov.max(1e-4),
         },
         size,
     )
 }
 
-/// Triangles drawn of `plant`'s finest level.
-fn triangles(plant: &PlantMesh) -> usize {
-    plant
-        .lods
-        .first()
-        .map_or(0, |l| l.bark.triangle_count() + 2 * l.leaves_kept)
+/// The render settings that draw a [`crate::model::mesh::plant::PlantMesh::level_as_exported`] as it is: every leaf in
+/// its list (λ = 1, so no area factor), the finest (only) bark.
+pub fn as_exported() -> RenderSettings {
+    RenderSettings {
+        lod_distance_m: None,
+        ..RenderSettings::default()
+    }
+}
+
+/// The plant's height on screen at `view` (px), as the LOD chain computes it.
+fn plant_px(skeleton: &Skeleton, view: &ViewSpec) -> f32 {
+    let s = skeleton.stats();
+    view.height_px(s.height_m.max(s.crown_width_m))
 }
 
 struct Measure<'a> {
     off: &'a Offscreen,
-    budget: SceneBudget,
+    view: ViewSpec,
     camera: OrbitCamera,
     size: u32,
     reference_draw: PlantDrawData,
@@ -125,28 +159,72 @@ struct Measure<'a> {
     background: RgbaImage,
 }
 
-impl Measure<'_> {
-    /// Block ΔE and triangles of `preset` grown as `skeleton`, meshed for the view.
-    fn eval(&self, skeleton: &Skeleton, preset: &Preset) -> Result<(f32, usize), String> {
-        let plant = build_plant_mesh(skeleton, preset, Seed(preset.seed), Some(self.budget.view));
-        let draw = self.off.upload(&plant, preset).with_bounds_of(&self.reference_draw);
-        let settings = RenderSettings {
-            lod_distance_m: Some(self.budget.view.distance_m),
-            ..RenderSettings::default()
+/// A point of the search: indices into the knob tables.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Rules {
+    multiple: usize,
+    twig: usize,
+    tolerance: usize,
+}
+
+impl Rules {
+    /// `preset` with these rules for a plant `px` tall at the view.
+    fn apply(&self, preset: &Preset, px: f32) -> Preset {
+        let mut p = preset.clone();
+        p.lod.full_detail_height_px = (FULL_DETAIL_MULTIPLES[self.multiple] * px).clamp(1.0, 100_000.0);
+        p.lod.twig_cut_px = TWIG_CUT_PX[self.twig];
+        p.lod.tolerance_px = TOLERANCE_PX[self.tolerance];
+        p
+    }
+
+    /// The next coarser value of knob `k` (0 = leaves, 1 = twigs, 2 = tolerance), if any.
+    fn step(&self, k: usize) -> Option<(Rules, &'static str, f32)> {
+        let mut r = *self;
+        let (i, table, name): (&mut usize, &[f32], _) = match k {
+            0 => (&mut r.multiple, &FULL_DETAIL_MULTIPLES, "lod.full_detail_height_px ×"),
+            1 => (&mut r.twig, &TWIG_CUT_PX, "lod.twig_cut_px"),
+            _ => (&mut r.tolerance, &TOLERANCE_PX, "lod.tolerance_px"),
         };
-        let (img, _) = self
-            .off
-            .render(&draw, &self.camera, self.size, self.size, &settings)
-            .map_err(|e| e.to_string())?;
-        let d = compare(&img, &self.reference, &self.background)?;
-        Ok((d.block_delta_e, triangles(&plant)))
+        *i += 1;
+        let v = *table.get(*i)?;
+        Some((r, name, v))
     }
 }
 
-/// Finds the cheapest settings of `preset` that keep the plant within `budget` at its view.
+impl Measure<'_> {
+    /// Block ΔE and triangles of `preset`'s exported level for the view, grown as `skeleton`.
+    fn eval(&self, skeleton: &Skeleton, preset: &Preset) -> Result<(f32, usize), String> {
+        // Only the first level is measured (and the view's is the finest): mesh just that one.
+        let one = Preset {
+            lod: crate::model::preset::LodOptions {
+                levels: 1,
+                ..preset.lod.clone()
+            },
+            ..preset.clone()
+        };
+        let plant = build_plant_mesh(skeleton, &one, Seed(preset.seed), Some(self.view)).level_as_exported(0);
+        let draw = self.off.upload(&plant, preset).with_bounds_of(&self.reference_draw);
+        let (img, _) = self
+            .off
+            .render(&draw, &self.camera, self.size, self.size, &as_exported())
+            .map_err(|e| e.to_string())?;
+        let d = compare(&img, &self.reference, &self.background)?;
+        Ok((d.block_delta_e, plant.lods[0].triangle_count()))
+    }
+}
+
+/// Finds the cheapest settings of `preset` whose level exported for `budget.view` stays within
+/// `budget.max_delta_e` of full detail.
 pub fn fit(off: &Offscreen, preset: &Preset, budget: SceneBudget) -> Result<Fitted, String> {
     if !(budget.max_delta_e >= 0.1 && budget.max_delta_e <= 100.0) {
         return Err(format!("error budget ΔE = {}: expected 0.1 to 100", budget.max_delta_e));
+    }
+    let view = budget.view;
+    if !(view.distance_m > 0.0 && view.distance_m.is_finite()) {
+        return Err(format!(
+            "view distance {} m: expected a positive distance",
+            view.distance_m
+        ));
     }
     let seed = Seed(preset.seed);
     let t0 = Instant::now();
@@ -154,104 +232,133 @@ pub fn fit(off: &Offscreen, preset: &Preset, budget: SceneBudget) -> Result<Fitt
     let full_secs = t0.elapsed().as_secs_f64();
     let full_mesh = build_plant_mesh(&full.skeleton, preset, seed, None);
     let reference_draw = off.upload(&full_mesh, preset);
-    let (camera, size) = measuring_camera(reference_draw.centre_m, &budget.view);
-    let everything = RenderSettings {
-        lod_distance_m: None,
-        ..RenderSettings::default()
-    };
+    let (camera, size) = measuring_camera(reference_draw.centre_m, &view);
     let (reference, _) = off
-        .render(&reference_draw, &camera, size, size, &everything)
+        .render(&reference_draw, &camera, size, size, &as_exported())
         .map_err(|e| e.to_string())?;
     let empty_draw = off
         .upload(&full_mesh.without_plant(), preset)
         .with_bounds_of(&reference_draw);
     let (background, _) = off
-        .render(&empty_draw, &camera, size, size, &everything)
+        .render(&empty_draw, &camera, size, size, &as_exported())
         .map_err(|e| e.to_string())?;
     let m = Measure {
         off,
-        budget,
+        view,
         camera,
         size,
         reference_draw,
         reference,
         background,
     };
-    let triangles_full = triangles(&full_mesh);
+    let triangles_full = full_mesh.lods.first().map_or(0, |l| l.triangle_count());
+    let full_detail = |full: Grown, tried| Fitted {
+        preset: preset.clone(),
+        view: None,
+        grown: full,
+        voxel_factor: 1.0,
+        full_detail_multiple: 1.0,
+        delta_e: 0.0,
+        triangles: triangles_full,
+        triangles_full,
+        grow_secs: (full_secs, full_secs),
+        tried,
+    };
     let mut tried = Vec::new();
-    let mut best = preset.clone();
-    (
-        best.lod.half_leaves_size_ratio,
-        best.lod.twig_cut_px,
-        best.lod.tolerance_px,
-    ) = (HALF_LEAVES[0], TWIG_CUT_PX[0], TOLERANCE_PX[0]);
-    let mut skeleton = full.skeleton;
-    let mut grow_secs = full_secs;
-    let mut voxel_factor = 1.0;
-    let (mut delta_e, mut tris) = m.eval(&skeleton, &best)?;
-    tried.push(("finest rules".into(), 0.0, delta_e, tris, delta_e <= budget.max_delta_e));
-    if delta_e > budget.max_delta_e || tris >= triangles_full {
-        // Even the finest rules are too coarse for this budget (or save nothing): full detail.
-        return Ok(Fitted {
-            preset: preset.clone(),
-            view: None,
-            skeleton,
-            voxel_factor,
-            delta_e: 0.0,
-            triangles: triangles_full,
-            triangles_full,
-            grow_secs: (full_secs, full_secs),
-            tried,
-        });
+    // The first step down from full detail: leaves pruned a little, the finest bark rules.
+    let px = plant_px(&full.skeleton, &view);
+    let mut rules = Rules {
+        multiple: 1,
+        twig: 0,
+        tolerance: 0,
+    };
+    let mut best = rules.apply(preset, px);
+    let (mut delta_e, mut tris) = m.eval(&full.skeleton, &best)?;
+    let ok = delta_e <= budget.max_delta_e && tris < triangles_full;
+    tried.push(Tried {
+        knob: "lod.full_detail_height_px ×",
+        value: FULL_DETAIL_MULTIPLES[1],
+        delta_e,
+        triangles: tris,
+        taken: ok,
+    });
+    if !ok {
+        return Ok(full_detail(full, tried));
     }
-    type Knob = (&'static str, &'static [f32], fn(&mut Preset, f32));
-    let knobs: [Knob; 3] = [
-        ("lod.half_leaves_size_ratio", &HALF_LEAVES, |p, v| {
-            p.lod.half_leaves_size_ratio = v
-        }),
-        ("lod.twig_cut_px", &TWIG_CUT_PX, |p, v| p.lod.twig_cut_px = v),
-        ("lod.tolerance_px", &TOLERANCE_PX, |p, v| p.lod.tolerance_px = v),
-    ];
-    for (name, values, set) in knobs {
-        for &v in &values[1..] {
-            let mut p = best.clone();
-            set(&mut p, v);
+    // Steepest saving: each round tries the next value of every knob still open and takes the
+    // one with the fewest triangles within budget. A knob that fails is closed (coarser values
+    // of it only add error).
+    let mut open = [true; 3];
+    loop {
+        let mut round: Option<(Rules, Preset, f32, usize, usize)> = None;
+        for (k, is_open) in open.iter_mut().enumerate() {
+            if !*is_open {
+                continue;
+            }
+            let Some((r, knob, value)) = rules.step(k) else {
+                *is_open = false;
+                continue;
+            };
+            let p = r.apply(preset, px);
             if !validate(&p).is_empty() {
-                break;
+                *is_open = false;
+                continue;
             }
-            let (e, n) = m.eval(&skeleton, &p)?;
-            let ok = e <= budget.max_delta_e && n <= tris;
-            tried.push((name.into(), v, e, n, ok));
-            if !ok {
-                break;
+            let (e, n) = m.eval(&full.skeleton, &p)?;
+            let within = e <= budget.max_delta_e && n <= tris;
+            tried.push(Tried {
+                knob,
+                value,
+                delta_e: e,
+                triangles: n,
+                taken: false,
+            });
+            if !within {
+                *is_open = false;
+            } else if round.as_ref().is_none_or(|c| n < c.3) {
+                round = Some((r, p, e, n, tried.len() - 1));
             }
-            (best, delta_e, tris) = (p, e, n);
         }
+        let Some((r, p, e, n, at)) = round else { break };
+        tried[at].taken = true;
+        (rules, best, delta_e, tris) = (r, p, e, n);
     }
+    let mut grown = full;
+    let (mut grow_secs, mut voxel_factor) = (full_secs, 1.0);
     if preset.environment.kind == EnvironmentKind::ShadowPropagation {
+        let multiple = FULL_DETAIL_MULTIPLES[rules.multiple];
         for f in VOXEL_FACTORS {
             let mut p = best.clone();
-            p.environment.shadow.voxel_size_m *= f;
+            p.environment.shadow.voxel_size_m = preset.environment.shadow.voxel_size_m * f;
             if !validate(&p).is_empty() {
                 break;
             }
             let t = Instant::now();
             let Ok(g) = grow(&p, seed) else { break };
             let secs = t.elapsed().as_secs_f64();
+            // Another plant has another height: keep the rules relative to it.
+            p.lod.full_detail_height_px = (multiple * plant_px(&g.skeleton, &view)).clamp(1.0, 100_000.0);
             let (e, n) = m.eval(&g.skeleton, &p)?;
-            let ok = e <= budget.max_delta_e;
-            tried.push(("voxel size ×".into(), f, e, n, ok));
+            let ok = e <= budget.max_delta_e && n < triangles_full;
+            tried.push(Tried {
+                knob: "environment.shadow.voxel_size_m ×",
+                value: f,
+                delta_e: e,
+                triangles: n,
+                taken: ok,
+            });
             if !ok {
                 break;
             }
-            (best, skeleton, grow_secs, voxel_factor, delta_e, tris) = (p, g.skeleton, secs, f, e, n);
+            (best, grown, grow_secs, voxel_factor, delta_e, tris) = (p, g, secs, f, e, n);
         }
     }
     Ok(Fitted {
         preset: best,
-        view: Some(budget.view),
-        skeleton,
+        view: Some(view),
+        grown,
         voxel_factor,
+        full_detail_multiple: FULL_DETAIL_MULTIPLES[rules.multiple],
         delta_e,
         triangles: tris,
         triangles_full,

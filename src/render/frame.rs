@@ -17,7 +17,8 @@ pub struct FrameUniform {
     pub camera_pos_m: [f32; 4],
     /// xyz unit direction toward the sun; w shadow-map texel size (m).
     pub sun_dir: [f32; 4],
-    /// rgb sun illuminance at normal incidence (lux); w unused.
+    /// rgb sun illuminance at normal incidence (lux); w 1 when leaves are alpha-tested (one
+    /// sample per pixel).
     pub sun_lux: [f32; 4],
     /// rgb horizontal sky illuminance (lux); w 1 when the shader must encode sRGB.
     pub sky_lux: [f32; 4],

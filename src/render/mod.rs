@@ -71,4 +71,7 @@ pub enum RenderError {
     /// wgpu reported a validation or out-of-memory error.
     #[error("the GPU reported an error: {0}")]
     Gpu(String),
+    /// A renderer setting outside what it supports (names the setting and what is expected).
+    #[error("{0}")]
+    Setting(String),
 }

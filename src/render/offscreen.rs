@@ -3,7 +3,7 @@
 use super::camera::OrbitCamera;
 use super::draw_data::PlantDrawData;
 use super::renderer::{DEFAULT_SHADOW_MAP_PX, PlantRenderer, PreparedFrame, RenderSettings};
-use super::target::{RenderTarget, check_size, read_texture};
+use super::target::{MSAA_SAMPLES, RenderTarget, check_size, read_texture};
 use super::{GpuContext, RenderError};
 use crate::model::mesh::plant::PlantMesh;
 use crate::model::preset::Preset;
@@ -11,6 +11,9 @@ use image::RgbaImage;
 
 /// Colour format of offscreen images (the GPU encodes sRGB on write).
 pub const OFFSCREEN_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+
+/// Samples per pixel an offscreen renderer may draw.
+pub const SUPPORTED_SAMPLES: [u32; 2] = [1, 4];
 
 /// A GPU device with a renderer for offscreen images.
 pub struct Offscreen {
@@ -35,14 +38,26 @@ impl Offscreen {
 
     /// The same with a shadow map of `shadow_map_px`² texels (64 to the device's texture limit).
     pub fn with_shadow_map(format: wgpu::TextureFormat, shadow_map_px: u32) -> Result<Self, RenderError> {
+        Self::with_options(format, shadow_map_px, MSAA_SAMPLES)
+    }
+
+    /// The same drawing `samples` per pixel: 1 or 4, the counts every WebGPU device supports
+    /// for colour targets.
+    pub fn with_options(format: wgpu::TextureFormat, shadow_map_px: u32, samples: u32) -> Result<Self, RenderError> {
+        if !SUPPORTED_SAMPLES.contains(&samples) {
+            return Err(RenderError::Setting(format!(
+                "MSAA samples = {samples}: expected one of {SUPPORTED_SAMPLES:?}"
+            )));
+        }
         let gpu = GpuContext::headless()?;
         check_size(&gpu.device, shadow_map_px.max(64), shadow_map_px.max(64), 4)?;
         let renderer = checked(&gpu, |gpu| {
-            Ok(PlantRenderer::new(
+            Ok(PlantRenderer::with_samples(
                 &gpu.device,
                 &gpu.queue,
                 format,
                 shadow_map_px.max(64),
+                samples,
             ))
         })?;
         Ok(Self { gpu, renderer, format })
@@ -63,7 +78,7 @@ impl Offscreen {
         settings: &RenderSettings,
     ) -> Result<(RgbaImage, PreparedFrame), RenderError> {
         checked(&self.gpu, |gpu| {
-            let target = RenderTarget::new(&gpu.device, width, height, self.format)?;
+            let target = RenderTarget::with_samples(&gpu.device, width, height, self.format, self.renderer.samples())?;
             let frame = self.prepare(draw, camera, width, height, settings)?;
             let mut encoder = gpu.device.create_command_encoder(&Default::default());
             self.renderer.encode(&mut encoder, draw, &frame, &target);

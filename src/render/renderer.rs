@@ -100,6 +100,7 @@ pub struct PlantRenderer {
     shadow_group: wgpu::BindGroup,
     shadow_view: wgpu::TextureView,
     shadow_map_px: u32,
+    samples: u32,
     sky: wgpu::RenderPipeline,
     sky_xyy: wgpu::RenderPipeline,
     ground: wgpu::RenderPipeline,
@@ -250,6 +251,20 @@ impl PlantRenderer {
     /// Builds every pipeline for colour targets of `format` and a shadow map of
     /// `shadow_map_px`² texels.
     pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, format: wgpu::TextureFormat, shadow_map_px: u32) -> Self {
+        Self::with_samples(device, queue, format, shadow_map_px, MSAA_SAMPLES)
+    }
+
+    /// The same drawing `samples` per pixel (1, or a count the format supports, as
+    /// [`supported_samples`] checks). With one sample leaves are alpha-tested instead of alpha
+    /// to coverage.
+    pub fn with_samples(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        format: wgpu::TextureFormat,
+        shadow_map_px: u32,
+        samples: u32,
+    ) -> Self {
+        let samples = samples.max(1);
         let [(sky_label, sky_src), (plant_label, plant_src)] = shaders::modules();
         let sky_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some(sky_label),
@@ -428,7 +443,7 @@ impl PlantRenderer {
             vertex: "",
             fragment: None,
             buffers: &[],
-            colour: Some((format, MSAA_SAMPLES)),
+            colour: Some((format, samples)),
             depth: Some(main_depth(true)),
             cull: None,
             alpha_to_coverage: false,
@@ -493,7 +508,8 @@ impl PlantRenderer {
                     vertex: "vs_leaf",
                     fragment: Some("fs_leaf"),
                     buffers: &LEAF_LAYOUT,
-                    alpha_to_coverage: true,
+                    // wgpu allows coverage from alpha only with several samples.
+                    alpha_to_coverage: samples > 1,
                     ..main
                 },
             ),
@@ -523,6 +539,7 @@ impl PlantRenderer {
             shadow_group,
             shadow_view,
             shadow_map_px,
+            samples,
         }
     }
 
@@ -548,6 +565,11 @@ impl PlantRenderer {
     /// Colour format the pipelines draw into.
     pub fn format(&self) -> wgpu::TextureFormat {
         self.format
+    }
+
+    /// Samples per pixel the pipelines draw.
+    pub fn samples(&self) -> u32 {
+        self.samples
     }
 
     /// Computes lighting, level of detail and the shadow fit for a frame and uploads the uniform.
@@ -600,7 +622,8 @@ impl PlantRenderer {
             light_clip_from_world: light.clip_from_world.to_cols_array_2d(),
             camera_pos_m: camera.eye_m().extend(lighting.exposure()).to_array(),
             sun_dir: lighting.sun_dir.extend(light.texel_m).to_array(),
-            sun_lux: v4(lighting.sun_lux, 0.0),
+            // w: 1 when leaves must be alpha-tested (one sample, no alpha to coverage).
+            sun_lux: v4(lighting.sun_lux, if self.samples == 1 { 1.0 } else { 0.0 }),
             sky_lux: v4(lighting.sky_lux, if self.format.is_srgb() { 0.0 } else { 1.0 }),
             ground: v4(settings.ground_albedo, ground_half_m),
             leaf_colour: v4(leaves.colour, leaves.alpha_cutoff),
@@ -647,6 +670,10 @@ impl PlantRenderer {
             target.format, self.format,
             "render target format differs from the renderer's"
         );
+        assert_eq!(
+            target.samples, self.samples,
+            "render target sample count differs from the renderer's"
+        );
         let bark = draw.bark.get(frame.lod.bark_level).and_then(Option::as_ref);
         let leaves_drawn = frame.leaves_drawn.min(draw.leaf_count);
         {
@@ -677,10 +704,15 @@ impl PlantRenderer {
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
                 view: &target.msaa_view,
                 depth_slice: None,
-                resolve_target: Some(&target.resolved_view),
+                // One sample draws into the resolved texture itself: keep what is drawn.
+                resolve_target: (target.samples > 1).then_some(&target.resolved_view),
                 ops: wgpu::Operations {
                     load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                    store: wgpu::StoreOp::Discard,
+                    store: if target.samples > 1 {
+                        wgpu::StoreOp::Discard
+                    } else {
+                        wgpu::StoreOp::Store
+                    },
                 },
             })],
             depth_stencil_attachment: Some(cleared_depth(&target.depth_view, wgpu::StoreOp::Discard)),

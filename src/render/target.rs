@@ -16,7 +16,9 @@ pub struct RenderTarget {
     pub height: u32,
     /// Colour format.
     pub format: wgpu::TextureFormat,
-    /// Multisampled colour.
+    /// Samples per pixel of the colour and depth the pass draws into.
+    pub samples: u32,
+    /// Multisampled colour; with one sample, a view of `resolved` itself.
     pub msaa_view: wgpu::TextureView,
     /// Multisampled depth.
     pub depth_view: wgpu::TextureView,
@@ -27,13 +29,25 @@ pub struct RenderTarget {
 }
 
 impl RenderTarget {
-    /// Targets of `width × height` px in `format`; fails with the allowed range when the size
-    /// is outside what the device supports.
+    /// Targets of `width × height` px in `format` with [`MSAA_SAMPLES`]; fails with the allowed
+    /// range when the size is outside what the device supports.
     pub fn new(
         device: &wgpu::Device,
         width: u32,
         height: u32,
         format: wgpu::TextureFormat,
+    ) -> Result<Self, RenderError> {
+        Self::with_samples(device, width, height, format, MSAA_SAMPLES)
+    }
+
+    /// The same with `samples` per pixel (1 draws straight into the resolved texture); the
+    /// renderer drawing into it must have been made with the same count.
+    pub fn with_samples(
+        device: &wgpu::Device,
+        width: u32,
+        height: u32,
+        format: wgpu::TextureFormat,
+        samples: u32,
     ) -> Result<Self, RenderError> {
         check_size(device, width, height, 4)?;
         let size = wgpu::Extent3d {
@@ -54,19 +68,25 @@ impl RenderTarget {
             })
         };
         let attachment = wgpu::TextureUsages::RENDER_ATTACHMENT;
-        let msaa = make("msaa colour", format, MSAA_SAMPLES, attachment);
-        let depth = make("msaa depth", DEPTH_FORMAT, MSAA_SAMPLES, attachment);
+        let samples = samples.max(1);
+        let depth = make("msaa depth", DEPTH_FORMAT, samples, attachment);
         let resolved = make(
             "resolved colour",
             format,
             1,
             attachment | wgpu::TextureUsages::COPY_SRC | wgpu::TextureUsages::TEXTURE_BINDING,
         );
+        let msaa_view = if samples == 1 {
+            resolved.create_view(&Default::default())
+        } else {
+            make("msaa colour", format, samples, attachment).create_view(&Default::default())
+        };
         Ok(Self {
             width,
             height,
             format,
-            msaa_view: msaa.create_view(&Default::default()),
+            samples,
+            msaa_view,
             depth_view: depth.create_view(&Default::default()),
             resolved_view: resolved.create_view(&Default::default()),
             resolved,

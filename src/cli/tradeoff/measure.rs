@@ -12,6 +12,7 @@ use crate::model::preset::Preset;
 use crate::model::skeleton::Skeleton;
 use crate::render::offscreen::{OFFSCREEN_FORMAT, Offscreen};
 use crate::render::renderer::PreparedFrame;
+use crate::render::target::MSAA_SAMPLES;
 use crate::render::{OrbitCamera, PlantDrawData, RenderError, RenderSettings};
 
 /// The camera every render of a sweep shares: the reference plant's box, from the south-west.
@@ -47,8 +48,13 @@ pub struct Shot {
 impl Scene {
     /// A scene of `size_px`² renders with a `shadow_map_px` shadow map.
     pub fn new(size_px: u32, shadow_map_px: u32) -> Result<Self, RenderError> {
+        Self::with_samples(size_px, shadow_map_px, MSAA_SAMPLES)
+    }
+
+    /// The same drawing `samples` per pixel.
+    pub fn with_samples(size_px: u32, shadow_map_px: u32, samples: u32) -> Result<Self, RenderError> {
         Ok(Self {
-            offscreen: Offscreen::with_shadow_map(OFFSCREEN_FORMAT, shadow_map_px)?,
+            offscreen: Offscreen::with_options(OFFSCREEN_FORMAT, shadow_map_px, samples)?,
             size_px,
         })
     }

@@ -24,7 +24,9 @@ pub struct Context {
 
 fn cell(v: f64) -> String {
     let a = v.abs();
-    if v == 0.0 {
+    if v.is_nan() {
+        "–".into()
+    } else if v == 0.0 {
         "0".into()
     } else if a >= 100.0 {
         format!("{v:.0}")

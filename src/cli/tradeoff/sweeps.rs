@@ -5,10 +5,14 @@ use std::time::Instant;
 use super::measure::{Form, Scene, camera_for, diff, mesh_bytes};
 use super::plot::Series;
 use crate::model::growth::grow;
-use crate::model::mesh::plant::build_plant_mesh;
+use crate::model::heap;
+use crate::model::mesh::distance::surface_distance;
+use crate::model::mesh::plant::{PlantMesh, build_plant_mesh};
 use crate::model::preset::Preset;
 use crate::model::seed::Seed;
 use crate::render::RenderSettings;
+use crate::render::renderer::DEFAULT_SHADOW_MAP_PX;
+use crate::render::target::MSAA_SAMPLES;
 
 /// One setting's row: its name, then cost and error figures in the sweep's column order.
 pub struct Row {
@@ -66,11 +70,13 @@ fn growth_sweep(
 ) -> Result<Sweep, String> {
     let mut measured = Vec::new();
     for (label, p) in &variants {
+        heap::reset_peak();
         let t0 = Instant::now();
         let grown = grow(p, Seed(p.seed)).map_err(|e| format!("{title}, {label}: {e}"))?;
         let secs = t0.elapsed().as_secs_f64();
+        let peak_mb = heap::peak_since_reset_bytes().map_or(f64::NAN, |b| b as f64 / 1e6);
         let mesh = build_plant_mesh(&grown.skeleton, p, Seed(p.seed), None);
-        measured.push((label.clone(), p.clone(), grown, secs, mesh));
+        measured.push((label.clone(), p.clone(), grown, (secs, peak_mb), mesh));
     }
     let (_, ref_preset, _, _, ref_mesh) = &measured[0];
     let ref_draw = scene.upload(ref_mesh, ref_preset, None);
@@ -87,20 +93,27 @@ fn growth_sweep(
     // Growth is chaotic: any change grows another individual, so per-pixel ΔE is large even
     // when the form figures barely move (said in the report).
     let mut rows = Vec::new();
-    for (label, p, grown, secs, mesh) in &measured {
+    for (label, p, grown, (secs, peak_mb), mesh) in &measured {
         let draw = scene.upload(mesh, p, Some(&ref_draw));
         let img = scene.shot(&draw, &camera, &full, 1).map_err(|e| e.to_string())?.image;
         let d = diff(&img, &reference, &background);
         let form = Form::of(&grown.skeleton);
         rows.push(Row {
             setting: label.clone(),
-            costs: vec![*secs, grown.report.environment_bytes as f64 / 1e6, form.internodes],
+            costs: vec![
+                *secs,
+                *peak_mb,
+                grown.report.environment_bytes as f64 / 1e6,
+                form.internodes,
+            ],
             errors: vec![
+                form.worst_relative_error(&ref_form),
                 d.mean_delta_e as f64,
                 d.silhouette_difference as f64,
-                form.worst_relative_error(&ref_form),
                 (form.height_m - ref_form.height_m) / ref_form.height_m.max(1e-9),
+                (form.width_m - ref_form.width_m) / ref_form.width_m.max(1e-9),
                 (form.crown_volume_m3 - ref_form.crown_volume_m3) / ref_form.crown_volume_m3.max(1e-9),
+                (form.internodes - ref_form.internodes) / ref_form.internodes.max(1.0),
             ],
         });
     }
@@ -111,15 +124,17 @@ fn growth_sweep(
     Ok(Sweep {
         title: title.into(),
         about: format!(
-            "{about} Any change to growth grows another individual (other branches in other places), so per-pixel ΔE stays high even where the form figures barely move: read the form columns for how far the habit changes."
+            "{about} Any change to growth grows another individual (other branches in other places), so per-pixel ΔE stays high even where the form figures barely move: so the plot shows the *worst form error* (the largest relative change of height, crown width, crown volume and internode count). *peak heap MB* is the most heap memory live at once while growing, above what was live before."
         ),
-        cost_names: vec!["grow s", "environment MB", "internodes"],
+        cost_names: vec!["grow s", "peak heap MB", "environment MB", "internodes"],
         error_names: vec![
+            "worst form error",
             "ΔE mean",
             "silhouette diff",
-            "worst form error",
             "height error",
+            "crown width error",
             "crown volume error",
+            "internode count error",
         ],
         rows,
         series,
@@ -231,8 +246,9 @@ pub fn growth(scene: &Scene, preset: &Preset, markers: &Preset, plan: Plan) -> R
 /// A geometry knob: title, description, plot id and its (label, preset) variants, finest first.
 type Knob = (&'static str, &'static str, &'static str, Vec<(String, Preset)>);
 
-/// Chord tolerance, samples per internode and twig cut-off on one grown `preset`, bark only
-/// (leaves hide what geometry changes).
+/// Chord tolerance, sides per ring, samples per internode and twig cut-off on one grown
+/// `preset`, bark only (leaves hide what geometry changes). Errors are image differences and the
+/// sampled Hausdorff and mean distance of the bark surface from the finest one's.
 pub fn geometry(scene: &Scene, preset: &Preset, plan: Plan) -> Result<Vec<Sweep>, String> {
     let mut bare = preset.clone();
     bare.leaves.enabled = false;
@@ -256,6 +272,20 @@ pub fn geometry(scene: &Scene, preset: &Preset, plan: Plan) -> Result<Vec<Sweep>
                 (format!("{:.2} mm", t * 1e3), p)
             })
             .collect(),
+        ),
+        (
+            "Tubes: sides per ring",
+            "`geometry.max_sides` (the most sides a ring of the thickest trunk gets; thinner axes take fewer, down to `geometry.min_sides`, as the chord tolerance asks); the reference is 64. Bark only, full detail.",
+            "sides",
+            pick(plan, &[64u32, 32, 16, 12, 8, 6, 4], &[0, 2, 6])
+                .into_iter()
+                .map(|n| {
+                    let mut p = bare.clone();
+                    p.geometry.max_sides = n;
+                    p.geometry.min_sides = p.geometry.min_sides.min(n);
+                    (format!("{n} sides"), p)
+                })
+                .collect(),
         ),
         (
             "Tubes: curve samples per internode",
@@ -308,6 +338,7 @@ pub fn geometry(scene: &Scene, preset: &Preset, plan: Plan) -> Result<Vec<Sweep>
             let img = scene.shot(&draw, &camera, &full, 1).map_err(|e| e.to_string())?.image;
             let d = diff(&img, &reference, &background);
             let bark = &mesh.lods[0].bark;
+            let g = surface_distance(bark, &m0.lods[0].bark);
             rows.push(Row {
                 setting: label.clone(),
                 costs: vec![bark.triangle_count() as f64, mesh_bytes(bark) as f64 / 1e6, *secs],
@@ -315,6 +346,8 @@ pub fn geometry(scene: &Scene, preset: &Preset, plan: Plan) -> Result<Vec<Sweep>
                     d.mean_delta_e as f64,
                     d.silhouette_difference as f64,
                     d.p95_delta_e as f64,
+                    g.hausdorff_m as f64 * 1e3,
+                    g.mean_m as f64 * 1e3,
                 ],
             });
         }
@@ -322,7 +355,13 @@ pub fn geometry(scene: &Scene, preset: &Preset, plan: Plan) -> Result<Vec<Sweep>
             title: title.into(),
             about: about.into(),
             cost_names: vec!["triangles", "MB", "mesh s"],
-            error_names: vec!["ΔE mean", "silhouette diff", "ΔE p95"],
+            error_names: vec![
+                "ΔE mean",
+                "silhouette diff",
+                "ΔE p95",
+                "Hausdorff mm",
+                "mean distance mm",
+            ],
             series: vec![Series {
                 label: id.into(),
                 points: rows.iter().map(|r| (r.costs[0], r.errors[0])).collect(),
@@ -425,55 +464,93 @@ pub fn leaves(scene: &Scene, preset: &Preset, plan: Plan) -> Result<Vec<Sweep>, 
     Ok(out)
 }
 
-/// Shadow-map resolution against the largest.
-pub fn rendering(size_px: u32, preset: &Preset, plan: Plan) -> Result<Vec<Sweep>, String> {
-    let grown = grow(preset, Seed(preset.seed)).map_err(|e| e.to_string())?;
-    let mesh = build_plant_mesh(&grown.skeleton, preset, Seed(preset.seed), None);
-    let sizes = pick(plan, &[4096u32, 2048, 1024, 512, 256], &[0, 2, 4]);
+/// One rendering knob: each of `scenes` (label, scene) renders the same full-detail plant; the
+/// first is the reference.
+fn render_sweep(
+    scenes: Vec<(String, Scene)>,
+    mesh: &PlantMesh,
+    preset: &Preset,
+) -> Result<Vec<(String, f64, crate::model::image_diff::ImageDiff)>, String> {
     let mut shots = Vec::new();
     let mut background = None;
-    for &px in &sizes {
-        let scene = Scene::new(size_px, px).map_err(|e| e.to_string())?;
-        let draw = scene.upload(&mesh, preset, None);
+    for (label, scene) in &scenes {
+        let draw = scene.upload(mesh, preset, None);
         let camera = camera_for(&draw);
         if background.is_none() {
             background = Some(
                 scene
-                    .background(&draw, &mesh, preset, &camera)
+                    .background(&draw, mesh, preset, &camera)
                     .map_err(|e| e.to_string())?,
             );
         }
         let s = scene
             .shot(&draw, &camera, &RenderSettings::default(), 3)
             .map_err(|e| e.to_string())?;
-        shots.push((px, s));
+        shots.push((label.clone(), s));
     }
-    let background = background.expect("at least one size");
+    let background = background.ok_or("no settings to sweep")?;
     let reference = shots[0].1.image.clone();
-    let rows: Vec<Row> = shots
-        .iter()
-        .map(|(px, s)| {
+    Ok(shots
+        .into_iter()
+        .map(|(label, s)| {
             let d = diff(&s.image, &reference, &background);
-            Row {
-                setting: format!("{px}² shadow map"),
-                costs: vec![s.ms],
-                errors: vec![d.mean_delta_e as f64, d.p95_delta_e as f64],
-            }
+            (label, s.ms, d)
         })
-        .collect();
-    Ok(vec![Sweep {
-        title: "Shadow map size".into(),
-        about: "The sun's shadow map (`PlantRenderer::new`'s `shadow_map_px`); the reference is 4096². Full detail, one frame including read-back, fastest of 3.".into(),
-        cost_names: vec!["render ms"],
-        error_names: vec!["ΔE mean", "ΔE p95"],
-        series: vec![Series {
-            label: "shadow map".into(),
-            points: rows.iter().map(|r| (r.costs[0], r.errors[0])).collect(),
-        }],
-        rows,
-        log_x: false,
-        id: "shadow_map",
-    }])
+        .collect())
+}
+
+/// Shadow-map resolution and MSAA samples against the highest setting of each.
+pub fn rendering(size_px: u32, preset: &Preset, plan: Plan) -> Result<Vec<Sweep>, String> {
+    let grown = grow(preset, Seed(preset.seed)).map_err(|e| e.to_string())?;
+    let mesh = build_plant_mesh(&grown.skeleton, preset, Seed(preset.seed), None);
+    let scene = |shadow: u32, samples: u32| Scene::with_samples(size_px, shadow, samples).map_err(|e| e.to_string());
+    let mut shadow_scenes = Vec::new();
+    for px in pick(plan, &[4096u32, 2048, 1024, 512, 256], &[0, 2, 4]) {
+        shadow_scenes.push((format!("{px}² shadow map"), scene(px, MSAA_SAMPLES)?));
+    }
+    let mut msaa_scenes = Vec::new();
+    for n in crate::render::offscreen::SUPPORTED_SAMPLES.iter().rev() {
+        msaa_scenes.push((format!("{n}× MSAA"), scene(DEFAULT_SHADOW_MAP_PX, *n)?));
+    }
+    let knobs = [
+        (
+            "Shadow map size",
+            "The sun's shadow map (`PlantRenderer::new`'s `shadow_map_px`); the reference is 4096². Full detail, one frame including read-back, fastest of 3.",
+            "shadow_map",
+            shadow_scenes,
+        ),
+        (
+            "MSAA samples",
+            "Samples per pixel of the main pass (`PlantRenderer::with_samples`; the renderer's default is 4, with alpha to coverage on the leaf cut-outs; one sample alpha-tests them). The reference is 4× — every WebGPU device supports 1 and 4. Full detail, one frame including read-back, fastest of 3.",
+            "msaa",
+            msaa_scenes,
+        ),
+    ];
+    let mut out = Vec::new();
+    for (title, about, id, scenes) in knobs {
+        let rows: Vec<Row> = render_sweep(scenes, &mesh, preset)?
+            .into_iter()
+            .map(|(setting, ms, d)| Row {
+                setting,
+                costs: vec![ms],
+                errors: vec![d.mean_delta_e as f64, d.p95_delta_e as f64, d.block_delta_e as f64],
+            })
+            .collect();
+        out.push(Sweep {
+            title: title.into(),
+            about: about.into(),
+            cost_names: vec!["render ms"],
+            error_names: vec!["ΔE mean", "ΔE p95", "ΔE 4×4 blocks"],
+            series: vec![Series {
+                label: id.into(),
+                points: rows.iter().map(|r| (r.costs[0], r.errors[0])).collect(),
+            }],
+            rows,
+            log_x: false,
+            id,
+        });
+    }
+    Ok(out)
 }
 
 /// Model only what a scene requires: the settings [`crate::render::budget::fit`] chooses within
@@ -509,8 +586,16 @@ pub fn scene_fits(scene: &Scene, presets: &[Preset], max_delta_e: f32, plan: Pla
                     match f.view {
                         None => "full detail".to_string(),
                         Some(_) => format!(
-                            "voxel ×{}, tolerance {} px, twig cut {} px, h {}",
-                            f.voxel_factor, p.lod.tolerance_px, p.lod.twig_cut_px, p.lod.half_leaves_size_ratio
+                            "full detail at {}×, λ {:.2}, twig cut {} px, tolerance {} px, voxel ×{}",
+                            f.full_detail_multiple,
+                            crate::model::lod::kept_fraction(
+                                1.0 / f.full_detail_multiple,
+                                p.lod.half_leaves_size_ratio,
+                                p.lod.min_kept_fraction
+                            ),
+                            p.lod.twig_cut_px,
+                            p.lod.tolerance_px,
+                            f.voxel_factor
                         ),
                     }
                 ),
@@ -532,7 +617,7 @@ pub fn scene_fits(scene: &Scene, presets: &[Preset], max_delta_e: f32, plan: Pla
     Ok(vec![Sweep {
         title: "Model only what a scene requires".into(),
         about: format!(
-            "For a view (the plant 600, 150 or 30 px tall on a 720 px screen, 45° field of view) and an error budget of ΔE {max_delta_e} (4×4-pixel blocks against every leaf and twig), `render::budget::fit` starts from the finest LOD rules and coarsens, one knob at a time and each as far as the measured error allows: leaf pruning (`lod.half_leaves_size_ratio` h), twig cut-off and tube tolerance (pixels of the view), then the shadow-grid voxel size. `sylva grow --out … --view-distance D --screen-height-px H --error-budget E`, `sylva render --error-budget E` and the editor's export use it. *saved %* is triangles drawn at the view against full detail."
+            "For a view (the plant 600, 150 or 30 px tall on a 720 px screen, 45° field of view) and an error budget of ΔE {max_delta_e} (4×4-pixel blocks against every leaf and twig), `render::budget::fit` meshes the plant for the view and renders that level exactly as the export writes it. Starting from full detail it takes, round after round, the next coarser value of whichever knob saves the most triangles within budget: leaf pruning (`lod.full_detail_height_px` as a multiple of the plant's height at the view, so λ with the preset's h), twig cut-off and tube tolerance (pixels of the view); then the shadow-grid voxel size. `sylva grow --out … --view-distance D --screen-height-px H --error-budget E`, `sylva render --error-budget E` and the editor's export use it. *saved %* is triangles drawn at the view against full detail."
         ),
         cost_names: vec!["triangles", "full detail", "saved %", "grow s"],
         error_names: vec!["ΔE measured", "budget"],

@@ -3,6 +3,7 @@
 
 pub mod axes;
 pub mod branches;
+pub mod distance;
 pub mod frames;
 pub mod leaves;
 pub mod plant;

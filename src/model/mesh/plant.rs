@@ -87,6 +87,35 @@ impl PlantMesh {
         }
     }
 
+    /// Level `k` alone as the export writes it: its bark, and its kept leaves already grown by
+    /// its side scale, as the leaf list a renderer draws every leaf of (λ = 1, no area factor).
+    /// Rendering this shows exactly the exported level, not the renderer's continuous pruning.
+    pub fn level_as_exported(&self, k: usize) -> PlantMesh {
+        let Some(level) = self.lods.get(k) else {
+            return self.without_plant();
+        };
+        let s = level.leaf_side_scale;
+        PlantMesh {
+            lods: vec![LodMesh {
+                level: LodLevel {
+                    index: 0,
+                    ..level.level
+                },
+                ..level.clone()
+            }],
+            leaves: self.leaves[..level.leaves_kept.min(self.leaves.len())]
+                .iter()
+                .map(|l| Leaf {
+                    length_m: l.length_m * s,
+                    width_m: l.width_m * s,
+                    ..*l
+                })
+                .collect(),
+            crown_centre_m: self.crown_centre_m,
+            extent_m: self.extent_m,
+        }
+    }
+
     /// Triangles per level, finest first.
     pub fn triangles_per_lod(&self) -> Vec<usize> {
         self.lods.iter().map(LodMesh::triangle_count).collect()
