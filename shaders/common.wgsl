@@ -30,6 +30,10 @@ struct Frame {
     // acos on software drivers miss the f64 value by more than 1e-3); z: sun disc on (1/0);
     // w: ground grid spacing (m; 0 = no grid).
     sky: vec4<f32>,
+    // Leaf contrast correction (Cook et al. 2007): x: factor α on a leaf's departure from the
+    // mean leaf shading (1 = off); y: mean max(n·l, 0) of the seen sides; z: mean max(−n·l, 0);
+    // w: mean ambient `up` weight of the seen sides.
+    leaf_contrast: vec4<f32>,
 }
 
 @group(0) @binding(0) var<uniform> frame: Frame;
@@ -135,8 +139,12 @@ fn sky_radiance(view: vec3<f32>) -> vec3<f32> {
 // (lux): the horizontal sky illuminance spread by a hemisphere cosine law, plus the ground's
 // reflection from below.
 fn ambient_lux(n: vec3<f32>) -> vec3<f32> {
+    return ambient_lux_up(0.5 + 0.5 * n.y);
+}
+
+// The same for a surface whose sky weight is `up` (1 facing up, 0 facing down).
+fn ambient_lux_up(up: f32) -> vec3<f32> {
     let ground_lux = frame.ground.rgb * (frame.sun_lux.rgb * max(frame.sun_dir.y, 0.0) + frame.sky_lux.rgb);
-    let up = 0.5 + 0.5 * n.y;
     return frame.sky_lux.rgb * up + ground_lux * (1.0 - up);
 }
 

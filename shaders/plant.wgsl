@@ -172,8 +172,18 @@ fn fs_leaf(in: LeafOut, @builtin(front_facing) front: bool) -> LeafFragment {
     // Lambert reflection on the lit side, Lambert transmission from the far side.
     let reflected = (1.0 - dt) * base / PI * (sun_lux * max(dot(n, sun), 0.0) + ambient_lux(n));
     let transmitted = dt * transmitted_colour / PI * (sun_lux * max(dot(-n, sun), 0.0) + ambient_lux(-n));
+    var shaded = reflected + transmitted;
+    // Contrast correction: fewer, larger leaves put fewer leaves behind a pixel, so the pixel
+    // varies more; pull each survivor toward the plant's mean leaf shading (its orientation
+    // terms replaced by their means; texture and shadow stay this leaf's).
+    let contrast = frame.leaf_contrast;
+    if (contrast.x < 1.0) {
+        let mean = (1.0 - dt) * base / PI * (sun_lux * contrast.y + ambient_lux_up(contrast.w))
+            + dt * transmitted_colour / PI * (sun_lux * contrast.z + ambient_lux_up(1.0 - contrast.w));
+        shaded = mean + contrast.x * (shaded - mean);
+    }
     var out: LeafFragment;
-    out.colour = display(reflected + transmitted, coverage);
+    out.colour = display(shaded, coverage);
     return out;
 }
 

@@ -850,13 +850,14 @@ fn tradeoff_writes_a_report_with_a_plot_per_sweep_and_refuses_bad_input() {
     assert!(o.status.success(), "{}", stderr(&o));
     let md = std::fs::read_to_string(out.join("README.md")).unwrap();
     let sections: Vec<&str> = md.lines().filter(|l| l.starts_with("## ")).collect();
-    assert_eq!(sections.len(), 14, "{sections:?}");
+    assert_eq!(sections.len(), 15, "{sections:?}");
     for heading in [
         "voxel size",
         "marker density",
         "chord tolerance",
         "sides per ring",
         "MSAA samples",
+        "contrast correction",
         "with area compensation",
         "Shadow map",
         "Model only",

@@ -70,6 +70,9 @@ pub struct PlantDrawData {
     pub leaf_count: u32,
     /// Each card's area (m²) in rank order, for the area-keeping factor of pruning.
     pub leaf_areas_m2: Vec<f32>,
+    /// Each card's centre (m) and shading normal in rank order, for the mean leaf shading that
+    /// contrast correction pulls survivors toward.
+    pub leaf_centres_normals: Vec<[Vec3; 2]>,
     /// Bounding box (m), lower corner.
     pub lo_m: Vec3,
     /// Bounding box (m), upper corner.
@@ -150,6 +153,10 @@ impl PlantDrawData {
             leaf_areas_m2: instances
                 .iter()
                 .map(|l| 4.0 * Vec3::from(l.half_length_m).length() * Vec3::from(l.half_width_m).length())
+                .collect(),
+            leaf_centres_normals: instances
+                .iter()
+                .map(|l| [Vec3::from(l.centre_m), Vec3::from(l.normal)])
                 .collect(),
             lo_m: lo,
             hi_m: hi,

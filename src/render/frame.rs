@@ -34,6 +34,10 @@ pub struct FrameUniform {
     pub pruning: [f32; 4],
     /// x turbidity; y twilight factor; z sun disc on (1/0); w ground grid spacing (m, 0 = none).
     pub sky: [f32; 4],
+    /// Leaf contrast correction: x factor α on each leaf's departure from the mean shading (1 =
+    /// off); y, z the plant's mean sun cosine on the seen side and through it; w mean `up`
+    /// weight of the seen side's ambient.
+    pub leaf_contrast: [f32; 4],
 }
 
 /// Size of the block on the GPU (bytes).

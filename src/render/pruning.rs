@@ -1,6 +1,8 @@
 //! Level of detail for a view: the kept leaf fraction λ and the bark level, chosen exactly as
 //! the export's LOD chain chooses them for a plant of that size on screen.
 
+use glam::Vec3;
+
 use crate::model::lod::{ViewSpec, kept_fraction};
 use crate::model::preset::LodOptions;
 
@@ -77,6 +79,33 @@ pub fn area_factor(areas_m2: &[f32], lambda: f32, transition: f32) -> f32 {
     if weighted > 0.0 { (total / weighted) as f32 } else { 1.0 }
 }
 
+/// The plant's mean leaf orientation terms for contrast correction, area-weighted over every
+/// leaf (`centres_normals`, `areas_m2` in rank order): the mean of `max(n·l, 0)` and of
+/// `max(−n·l, 0)` and of the ambient sky weight `½ + ½ n_y`, with `n` each card's normal turned
+/// toward `eye_m` (the side the viewer sees). Zeros without leaves.
+pub fn mean_leaf_orientation(centres_normals: &[[Vec3; 2]], areas_m2: &[f32], eye_m: Vec3, sun_dir: Vec3) -> [f32; 3] {
+    let (mut lit, mut through, mut up, mut total) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    for (&[c, n], &a) in centres_normals.iter().zip(areas_m2) {
+        let seen = if (eye_m - c).dot(n) >= 0.0 { n } else { -n };
+        let cos = seen.dot(sun_dir) as f64;
+        let a = a as f64;
+        lit += a * cos.max(0.0);
+        through += a * (-cos).max(0.0);
+        up += a * (0.5 + 0.5 * seen.y as f64);
+        total += a;
+    }
+    if !(total > 0.0) {
+        return [0.0; 3];
+    }
+    [(lit / total) as f32, (through / total) as f32, (up / total) as f32]
+}
+
+/// Contrast factor α = √λ on each survivor's departure from the mean shading (Cook et al.
+/// 2007): a pixel behind λ as many leaves varies 1/√λ as much, so each leaf varies √λ as much.
+pub fn contrast_factor(lambda: f32) -> f32 {
+    if lambda.is_nan() { 1.0 } else { lambda.clamp(0.0, 1.0).sqrt() }
+}
+
 /// λ and bark level for a plant `extent_m` across whose levels are for `level_heights_px`
 /// (`PlantMesh::lods[k].level.plant_height_px`), seen as `view` describes (its distance is the
 /// LOD distance).
@@ -99,6 +128,26 @@ pub fn view_lod(extent_m: f32, level_heights_px: &[f32], lod: &LodOptions, view:
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn mean_orientation_of_known_crowns() {
+        let sun = Vec3::new(0.0, 0.6, 0.8);
+        let eye = Vec3::new(0.0, 0.0, 10.0);
+        // Every card faces the sun: fully lit, nothing through, up weight ½ + ½·0.6.
+        let facing = vec![[Vec3::ZERO, sun]; 3];
+        let [lit, through, up] = mean_leaf_orientation(&facing, &[1.0; 3], eye, sun);
+        assert!((lit - 1.0).abs() < 1e-6 && through == 0.0 && (up - 0.8).abs() < 1e-6);
+        // A card seen from behind is turned toward the viewer first; area weights count.
+        let mixed = [[Vec3::ZERO, -Vec3::Z], [Vec3::ZERO, Vec3::Y]];
+        let [lit, through, _] = mean_leaf_orientation(&mixed, &[3.0, 1.0], eye, sun);
+        assert!((lit - (3.0 * 0.8 + 0.6) / 4.0).abs() < 1e-6 && through == 0.0, "{lit}");
+        assert_eq!(mean_leaf_orientation(&[], &[], eye, sun), [0.0; 3]);
+        // α = √λ, clamped; NaN turns it off.
+        assert_eq!(contrast_factor(0.25), 0.5);
+        assert_eq!(contrast_factor(2.0), 1.0);
+        assert_eq!(contrast_factor(-1.0), 0.0);
+        assert_eq!(contrast_factor(f32::NAN), 1.0);
+    }
 
     fn areas(n: usize) -> Vec<f32> {
         // Sizes that vary with rank, as a shuffled order leaves them: any prefix's mean differs.

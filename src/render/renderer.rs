@@ -4,7 +4,7 @@ use super::camera::OrbitCamera;
 use super::draw_data::{LeafInstance, PlantDrawData};
 use super::frame::{FRAME_UNIFORM_BYTES, FrameUniform};
 use super::lighting::{Exposure, Lighting};
-use super::pruning::{TRANSITION, ViewLod, area_factor, view_lod};
+use super::pruning::{TRANSITION, ViewLod, area_factor, contrast_factor, mean_leaf_orientation, view_lod};
 use super::shaders;
 use super::shadow::{LightFit, SHADOW_FORMAT, fit_light};
 use super::target::{DEPTH_FORMAT, MSAA_SAMPLES, RenderTarget};
@@ -41,6 +41,9 @@ pub struct RenderSettings {
     /// Grow the kept leaves so the plant keeps its leaf area (Cook et al. 2007); off only to
     /// measure what that compensation buys.
     pub leaf_area_compensation: bool,
+    /// Pull each kept leaf's shading toward the plant's mean by √λ (Cook et al. 2007's contrast
+    /// correction); off by default (the trade-off report measures what it does).
+    pub leaf_contrast_correction: bool,
 }
 
 impl Default for RenderSettings {
@@ -58,6 +61,7 @@ impl Default for RenderSettings {
             ground_grid_m: None,
             kept_fraction_override: None,
             leaf_area_compensation: true,
+            leaf_contrast_correction: false,
         }
     }
 }
@@ -606,6 +610,17 @@ impl PlantRenderer {
         } else {
             1.0
         };
+        let leaf_contrast = if settings.leaf_contrast_correction && lod.kept_fraction < 1.0 {
+            let [lit, through, up] = mean_leaf_orientation(
+                &draw.leaf_centres_normals,
+                &draw.leaf_areas_m2,
+                camera.eye_m(),
+                lighting.sun_dir,
+            );
+            [contrast_factor(lod.kept_fraction), lit, through, up]
+        } else {
+            [1.0, 0.0, 0.0, 0.0]
+        };
         let light = fit_light(lighting.sun_dir, draw.centre_m, draw.radius_m, self.shadow_map_px);
         let ground_half_m = GROUND_RADII * draw.radius_m;
         let clip_from_world = scene_clip_from_world(camera, draw, target_aspect);
@@ -644,6 +659,7 @@ impl PlantRenderer {
                     .filter(|g| g.is_finite() && *g > 0.0)
                     .unwrap_or(0.0),
             ],
+            leaf_contrast,
         };
         queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&uniform));
         Ok(PreparedFrame {

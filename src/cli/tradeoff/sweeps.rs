@@ -375,7 +375,7 @@ pub fn geometry(scene: &Scene, preset: &Preset, plan: Plan) -> Result<Vec<Sweep>
 }
 
 /// Stochastic pruning: the kept fraction λ at several distances, with and without area
-/// compensation, against every leaf drawn at that distance.
+/// compensation and with contrast correction, against every leaf drawn at that distance.
 pub fn leaves(scene: &Scene, preset: &Preset, plan: Plan) -> Result<Vec<Sweep>, String> {
     let grown = grow(preset, Seed(preset.seed)).map_err(|e| e.to_string())?;
     let mesh = build_plant_mesh(&grown.skeleton, preset, Seed(preset.seed), None);
@@ -384,7 +384,7 @@ pub fn leaves(scene: &Scene, preset: &Preset, plan: Plan) -> Result<Vec<Sweep>, 
     let distances = pick(plan, &[1.0f32, 2.5, 6.0, 15.0], &[0, 3]);
     let lambdas = pick(plan, &[1.0f32, 0.5, 0.25, 0.12, 0.06, 0.03], &[0, 2, 5]);
     let mut out = Vec::new();
-    for compensate in [true, false] {
+    for (compensate, contrast) in [(true, false), (false, false), (true, true)] {
         let mut rows = Vec::new();
         let mut series = Vec::new();
         for &f in &distances {
@@ -399,6 +399,7 @@ pub fn leaves(scene: &Scene, preset: &Preset, plan: Plan) -> Result<Vec<Sweep>, 
                 lod_distance_m: Some(camera.distance_m),
                 kept_fraction_override: lambda,
                 leaf_area_compensation: compensate,
+                leaf_contrast_correction: contrast,
                 ..RenderSettings::default()
             };
             let reference = scene
@@ -437,7 +438,13 @@ pub fn leaves(scene: &Scene, preset: &Preset, plan: Plan) -> Result<Vec<Sweep>, 
                 points,
             });
         }
-        let (title, about, id) = if compensate {
+        let (title, about, id) = if contrast {
+            (
+                "Stochastic pruning with area compensation and contrast correction",
+                "The same with area compensation, and each survivor's shading pulled toward the plant's mean leaf shading by α = √λ (Cook et al. 2007; `RenderSettings::leaf_contrast_correction`). The mean replaces only the orientation terms (sun cosine on the seen side and through it, the sky's share of the ambient) by their area-weighted means over every leaf; texture and shadow stay each leaf's.",
+                "lambda_contrast",
+            )
+        } else if compensate {
             (
                 "Stochastic pruning with area compensation",
                 "Leaves kept λ at four camera distances (the tree about 90%, 36%, 15% and 6% of the image height), survivors grown so the leaf area stays (Cook et al. 2007); the reference at each distance draws every leaf. *ΔE 4×4 blocks* is the appearance measure (single leaves moving below what the eye resolves do not count); per-pixel ΔE counts every leaf that moved. The last row of each distance is the λ the renderer picks by itself for that size.",

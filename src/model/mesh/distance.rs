@@ -201,10 +201,12 @@ fn one_way(points: &[Vec3], tree: &TriangleTree) -> (f32, f64) {
 }
 
 /// Distances between `a` and `b` sampled at every vertex and triangle centroid of each. With one
-/// mesh empty and the other not, every distance is infinite; two empty meshes are 0 apart.
+/// mesh empty and the other not, every distance is infinite; two empty or identical meshes are 0
+/// apart.
 pub fn surface_distance(a: &CpuMesh, b: &CpuMesh) -> SurfaceDistance {
     let (sa, sb) = (samples(a), samples(b));
-    if sa.is_empty() && sb.is_empty() {
+    // Identical meshes are 0 apart exactly (sliver triangles would leave rounding above 0).
+    if (sa.is_empty() && sb.is_empty()) || a == b {
         return SurfaceDistance {
             hausdorff_m: 0.0,
             mean_m: 0.0,
@@ -306,8 +308,8 @@ mod tests {
         let d = surface_distance(&quad(0.0, 0.5), &quad(0.0, 1.0));
         assert!(d.a_to_b_max_m < 1e-6);
         assert!((d.b_to_a_max_m - 0.5f32.hypot(0.5)).abs() < 1e-5, "{d:?}");
-        // Identical meshes are 0 apart (to rounding); empty against empty too; empty against one is infinite.
-        assert!(surface_distance(&quad(0.0, 1.0), &quad(0.0, 1.0)).hausdorff_m < 1e-6);
+        // Identical meshes are 0 apart; empty against empty too; empty against one is infinite.
+        assert_eq!(surface_distance(&quad(0.0, 1.0), &quad(0.0, 1.0)).hausdorff_m, 0.0);
         assert_eq!(
             surface_distance(&CpuMesh::default(), &CpuMesh::default()).hausdorff_m,
             0.0
