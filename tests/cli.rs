@@ -569,15 +569,8 @@ fn sky_rejects_out_of_range_input_naming_the_flag() {
 fn grow_and_render_fit_an_error_budget_and_refuse_a_bad_one() {
     let dir = fresh_dir("cli-budget");
     let out = dir.join("far.glb");
-    let far = [
-        "--view-distance",
-        "120",
-        "--screen-height-px",
-        "720",
-        "--error-budget",
-        "3",
-    ];
-    let grow = |seed: &str| {
+    // A young oak exported by `grow` with `seed` and `extra` flags: the --json summary and stderr.
+    let grow = |seed: &str, out: &Path, extra: &[&str]| {
         let mut args = vec![
             "grow",
             "--preset",
@@ -588,39 +581,33 @@ fn grow_and_render_fit_an_error_budget_and_refuse_a_bad_one() {
             seed,
         ];
         args.extend(["--json", "--out", out.to_str().unwrap()]);
-        args.extend_from_slice(&far);
+        args.extend_from_slice(extra);
         let o = sylva(&args);
         assert!(o.status.success(), "{}", stderr(&o));
-        (
-            serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap(),
-            stderr(&o),
-        )
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        (v, stderr(&o))
     };
-    let (v, e) = grow("3");
+    let far = [
+        "--view-distance",
+        "120",
+        "--screen-height-px",
+        "720",
+        "--error-budget",
+        "3",
+    ];
+    let (v, e) = grow("3", &out, &far);
     // It says what it chose and what it measured, and exports the choice: far away, fewer
     // triangles than full detail.
     assert!(e.contains("error budget ΔE 3: ") && e.contains("measured ΔE"), "{e}");
     assert!(e.contains("(taken)"), "{e}");
     let fitted = v["triangles_per_lod"][0].as_u64().unwrap();
-    let full = sylva(&[
-        "grow",
-        "--preset",
-        "presets/oak.ron",
-        "--iterations",
-        "14",
-        "--seed",
-        "3",
-        "--json",
-        "--out",
-        dir.join("full.glb").to_str().unwrap(),
-    ]);
-    let full: serde_json::Value = serde_json::from_slice(&full.stdout).unwrap();
+    let (full, _) = grow("3", &dir.join("full.glb"), &[]);
     assert!(fitted < full["triangles_per_lod"][0].as_u64().unwrap(), "{v}");
     // --seed is the seed the fit grows: same seed, same fit; another seed, another plant.
     assert_eq!(v["seed"], 3);
-    let (again, _) = grow("3");
+    let (again, _) = grow("3", &out, &far);
     assert_eq!(again["skeleton_hash"], v["skeleton_hash"], "same seed, same fit");
-    let (other, _) = grow("4");
+    let (other, _) = grow("4", &out, &far);
     assert_ne!(other["skeleton_hash"], v["skeleton_hash"], "--seed reaches the fit");
 
     let png = dir.join("fit.png");

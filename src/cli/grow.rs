@@ -45,8 +45,8 @@ pub struct GrowArgs {
     #[command(flatten)]
     pub lod: super::export::LodArgs,
     /// Error budget (mean ΔE of 4×4-pixel blocks against full detail, 0.1–100) for the view of
-    /// --view-distance: Sylva measures renders (GPU) to choose the cheapest voxel size, tube
-    /// tolerance, twig cut-off and leaf pruning that stay within it.
+    /// --view-distance: Sylva measures renders (GPU) of the exported level to choose the cheapest
+    /// voxel size, tube tolerance, twig cut-off and leaf pruning that stay within it.
     #[arg(long, value_name = "DELTA_E", requires = "view_distance")]
     pub error_budget: Option<f32>,
     /// Draw the meshed plant's levels of detail (front views, CPU) to this PNG (needs --out).

@@ -88,7 +88,8 @@ pub struct RenderArgs {
     pub full_detail: bool,
     /// Error budget (mean ΔE of 4×4-pixel blocks against full detail, 0.1–100) at this view:
     /// renders are measured to choose the cheapest voxel size, tube tolerance, twig cut-off and
-    /// leaf pruning that stay within it, and the plant is drawn with them.
+    /// leaf pruning that stay within it, and the level the export would write for this view is
+    /// drawn exactly as written.
     #[arg(long, value_name = "DELTA_E", conflicts_with = "full_detail")]
     pub error_budget: Option<f32>,
     /// Leave the leaves' diffuse transmission out (to see what it adds).

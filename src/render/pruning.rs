@@ -103,7 +103,11 @@ pub fn mean_leaf_orientation(centres_normals: &[[Vec3; 2]], areas_m2: &[f32], ey
 /// Contrast factor α = √λ on each survivor's departure from the mean shading (Cook et al.
 /// 2007): a pixel behind λ as many leaves varies 1/√λ as much, so each leaf varies √λ as much.
 pub fn contrast_factor(lambda: f32) -> f32 {
-    if lambda.is_nan() { 1.0 } else { lambda.clamp(0.0, 1.0).sqrt() }
+    if lambda.is_nan() {
+        1.0
+    } else {
+        lambda.clamp(0.0, 1.0).sqrt()
+    }
 }
 
 /// λ and bark level for a plant `extent_m` across whose levels are for `level_heights_px`
