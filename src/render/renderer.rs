@@ -258,9 +258,9 @@ impl PlantRenderer {
         Self::with_samples(device, queue, format, shadow_map_px, MSAA_SAMPLES)
     }
 
-    /// The same drawing `samples` per pixel (1, or a count the format supports, as
-    /// [`supported_samples`] checks). With one sample leaves are alpha-tested instead of alpha
-    /// to coverage.
+    /// The same drawing `samples` per pixel (1, or a count the device supports for `format`;
+    /// [`super::offscreen::SUPPORTED_SAMPLES`] are safe everywhere). With one sample leaves are
+    /// alpha-tested instead of alpha to coverage.
     pub fn with_samples(
         device: &wgpu::Device,
         queue: &wgpu::Queue,

@@ -124,7 +124,7 @@ fn growth_sweep(
     Ok(Sweep {
         title: title.into(),
         about: format!(
-            "{about} Any change to growth grows another individual (other branches in other places), so per-pixel ΔE stays high even where the form figures barely move: so the plot shows the *worst form error* (the largest relative change of height, crown width, crown volume and internode count). *peak heap MB* is the most heap memory live at once while growing, above what was live before."
+            "{about} Any change to growth grows another individual (other branches in other places), so per-pixel ΔE stays high even where the form figures barely move. The plot therefore shows the *worst form error* (the largest relative change of height, crown width, crown volume and internode count). *peak heap MB* is the most heap memory live at once while growing, above what was live before."
         ),
         cost_names: vec!["grow s", "peak heap MB", "environment MB", "internodes"],
         error_names: vec![
