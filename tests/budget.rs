@@ -119,10 +119,18 @@ fn knob_extremes_give_clear_errors_or_sane_results() {
     let mesh = build_plant_mesh(&g.skeleton, &preset, Seed(1), None);
     let draw = off.upload(&mesh, &preset);
     let camera = sylva::render::OrbitCamera::framing_box(draw.lo_m, draw.hi_m, 3.5, 0.2, 0.8, 1.0);
-    for lambda in [0.0, 1e-9, f32::NAN] {
+    for (lambda, contrast) in [
+        (0.0, false),
+        (1e-9, false),
+        (f32::NAN, false),
+        (0.0, true),
+        (1e-9, true),
+    ] {
+        // With contrast correction too: α = √λ → 0 pulls every leaf to the mean, never NaN.
         let s = RenderSettings {
             kept_fraction_override: Some(lambda),
             lod_distance_m: Some(camera.distance_m),
+            leaf_contrast_correction: contrast,
             ..RenderSettings::default()
         };
         let (img, frame) = off.render(&draw, &camera, 96, 96, &s).unwrap();
@@ -131,6 +139,26 @@ fn knob_extremes_give_clear_errors_or_sane_results() {
             "λ {lambda}: {frame:?}"
         );
         assert!(img.pixels().any(|p| p[3] == 255));
+    }
+    // MSAA: one sample works (leaves alpha-tested) and draws the plant; counts outside 1 and 4
+    // are refused naming the setting.
+    let single = Offscreen::with_options(OFFSCREEN_FORMAT, 512, 1).unwrap();
+    let one_draw = single.upload(&mesh, &preset);
+    let empty = single.upload(&mesh.without_plant(), &preset).with_bounds_of(&one_draw);
+    let all = RenderSettings::default();
+    let (img, _) = single.render(&one_draw, &camera, 96, 96, &all).unwrap();
+    let (bg, _) = single.render(&empty, &camera, 96, 96, &all).unwrap();
+    let plant_px = img.pixels().zip(bg.pixels()).filter(|(a, b)| a != b).count();
+    assert!(
+        plant_px > 300,
+        "one sample draws the plant: {plant_px} px differ from the empty view"
+    );
+    for bad in [0, 2, 8, 64] {
+        let e = Offscreen::with_options(OFFSCREEN_FORMAT, 512, bad)
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains("MSAA samples") && e.contains("[1, 4]"), "{e}");
     }
     // Shadow maps: the smallest works, one past the device limit is a clear error.
     assert!(Offscreen::with_shadow_map(OFFSCREEN_FORMAT, 64).is_ok());

@@ -332,6 +332,14 @@ pub fn view_panel(ui: &mut egui::Ui, viewport: &mut Viewport) {
         )
         .on_hover_text("Distance the level of detail is chosen for (the camera stays where it is).");
     });
+    ui.add_enabled(
+        !viewport.full_detail,
+        egui::Checkbox::new(&mut viewport.contrast_correction, "contrast correction"),
+    )
+    .on_hover_text(
+        "Pull each kept leaf's shading toward the plant's mean by √λ (Cook et al. 2007): fewer leaves behind a \
+         pixel vary more. docs/tradeoff measures what it buys (little, on the oak).",
+    );
     let mut grid = viewport.grid_m.is_some();
     ui.horizontal(|ui| {
         ui.checkbox(&mut grid, "ground grid");

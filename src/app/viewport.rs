@@ -75,6 +75,8 @@ pub struct Viewport {
     pub full_detail: bool,
     /// Ground grid spacing (m), `None` = off.
     pub grid_m: Option<f32>,
+    /// Pull pruned leaves' shading toward the mean (contrast correction, Cook et al. 2007).
+    pub contrast_correction: bool,
     /// Fraction of the window's pixels rendered (software drivers: 0.5 is 4× faster).
     pub resolution_scale: f32,
     gpu: Option<ViewportGpu>,
@@ -102,6 +104,7 @@ impl Viewport {
             lod_distance_m: 20.0,
             full_detail: false,
             grid_m: Some(1.0),
+            contrast_correction: false,
             resolution_scale: 1.0,
             gpu: None,
             gpu_error: None,
@@ -256,6 +259,7 @@ impl Viewport {
             Some(self.lod_distance_m)
         };
         base.ground_grid_m = self.grid_m;
+        base.leaf_contrast_correction = self.contrast_correction;
         base
     }
 

@@ -151,7 +151,7 @@ pub fn run(a: &GrowArgs) -> Result<(), Failure> {
     let (preset, view, grown) = match (a.error_budget, view) {
         (Some(max_delta_e), Some(view)) => {
             let seeded = Preset { seed: seed.0, ..preset };
-            fit_to_budget(&seeded, view, max_delta_e, &a.preset)?
+            with_threads(a.threads, || fit_to_budget(&seeded, view, max_delta_e, &a.preset))??
         }
         _ => {
             let grown = with_threads(a.threads, || grow(&preset, seed))?

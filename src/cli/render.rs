@@ -95,6 +95,10 @@ pub struct RenderArgs {
     /// Leave the leaves' diffuse transmission out (to see what it adds).
     #[arg(long)]
     pub no_transmission: bool,
+    /// Pull pruned leaves' shading toward the plant's mean by √λ (contrast correction, Cook et
+    /// al. 2007); no effect at full detail.
+    #[arg(long)]
+    pub contrast_correction: bool,
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
@@ -276,6 +280,7 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
             Some(a.lod_distance.unwrap_or(camera.distance_m))
         },
         leaf_transmission: !a.no_transmission,
+        leaf_contrast_correction: a.contrast_correction,
         ..RenderSettings::default()
     };
     let (image, frame) = offscreen

@@ -59,10 +59,11 @@ fn pick<T: Copy>(plan: Plan, all: &[T], quick: &[usize]) -> Vec<T> {
     }
 }
 
-/// A growth knob: `variants` are (label, preset), finest first; each is grown, timed, meshed and
-/// rendered from the finest one's camera.
+/// A growth knob: `variants` are (label, preset), finest first; each is grown (`runs` times, the
+/// fastest kept; growth is deterministic), meshed and rendered from the finest one's camera.
 fn growth_sweep(
     scene: &Scene,
+    runs: u32,
     title: &str,
     about: &str,
     id: &'static str,
@@ -73,8 +74,13 @@ fn growth_sweep(
         heap::reset_peak();
         let t0 = Instant::now();
         let grown = grow(p, Seed(p.seed)).map_err(|e| format!("{title}, {label}: {e}"))?;
-        let secs = t0.elapsed().as_secs_f64();
+        let mut secs = t0.elapsed().as_secs_f64();
         let peak_mb = heap::peak_since_reset_bytes().map_or(f64::NAN, |b| b as f64 / 1e6);
+        for _ in 1..runs {
+            let t = Instant::now();
+            drop(grow(p, Seed(p.seed)).map_err(|e| format!("{title}, {label}: {e}"))?);
+            secs = secs.min(t.elapsed().as_secs_f64());
+        }
         let mesh = build_plant_mesh(&grown.skeleton, p, Seed(p.seed), None);
         measured.push((label.clone(), p.clone(), grown, (secs, peak_mb), mesh));
     }
@@ -124,7 +130,7 @@ fn growth_sweep(
     Ok(Sweep {
         title: title.into(),
         about: format!(
-            "{about} Any change to growth grows another individual (other branches in other places), so per-pixel ΔE stays high even where the form figures barely move. The plot therefore shows the *worst form error* (the largest relative change of height, crown width, crown volume and internode count). *peak heap MB* is the most heap memory live at once while growing, above what was live before."
+            "{about} Any change to growth grows another individual (other branches in other places), so per-pixel ΔE stays high even where the form figures barely move. The plot therefore shows the *worst form error* (the largest relative change of height, crown width, crown volume and internode count). *grow s* is the fastest of 3 runs (1 with `--quick`); *peak heap MB* is the most heap memory live at once during the first, above what was live before."
         ),
         cost_names: vec!["grow s", "peak heap MB", "environment MB", "internodes"],
         error_names: vec![
@@ -147,6 +153,7 @@ fn growth_sweep(
 /// radius on `markers` (a space-colonisation preset).
 pub fn growth(scene: &Scene, preset: &Preset, markers: &Preset, plan: Plan) -> Result<Vec<Sweep>, String> {
     let mut out = Vec::new();
+    let runs = if plan.quick { 1 } else { 3 };
     let v0 = preset.environment.shadow.voxel_size_m;
     let factors = pick(plan, &[0.5f32, 0.75, 1.0, 1.5, 2.0, 3.0], &[0, 2, 5]);
     let variants = factors
@@ -159,6 +166,7 @@ pub fn growth(scene: &Scene, preset: &Preset, markers: &Preset, plan: Plan) -> R
         .collect();
     out.push(growth_sweep(
         scene,
+        runs,
         "Shadow grid: voxel size",
         &format!(
             "`environment.shadow.voxel_size_m` from {:.3} m (the reference, half the preset's) up to 3×.",
@@ -178,6 +186,7 @@ pub fn growth(scene: &Scene, preset: &Preset, markers: &Preset, plan: Plan) -> R
         .collect();
     out.push(growth_sweep(
         scene,
+        runs,
         "Shadow grid: pyramid depth q_max",
         "`environment.shadow.q_max`; the reference is 8 (the preset's is 6).",
         "q_max",
@@ -195,6 +204,7 @@ pub fn growth(scene: &Scene, preset: &Preset, markers: &Preset, plan: Plan) -> R
         .collect();
     out.push(growth_sweep(
         scene,
+        runs,
         "Iteration count",
         "`growth.iterations` as a fraction of the preset's; the reference is the preset's count. A younger tree is a different tree: this is what stopping early costs in form.",
         "iterations",
@@ -212,6 +222,7 @@ pub fn growth(scene: &Scene, preset: &Preset, markers: &Preset, plan: Plan) -> R
         .collect();
     out.push(growth_sweep(
         scene,
+        runs,
         "Space colonisation: marker density",
         &format!(
             "`environment.markers.density_per_m3` on `{}`; the reference is twice the preset's ({:.0} /m³).",
@@ -235,6 +246,7 @@ pub fn growth(scene: &Scene, preset: &Preset, markers: &Preset, plan: Plan) -> R
         .collect();
     out.push(growth_sweep(
         scene,
+        runs,
         "Space colonisation: perception radius",
         &format!("`environment.markers.perception_radius_internodes` on `{}`; the reference is twice the preset's (a bud that sees farther finds more markers; the preset's choice is a trade of form against search cost).", markers.name),
         "perception_radius",
