@@ -114,6 +114,44 @@ fn knob_extremes_give_clear_errors_or_sane_results() {
     )
     .unwrap();
     assert!(f.delta_e.is_finite() && f.triangles <= f.triangles_full);
+    // Views at the extremes: a plant far below a pixel keeps next to nothing, one far larger
+    // than the screen stays at full detail; both end, neither is NaN.
+    for (distance_m, cheaper) in [(1e7f32, true), (1e-3, false)] {
+        let v = ViewSpec { distance_m, ..view };
+        let f = fit(
+            &off,
+            &preset,
+            SceneBudget {
+                view: v,
+                max_delta_e: 3.0,
+            },
+        )
+        .unwrap();
+        assert!(
+            f.delta_e.is_finite() && f.delta_e <= 3.0,
+            "{distance_m} m: {}",
+            f.summary()
+        );
+        assert_eq!(
+            f.triangles < f.triangles_full,
+            cheaper,
+            "{distance_m} m: {}",
+            f.summary()
+        );
+    }
+    let e = fit(
+        &off,
+        &preset,
+        SceneBudget {
+            view: ViewSpec {
+                distance_m: f32::NAN,
+                ..view
+            },
+            max_delta_e: 3.0,
+        },
+    )
+    .unwrap_err();
+    assert!(e.contains("view distance"), "{e}");
     // λ → 0: one leaf survives (rank 0), nothing is NaN.
     let g = support::grown(&preset, 1);
     let mesh = build_plant_mesh(&g.skeleton, &preset, Seed(1), None);

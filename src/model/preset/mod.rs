@@ -54,7 +54,7 @@ pub enum PresetError {
     Invalid {
         /// Every problem found.
         problems: Vec<FieldProblem>,
-        /// The file (or "<preset>" when built in memory).
+        /// The file (or `"<preset>"` when built in memory).
         path: PathBuf,
     },
     /// A `--set path=value` override that does not fit the preset.
