@@ -183,7 +183,8 @@ fn fs_leaf(in: LeafOut, @builtin(front_facing) front: bool) -> LeafFragment {
         shaded = mean + contrast.x * (shaded - mean);
     }
     var out: LeafFragment;
-    out.colour = display(shaded, coverage);
+    // Alpha-tested fragments that pass are opaque.
+    out.colour = display(shaded, select(coverage, 1.0, frame.sun_lux.w > 0.5));
     return out;
 }
 

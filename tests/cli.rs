@@ -861,7 +861,12 @@ fn tradeoff_writes_a_report_with_a_plot_per_sweep_and_refuses_bad_input() {
         image::open(out.join(link)).unwrap_or_else(|e| panic!("{link}: {e}"));
     }
     // The binary counts heap bytes: growth rows give their peak memory.
-    assert!(md.contains("peak heap MB"));
+    let voxel = md.split("## Shadow grid: voxel size").nth(1).unwrap();
+    let header = voxel.lines().find(|l| l.starts_with("| setting")).unwrap();
+    let column = header.split('|').position(|c| c.trim() == "peak heap MB").unwrap();
+    let row = voxel.lines().find(|l| l.starts_with("| 0.")).unwrap();
+    let peak_mb: f64 = row.split('|').nth(column).unwrap().trim().parse().unwrap_or(f64::NAN);
+    assert!(peak_mb > 0.1, "peak heap of the finest grid: {row}");
     let sweeps = md.split("## Model only").next().unwrap();
     for table in sweeps.split("|---|").skip(1) {
         let first = table.lines().nth(1).unwrap();

@@ -153,32 +153,45 @@ fn a_level_as_exported_draws_exactly_the_exported_cards() {
     // What the error-budget fit renders must be the exported level itself: its kept leaves,
     // grown by its side scale, card for card.
     let p = preset("oak");
-    let plant = mesh_of(&p, p.seed, None);
-    for k in 1..plant.lods.len() {
-        let level = &plant.lods[k];
-        let alone = plant.level_as_exported(k);
-        assert_eq!(alone.lods.len(), 1);
-        assert_eq!(alone.lods[0].bark, level.bark);
-        assert_eq!(alone.leaves.len(), level.leaves_kept);
-        let cards = sylva::model::mesh::leaves::leaf_cards(
-            &alone.leaves,
-            alone.leaves.len(),
-            1.0,
-            p.leaves.outward_normals,
-            alone.crown_centre_m,
-        );
-        assert_eq!(cards.positions.len(), level.leaves.positions.len());
-        let worst = cards
-            .positions
-            .iter()
-            .zip(&level.leaves.positions)
-            .map(|(a, b)| (Vec3::from(*a) - Vec3::from(*b)).length())
-            .fold(0.0f32, f32::max);
-        assert!(worst < 1e-5, "LOD{k}: cards differ by {worst} m");
-        assert_eq!(cards.normals, level.leaves.normals);
+    // The chain for every size (its pruned levels) and the one for a far view, whose level 0
+    // is what the fit measures.
+    let far = ViewSpec {
+        distance_m: 60.0,
+        screen_height_px: 720.0,
+        fov_y_rad: 0.8,
+    };
+    let chains = [(mesh_of(&p, p.seed, None), 1), (mesh_of(&p, p.seed, Some(far)), 0)];
+    assert!(
+        chains[1].0.lods[0].leaf_side_scale > 1.0,
+        "the far view's first level is pruned"
+    );
+    for (plant, first) in &chains {
+        for k in *first..plant.lods.len() {
+            let level = &plant.lods[k];
+            let alone = plant.level_as_exported(k);
+            assert_eq!(alone.lods.len(), 1);
+            assert_eq!(alone.lods[0].bark, level.bark);
+            assert_eq!(alone.leaves.len(), level.leaves_kept);
+            let cards = sylva::model::mesh::leaves::leaf_cards(
+                &alone.leaves,
+                alone.leaves.len(),
+                1.0,
+                p.leaves.outward_normals,
+                alone.crown_centre_m,
+            );
+            assert_eq!(cards.positions.len(), level.leaves.positions.len());
+            let worst = cards
+                .positions
+                .iter()
+                .zip(&level.leaves.positions)
+                .map(|(a, b)| (Vec3::from(*a) - Vec3::from(*b)).length())
+                .fold(0.0f32, f32::max);
+            assert!(worst < 1e-5, "LOD{k}: cards differ by {worst} m");
+            assert_eq!(cards.normals, level.leaves.normals);
+        }
+        // Past the last level: nothing, not a panic.
+        assert!(plant.level_as_exported(99).leaves.is_empty());
     }
-    // Past the last level: nothing, not a panic.
-    assert!(plant.level_as_exported(99).leaves.is_empty());
 }
 
 /// Pearson correlation.

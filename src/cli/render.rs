@@ -96,7 +96,8 @@ pub struct RenderArgs {
     #[arg(long)]
     pub no_transmission: bool,
     /// Pull pruned leaves' shading toward the plant's mean by √λ (contrast correction, Cook et
-    /// al. 2007); no effect at full detail.
+    /// al. 2007); no effect at full detail or with --error-budget (which draws the fitted level
+    /// whole).
     #[arg(long)]
     pub contrast_correction: bool,
     /// Print one JSON object instead of text.

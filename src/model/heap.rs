@@ -10,7 +10,8 @@ static CURRENT: AtomicUsize = AtomicUsize::new(0);
 static PEAK: AtomicUsize = AtomicUsize::new(0);
 static BASELINE: AtomicUsize = AtomicUsize::new(0);
 
-/// The system allocator, counting live and peak bytes (two relaxed atomic operations a call).
+/// The system allocator, counting live and peak bytes (one or two relaxed atomic operations a
+/// call).
 pub struct CountingAlloc;
 
 fn grew(bytes: usize) {

@@ -9,7 +9,7 @@
 //! early leaves are pruned (`lod.full_detail_height_px` as a multiple of the plant's on-screen
 //! height, so λ), the twig cut-off and the tube tolerance (pixels of the view). The shadow-grid
 //! voxel size (shadow propagation only; it regrows the plant) is coarsened last. When even the
-//! first step exceeds the budget the plant is exported at full detail.
+//! first step exceeds the budget, or saves nothing, the plant is exported at full detail.
 
 use std::time::Instant;
 
@@ -82,6 +82,8 @@ pub struct Fitted {
     pub voxel_factor: f32,
     /// The chosen `lod.full_detail_height_px` as a multiple of the plant's height at the view.
     pub full_detail_multiple: f32,
+    /// Kept leaf fraction λ of the exported level (1 at full detail).
+    pub kept_fraction: f32,
     /// Measured block ΔE of the exported level against full detail.
     pub delta_e: f32,
     /// Triangles of the exported level for the view (bark plus two per kept leaf).
@@ -99,12 +101,13 @@ impl Fitted {
     pub fn summary(&self) -> String {
         match self.view {
             None => format!(
-                "full detail ({} triangles): the first step down exceeds the budget",
+                "full detail ({} triangles): the first step down exceeds the budget or saves nothing",
                 self.triangles_full
             ),
             Some(_) => format!(
-                "full detail at {}× the plant's height, twig cut {} px, tolerance {} px, voxel size ×{}; measured ΔE {:.2}, {} of {} triangles",
+                "full detail at {}× the plant's height (λ {:.3}), twig cut {} px, tolerance {} px, voxel size ×{}; measured ΔE {:.2}, {} of {} triangles",
                 self.full_detail_multiple,
+                self.kept_fraction,
                 self.preset.lod.twig_cut_px,
                 self.preset.lod.tolerance_px,
                 self.voxel_factor,
@@ -220,6 +223,18 @@ pub fn fit(off: &Offscreen, preset: &Preset, budget: SceneBudget) -> Result<Fitt
         return Err(format!("error budget ΔE = {}: expected 0.1 to 100", budget.max_delta_e));
     }
     let view = budget.view;
+    if !(view.screen_height_px >= 1.0 && view.screen_height_px.is_finite()) {
+        return Err(format!(
+            "view screen height {} px: expected at least 1 px",
+            view.screen_height_px
+        ));
+    }
+    if !(view.fov_y_rad > 0.0 && view.fov_y_rad < std::f32::consts::PI) {
+        return Err(format!(
+            "view field of view {} rad: expected between 0 and π",
+            view.fov_y_rad
+        ));
+    }
     if !(view.distance_m > 0.0 && view.distance_m.is_finite()) {
         return Err(format!(
             "view distance {} m: expected a positive distance",
@@ -258,6 +273,7 @@ pub fn fit(off: &Offscreen, preset: &Preset, budget: SceneBudget) -> Result<Fitt
         grown: full,
         voxel_factor: 1.0,
         full_detail_multiple: 1.0,
+        kept_fraction: 1.0,
         delta_e: 0.0,
         triangles: triangles_full,
         triangles_full,
@@ -273,6 +289,9 @@ pub fn fit(off: &Offscreen, preset: &Preset, budget: SceneBudget) -> Result<Fitt
         tolerance: 0,
     };
     let mut best = rules.apply(preset, px);
+    if let Some(problem) = validate(&best).first() {
+        return Err(format!("the first step down is not a valid preset: {problem}"));
+    }
     let (mut delta_e, mut tris) = m.eval(&full.skeleton, &best)?;
     let ok = delta_e <= budget.max_delta_e && tris < triangles_full;
     tried.push(Tried {
@@ -339,7 +358,9 @@ pub fn fit(off: &Offscreen, preset: &Preset, budget: SceneBudget) -> Result<Fitt
             // Another plant has another height: keep the rules relative to it.
             p.lod.full_detail_height_px = (multiple * plant_px(&g.skeleton, &view)).clamp(1.0, 100_000.0);
             let (e, n) = m.eval(&g.skeleton, &p)?;
-            let ok = e <= budget.max_delta_e && n < triangles_full;
+            // A coarser grid grows another plant: take it only if it stays within budget and
+            // draws no more than the best so far (it saves growth time, not triangles).
+            let ok = e <= budget.max_delta_e && n <= tris;
             tried.push(Tried {
                 knob: "environment.shadow.voxel_size_m ×",
                 value: f,
@@ -353,7 +374,13 @@ pub fn fit(off: &Offscreen, preset: &Preset, budget: SceneBudget) -> Result<Fitt
             (best, grown, grow_secs, voxel_factor, delta_e, tris) = (p, g, secs, f, e, n);
         }
     }
+    let s = grown.skeleton.stats();
+    let kept_fraction =
+        crate::model::lod::lod_chain(s.height_m.max(s.crown_width_m), &best.geometry, &best.lod, Some(view))
+            .first()
+            .map_or(1.0, |l| l.kept_fraction);
     Ok(Fitted {
+        kept_fraction,
         preset: best,
         view: Some(view),
         grown,

@@ -70,9 +70,10 @@ pub struct PlantDrawData {
     pub leaf_count: u32,
     /// Each card's area (m²) in rank order, for the area-keeping factor of pruning.
     pub leaf_areas_m2: Vec<f32>,
-    /// Each card's centre (m) and shading normal in rank order, for the mean leaf shading that
-    /// contrast correction pulls survivors toward.
-    pub leaf_centres_normals: Vec<[Vec3; 2]>,
+    /// Each card's centre (m), shading normal and winding normal (toward the side that is front
+    /// facing) in rank order, for the mean leaf shading that contrast correction pulls
+    /// survivors toward.
+    pub leaf_centres_normals: Vec<[Vec3; 3]>,
     /// Bounding box (m), lower corner.
     pub lo_m: Vec3,
     /// Bounding box (m), upper corner.
@@ -156,7 +157,11 @@ impl PlantDrawData {
                 .collect(),
             leaf_centres_normals: instances
                 .iter()
-                .map(|l| [Vec3::from(l.centre_m), Vec3::from(l.normal)])
+                .map(|l| {
+                    // Corners c − l + w, c − l − w, c + l − w wind counter-clockwise about l × w.
+                    let winding = Vec3::from(l.half_length_m).cross(Vec3::from(l.half_width_m));
+                    [Vec3::from(l.centre_m), Vec3::from(l.normal), winding]
+                })
                 .collect(),
             lo_m: lo,
             hi_m: hi,

@@ -80,13 +80,14 @@ pub fn area_factor(areas_m2: &[f32], lambda: f32, transition: f32) -> f32 {
 }
 
 /// The plant's mean leaf orientation terms for contrast correction, area-weighted over every
-/// leaf (`centres_normals`, `areas_m2` in rank order): the mean of `max(n·l, 0)` and of
-/// `max(−n·l, 0)` and of the ambient sky weight `½ + ½ n_y`, with `n` each card's normal turned
-/// toward `eye_m` (the side the viewer sees). Zeros without leaves.
-pub fn mean_leaf_orientation(centres_normals: &[[Vec3; 2]], areas_m2: &[f32], eye_m: Vec3, sun_dir: Vec3) -> [f32; 3] {
+/// leaf (`centres_normals`: centre, shading normal, winding normal; `areas_m2`; rank order): the
+/// mean of `max(n·l, 0)` and of `max(−n·l, 0)` and of the ambient sky weight `½ + ½ n_y`, with
+/// `n` each card's shading normal flipped as the shader flips it, by the side of the card (its
+/// winding) that faces `eye_m`. Zeros without leaves.
+pub fn mean_leaf_orientation(centres_normals: &[[Vec3; 3]], areas_m2: &[f32], eye_m: Vec3, sun_dir: Vec3) -> [f32; 3] {
     let (mut lit, mut through, mut up, mut total) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
-    for (&[c, n], &a) in centres_normals.iter().zip(areas_m2) {
-        let seen = if (eye_m - c).dot(n) >= 0.0 { n } else { -n };
+    for (&[c, n, winding], &a) in centres_normals.iter().zip(areas_m2) {
+        let seen = if (eye_m - c).dot(winding) >= 0.0 { n } else { -n };
         let cos = seen.dot(sun_dir) as f64;
         let a = a as f64;
         lit += a * cos.max(0.0);
@@ -138,14 +139,19 @@ mod tests {
         let sun = Vec3::new(0.0, 0.6, 0.8);
         let eye = Vec3::new(0.0, 0.0, 10.0);
         // Every card faces the sun: fully lit, nothing through, up weight ½ + ½·0.6.
-        let facing = vec![[Vec3::ZERO, sun]; 3];
+        let facing = vec![[Vec3::ZERO, sun, sun]; 3];
         let [lit, through, up] = mean_leaf_orientation(&facing, &[1.0; 3], eye, sun);
         assert!((lit - 1.0).abs() < 1e-6 && through == 0.0 && (up - 0.8).abs() < 1e-6);
-        // A card seen from behind is turned toward the viewer first; area weights count.
-        let mixed = [[Vec3::ZERO, -Vec3::Z], [Vec3::ZERO, Vec3::Y]];
+        // A card seen from behind is turned toward the viewer first; area weights count. The
+        // side seen follows the winding, not the (bent) shading normal.
+        let mixed = [[Vec3::ZERO, -Vec3::Z, -Vec3::Z], [Vec3::ZERO, Vec3::Y, Vec3::Y]];
         let [lit, through, _] = mean_leaf_orientation(&mixed, &[3.0, 1.0], eye, sun);
         assert!((lit - (3.0 * 0.8 + 0.6) / 4.0).abs() < 1e-6 && through == 0.0, "{lit}");
         assert_eq!(mean_leaf_orientation(&[], &[], eye, sun), [0.0; 3]);
+        // A shading normal bent away from a card that faces the viewer is not flipped.
+        let bent = [[Vec3::ZERO, -Vec3::Z, Vec3::Z]];
+        let [lit, through, _] = mean_leaf_orientation(&bent, &[1.0], eye, sun);
+        assert!(lit == 0.0 && (through - 0.8).abs() < 1e-6, "{lit} {through}");
         // α = √λ, clamped; NaN turns it off.
         assert_eq!(contrast_factor(0.25), 0.5);
         assert_eq!(contrast_factor(2.0), 1.0);

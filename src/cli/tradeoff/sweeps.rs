@@ -607,11 +607,7 @@ pub fn scene_fits(scene: &Scene, presets: &[Preset], max_delta_e: f32, plan: Pla
                         Some(_) => format!(
                             "full detail at {}×, λ {:.2}, twig cut {} px, tolerance {} px, voxel ×{}",
                             f.full_detail_multiple,
-                            crate::model::lod::kept_fraction(
-                                1.0 / f.full_detail_multiple,
-                                p.lod.half_leaves_size_ratio,
-                                p.lod.min_kept_fraction
-                            ),
+                            f.kept_fraction,
                             p.lod.twig_cut_px,
                             p.lod.tolerance_px,
                             f.voxel_factor

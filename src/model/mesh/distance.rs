@@ -139,6 +139,16 @@ fn box_distance2(q: Vec3, lo: Vec3, hi: Vec3) -> f32 {
 /// The point of triangle `abc` closest to `p` (Ericson, Real-Time Collision Detection §5.1.5).
 pub fn closest_on_triangle(p: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Vec3 {
     let (ab, ac, ap) = (b - a, c - a, p - a);
+    // A degenerate triangle (a segment or a point: collapsed tips, zero-width cards) divides by
+    // zero below; its closest point is the closest of its three edges'.
+    let scale2 = ab.length_squared().max(ac.length_squared());
+    if !(ab.cross(ac).length_squared() > 1e-12 * scale2 * scale2) {
+        return [(a, b), (b, c), (c, a)]
+            .into_iter()
+            .map(|(s, e)| closest_on_segment(p, s, e))
+            .min_by(|x, y| x.distance_squared(p).total_cmp(&y.distance_squared(p)))
+            .unwrap_or(a);
+    }
     let (d1, d2) = (ab.dot(ap), ac.dot(ap));
     if d1 <= 0.0 && d2 <= 0.0 {
         return a;
@@ -166,26 +176,30 @@ pub fn closest_on_triangle(p: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Vec3 {
         return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
     }
     let denom = va + vb + vc;
-    if !(denom.abs() > f32::MIN_POSITIVE) {
-        // Degenerate (a line or a point): the nearest of its vertices is within its size.
-        return [a, b, c]
-            .into_iter()
-            .min_by(|x, y| x.distance_squared(p).total_cmp(&y.distance_squared(p)))
-            .unwrap_or(a);
-    }
     a + ab * (vb / denom) + ac * (vc / denom)
 }
 
-/// Sample points of `mesh`'s surface: every vertex and every triangle's centroid.
+/// The point of segment `se` closest to `p` (the segment's start when it has no length).
+fn closest_on_segment(p: Vec3, s: Vec3, e: Vec3) -> Vec3 {
+    let d = e - s;
+    let len2 = d.length_squared();
+    if !(len2 > 0.0) {
+        return s;
+    }
+    s + d * ((p - s).dot(d) / len2).clamp(0.0, 1.0)
+}
+
+/// Sample points of `mesh`'s surface: every vertex and every triangle's centroid (triangles
+/// with an index out of range are skipped, as [`TriangleTree::new`] skips them).
 fn samples(mesh: &CpuMesh) -> Vec<Vec3> {
-    let p = |i: u32| Vec3::from(mesh.positions.get(i as usize).copied().unwrap_or_default());
+    let p = |i: u32| mesh.positions.get(i as usize).map(|&v| Vec3::from(v));
     mesh.positions
         .iter()
         .map(|&v| Vec3::from(v))
         .chain(
             mesh.indices
                 .chunks_exact(3)
-                .map(|t| (p(t[0]) + p(t[1]) + p(t[2])) / 3.0),
+                .filter_map(|t| Some((p(t[0])? + p(t[1])? + p(t[2])?) / 3.0)),
         )
         .filter(|v| v.is_finite())
         .collect()
@@ -201,8 +215,8 @@ fn one_way(points: &[Vec3], tree: &TriangleTree) -> (f32, f64) {
 }
 
 /// Distances between `a` and `b` sampled at every vertex and triangle centroid of each. With one
-/// mesh empty and the other not, every distance is infinite; two empty or identical meshes are 0
-/// apart.
+/// mesh empty and the other not, the distances from the other are infinite (and so the
+/// Hausdorff distance); two empty or identical meshes are 0 apart.
 pub fn surface_distance(a: &CpuMesh, b: &CpuMesh) -> SurfaceDistance {
     let (sa, sb) = (samples(a), samples(b));
     // Identical meshes are 0 apart exactly (sliver triangles would leave rounding above 0).
@@ -253,11 +267,21 @@ mod tests {
             let got = closest_on_triangle(p, a, b, c);
             assert!(got.distance(want) < 1e-6, "{p}: {got} ≠ {want}");
         }
-        // Degenerate triangles (a point, a line) still give a point of them.
+        // Degenerate triangles (a point, a line, two equal corners) give the closest point of
+        // their segment, never NaN.
         let q = closest_on_triangle(Vec3::ONE, a, a, a);
         assert_eq!(q, a);
         let q = closest_on_triangle(Vec3::new(0.5, 1.0, 0.0), a, Vec3::X, Vec3::X * 2.0);
-        assert!(q.y == 0.0 && q.is_finite());
+        assert!(q.distance(Vec3::new(0.5, 0.0, 0.0)) < 1e-6, "{q}");
+        for p in [
+            Vec3::new(0.3, 2.0, 0.0),
+            Vec3::new(-1.0, 0.5, 1.0),
+            Vec3::new(0.0, 3.0, 0.0),
+        ] {
+            let q = closest_on_triangle(p, a, a, c);
+            let want = Vec3::new(0.0, p.y.clamp(0.0, 1.0), 0.0);
+            assert!(q.distance(want) < 1e-6, "{p}: {q} ≠ {want}");
+        }
     }
 
     #[test]

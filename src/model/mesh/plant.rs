@@ -90,6 +90,7 @@ impl PlantMesh {
     /// Level `k` alone as the export writes it: its bark, and its kept leaves already grown by
     /// its side scale, as the leaf list a renderer draws every leaf of (λ = 1, no area factor).
     /// Rendering this shows exactly the exported level, not the renderer's continuous pruning.
+    /// Past the last level it is the plant with nothing in it ([`Self::without_plant`]).
     pub fn level_as_exported(&self, k: usize) -> PlantMesh {
         let Some(level) = self.lods.get(k) else {
             return self.without_plant();
