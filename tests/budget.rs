@@ -51,10 +51,9 @@ fn the_automatic_choice_keeps_the_budget_on_every_preset_at_three_distances() {
             let (camera, size) = measuring_camera(reference_draw.centre_m, &view);
             let all = as_exported();
             let (reference, _) = off.render(&reference_draw, &camera, size, size, &all).unwrap();
-            let bg_draw = off
-                .upload(&full_mesh.without_plant(), &preset)
-                .with_bounds_of(&reference_draw);
-            let (background, _) = off.render(&bg_draw, &camera, size, size, &all).unwrap();
+            let background = off
+                .render_without_plant(&full_mesh, &preset, &reference_draw, &camera, size, size)
+                .unwrap();
             let chosen = build_plant_mesh(
                 &fitted.grown.skeleton,
                 &fitted.preset,
@@ -182,10 +181,11 @@ fn knob_extremes_give_clear_errors_or_sane_results() {
     // are refused naming the setting.
     let single = Offscreen::with_options(OFFSCREEN_FORMAT, 512, 1).unwrap();
     let one_draw = single.upload(&mesh, &preset);
-    let empty = single.upload(&mesh.without_plant(), &preset).with_bounds_of(&one_draw);
     let all = RenderSettings::default();
     let (img, _) = single.render(&one_draw, &camera, 96, 96, &all).unwrap();
-    let (bg, _) = single.render(&empty, &camera, 96, 96, &all).unwrap();
+    let bg = single
+        .render_without_plant(&mesh, &preset, &one_draw, &camera, 96, 96)
+        .unwrap();
     let plant_px = img.pixels().zip(bg.pixels()).filter(|(a, b)| a != b).count();
     assert!(
         plant_px > 300,
@@ -234,9 +234,8 @@ fn area_compensation_keeps_the_crown_where_plain_pruning_thins_it() {
         };
         off.render(&draw, &camera, size, size, &s).unwrap().0
     };
-    let bg_draw = off.upload(&mesh.without_plant(), &preset).with_bounds_of(&draw);
-    let (background, _) = off
-        .render(&bg_draw, &camera, size, size, &RenderSettings::default())
+    let background = off
+        .render_without_plant(&mesh, &preset, &draw, &camera, size, size)
         .unwrap();
     let reference = render(1.0, true);
     let kept = compare(&render(0.1, true), &reference, &background).unwrap();

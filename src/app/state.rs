@@ -381,7 +381,8 @@ impl EditorState {
     /// there is left out).
     ///
     /// With `budget` (a ΔE, needs `view`) the settings are fitted to it by measuring renders on a
-    /// device of the export thread's own ([`crate::render::budget::fit`]), from the grown plant.
+    /// device of the export thread's own ([`crate::render::budget::fit_grown`]), from the grown
+    /// plant on screen.
     pub fn export(
         &mut self,
         path: &Path,
@@ -400,15 +401,21 @@ impl EditorState {
         if self.grow_worker.is_running() || self.growth_requested.as_ref() != Some(&growth_key(&grown.preset)) {
             return Err("the plant on screen is not grown from the current options yet: let growth finish".into());
         }
+        if budget.is_some() && self.scrub_iteration.is_some() {
+            return Err("an error-budget export fits the grown plant: move the scrubber to the end".into());
+        }
         let wanted = self.scrub_iteration.unwrap_or(u32::MAX);
         let (_, skeleton) = grown.snapshots.at(wanted).ok_or("nothing grown yet")?;
         let mut preset = mesh_preset(grown, &self.doc.preset);
         if let Some(n) = levels {
             preset.lod.levels = n.clamp(1, 8);
         }
-        if budget.is_some() && self.scrub_iteration.is_some() {
-            return Err("an error-budget export fits the grown plant: move the scrubber to the end".into());
-        }
+        // The fit starts from the plant on screen rather than growing it again.
+        let on_screen = crate::model::growth::Grown {
+            skeleton: (*skeleton).clone(),
+            report: grown.report.clone(),
+        };
+        let grow_secs = grown.grow_secs;
         let file = self.path.clone();
         let out = path.to_path_buf();
         self.export_worker.start(move |_| {
@@ -416,9 +423,11 @@ impl EditorState {
                 (Some(max_delta_e), Some(view)) => crate::render::offscreen::Offscreen::new()
                     .map_err(|e| e.to_string())
                     .and_then(|off| {
-                        crate::render::budget::fit(
+                        crate::render::budget::fit_grown(
                             &off,
                             &preset,
+                            on_screen,
+                            grow_secs,
                             crate::render::budget::SceneBudget { view, max_delta_e },
                         )
                     })

@@ -227,6 +227,9 @@ pub fn run(a: &GrowArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// What `grow` exports: the preset (fitted or not), the view to mesh for, the grown plant.
+type Choice = (Preset, Option<crate::model::lod::ViewSpec>, crate::model::growth::Grown);
+
 /// Chooses the cheapest settings within `max_delta_e` at `view` by measuring renders, prints
 /// what was chosen, and returns the fitted preset with its grown plant.
 #[cfg(feature = "render")]
@@ -235,7 +238,7 @@ fn fit_to_budget(
     view: crate::model::lod::ViewSpec,
     max_delta_e: f32,
     file: &std::path::Path,
-) -> Result<(Preset, Option<crate::model::lod::ViewSpec>, crate::model::growth::Grown), Failure> {
+) -> Result<Choice, Failure> {
     super::check_range("--error-budget", max_delta_e as f64, 0.1, 100.0)?;
     let off = crate::render::offscreen::Offscreen::new().map_err(super::render::render_failure)?;
     let fitted = crate::render::budget::fit(&off, preset, crate::render::budget::SceneBudget { view, max_delta_e })
@@ -256,12 +259,7 @@ fn fit_to_budget(
 
 /// Without the renderer there is nothing to measure with.
 #[cfg(not(feature = "render"))]
-fn fit_to_budget(
-    _: &Preset,
-    _: crate::model::lod::ViewSpec,
-    _: f32,
-    _: &std::path::Path,
-) -> Result<(Preset, Option<crate::model::lod::ViewSpec>, crate::model::growth::Grown), Failure> {
+fn fit_to_budget(_: &Preset, _: crate::model::lod::ViewSpec, _: f32, _: &std::path::Path) -> Result<Choice, Failure> {
     Err(Failure::input(
         "--error-budget measures renders: this build has no renderer (feature `render`)",
     ))

@@ -117,6 +117,14 @@ pub struct SkeletonStats {
     pub trunk_radius_m: f32,
 }
 
+impl SkeletonStats {
+    /// The plant's larger on-screen dimension (m), height or crown width: what level-of-detail
+    /// sizes refer to.
+    pub fn extent_m(&self) -> f32 {
+        self.height_m.max(self.crown_width_m)
+    }
+}
+
 impl Skeleton {
     /// Number of internodes.
     pub fn len(&self) -> usize {

@@ -148,8 +148,7 @@ pub fn as_exported() -> RenderSettings {
 
 /// The plant's height on screen at `view` (px), as the LOD chain computes it.
 fn plant_px(skeleton: &Skeleton, view: &ViewSpec) -> f32 {
-    let s = skeleton.stats();
-    view.height_px(s.height_m.max(s.crown_width_m))
+    view.height_px(skeleton.stats().extent_m())
 }
 
 struct Measure<'a> {
@@ -217,8 +216,16 @@ impl Measure<'_> {
 }
 
 /// Finds the cheapest settings of `preset` whose level exported for `budget.view` stays within
-/// `budget.max_delta_e` of full detail.
+/// `budget.max_delta_e` of full detail; grows the plant first.
 pub fn fit(off: &Offscreen, preset: &Preset, budget: SceneBudget) -> Result<Fitted, String> {
+    check(&budget)?;
+    let t0 = Instant::now();
+    let full = grow(preset, Seed(preset.seed)).map_err(|e| e.to_string())?;
+    fit_grown(off, preset, full, t0.elapsed().as_secs_f64(), budget)
+}
+
+/// Refuses a budget or view outside what the fit can measure, naming the field.
+fn check(budget: &SceneBudget) -> Result<(), String> {
     if !(budget.max_delta_e >= 0.1 && budget.max_delta_e <= 100.0) {
         return Err(format!("error budget ΔE = {}: expected 0.1 to 100", budget.max_delta_e));
     }
@@ -241,21 +248,29 @@ pub fn fit(off: &Offscreen, preset: &Preset, budget: SceneBudget) -> Result<Fitt
             view.distance_m
         ));
     }
+    Ok(())
+}
+
+/// [`fit`] for `full`, already grown from `preset` (in `full_secs`): the editor's plant on
+/// screen, or one a caller grew to choose the view.
+pub fn fit_grown(
+    off: &Offscreen,
+    preset: &Preset,
+    full: Grown,
+    full_secs: f64,
+    budget: SceneBudget,
+) -> Result<Fitted, String> {
+    check(&budget)?;
+    let view = budget.view;
     let seed = Seed(preset.seed);
-    let t0 = Instant::now();
-    let full = grow(preset, seed).map_err(|e| e.to_string())?;
-    let full_secs = t0.elapsed().as_secs_f64();
     let full_mesh = build_plant_mesh(&full.skeleton, preset, seed, None);
     let reference_draw = off.upload(&full_mesh, preset);
     let (camera, size) = measuring_camera(reference_draw.centre_m, &view);
     let (reference, _) = off
         .render(&reference_draw, &camera, size, size, &as_exported())
         .map_err(|e| e.to_string())?;
-    let empty_draw = off
-        .upload(&full_mesh.without_plant(), preset)
-        .with_bounds_of(&reference_draw);
-    let (background, _) = off
-        .render(&empty_draw, &camera, size, size, &as_exported())
+    let background = off
+        .render_without_plant(&full_mesh, preset, &reference_draw, &camera, size, size)
         .map_err(|e| e.to_string())?;
     let m = Measure {
         off,
@@ -374,11 +389,10 @@ pub fn fit(off: &Offscreen, preset: &Preset, budget: SceneBudget) -> Result<Fitt
             (best, grown, grow_secs, voxel_factor, delta_e, tris) = (p, g, secs, f, e, n);
         }
     }
-    let s = grown.skeleton.stats();
-    let kept_fraction =
-        crate::model::lod::lod_chain(s.height_m.max(s.crown_width_m), &best.geometry, &best.lod, Some(view))
-            .first()
-            .map_or(1.0, |l| l.kept_fraction);
+    let extent_m = grown.skeleton.stats().extent_m();
+    let kept_fraction = crate::model::lod::lod_chain(extent_m, &best.geometry, &best.lod, Some(view))
+        .first()
+        .map_or(1.0, |l| l.kept_fraction);
     Ok(Fitted {
         kept_fraction,
         preset: best,

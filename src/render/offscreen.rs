@@ -90,6 +90,26 @@ impl Offscreen {
         })
     }
 
+    /// The same view as `plant` drawn with `draw` (its bounds, so the same near and far planes,
+    /// ground square and shadow fit) with the plant left out: sky and ground, no shadow. Image
+    /// comparisons take the pixels that differ from it as the plant's.
+    pub fn render_without_plant(
+        &self,
+        plant: &PlantMesh,
+        preset: &Preset,
+        draw: &PlantDrawData,
+        camera: &OrbitCamera,
+        width: u32,
+        height: u32,
+    ) -> Result<RgbaImage, RenderError> {
+        let empty = self.upload(&plant.without_plant(), preset).with_bounds_of(draw);
+        let all = RenderSettings {
+            lod_distance_m: None,
+            ..RenderSettings::default()
+        };
+        Ok(self.render(&empty, camera, width, height, &all)?.0)
+    }
+
     /// The raw sky model per pixel, `[x, y, Y kcd/m², 1]` row by row, for the camera and sky of
     /// `settings`.
     pub fn render_sky_xyy(

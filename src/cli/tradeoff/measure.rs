@@ -10,18 +10,20 @@ use crate::model::mesh::CpuMesh;
 use crate::model::mesh::plant::PlantMesh;
 use crate::model::preset::Preset;
 use crate::model::skeleton::Skeleton;
+use crate::render::budget::{MEASURE_AZIMUTH_RAD, MEASURE_ELEVATION_RAD};
 use crate::render::offscreen::{OFFSCREEN_FORMAT, Offscreen};
 use crate::render::renderer::PreparedFrame;
 use crate::render::target::MSAA_SAMPLES;
 use crate::render::{OrbitCamera, PlantDrawData, RenderError, RenderSettings};
 
-/// The camera every render of a sweep shares: the reference plant's box, from the south-west.
+/// The camera every render of a sweep shares: the reference plant's box, from the south-west
+/// (the error-budget fit's measuring direction).
 pub fn camera_for(draw: &PlantDrawData) -> OrbitCamera {
     OrbitCamera::framing_box(
         draw.lo_m,
         draw.hi_m,
-        200f32.to_radians(),
-        10f32.to_radians(),
+        MEASURE_AZIMUTH_RAD,
+        MEASURE_ELEVATION_RAD,
         45f32.to_radians(),
         1.0,
     )
@@ -62,11 +64,11 @@ impl Scene {
     /// Uploads `plant`; with `bounds_of`, the draw data takes that plant's box, so near and far
     /// planes, ground and shadow fit (and so the background) are the same for every variant.
     pub fn upload(&self, plant: &PlantMesh, preset: &Preset, bounds_of: Option<&PlantDrawData>) -> PlantDrawData {
-        let mut d = self.offscreen.upload(plant, preset);
-        if let Some(r) = bounds_of {
-            (d.lo_m, d.hi_m, d.centre_m, d.radius_m, d.extent_m) = (r.lo_m, r.hi_m, r.centre_m, r.radius_m, r.extent_m);
+        let d = self.offscreen.upload(plant, preset);
+        match bounds_of {
+            Some(r) => d.with_bounds_of(r),
+            None => d,
         }
-        d
     }
 
     /// The same view with nothing in it (sky, ground and no shadow).
@@ -77,8 +79,25 @@ impl Scene {
         preset: &Preset,
         camera: &OrbitCamera,
     ) -> Result<RgbaImage, RenderError> {
-        let draw = self.upload(&plant.without_plant(), preset, Some(like));
-        Ok(self.shot(&draw, camera, &RenderSettings::default(), 1)?.image)
+        self.offscreen
+            .render_without_plant(plant, preset, like, camera, self.size_px, self.size_px)
+    }
+
+    /// What a sweep's variants are measured against, seen from `camera`: the view without the
+    /// reference plant (`draw` of `plant`), then the reference drawn with `settings`.
+    pub fn baseline(
+        &self,
+        draw: &PlantDrawData,
+        plant: &PlantMesh,
+        preset: &Preset,
+        camera: &OrbitCamera,
+        settings: &RenderSettings,
+    ) -> Result<(RgbaImage, RgbaImage), String> {
+        let background = self
+            .background(draw, plant, preset, camera)
+            .map_err(|e| e.to_string())?;
+        let reference = self.shot(draw, camera, settings, 1).map_err(|e| e.to_string())?.image;
+        Ok((background, reference))
     }
 
     /// Renders `runs` times (after one untimed warm-up when `runs > 1`) and keeps the fastest.
@@ -151,19 +170,25 @@ impl Form {
         }
     }
 
-    /// Largest relative difference of the four figures from `reference`'s.
-    pub fn worst_relative_error(&self, reference: &Form) -> f64 {
+    /// Signed relative differences from `reference`'s figures: height, crown width, crown
+    /// volume, internodes (a figure whose reference is 0 counts 1 when it is not 0 itself).
+    pub fn relative_errors(&self, reference: &Form) -> [f64; 4] {
         let rel = |a: f64, b: f64| {
-            if b == 0.0 {
-                (a != 0.0) as u8 as f64
-            } else {
-                (a - b).abs() / b
-            }
+            if b == 0.0 { (a != 0.0) as u8 as f64 } else { (a - b) / b }
         };
-        rel(self.internodes, reference.internodes)
-            .max(rel(self.height_m, reference.height_m))
-            .max(rel(self.width_m, reference.width_m))
-            .max(rel(self.crown_volume_m3, reference.crown_volume_m3))
+        [
+            rel(self.height_m, reference.height_m),
+            rel(self.width_m, reference.width_m),
+            rel(self.crown_volume_m3, reference.crown_volume_m3),
+            rel(self.internodes, reference.internodes),
+        ]
+    }
+
+    /// Largest of [`Self::relative_errors`] in size.
+    pub fn worst_relative_error(&self, reference: &Form) -> f64 {
+        self.relative_errors(reference)
+            .into_iter()
+            .fold(0.0, |w, e| w.max(e.abs()))
     }
 }
 

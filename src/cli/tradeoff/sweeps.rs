@@ -59,6 +59,31 @@ fn pick<T: Copy>(plan: Plan, all: &[T], quick: &[usize]) -> Vec<T> {
     }
 }
 
+/// `base` once per value, set by `set` and labelled from the result by `label`.
+fn vary<T>(
+    base: &Preset,
+    values: Vec<T>,
+    set: impl Fn(&mut Preset, T),
+    label: impl Fn(&Preset) -> String,
+) -> Vec<(String, Preset)> {
+    values
+        .into_iter()
+        .map(|v| {
+            let mut p = base.clone();
+            set(&mut p, v);
+            (label(&p), p)
+        })
+        .collect()
+}
+
+/// The one plot line of a sweep: its first cost column against its first error column.
+fn first_columns(id: &str, rows: &[Row]) -> Vec<Series> {
+    vec![Series {
+        label: id.into(),
+        points: rows.iter().map(|r| (r.costs[0], r.errors[0])).collect(),
+    }]
+}
+
 /// A growth knob: `variants` are (label, preset), finest first; each is grown (`runs` times, the
 /// fastest kept; growth is deterministic), meshed and rendered from the finest one's camera.
 fn growth_sweep(
@@ -88,13 +113,7 @@ fn growth_sweep(
     let ref_draw = scene.upload(ref_mesh, ref_preset, None);
     let camera = camera_for(&ref_draw);
     let full = RenderSettings::default();
-    let background = scene
-        .background(&ref_draw, ref_mesh, ref_preset, &camera)
-        .map_err(|e| e.to_string())?;
-    let reference = scene
-        .shot(&ref_draw, &camera, &full, 1)
-        .map_err(|e| e.to_string())?
-        .image;
+    let (background, reference) = scene.baseline(&ref_draw, ref_mesh, ref_preset, &camera, &full)?;
     let ref_form = Form::of(&measured[0].2.skeleton);
     // Growth is chaotic: any change grows another individual, so per-pixel ΔE is large even
     // when the form figures barely move (said in the report).
@@ -104,6 +123,7 @@ fn growth_sweep(
         let img = scene.shot(&draw, &camera, &full, 1).map_err(|e| e.to_string())?.image;
         let d = diff(&img, &reference, &background);
         let form = Form::of(&grown.skeleton);
+        let [height, width, volume, internodes] = form.relative_errors(&ref_form);
         rows.push(Row {
             setting: label.clone(),
             costs: vec![
@@ -116,17 +136,13 @@ fn growth_sweep(
                 form.worst_relative_error(&ref_form),
                 d.mean_delta_e as f64,
                 d.silhouette_difference as f64,
-                (form.height_m - ref_form.height_m) / ref_form.height_m.max(1e-9),
-                (form.width_m - ref_form.width_m) / ref_form.width_m.max(1e-9),
-                (form.crown_volume_m3 - ref_form.crown_volume_m3) / ref_form.crown_volume_m3.max(1e-9),
-                (form.internodes - ref_form.internodes) / ref_form.internodes.max(1.0),
+                height,
+                width,
+                volume,
+                internodes,
             ],
         });
     }
-    let series = vec![Series {
-        label: id.into(),
-        points: rows.iter().map(|r| (r.costs[0], r.errors[0])).collect(),
-    }];
     Ok(Sweep {
         title: title.into(),
         about: format!(
@@ -142,8 +158,8 @@ fn growth_sweep(
             "crown volume error",
             "internode count error",
         ],
+        series: first_columns(id, &rows),
         rows,
-        series,
         log_x: true,
         id,
     })
@@ -156,14 +172,12 @@ pub fn growth(scene: &Scene, preset: &Preset, markers: &Preset, plan: Plan) -> R
     let runs = if plan.quick { 1 } else { 3 };
     let v0 = preset.environment.shadow.voxel_size_m;
     let factors = pick(plan, &[0.5f32, 0.75, 1.0, 1.5, 2.0, 3.0], &[0, 2, 5]);
-    let variants = factors
-        .iter()
-        .map(|&f| {
-            let mut p = preset.clone();
-            p.environment.shadow.voxel_size_m = v0 * f;
-            (format!("{:.3} m", v0 * f), p)
-        })
-        .collect();
+    let variants = vary(
+        preset,
+        factors,
+        |p, f| p.environment.shadow.voxel_size_m = v0 * f,
+        |p| format!("{:.3} m", p.environment.shadow.voxel_size_m),
+    );
     out.push(growth_sweep(
         scene,
         runs,
@@ -176,14 +190,12 @@ pub fn growth(scene: &Scene, preset: &Preset, markers: &Preset, plan: Plan) -> R
         variants,
     )?);
     let qs = pick(plan, &[8u32, 6, 4, 3, 2], &[0, 2, 4]);
-    let variants = qs
-        .iter()
-        .map(|&q| {
-            let mut p = preset.clone();
-            p.environment.shadow.q_max = q;
-            (format!("q_max {q}"), p)
-        })
-        .collect();
+    let variants = vary(
+        preset,
+        qs,
+        |p, q| p.environment.shadow.q_max = q,
+        |p| format!("q_max {}", p.environment.shadow.q_max),
+    );
     out.push(growth_sweep(
         scene,
         runs,
@@ -194,14 +206,12 @@ pub fn growth(scene: &Scene, preset: &Preset, markers: &Preset, plan: Plan) -> R
     )?);
     let n = preset.growth.iterations;
     let fractions = pick(plan, &[1.0f32, 0.9, 0.75, 0.5, 0.25], &[0, 2, 4]);
-    let variants = fractions
-        .iter()
-        .map(|&f| {
-            let mut p = preset.clone();
-            p.growth.iterations = ((n as f32 * f).round() as u32).max(1);
-            (format!("{} iterations", p.growth.iterations), p)
-        })
-        .collect();
+    let variants = vary(
+        preset,
+        fractions,
+        |p, f| p.growth.iterations = ((n as f32 * f).round() as u32).max(1),
+        |p| format!("{} iterations", p.growth.iterations),
+    );
     out.push(growth_sweep(
         scene,
         runs,
@@ -212,14 +222,12 @@ pub fn growth(scene: &Scene, preset: &Preset, markers: &Preset, plan: Plan) -> R
     )?);
     let d0 = markers.environment.markers.density_per_m3;
     let densities = pick(plan, &[2.0f64, 1.0, 0.5, 0.25, 0.125], &[0, 2, 4]);
-    let variants = densities
-        .iter()
-        .map(|&f| {
-            let mut p = markers.clone();
-            p.environment.markers.density_per_m3 = d0 * f;
-            (format!("{:.0} /m³", d0 * f), p)
-        })
-        .collect();
+    let variants = vary(
+        markers,
+        densities,
+        |p, f| p.environment.markers.density_per_m3 = d0 * f,
+        |p| format!("{:.0} /m³", p.environment.markers.density_per_m3),
+    );
     out.push(growth_sweep(
         scene,
         runs,
@@ -235,15 +243,13 @@ pub fn growth(scene: &Scene, preset: &Preset, markers: &Preset, plan: Plan) -> R
     let r0 = markers.environment.markers.perception_radius_internodes;
     let radii = pick(plan, &[2.0f32, 1.5, 1.0, 0.75], &[0, 2, 3]);
     let occupancy = markers.environment.markers.occupancy_radius_internodes;
-    let variants = radii
-        .iter()
-        .filter(|&&f| r0 * f > occupancy)
-        .map(|&f| {
-            let mut p = markers.clone();
-            p.environment.markers.perception_radius_internodes = r0 * f;
-            (format!("r {:.2} internodes", r0 * f), p)
-        })
-        .collect();
+    let radii = radii.into_iter().filter(|&f| r0 * f > occupancy).collect();
+    let variants = vary(
+        markers,
+        radii,
+        |p, f| p.environment.markers.perception_radius_internodes = r0 * f,
+        |p| format!("r {:.2} internodes", p.environment.markers.perception_radius_internodes),
+    );
     out.push(growth_sweep(
         scene,
         runs,
@@ -272,58 +278,52 @@ pub fn geometry(scene: &Scene, preset: &Preset, plan: Plan) -> Result<Vec<Sweep>
             "Tubes: chord tolerance",
             "`geometry.chord_tolerance_m` (sets sides per ring and ring spacing); the reference is 0.25 mm. Bark only, full detail, camera framing the tree.",
             "tolerance",
-            pick(
-                plan,
-                &[0.00025f32, 0.0005, 0.001, 0.002, 0.004, 0.008, 0.016, 0.032],
-                &[0, 3, 7],
-            )
-            .into_iter()
-            .map(|t| {
-                let mut p = bare.clone();
-                p.geometry.chord_tolerance_m = t;
-                (format!("{:.2} mm", t * 1e3), p)
-            })
-            .collect(),
+            vary(
+                &bare,
+                pick(
+                    plan,
+                    &[0.00025f32, 0.0005, 0.001, 0.002, 0.004, 0.008, 0.016, 0.032],
+                    &[0, 3, 7],
+                ),
+                |p, t| p.geometry.chord_tolerance_m = t,
+                |p| format!("{:.2} mm", p.geometry.chord_tolerance_m * 1e3),
+            ),
         ),
         (
             "Tubes: sides per ring",
             "`geometry.max_sides` (the most sides a ring of the thickest trunk gets; thinner axes take fewer, down to `geometry.min_sides`, as the chord tolerance asks); the reference is 64. Bark only, full detail.",
             "sides",
-            pick(plan, &[64u32, 32, 16, 12, 8, 6, 4], &[0, 2, 6])
-                .into_iter()
-                .map(|n| {
-                    let mut p = bare.clone();
+            vary(
+                &bare,
+                pick(plan, &[64u32, 32, 16, 12, 8, 6, 4], &[0, 2, 6]),
+                |p, n| {
                     p.geometry.max_sides = n;
                     p.geometry.min_sides = p.geometry.min_sides.min(n);
-                    (format!("{n} sides"), p)
-                })
-                .collect(),
+                },
+                |p| format!("{} sides", p.geometry.max_sides),
+            ),
         ),
         (
             "Tubes: curve samples per internode",
             "`geometry.samples_per_internode` (where rings may go along the smoothed axis); the reference is 16.",
             "samples",
-            pick(plan, &[16u32, 8, 4, 2, 1], &[0, 2, 4])
-                .into_iter()
-                .map(|n| {
-                    let mut p = bare.clone();
-                    p.geometry.samples_per_internode = n;
-                    (format!("{n} samples"), p)
-                })
-                .collect(),
+            vary(
+                &bare,
+                pick(plan, &[16u32, 8, 4, 2, 1], &[0, 2, 4]),
+                |p, n| p.geometry.samples_per_internode = n,
+                |p| format!("{} samples", p.geometry.samples_per_internode),
+            ),
         ),
         (
             "Twig cut-off radius",
             "`geometry.min_radius_m`: axes thinner than this are left out; the reference keeps all.",
             "twig_cut",
-            pick(plan, &[0.0f32, 0.002, 0.004, 0.006, 0.01, 0.02, 0.04], &[0, 3, 6])
-                .into_iter()
-                .map(|r| {
-                    let mut p = bare.clone();
-                    p.geometry.min_radius_m = r;
-                    (format!("{:.1} mm", r * 1e3), p)
-                })
-                .collect(),
+            vary(
+                &bare,
+                pick(plan, &[0.0f32, 0.002, 0.004, 0.006, 0.01, 0.02, 0.04], &[0, 3, 6]),
+                |p, r| p.geometry.min_radius_m = r,
+                |p| format!("{:.1} mm", p.geometry.min_radius_m * 1e3),
+            ),
         ),
     ];
     for (title, about, id, variants) in knobs {
@@ -337,13 +337,7 @@ pub fn geometry(scene: &Scene, preset: &Preset, plan: Plan) -> Result<Vec<Sweep>
         let ref_draw = scene.upload(m0, p0, None);
         let camera = camera_for(&ref_draw);
         let full = RenderSettings::default();
-        let background = scene
-            .background(&ref_draw, m0, p0, &camera)
-            .map_err(|e| e.to_string())?;
-        let reference = scene
-            .shot(&ref_draw, &camera, &full, 1)
-            .map_err(|e| e.to_string())?
-            .image;
+        let (background, reference) = scene.baseline(&ref_draw, m0, p0, &camera, &full)?;
         let mut rows = Vec::new();
         for (label, p, mesh, secs) in &meshes {
             let draw = scene.upload(mesh, p, Some(&ref_draw));
@@ -374,10 +368,7 @@ pub fn geometry(scene: &Scene, preset: &Preset, plan: Plan) -> Result<Vec<Sweep>
                 "Hausdorff mm",
                 "mean distance mm",
             ],
-            series: vec![Series {
-                label: id.into(),
-                points: rows.iter().map(|r| (r.costs[0], r.errors[0])).collect(),
-            }],
+            series: first_columns(id, &rows),
             rows,
             log_x: true,
             id,
@@ -396,17 +387,26 @@ pub fn leaves(scene: &Scene, preset: &Preset, plan: Plan) -> Result<Vec<Sweep>, 
     let distances = pick(plan, &[1.0f32, 2.5, 6.0, 15.0], &[0, 3]);
     let lambdas = pick(plan, &[1.0f32, 0.5, 0.25, 0.12, 0.06, 0.03], &[0, 2, 5]);
     let mut out = Vec::new();
+    // Per distance, the camera and what every variant is measured against: every leaf drawn (at
+    // λ = 1 neither compensation nor contrast correction changes anything).
+    let mut baselines = Vec::new();
+    for &f in &distances {
+        let camera = crate::render::OrbitCamera {
+            distance_m: framing.distance_m * f,
+            ..framing
+        };
+        let every_leaf = RenderSettings {
+            lod_distance_m: Some(camera.distance_m),
+            kept_fraction_override: Some(1.0),
+            ..RenderSettings::default()
+        };
+        let (background, reference) = scene.baseline(&draw, &mesh, preset, &camera, &every_leaf)?;
+        baselines.push((camera, background, reference));
+    }
     for (compensate, contrast) in [(true, false), (false, false), (true, true)] {
         let mut rows = Vec::new();
         let mut series = Vec::new();
-        for &f in &distances {
-            let camera = crate::render::OrbitCamera {
-                distance_m: framing.distance_m * f,
-                ..framing
-            };
-            let background = scene
-                .background(&draw, &mesh, preset, &camera)
-                .map_err(|e| e.to_string())?;
+        for (camera, background, reference) in &baselines {
             let settings = |lambda: Option<f32>| RenderSettings {
                 lod_distance_m: Some(camera.distance_m),
                 kept_fraction_override: lambda,
@@ -414,16 +414,12 @@ pub fn leaves(scene: &Scene, preset: &Preset, plan: Plan) -> Result<Vec<Sweep>, 
                 leaf_contrast_correction: contrast,
                 ..RenderSettings::default()
             };
-            let reference = scene
-                .shot(&draw, &camera, &settings(Some(1.0)), 1)
-                .map_err(|e| e.to_string())?
-                .image;
             let mut points = Vec::new();
             for lambda in lambdas.iter().copied().map(Some).chain([None]) {
                 let s = scene
-                    .shot(&draw, &camera, &settings(lambda), 3)
+                    .shot(&draw, camera, &settings(lambda), 3)
                     .map_err(|e| e.to_string())?;
-                let d = diff(&s.image, &reference, &background);
+                let d = diff(&s.image, reference, background);
                 let label = match lambda {
                     Some(l) => format!("{:.0} m, λ {l}", camera.distance_m),
                     None => format!(
@@ -560,10 +556,7 @@ pub fn rendering(size_px: u32, preset: &Preset, plan: Plan) -> Result<Vec<Sweep>
             about: about.into(),
             cost_names: vec!["render ms"],
             error_names: vec!["ΔE mean", "ΔE p95", "ΔE 4×4 blocks"],
-            series: vec![Series {
-                label: id.into(),
-                points: rows.iter().map(|r| (r.costs[0], r.errors[0])).collect(),
-            }],
+            series: first_columns(id, &rows),
             rows,
             log_x: false,
             id,
@@ -581,9 +574,10 @@ pub fn scene_fits(scene: &Scene, presets: &[Preset], max_delta_e: f32, plan: Pla
     let mut rows = Vec::new();
     let mut series = Vec::new();
     for preset in presets {
+        let t0 = Instant::now();
         let grown = grow(preset, Seed(preset.seed)).map_err(|e| e.to_string())?;
-        let s = grown.skeleton.stats();
-        let extent_m = s.height_m.max(s.crown_width_m);
+        let grow_secs = t0.elapsed().as_secs_f64();
+        let extent_m = grown.skeleton.stats().extent_m();
         let mut points = Vec::new();
         for &px in &sizes {
             let view = crate::model::lod::ViewSpec {
@@ -591,9 +585,11 @@ pub fn scene_fits(scene: &Scene, presets: &[Preset], max_delta_e: f32, plan: Pla
                 screen_height_px: screen_px,
                 fov_y_rad: fov,
             };
-            let f = crate::render::budget::fit(
+            let f = crate::render::budget::fit_grown(
                 &scene.offscreen,
                 preset,
+                grown.clone(),
+                grow_secs,
                 crate::render::budget::SceneBudget { view, max_delta_e },
             )?;
             let p = &f.preset;

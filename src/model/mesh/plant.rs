@@ -151,8 +151,7 @@ impl PlantMesh {
 
 /// Meshes `skeleton` as `preset` says, for `view` (or for every size, when `None`).
 pub fn build_plant_mesh(skeleton: &Skeleton, preset: &Preset, seed: Seed, view: Option<ViewSpec>) -> PlantMesh {
-    let stats = skeleton.stats();
-    let extent_m = stats.height_m.max(stats.crown_width_m);
+    let extent_m = skeleton.stats().extent_m();
     let chain = lod_chain(extent_m, &preset.geometry, &preset.lod, view);
     // Axes and leaves are independent: find them at once.
     let (axes, leaves) = rayon::join(|| decompose(skeleton), || place_leaves(skeleton, &preset.leaves, seed));
