@@ -72,11 +72,7 @@ impl FrameBench {
     }
 
     fn report(&self, state: &EditorState, viewport: &Viewport) -> String {
-        let quantile = |v: &[f64], f: f64| {
-            let mut s = v.to_vec();
-            s.sort_by(f64::total_cmp);
-            s[((s.len() - 1) as f64 * f).round() as usize]
-        };
+        let quantile = |v: &[f64], f: f64| quantile(v, f).unwrap_or(f64::NAN);
         let stats = |k: usize| {
             let v = &self.ms[k];
             format!(
@@ -103,4 +99,12 @@ impl FrameBench {
             stats(2),
         )
     }
+}
+
+/// The `f` quantile (0–1, nearest rank) of `v`; `None` when empty.
+pub fn quantile(v: &[f64], f: f64) -> Option<f64> {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    let last = s.len().checked_sub(1)?;
+    Some(s[((last as f64 * f.clamp(0.0, 1.0)).round() as usize).min(last)])
 }

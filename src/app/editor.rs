@@ -58,16 +58,9 @@ impl FrameTimes {
     /// Median frame interval while frames follow each other (an idle editor draws nothing, so
     /// gaps of a second or more are waiting, not drawing).
     fn median_ms(&self) -> Option<f64> {
-        median(self.ms.iter().copied().filter(|&ms| ms < 1000.0).collect())
+        let recent: Vec<f64> = self.ms.iter().copied().filter(|&ms| ms < 1000.0).collect();
+        super::bench::quantile(&recent, 0.5)
     }
-}
-
-fn median(mut v: Vec<f64>) -> Option<f64> {
-    if v.is_empty() {
-        return None;
-    }
-    v.sort_by(f64::total_cmp);
-    Some(v[v.len() / 2])
 }
 
 /// The editor application.
@@ -201,7 +194,11 @@ impl EditorApp {
             .frame(egui::Frame::NONE)
             .show(ui, |ui| self.central(ui));
         self.dialogs(&ctx);
-        self.state.hold_regrowth = self.paint.stroking();
+        let held = std::mem::replace(&mut self.state.hold_regrowth, self.paint.stroking());
+        if held && !self.state.hold_regrowth {
+            // The stroke ended in this frame: regrow on the next one without waiting for input.
+            ctx.request_repaint();
+        }
 
         // Edits become one undo step once no drag is in progress and no text field is being
         // typed in (a slider drag, a stroke or a typed value is one step).

@@ -30,29 +30,37 @@ pub struct DisplayCache {
     display: Option<VolumeDisplay>,
     inside: Vec<Vec3>,
     obstacles: Vec<Vec3>,
+    /// Points were only added to during a stroke: covered or erased ones are still there until
+    /// the next full sampling.
+    partial: bool,
 }
 
 impl DisplayCache {
-    /// Brings the points up to date with `volume`. Stamps appended since the last call are
-    /// sampled alone (`incremental`, during a stroke: points the new balls cover stay until the
-    /// stroke ends); anything else resamples everything.
+    /// Brings the points up to date with `volume`. Stamps and obstacles appended since the last
+    /// call are sampled alone (`incremental`, during a stroke: points the new balls cover or
+    /// erase stay until the stroke ends); anything else, and the first call after a stroke,
+    /// resamples everything.
     fn update(&mut self, volume: &GrowthVolume, display: VolumeDisplay, incremental: bool) {
-        if self.display == Some(display) && self.volume.as_ref() == Some(volume) {
+        let same = self.display == Some(display) && self.volume.as_ref() == Some(volume);
+        if same && (incremental || !self.partial) {
             return;
         }
         let appended = match (&self.volume, incremental && self.display == Some(display)) {
             (Some(old), true)
                 if old.shapes == volume.shapes
-                    && old.obstacles == volume.obstacles
-                    && volume.strokes.len() >= old.strokes.len()
-                    && volume.strokes[..old.strokes.len()] == old.strokes[..] =>
+                    && volume.obstacles.starts_with(&old.obstacles)
+                    && volume.strokes.starts_with(&old.strokes) =>
             {
-                Some(old.strokes.len())
+                Some((old.strokes.len(), old.obstacles.len()))
             }
             _ => None,
         };
         match appended {
-            Some(from) => sample_stamps(volume, display, &volume.strokes[from..], &mut self.inside),
+            Some((strokes, obstacles)) => {
+                sample_stamps(volume, display, &volume.strokes[strokes..], &mut self.inside);
+                sample_obstacles(volume, &volume.obstacles[obstacles..], &mut self.obstacles);
+                self.partial = true;
+            }
             None => *self = sample_display(volume, display),
         }
         self.volume = Some(volume.clone());
@@ -102,22 +110,28 @@ fn sample_display(volume: &GrowthVolume, display: VolumeDisplay) -> DisplayCache
         });
     }
     sample_stamps(volume, display, &volume.strokes, &mut inside);
-    let obstacle_volume = GrowthVolume {
-        shapes: volume.obstacles.clone(),
-        ..Default::default()
-    };
-    let obstacle_cell = min_cell(obstacle_volume.bounds_m());
-    for (lo, hi) in volume.obstacles.iter().map(Shape::bounds_m) {
-        sample_grid(lo, hi, obstacle_cell, &mut obstacles, |p, cell| {
-            let d = obstacle_volume.signed_distance_m(p);
-            d <= 0.0 && d > -cell
-        });
-    }
+    sample_obstacles(volume, &volume.obstacles, &mut obstacles);
     DisplayCache {
         volume: Some(volume.clone()),
         display: Some(display),
         inside,
         obstacles,
+        partial: false,
+    }
+}
+
+/// Samples the shells of `shapes`, obstacles of `volume`, against all its obstacles.
+fn sample_obstacles(volume: &GrowthVolume, shapes: &[Shape], out: &mut Vec<Vec3>) {
+    let obstacle_volume = GrowthVolume {
+        shapes: volume.obstacles.clone(),
+        ..Default::default()
+    };
+    let obstacle_cell = min_cell(obstacle_volume.bounds_m());
+    for (lo, hi) in shapes.iter().map(Shape::bounds_m) {
+        sample_grid(lo, hi, obstacle_cell, out, |p, cell| {
+            let d = obstacle_volume.signed_distance_m(p);
+            d <= 0.0 && d > -cell
+        });
     }
 }
 
@@ -198,10 +212,35 @@ mod tests {
             cache.inside[..before].iter().all(|p| p.length() < 1.01),
             "the old points stay"
         );
+        // An erase stamp is not sampled during the stroke; obstacles painted are added alone.
+        v.add_stamp(BrushStamp {
+            centre_m: Vec3::new(0.0, 0.9, 0.0),
+            radius_m: 0.5,
+            mode: StrokeMode::Erase,
+        });
+        v.obstacles.push(Shape::Sphere {
+            centre_m: Vec3::new(0.0, -2.0, 0.0),
+            radius_m: 0.3,
+        });
+        cache.update(&v, VolumeDisplay::Shell, true);
+        assert_eq!(cache.inside.len(), grown, "the erase stamp waits for the stroke's end");
+        let erased = |points: &[Vec3]| {
+            points
+                .iter()
+                .filter(|p| p.distance(Vec3::new(0.0, 0.9, 0.0)) < 0.49)
+                .count()
+        };
+        assert!(erased(&cache.inside) > 0, "stale points inside the erased ball");
+        assert!(!cache.obstacles.is_empty(), "the painted obstacle shows at once");
+        // The stroke ends (same volume, not incremental): resampled, the erased points gone.
+        cache.update(&v, VolumeDisplay::Shell, false);
+        let fresh = sample_display(&v, VolumeDisplay::Shell);
+        assert_eq!(cache.inside, fresh.inside);
+        assert_eq!(cache.obstacles, fresh.obstacles);
+        assert_eq!(erased(&cache.inside), 0, "points the erase stamp removed are gone");
+        assert!(!cache.partial);
         cache.update(&v, VolumeDisplay::Markers, false);
         assert!(cache.inside.len() > grown, "markers fill the inside");
-        let fresh = sample_display(&v, VolumeDisplay::Markers);
-        assert_eq!(cache.inside, fresh.inside);
     }
 
     #[test]
