@@ -13,7 +13,7 @@ use super::dialogs::{DialogResult, ExportSettings, FileDialog};
 use super::paint::PaintTool;
 use super::panels;
 use super::state::{EditorState, Notice};
-use super::viewport::Viewport;
+use super::viewport::{RESOLUTION_SCALE, Viewport};
 use crate::model::preset::Preset;
 use crate::render::{Exposure, RenderSettings};
 
@@ -93,7 +93,7 @@ impl EditorApp {
         let notify: Arc<dyn Fn() + Send + Sync> = Arc::new(|| {});
         let mut viewport = Viewport::new(render_state);
         if let Some(scale) = options.resolution_scale {
-            viewport.resolution_scale = scale.clamp(0.25, 1.0);
+            viewport.resolution_scale = scale.clamp(*RESOLUTION_SCALE.start(), *RESOLUTION_SCALE.end());
         }
         Self {
             state,
@@ -461,16 +461,14 @@ impl EditorApp {
                 choice
             });
             match modal.inner {
-                // An untitled preset needs a name first: Save as, then carry on.
-                Some(0) if self.state.path.is_none() => {
-                    self.guard = None;
-                    self.after_save_as = Some(guard);
-                    self.file_dialog = Some(FileDialog::save_as(None, &self.browser));
-                }
                 Some(0) => {
+                    let untitled = self.state.path.is_none();
                     self.save();
                     self.guard = None;
-                    if !self.state.is_dirty() {
+                    if untitled {
+                        // Save opened Save as: carry on once the preset has a name.
+                        self.after_save_as = Some(guard);
+                    } else if !self.state.is_dirty() {
                         self.proceed(guard, ctx);
                     }
                 }

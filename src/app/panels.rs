@@ -350,7 +350,7 @@ pub fn view_panel(ui: &mut egui::Ui, viewport: &mut Viewport) {
         );
         viewport.grid_m = grid.then_some(spacing);
     });
-    ui.add(egui::Slider::new(&mut viewport.resolution_scale, 0.25..=1.0).text("resolution"))
+    ui.add(egui::Slider::new(&mut viewport.resolution_scale, super::viewport::RESOLUTION_SCALE).text("resolution"))
         .on_hover_text("Fraction of the window's pixels rendered; lower is faster on software drivers.");
     ui.label(format!("camera distance {:.1} m", viewport.camera.distance_m));
 }

@@ -63,6 +63,9 @@ struct ViewportGpu {
     report: Arc<Mutex<Option<Result<FrameReport, String>>>>,
 }
 
+/// The range of [`Viewport::resolution_scale`]: the flag, the slider and the renderer use it.
+pub const RESOLUTION_SCALE: std::ops::RangeInclusive<f32> = 0.25..=1.0;
+
 /// Camera, display options and (with a GPU) the renderer.
 pub struct Viewport {
     /// The orbit camera.
@@ -288,7 +291,10 @@ impl Viewport {
                 Err(e) => self.gpu_error = Some(e),
             }
         }
-        let scale = self.resolution_scale.clamp(0.25, 2.0) * ppp;
+        let scale = self
+            .resolution_scale
+            .clamp(*RESOLUTION_SCALE.start(), *RESOLUTION_SCALE.end())
+            * ppp;
         let width = ((rect.width() * scale).round() as u32).clamp(1, 8192);
         let height = ((rect.height() * scale).round() as u32).clamp(1, 8192);
         let resized = g.target.as_ref().is_none_or(|t| t.width != width || t.height != height);
