@@ -11,10 +11,6 @@
 //! Layers are Cargo features: with no features the crate is the model and the CLI; `render` adds
 //! the wgpu renderer and `gui` (default) the editor. `model` never names wgpu or egui.
 
-// `!(x >= lo)` is how this crate rejects NaN along with out-of-range values; keep it.
-#![allow(clippy::neg_cmp_op_on_partial_ord)]
-#![warn(missing_docs)]
-
 #[cfg(feature = "gui")]
 pub mod app;
 pub mod cli;

@@ -56,6 +56,7 @@ fn main() {
 /// servers, CI, cron). Point it at a private folder of our own so a successful render prints
 /// nothing on stderr; a variable that is set is left alone.
 #[cfg(all(unix, feature = "render"))]
+#[allow(unsafe_code)] // `set_var` is unsafe once threads exist; see the SAFETY note below.
 fn private_runtime_dir() {
     use std::os::unix::fs::{DirBuilderExt, MetadataExt, PermissionsExt};
     if std::env::var_os("XDG_RUNTIME_DIR").is_some() {

@@ -577,6 +577,7 @@ pub fn run(options: EditorOptions) -> Result<(), String> {
             .with_title("Sylva")
             .with_inner_size([1440.0, 900.0]),
         renderer: eframe::Renderer::Wgpu,
+        wgpu_options: vulkan_only(),
         ..Default::default()
     };
     eframe::run_native(
@@ -588,4 +589,18 @@ pub fn run(options: EditorOptions) -> Result<(), String> {
         }),
     )
     .map_err(|e| format!("the editor window could not start: {e}"))
+}
+
+/// The window's wgpu setup: Vulkan adapters only, as `sylva render` uses (GL is compiled in for
+/// the UI tests' sake, see Cargo.toml, but cannot draw every target format the viewport uses).
+/// `WGPU_BACKEND` still overrides.
+fn vulkan_only() -> egui_wgpu::WgpuConfiguration {
+    let mut setup = egui_wgpu::WgpuSetupCreateNew::without_display_handle();
+    if std::env::var_os("WGPU_BACKEND").is_none() {
+        setup.instance_descriptor.backends = wgpu::Backends::VULKAN;
+    }
+    egui_wgpu::WgpuConfiguration {
+        wgpu_setup: egui_wgpu::WgpuSetup::CreateNew(setup),
+        ..Default::default()
+    }
 }

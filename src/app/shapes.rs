@@ -140,7 +140,7 @@ fn edit_shape(ui: &mut egui::Ui, shape: &mut Shape) {
         match v {
             Value::Array(a) => {
                 ui.horizontal(|ui| {
-                    ui.label(super::panels::label_of(name));
+                    ui.label(crate::model::options::label_of(name));
                     for x in a.iter_mut() {
                         let mut f = x.as_f64().unwrap_or(0.0);
                         let mut d = egui::DragValue::new(&mut f).speed(0.02).suffix(" m");
@@ -169,7 +169,7 @@ fn edit_shape(ui: &mut egui::Ui, shape: &mut Shape) {
                         *v = Value::from(f);
                         changed = true;
                     }
-                    ui.label(super::panels::label_of(name));
+                    ui.label(crate::model::options::label_of(name));
                 });
             }
             _ => {}

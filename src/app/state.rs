@@ -9,7 +9,8 @@ use super::history::History;
 use super::jobs::Worker;
 use super::plant::{ExportDone, GrowOutput, GrownPlant, MeshedPlant, export_job, grow_job, mesh_skeleton};
 use crate::model::lod::ViewSpec;
-use crate::model::preset::{GeometryOptions, LeafOptions, LodOptions, Preset, validate};
+use crate::model::options::Stage;
+use crate::model::preset::{Preset, validate};
 use crate::model::seed::mix64;
 
 /// Sky and light of the preview: part of the undo history, not of the preset file.
@@ -51,34 +52,20 @@ pub struct Document {
     pub sky: SkySettings,
 }
 
-/// The part of a preset that growth depends on: geometry, leaf and LOD options (and the name)
-/// only change the mesh, so editing them re-meshes without regrowing.
+/// What growth depends on: the preset's growth-stage sections (the preset declares which).
 fn growth_key(p: &Preset) -> Preset {
-    Preset {
-        name: String::new(),
-        description: String::new(),
-        geometry: GeometryOptions::default(),
-        leaves: LeafOptions::default(),
-        lod: LodOptions::default(),
-        ..p.clone()
-    }
+    p.stage_key(Stage::Growth)
 }
 
-/// The options the mesh depends on besides the skeleton.
-fn mesh_key(p: &Preset) -> (GeometryOptions, LeafOptions, LodOptions) {
-    (p.geometry.clone(), p.leaves.clone(), p.lod.clone())
+/// What the mesh depends on besides the skeleton: the preset's mesh-stage sections.
+fn mesh_key(p: &Preset) -> Preset {
+    p.stage_key(Stage::Mesh)
 }
 
 /// The preset a grown plant is meshed and exported with: what it was grown from, with the
-/// document's mesh options and name (those do not need regrowth).
+/// document's mesh and label sections (those do not need regrowth).
 fn mesh_preset(grown: &GrownPlant, doc: &Preset) -> Preset {
-    Preset {
-        name: doc.name.clone(),
-        geometry: doc.geometry.clone(),
-        leaves: doc.leaves.clone(),
-        lod: doc.lod.clone(),
-        ..grown.preset.clone()
-    }
+    grown.preset.with_mesh_sections_of(doc)
 }
 
 /// A line for the status bar: what happened last.
@@ -108,7 +95,7 @@ pub struct EditorState {
     /// Growth key of the running or finished growth, and of a cancelled one (not restarted).
     growth_requested: Option<Preset>,
     growth_cancelled: Option<Preset>,
-    mesh_requested: Option<(u32, (GeometryOptions, LeafOptions, LodOptions))>,
+    mesh_requested: Option<(u32, Preset)>,
     /// The latest finished growth.
     pub grown: Option<Arc<GrownPlant>>,
     /// The plant on screen.

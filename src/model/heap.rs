@@ -25,6 +25,7 @@ fn shrank(bytes: usize) {
 
 // SAFETY: every call forwards to `System` with the caller's layout unchanged; the counters
 // only observe sizes.
+#[allow(unsafe_code)] // A GlobalAlloc is unsafe by definition: the library's one unsafe item.
 unsafe impl GlobalAlloc for CountingAlloc {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         // SAFETY: the caller's contract for `alloc` is `System::alloc`'s.

@@ -9,6 +9,7 @@ pub mod heap;
 pub mod image_diff;
 pub mod lod;
 pub mod mesh;
+pub mod options;
 pub mod preset;
 pub mod seed;
 pub mod skeleton;

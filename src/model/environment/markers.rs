@@ -16,7 +16,48 @@ use rayon::prelude::*;
 
 use super::EnvironmentError;
 use crate::model::environment::volume::GrowthVolume;
+use crate::model::options::{FieldProblem, options};
 use crate::model::seed::{Rng, Seed, Stream};
+
+options! {
+    /// Space colonisation (marker) settings. Radii are in base internode lengths.
+    pub struct MarkerOptions {
+        /// Markers per cubic metre of growth volume.
+        #[range(1e-3, 1e9)]
+        density_per_m3: f64 = 2000.0,
+        /// Occupancy radius ρ (internode lengths): markers this close to a bud are removed. At
+        /// least half an internode, so a marker approached head-on always dies (Runions et al.
+        /// 2007) and a volume can fill; less than the perception radius.
+        #[range(0.5, 100.0)]
+        occupancy_radius_internodes: f32 = 2.0,
+        /// Perception radius r (internode lengths).
+        #[range(0.01, 100.0)]
+        perception_radius_internodes: f32 = 4.0,
+        /// Perception cone half-angle θ (rad) around the bud direction (a half-angle, not the
+        /// aperture; 0.8 ≈ 46°).
+        #[range(0.01, std::f64::consts::PI)]
+        perception_half_angle_rad: f32 = 0.8,
+        /// Most markers allowed; more fails with a clear error.
+        #[range(1, 200_000_000)]
+        max_markers: u64 = 20_000_000,
+    }
+    check = check_radii;
+}
+
+/// Runions et al. 2007: the kill distance must be below the influence radius, or every marker a
+/// bud could perceive is deleted first and nothing grows.
+fn check_radii(m: &MarkerOptions, prefix: &str, out: &mut Vec<FieldProblem>) {
+    if m.occupancy_radius_internodes >= m.perception_radius_internodes {
+        out.push(FieldProblem {
+            path: format!("{prefix}occupancy_radius_internodes"),
+            value: m.occupancy_radius_internodes.to_string(),
+            expected: format!(
+                "less than {prefix}perception_radius_internodes = {}",
+                m.perception_radius_internodes
+            ),
+        });
+    }
+}
 
 /// Marker result: killed by an occupancy sphere.
 const KILLED: u32 = u32::MAX - 1;

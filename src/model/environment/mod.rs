@@ -9,8 +9,33 @@ use glam::Vec3;
 use rayon::prelude::*;
 use thiserror::Error;
 
+use crate::model::options::{choice, options};
+pub use markers::MarkerOptions;
 use markers::MarkerSet;
 use shadow_grid::ShadowGrid;
+pub use shadow_grid::ShadowOptions;
+
+choice! {
+    /// The two environments of Pałubicki et al. 2009.
+    pub enum EnvironmentKind {
+        /// Shadow propagation in a voxel grid: light exposure is continuous.
+        ShadowPropagation,
+        /// Space colonisation: buds compete for marker points; exposure is 0 or 1.
+        SpaceColonisation,
+    }
+}
+
+options! {
+    /// Environment choice and settings for both kinds.
+    pub struct EnvironmentOptions {
+        /// Which environment computes exposure `Q` and direction `V`.
+        kind: EnvironmentKind = EnvironmentKind::ShadowPropagation,
+        /// Shadow propagation settings (used when `kind` is ShadowPropagation).
+        shadow: ShadowOptions = ShadowOptions::default(),
+        /// Space colonisation settings (used when `kind` is SpaceColonisation).
+        markers: MarkerOptions = MarkerOptions::default(),
+    }
+}
 
 /// Failures of an environment, each naming the option to change.
 #[derive(Debug, Error, Clone, PartialEq)]

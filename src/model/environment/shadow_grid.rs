@@ -14,7 +14,38 @@
 use glam::{IVec3, Vec3};
 
 use super::EnvironmentError;
-use crate::model::preset::ShadowOptions;
+use crate::model::options::options;
+
+options! {
+    /// Shadow propagation (voxel grid) settings.
+    pub struct ShadowOptions {
+        /// Voxel edge (m); about one internode.
+        #[range(1e-4, 100.0)]
+        voxel_size_m: f32 = 0.1,
+        /// Shadow `a` a node adds to its own voxel.
+        #[range(1e-4, 100.0)]
+        shadow_a: f32 = 0.5,
+        /// Falloff `b` > 1: layer `q` below receives `a·b^(−q)`.
+        #[range(1.0001, 100.0)]
+        shadow_b: f32 = 2.0,
+        /// Pyramid depth `q_max` (layers below the node; 6 shades 455 voxels).
+        #[range(0, 32)]
+        q_max: u32 = 6,
+        /// Full light `C`: exposure is `max(C − s + a, 0)`.
+        #[range(0.0, 100.0)]
+        full_light: f32 = 1.0,
+        /// Neighbourhood searched for the least-shadowed direction, in voxels.
+        #[range(1, 4)]
+        perception_radius_voxels: u32 = 1,
+        /// Half-angle of the perception cone around the bud direction (rad; 0.8 ≈ 46°).
+        #[range(0.01, std::f64::consts::PI)]
+        perception_half_angle_rad: f32 = 0.8,
+        /// Largest grid allowed, in voxels (4 bytes each); past it growth fails with a clear
+        /// error.
+        #[range(1, 1_000_000_000)]
+        max_grid_voxels: u64 = 100_000_000,
+    }
+}
 
 /// Stored shadow: fixed point, [`SCALE`] units per shadow unit.
 type Fixed = u32;

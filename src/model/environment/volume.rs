@@ -8,6 +8,8 @@
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 
+use crate::model::options::{FieldProblem, Kind, OptionValue};
+
 /// One primitive, axis-aligned, Y up, plant space (m).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -223,6 +225,86 @@ impl GrowthVolume {
             None => Some((lo, hi)),
             Some((a, b)) => Some((a.min(lo), b.max(hi))),
         })
+    }
+}
+
+/// Largest size and coordinate a volume's shapes and stamps may have (m).
+const VOLUME_LIMIT_M: f64 = 1e5;
+
+impl OptionValue for Option<GrowthVolume> {
+    const KIND: Kind = Kind::Volume;
+
+    /// Every shape and stamp finite, sizes greater than 0, all within [`VOLUME_LIMIT_M`].
+    fn check(&self, path: &str, _range: Option<(f64, f64)>, out: &mut Vec<FieldProblem>) {
+        let Some(v) = self else { return };
+        for (list, name) in [(&v.shapes, "shapes"), (&v.obstacles, "obstacles")] {
+            for (i, s) in list.iter().enumerate() {
+                check_shape(out, &format!("{path}.{name}[{i}]"), s);
+            }
+        }
+        for (i, s) in v.strokes.iter().enumerate() {
+            let at = format!("{path}.strokes[{i}]");
+            finite3(out, &format!("{at}.centre_m"), s.centre_m);
+            positive(out, &format!("{at}.radius_m"), s.radius_m);
+        }
+    }
+}
+
+fn check_shape(out: &mut Vec<FieldProblem>, path: &str, s: &Shape) {
+    match s {
+        Shape::Sphere { centre_m, radius_m } => {
+            finite3(out, &format!("{path}.centre_m"), *centre_m);
+            positive(out, &format!("{path}.radius_m"), *radius_m);
+        }
+        Shape::Ellipsoid { centre_m, radii_m } => {
+            finite3(out, &format!("{path}.centre_m"), *centre_m);
+            for (k, r) in radii_m.to_array().iter().enumerate() {
+                positive(out, &format!("{path}.radii_m[{k}]"), *r);
+            }
+        }
+        Shape::Box {
+            centre_m,
+            half_extents_m,
+        } => {
+            finite3(out, &format!("{path}.centre_m"), *centre_m);
+            for (k, r) in half_extents_m.to_array().iter().enumerate() {
+                positive(out, &format!("{path}.half_extents_m[{k}]"), *r);
+            }
+        }
+        Shape::Cylinder {
+            base_centre_m,
+            radius_m,
+            height_m,
+        }
+        | Shape::Cone {
+            base_centre_m,
+            radius_m,
+            height_m,
+        } => {
+            finite3(out, &format!("{path}.base_centre_m"), *base_centre_m);
+            positive(out, &format!("{path}.radius_m"), *radius_m);
+            positive(out, &format!("{path}.height_m"), *height_m);
+        }
+    }
+}
+
+fn positive(out: &mut Vec<FieldProblem>, path: &str, v: f32) {
+    if !(v > 0.0 && v <= VOLUME_LIMIT_M as f32) {
+        out.push(FieldProblem {
+            path: path.into(),
+            value: format!("{v}"),
+            expected: format!("greater than 0, at most {VOLUME_LIMIT_M}"),
+        });
+    }
+}
+
+fn finite3(out: &mut Vec<FieldProblem>, path: &str, v: Vec3) {
+    if v.to_array().iter().any(|x| !(x.abs() as f64 <= VOLUME_LIMIT_M)) {
+        out.push(FieldProblem {
+            path: path.into(),
+            value: format!("{:?}", v.as_dvec3().to_array()),
+            expected: format!("finite, |x| ≤ {VOLUME_LIMIT_M}"),
+        });
     }
 }
 

@@ -3,12 +3,13 @@
 
 mod options;
 mod overrides;
-pub mod schema;
-mod validate;
 
+pub use crate::model::environment::{EnvironmentKind, EnvironmentOptions, MarkerOptions, ShadowOptions};
+pub use crate::model::options::FieldProblem;
 pub use options::*;
 pub use overrides::apply_override;
-pub use validate::{FieldProblem, validate};
+
+use crate::model::options::{OptionSection, Section, Stage};
 
 use std::path::{Path, PathBuf};
 
@@ -70,7 +71,39 @@ pub enum PresetError {
     Serialise(String),
 }
 
+/// The schema of every option, rooted at the preset: sections, fields, kinds, ranges, stages,
+/// defaults and docs, as [`options!`](crate::model::options) declared them.
+pub fn schema() -> &'static Section {
+    static SCHEMA: Section = <Preset as OptionSection>::SECTION;
+    &SCHEMA
+}
+
+/// Every out-of-range value in `p`, by field path (empty when the preset is valid).
+pub fn validate(p: &Preset) -> Vec<FieldProblem> {
+    let mut problems = Vec::new();
+    p.check_fields("", &mut problems);
+    problems
+}
+
 impl Preset {
+    /// Only the fields of `stage` (the rest at their defaults): two presets with equal keys
+    /// give the same plant at that stage (`Growth`: the same skeleton; `Mesh`: the same mesh
+    /// of a given skeleton).
+    pub fn stage_key(&self, stage: Stage) -> Preset {
+        let mut key = Preset::default();
+        key.copy_stage(self, stage);
+        key
+    }
+
+    /// This preset (a grown plant's) with the mesh and label sections of `edited`: what the
+    /// grown skeleton is meshed and exported with after edits that need no regrowth.
+    pub fn with_mesh_sections_of(&self, edited: &Preset) -> Preset {
+        let mut p = self.clone();
+        p.copy_stage(edited, Stage::Mesh);
+        p.copy_stage(edited, Stage::Label);
+        p
+    }
+
     /// Parses RON text; `path` is only used in messages. Does not validate ranges.
     pub fn from_ron_str(text: &str, path: &Path) -> Result<Self, PresetError> {
         let parse_err = |location: String, field: String, message: String| PresetError::Parse {

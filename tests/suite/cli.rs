@@ -1,6 +1,6 @@
 //! The `sylva` binary: JSON summaries, exit codes and one-line errors.
 
-mod support;
+use crate::support;
 
 use std::path::Path;
 use std::process::{Command, Output};

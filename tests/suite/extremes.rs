@@ -1,6 +1,6 @@
 //! Numerical stability at the extremes: each either grows a sane tree or fails with a clear error.
 
-mod support;
+use crate::support;
 
 use glam::Vec3;
 use sylva::model::environment::markers::MarkerSet;

@@ -3,7 +3,7 @@
 //! diffuse transmission) is checked here; files read back through the `gltf` crate; writes are
 //! atomic; the same preset and seed give the same bytes.
 
-mod support;
+use crate::support;
 
 use serde_json::Value;
 use support::{all_presets, assert_clean, fresh_dir, grown, preset, small_preset, validate};

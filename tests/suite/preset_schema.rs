@@ -1,38 +1,36 @@
-//! The preset schema read from the doc comments of src/model/preset/options.rs agrees with the
-//! `Preset` type (serde names, defaults, enum variants) and with `validate` (documented ranges).
+//! The option schema (declared once with `options!`) agrees with what serde reads and writes
+//! (names, defaults, variants) and with `validate` (ranges, in each field's own precision).
 
 use serde_json::Value;
-use sylva::model::preset::schema::{self, FieldInfo};
-use sylva::model::preset::{Preset, apply_override, validate};
+use sylva::model::options::{Field, Kind, Stage, Unit};
+use sylva::model::preset::{Preset, apply_override, schema, validate};
 
 /// Every field reachable from `Preset` as (dotted path, field), parents before their fields.
-fn all_fields() -> Vec<(String, &'static FieldInfo)> {
-    fn walk(prefix: &str, name: &str, out: &mut Vec<(String, &'static FieldInfo)>) {
-        let s = schema::struct_info(name).unwrap_or_else(|| panic!("no struct {name} in options.rs"));
-        assert!(!s.fields.is_empty(), "struct {name} has no fields");
-        for f in &s.fields {
+fn all_fields() -> Vec<(String, &'static Field)> {
+    fn walk(prefix: &str, fields: &'static [Field], out: &mut Vec<(String, &'static Field)>) {
+        assert!(!fields.is_empty(), "a section under `{prefix}` has no fields");
+        for f in fields {
             let path = if prefix.is_empty() {
-                f.name.clone()
+                f.name.to_string()
             } else {
                 format!("{prefix}.{}", f.name)
             };
             out.push((path.clone(), f));
-            let inner = f.ty.strip_prefix("Option<").and_then(|t| t.strip_suffix('>'));
-            if let Some(child) = schema::struct_info(inner.unwrap_or(&f.ty)) {
-                walk(&path, &child.name, out);
+            if let Some(s) = f.section() {
+                walk(&path, s.fields, out);
             }
         }
     }
     let mut out = Vec::new();
-    walk("", "Preset", &mut out);
+    walk("", schema().fields, &mut out);
     out
 }
 
-/// Fields that have no struct of the file as their type.
-fn leaf_fields() -> Vec<(String, &'static FieldInfo)> {
+/// Fields that are not sections.
+fn leaf_fields() -> Vec<(String, &'static Field)> {
     all_fields()
         .into_iter()
-        .filter(|(_, f)| schema::struct_info(&f.ty).is_none())
+        .filter(|(_, f)| f.section().is_none())
         .collect()
 }
 
@@ -45,17 +43,18 @@ fn at<'a>(tree: &'a Value, path: &str) -> Option<&'a Value> {
     tree.pointer(&format!("/{}", path.replace('.', "/")))
 }
 
-const NUMERIC: [&str; 4] = ["f32", "f64", "u32", "u64"];
-
-/// The element type and length of `[T; N]`.
-fn array_of(ty: &str) -> Option<(&str, usize)> {
-    let (elem, len) = ty.strip_prefix('[')?.strip_suffix(']')?.split_once(';')?;
-    Some((elem.trim(), len.trim().parse().ok()?))
+/// The element kind and length of a triple.
+fn triple(kind: Kind) -> Option<(Kind, usize)> {
+    match kind {
+        Kind::F32x3 => Some((Kind::F32, 3)),
+        Kind::F64x3 => Some((Kind::F64, 3)),
+        _ => None,
+    }
 }
 
 /// Whether `v` lies in `lo..=hi`, compared in the field's own precision as the validator does.
-fn inside(ty: &str, v: f64, (lo, hi): (f64, f64)) -> bool {
-    if ty == "f32" {
+fn inside(kind: Kind, v: f64, (lo, hi): (f64, f64)) -> bool {
+    if matches!(kind, Kind::F32) {
         let v = v as f32;
         v >= lo as f32 && v <= hi as f32
     } else {
@@ -63,21 +62,25 @@ fn inside(ty: &str, v: f64, (lo, hi): (f64, f64)) -> bool {
     }
 }
 
-/// The nearest values of type `ty` just below `lo` and just above `hi`, as override text, where
+/// The nearest values of the kind just below `lo` and just above `hi`, as override text, where
 /// the type can hold them.
-fn just_outside(ty: &str, (lo, hi): (f64, f64)) -> Vec<String> {
-    match ty {
-        "f32" => vec![
+fn just_outside(kind: Kind, (lo, hi): (f64, f64)) -> Vec<String> {
+    match kind {
+        Kind::F32 => vec![
             format!("{}", (lo as f32).next_down()),
             format!("{}", (hi as f32).next_up()),
         ],
         // serde_json (without float_roundtrip) may round the last bit away: step a little more.
-        "f64" => vec![
+        Kind::F64 => vec![
             format!("{}", lo - lo.abs().max(1e-300) * 1e-12),
             format!("{}", hi + hi.abs().max(1e-300) * 1e-12),
         ],
-        "u32" | "u64" => {
-            let max = if ty == "u32" { u32::MAX as u64 } else { u64::MAX };
+        Kind::U32 | Kind::U64 => {
+            let max = if matches!(kind, Kind::U32) {
+                u32::MAX as u64
+            } else {
+                u64::MAX
+            };
             let (lo, hi) = (lo as u64, hi as u64);
             let mut out = Vec::new();
             if lo > 0 {
@@ -88,13 +91,13 @@ fn just_outside(ty: &str, (lo, hi): (f64, f64)) -> Vec<String> {
             }
             out
         }
-        _ => panic!("not numeric: {ty}"),
+        other => panic!("not numeric: {other:?}"),
     }
 }
 
-/// The two documented bounds, as override text.
-fn bounds(ty: &str, (lo, hi): (f64, f64)) -> [String; 2] {
-    if ty.starts_with('u') {
+/// The two bounds, as override text.
+fn bounds(kind: Kind, (lo, hi): (f64, f64)) -> [String; 2] {
+    if kind.is_integer() {
         [(lo as u64).to_string(), (hi as u64).to_string()]
     } else {
         [format!("{lo}"), format!("{hi}")]
@@ -126,14 +129,24 @@ fn every_field_is_found_by_path_and_documented() {
     let fields = all_fields();
     assert!(fields.len() > 50, "only {} fields found", fields.len());
     for (path, f) in &fields {
-        let found = schema::field(path).unwrap_or_else(|| panic!("field({path}) not found"));
-        assert!(std::ptr::eq(found, *f), "field({path}) found another field");
-        assert!(!f.doc.trim().is_empty(), "{path}: no doc");
+        let found = schema()
+            .field(path)
+            .unwrap_or_else(|| panic!("field({path}) not found"));
+        assert_eq!(found.name, f.name, "field({path}) found another field");
+        assert!(!f.doc().is_empty(), "{path}: no doc");
     }
-    for s in schema::structs() {
-        assert!(!s.doc.trim().is_empty(), "struct {}: no doc", s.name);
-        let used = s.name == "Preset" || fields.iter().any(|(_, f)| f.ty == s.name);
-        assert!(used, "struct {} is not reachable from Preset", s.name);
+    for s in schema().all_sections() {
+        assert!(!s.doc().is_empty(), "section {}: no doc", s.name);
+    }
+    for missing in [
+        "",
+        "nope",
+        "growth.nope",
+        "seed.x",
+        "growth.iterations.x",
+        "environment..kind",
+    ] {
+        assert!(schema().field(missing).is_none(), "{missing}");
     }
 }
 
@@ -145,7 +158,7 @@ fn schema_paths_are_serde_paths_both_ways() {
         assert!(at(&tree, path).is_some(), "{path}: not in the serialised preset");
     }
     // Every key serde writes is a field of the schema.
-    fn keys(prefix: &str, v: &Value, fields: &[(String, &FieldInfo)]) {
+    fn keys(prefix: &str, v: &Value, fields: &[(String, &Field)]) {
         let Value::Object(map) = v else { return };
         for (k, child) in map {
             let path = if prefix.is_empty() {
@@ -153,11 +166,11 @@ fn schema_paths_are_serde_paths_both_ways() {
             } else {
                 format!("{prefix}.{k}")
             };
-            let f = fields.iter().find(|(p, _)| *p == path);
-            let (_, f) = f.unwrap_or_else(|| {
-                panic!("serde writes `{path}`, which the schema does not list (not a `pub` field of options.rs?)")
-            });
-            if schema::struct_info(&f.ty).is_some() {
+            let (_, f) = fields
+                .iter()
+                .find(|(p, _)| *p == path)
+                .unwrap_or_else(|| panic!("serde writes `{path}`, which the schema does not list"));
+            if f.section().is_some() {
                 keys(&path, child, fields);
             }
         }
@@ -171,15 +184,13 @@ fn numeric_fields_have_ranges_holding_their_defaults() {
     let mut checked = 0;
     for (path, f) in leaf_fields() {
         let default = at(&tree, &path).unwrap();
-        if NUMERIC.contains(&f.ty.as_str()) {
-            let range = f
-                .range
-                .unwrap_or_else(|| panic!("{path}: no `Range lo–hi` in doc: {}", f.doc));
+        if f.kind.is_number() {
+            let range = f.range.unwrap_or_else(|| panic!("{path}: no range declared"));
             assert!(range.0 <= range.1, "{path}: empty range {range:?}");
             let v = default.as_f64().unwrap();
-            assert!(inside(&f.ty, v, range), "{path}: default {v} outside {range:?}");
+            assert!(inside(f.kind, v, range), "{path}: default {v} outside {range:?}");
             checked += 1;
-        } else if let (Some((elem, _)), Some(range)) = (array_of(&f.ty), f.range) {
+        } else if let (Some((elem, _)), Some(range)) = (triple(f.kind), f.range) {
             for v in default.as_array().unwrap() {
                 let v = v.as_f64().unwrap();
                 assert!(inside(elem, v, range), "{path}: default element {v} outside {range:?}");
@@ -190,62 +201,35 @@ fn numeric_fields_have_ranges_holding_their_defaults() {
 }
 
 #[test]
-fn documented_defaults_are_the_real_defaults() {
-    let tree = defaults();
+fn the_documented_default_written_in_a_file_gives_the_default() {
     for (path, f) in leaf_fields() {
-        let doc = &f.doc;
-        let Some(at_word) = doc.rfind("default ").max(doc.rfind("Default ")) else {
-            continue;
-        };
-        let text = doc[at_word + "default ".len()..].trim_end();
-        let real = at(&tree, &path).unwrap();
-        let number = |t: &str| {
-            let t = t.trim().trim_end_matches([',', '.', ';']).replace(',', "");
-            t.parse::<f64>()
-                .unwrap_or_else(|_| panic!("{path}: default `{t}` is not a number"))
-        };
-        let same = |ty: &str, a: f64, b: f64| if ty == "f32" { a as f32 == b as f32 } else { a == b };
-        if NUMERIC.contains(&f.ty.as_str()) {
-            let stated = number(text.split_whitespace().next().unwrap());
-            let real = real.as_f64().unwrap();
-            assert!(
-                same(&f.ty, stated, real),
-                "{path}: doc says default {stated}, Default gives {real}"
-            );
-        } else if let Some((elem, len)) = array_of(&f.ty) {
-            let inner = text.strip_prefix('(').and_then(|t| t.split_once(')')).map(|(t, _)| t);
-            let inner = inner.unwrap_or_else(|| panic!("{path}: default `{text}` is not a tuple"));
-            let stated: Vec<f64> = inner.split(',').map(number).collect();
-            let real: Vec<f64> = real.as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
-            assert_eq!(stated.len(), len, "{path}: doc default {stated:?}");
-            for (a, b) in stated.iter().zip(&real) {
-                assert!(
-                    same(elem, *a, *b),
-                    "{path}: doc says default {stated:?}, Default gives {real:?}"
-                );
-            }
-        } else if f.ty == "bool" || schema::enum_info(&f.ty).is_some() {
-            let word = text.trim_end_matches(['.', ',']);
-            let real = match real {
-                Value::Bool(b) => b.to_string(),
-                Value::String(s) => s.clone(),
-                other => panic!("{path}: unexpected {other}"),
-            };
-            assert_eq!(word, real, "{path}: doc says default {word}, Default gives {real}");
+        // `(a: (b: (c: DEFAULT)))`: the docs' default text, as a preset file would hold it.
+        let mut text = f.default_text();
+        for segment in path.rsplit('.') {
+            text = format!("({segment}: {text})");
+        }
+        let p = Preset::from_ron_str(&text, std::path::Path::new("<doc default>"))
+            .unwrap_or_else(|e| panic!("{path}: `{text}` does not read: {e}"));
+        assert_eq!(p, Preset::default(), "{path}: `{text}` is not the default");
+        let help = f.help();
+        let stated = matches!(f.kind, Kind::Volume) || help.contains("efault");
+        assert!(stated, "{path}: help names no default: {help}");
+        if f.kind.is_number() {
+            assert!(help.contains("Range "), "{path}: help names no range: {help}");
         }
     }
 }
 
 #[test]
-fn validator_enforces_exactly_the_documented_ranges() {
+fn validator_enforces_exactly_the_declared_ranges() {
     let paths: Vec<String> = all_fields().into_iter().map(|(p, _)| p).collect();
     let mut rejected = 0;
     for (path, f) in leaf_fields() {
         let Some(range) = f.range else { continue };
-        // Scalars, and each element of an array whose range holds for every element.
-        let (elem, targets): (&str, Vec<(String, String)>) = if NUMERIC.contains(&f.ty.as_str()) {
-            (&f.ty, vec![(path.clone(), path.clone())])
-        } else if let Some((elem, len)) = array_of(&f.ty) {
+        // Scalars, and each element of a triple (its range holds for every element).
+        let (elem, targets): (Kind, Vec<(String, String)>) = if f.kind.is_number() {
+            (f.kind, vec![(path.clone(), path.clone())])
+        } else if let Some((elem, len)) = triple(f.kind) {
             let t = (0..len)
                 .map(|k| (format!("{path}.{k}"), format!("{path}[{k}]")))
                 .collect();
@@ -260,7 +244,7 @@ fn validator_enforces_exactly_the_documented_ranges() {
                 let (problems, _) = range_problems(&assignment, problem_path, &paths);
                 assert!(
                     problems.is_empty(),
-                    "{assignment} is inside the documented range {range:?}, yet: {problems:?}"
+                    "{assignment} is inside the declared range {range:?}, yet: {problems:?}"
                 );
             }
             for value in just_outside(elem, range) {
@@ -272,11 +256,11 @@ fn validator_enforces_exactly_the_documented_ranges() {
                 );
                 assert!(
                     !problems.is_empty(),
-                    "{assignment} is outside the documented range {range:?}, yet validate names no problem at {problem_path}"
+                    "{assignment} is outside the declared range {range:?}, yet validate names no problem at {problem_path}"
                 );
                 rejected += 1;
             }
-            if elem.starts_with('u') && range.0 == 0.0 {
+            if elem.is_integer() && range.0 == 0.0 {
                 // Below an unsigned 0: the override itself refuses it (or, failing that, validate).
                 let assignment = format!("{set_path}=-1");
                 if let Ok(p) = apply_override(&Preset::default(), &assignment) {
@@ -290,24 +274,24 @@ fn validator_enforces_exactly_the_documented_ranges() {
 }
 
 #[test]
-fn enum_fields_list_every_variant_with_docs() {
+fn choices_list_every_variant_with_docs() {
     let tree = defaults();
     let mut seen = Vec::new();
     for (path, f) in leaf_fields() {
-        let Some(info) = schema::enum_info(&f.ty) else { continue };
-        seen.push(info.name.clone());
-        assert!(!info.doc.trim().is_empty(), "enum {}: no doc", info.name);
-        assert!(!info.variants.is_empty(), "enum {}: no variants", info.name);
-        let names: Vec<&str> = info.variants.iter().map(|(v, _)| v.as_str()).collect();
-        for (variant, doc) in &info.variants {
-            assert!(!doc.trim().is_empty(), "{}::{variant}: no doc", info.name);
+        let Kind::Choice(choice) = f.kind else { continue };
+        seen.push(choice.name);
+        assert!(!choice.doc().is_empty(), "enum {}: no doc", choice.name);
+        assert!(!choice.variants.is_empty(), "enum {}: no variants", choice.name);
+        let names: Vec<&str> = choice.variants.iter().map(|(v, _)| *v).collect();
+        for (variant, doc) in choice.variants {
+            assert!(!doc.trim().is_empty(), "{}::{variant}: no doc", choice.name);
             // The variant name is its serde name: it goes in and comes back out unchanged.
             let p = apply_override(&Preset::default(), &format!("{path}={variant}"))
                 .unwrap_or_else(|e| panic!("{path}={variant}: {e}"));
             let back = serde_json::to_value(&p).unwrap();
             assert_eq!(
                 at(&back, &path),
-                Some(&Value::String(variant.clone())),
+                Some(&Value::String(variant.to_string())),
                 "{path}={variant}"
             );
         }
@@ -324,17 +308,14 @@ fn enum_fields_list_every_variant_with_docs() {
         let serde_names: Vec<&str> = expected.split('`').skip(1).step_by(2).collect();
         assert_eq!(serde_names, names, "{path}: serde knows {e}");
     }
-    let all: Vec<String> = schema::enums().iter().map(|e| e.name.clone()).collect();
-    for name in &all {
-        assert!(seen.contains(name), "enum {name} is no field's type");
-    }
-    assert!(all.len() >= 3, "enums found: {all:?}");
+    let all: Vec<&str> = schema().all_choices().iter().map(|c| c.name).collect();
+    assert_eq!(all, seen, "every choice is some field's type, once");
+    assert!(all.len() >= 3, "choices found: {all:?}");
 }
 
 #[test]
 fn units_come_from_name_suffixes() {
-    use schema::Unit;
-    let unit = |path: &str| schema::field(path).unwrap().unit;
+    let unit = |path: &str| schema().field(path).unwrap().unit();
     assert_eq!(unit("environment.shadow.voxel_size_m"), Unit::Metres);
     assert_eq!(unit("growth.origin_world_m"), Unit::Metres);
     assert_eq!(unit("direction.divergence_angle_rad"), Unit::Radians);
@@ -344,8 +325,46 @@ fn units_come_from_name_suffixes() {
     assert_eq!(unit("growth.iterations"), Unit::Iterations);
     assert_eq!(unit("allocation.lambda_start"), Unit::None);
     assert_eq!(unit("leaves.colour"), Unit::None);
-    for (path, f) in all_fields() {
-        let name = path.rsplit('.').next().unwrap();
-        assert_eq!(f.unit, Unit::from_name(name), "{path}");
+    let label = |path: &str| schema().field(path).unwrap().label();
+    assert_eq!(label("environment.shadow.voxel_size_m"), "voxel size");
+    assert_eq!(label("growth.iterations"), "iterations");
+    assert_eq!(label("shedding.min_age_iterations"), "min age");
+}
+
+#[test]
+fn the_preset_declares_what_each_section_invalidates() {
+    let stage = |name: &str| schema().field(name).unwrap().stage;
+    for growth in [
+        "seed",
+        "growth",
+        "environment",
+        "allocation",
+        "direction",
+        "shedding",
+        "pipe",
+        "volume",
+    ] {
+        assert_eq!(stage(growth), Stage::Growth, "{growth}");
     }
+    for mesh in ["geometry", "leaves", "lod"] {
+        assert_eq!(stage(mesh), Stage::Mesh, "{mesh}");
+    }
+    for label in ["format_version", "name", "description"] {
+        assert_eq!(stage(label), Stage::Label, "{label}");
+    }
+    // The keys follow: a mesh edit leaves the growth key alone, and the other way round.
+    let base = Preset::default();
+    let mut meshed = base.clone();
+    meshed.leaves.length_m = 0.2;
+    meshed.name = "renamed".into();
+    assert_eq!(meshed.stage_key(Stage::Growth), base.stage_key(Stage::Growth));
+    assert_ne!(meshed.stage_key(Stage::Mesh), base.stage_key(Stage::Mesh));
+    let mut grown = base.clone();
+    grown.allocation.alpha = 3.0;
+    assert_ne!(grown.stage_key(Stage::Growth), base.stage_key(Stage::Growth));
+    assert_eq!(grown.stage_key(Stage::Mesh), base.stage_key(Stage::Mesh));
+    // A grown plant meshed after an edit takes the edit's mesh sections and keeps its growth.
+    let remeshed = grown.with_mesh_sections_of(&meshed);
+    assert_eq!(remeshed.allocation.alpha, 3.0);
+    assert_eq!((remeshed.leaves.length_m, remeshed.name.as_str()), (0.2, "renamed"));
 }

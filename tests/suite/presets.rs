@@ -1,6 +1,6 @@
 //! Preset loading, validation errors, round trips and atomic saves.
 
-mod support;
+use crate::support;
 
 use std::path::Path;
 

@@ -2,7 +2,7 @@
 //! sky against the CPU model, and pictures checked for what they must show.
 #![cfg(feature = "render")]
 
-mod support;
+use crate::support;
 
 use glam::{DVec3, Vec3, Vec4};
 use image::RgbaImage;

@@ -3,7 +3,7 @@
 //! saved preset, save then open round-trips, and export writes a valid .glb.
 #![cfg(feature = "gui")]
 
-mod support;
+use crate::support;
 
 use std::path::Path;
 use std::time::{Duration, Instant};

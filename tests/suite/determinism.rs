@@ -1,6 +1,6 @@
 //! Same preset + seed ⇒ identical skeleton, for any thread count; different seeds differ.
 
-mod support;
+use crate::support;
 
 use sylva::model::growth::grow;
 use sylva::model::seed::Seed;

@@ -1,6 +1,6 @@
 //! Structural invariants on every preset, and what each environment must do to the form.
 
-mod support;
+use crate::support;
 
 use sylva::model::environment::volume::{GrowthVolume, Shape};
 use sylva::model::growth::{Grower, StopReason};

@@ -1,7 +1,7 @@
 //! Meshes of every preset: sane at every level, tubes without cracks and with closed seams,
 //! leaf area kept by pruning, an unbiased pruning order, MikkTSpace-compatible tangents.
 
-mod support;
+use crate::support;
 
 use std::collections::HashMap;
 

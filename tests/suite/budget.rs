@@ -4,7 +4,7 @@
 //! knobs the search and the report turn.
 #![cfg(feature = "render")]
 
-mod support;
+use crate::support;
 
 use support::all_presets;
 use sylva::model::image_diff::compare;

@@ -1,0 +1,43 @@
+//! The view panel: level of detail, contrast correction, ground grid, resolution.
+
+use crate::app::viewport::{RESOLUTION_SCALE, Viewport};
+
+/// View options: level of detail distance, grid, resolution.
+pub(crate) fn view_panel(ui: &mut egui::Ui, viewport: &mut Viewport) {
+    ui.heading("View");
+    ui.checkbox(&mut viewport.full_detail, "full detail")
+        .on_hover_text("Every leaf and the finest bark, whatever the distance.");
+    ui.add_enabled_ui(!viewport.full_detail, |ui| {
+        ui.checkbox(&mut viewport.lod_from_camera, "detail from camera distance")
+            .on_hover_text("Stochastic pruning follows the camera: zoom out and leaves thin out, the survivors grow.");
+        ui.add_enabled(
+            !viewport.lod_from_camera,
+            egui::Slider::new(&mut viewport.lod_distance_m, 1.0..=2000.0)
+                .logarithmic(true)
+                .text("LOD distance")
+                .suffix(" m"),
+        )
+        .on_hover_text("Distance the level of detail is chosen for (the camera stays where it is).");
+    });
+    ui.add_enabled(
+        !viewport.full_detail,
+        egui::Checkbox::new(&mut viewport.contrast_correction, "contrast correction"),
+    )
+    .on_hover_text(
+        "Pull each kept leaf's shading toward the plant's mean by √λ (Cook et al. 2007): fewer leaves behind a \
+         pixel vary more. docs/tradeoff measures what it buys (little, on the oak).",
+    );
+    let mut grid = viewport.grid_m.is_some();
+    ui.horizontal(|ui| {
+        ui.checkbox(&mut grid, "ground grid");
+        let mut spacing = viewport.grid_m.unwrap_or(1.0);
+        ui.add_enabled(
+            grid,
+            egui::DragValue::new(&mut spacing).range(0.01..=100.0).suffix(" m"),
+        );
+        viewport.grid_m = grid.then_some(spacing);
+    });
+    ui.add(egui::Slider::new(&mut viewport.resolution_scale, RESOLUTION_SCALE).text("resolution"))
+        .on_hover_text("Fraction of the window's pixels rendered; lower is faster on software drivers.");
+    ui.label(format!("camera distance {:.1} m", viewport.camera.distance_m));
+}
