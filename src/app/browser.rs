@@ -86,7 +86,7 @@ impl PresetBrowser {
                     let Ok(grown) = grow(&preset, Seed(preset.seed)) else {
                         continue;
                     };
-                    let img = crate::cli::sketch::draw(&grown.skeleton, THUMB_PX);
+                    let img = crate::model::sketch::draw(&grown.skeleton, THUMB_PX);
                     if tx.send((p, img)).is_err() {
                         return;
                     }

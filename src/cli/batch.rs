@@ -14,7 +14,7 @@ use serde::Serialize;
 
 use super::Failure;
 use super::export::{LodArgs, mesh_and_export};
-use super::grow::with_overrides;
+use super::preset_input::with_overrides;
 use crate::model::growth::grow;
 use crate::model::preset::Preset;
 use crate::model::seed::Seed;

@@ -7,9 +7,8 @@ use clap::{Args, ValueEnum};
 use serde::Serialize;
 
 use super::Failure;
-use crate::model::environment::volume::{GrowthVolume, Shape};
-use crate::model::growth::grow;
-use crate::model::preset::{EnvironmentKind, Preset};
+use crate::model::environment::EnvironmentKind;
+use crate::model::growth::{bench_preset, grow};
 use crate::model::seed::Seed;
 
 /// Which environment to measure.
@@ -69,35 +68,6 @@ pub struct BenchResult {
     pub skeleton_hash: String,
 }
 
-/// The preset the bench grows: a broad tree in open space (shadow) or in a big box of markers.
-pub fn bench_preset(env: BenchEnv, internodes: u32) -> Preset {
-    let mut p = Preset {
-        name: format!("bench-{env:?}").to_lowercase(),
-        ..Default::default()
-    };
-    p.growth.iterations = 10_000;
-    p.growth.max_internodes = internodes;
-    p.allocation.lambda_start = 0.5;
-    p.allocation.lambda_end = 0.5;
-    p.shedding.enabled = false;
-    if env == BenchEnv::Space {
-        p.environment.kind = EnvironmentKind::SpaceColonisation;
-        p.environment.markers.density_per_m3 = 1500.0;
-        p.environment.markers.occupancy_radius_internodes = 1.0;
-        // A box holding about ten markers per internode wanted.
-        let density = p.environment.markers.density_per_m3 as f32;
-        let side = (10.0 * internodes as f32 / (8.0 * density)).cbrt().max(0.5);
-        p.volume = Some(GrowthVolume {
-            shapes: vec![Shape::Box {
-                centre_m: glam::Vec3::new(0.0, side, 0.0),
-                half_extents_m: glam::Vec3::splat(side),
-            }],
-            ..Default::default()
-        });
-    }
-    p
-}
-
 /// Reads a `Vm…:` line of /proc/self/status in bytes (0 where unavailable).
 fn proc_status_bytes(key: &str) -> u64 {
     std::fs::read_to_string("/proc/self/status")
@@ -112,7 +82,11 @@ fn proc_status_bytes(key: &str) -> u64 {
 
 /// Runs `sylva bench`.
 pub fn run(a: &BenchArgs) -> Result<(), Failure> {
-    let preset = bench_preset(a.env, a.internodes);
+    let kind = match a.env {
+        BenchEnv::Shadow => EnvironmentKind::ShadowPropagation,
+        BenchEnv::Space => EnvironmentKind::SpaceColonisation,
+    };
+    let preset = bench_preset(kind, a.internodes);
     let baseline = proc_status_bytes("VmRSS:");
     let mut times = Vec::new();
     let mut peak = 0;

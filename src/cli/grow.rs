@@ -7,8 +7,9 @@ use clap::Args;
 use serde::Serialize;
 
 use super::Failure;
+use super::preset_input::{load_with_overrides, with_threads};
 use crate::model::growth::{GrowthReport, grow};
-use crate::model::preset::{Preset, apply_override, validate};
+use crate::model::preset::Preset;
 use crate::model::seed::Seed;
 
 /// Arguments of `sylva grow`.
@@ -91,41 +92,6 @@ pub struct GrowSummary {
     pub export: Option<super::export::ExportSummary>,
 }
 
-/// Loads the preset and applies `--iterations` and `--set`, validating the result. Problems that
-/// only the overrides introduced are blamed on the command line, not on the file.
-pub fn load_with_overrides(
-    path: &std::path::Path,
-    iterations: Option<u32>,
-    overrides: &[String],
-) -> Result<Preset, Failure> {
-    with_overrides(Preset::load(path).map_err(Failure::input)?, path, iterations, overrides)
-}
-
-/// `preset` (loaded from `path`) with `--iterations` and `--set` applied and validated.
-pub fn with_overrides(
-    mut preset: Preset,
-    path: &std::path::Path,
-    iterations: Option<u32>,
-    overrides: &[String],
-) -> Result<Preset, Failure> {
-    for o in overrides {
-        preset = apply_override(&preset, o).map_err(Failure::input)?;
-    }
-    if let Some(n) = iterations {
-        preset.growth.iterations = n;
-    }
-    let problems = validate(&preset);
-    if problems.is_empty() {
-        return Ok(preset);
-    }
-    let list: Vec<String> = problems.iter().map(|p| p.to_string()).collect();
-    Err(Failure::input(format!(
-        "{} (set on the command line): {}",
-        list.join("; "),
-        path.display()
-    )))
-}
-
 /// Runs `sylva grow`.
 pub fn run(a: &GrowArgs) -> Result<(), Failure> {
     let preset = a
@@ -136,7 +102,7 @@ pub fn run(a: &GrowArgs) -> Result<(), Failure> {
     let t0 = Instant::now();
     for (flag, png) in [("--sketch", &a.sketch), ("--mesh-sketch", &a.mesh_sketch)] {
         if let Some(png) = png {
-            super::sketch::check_png_path(flag, png).map_err(Failure::input)?;
+            crate::model::sketch::check_png_path(flag, png).map_err(Failure::input)?;
         }
     }
     match &a.out {
@@ -181,13 +147,13 @@ pub fn run(a: &GrowArgs) -> Result<(), Failure> {
             super::export::mesh_and_export(&grown.skeleton, &preset, &a.preset, seed, view, out)
         })??;
         if let Some(png) = &a.mesh_sketch {
-            let img = super::sketch::draw_mesh(&plant, a.mesh_sketch_size, &preset.leaves);
-            super::sketch::write_png(&img, png).map_err(Failure::input)?;
+            let img = crate::model::sketch::draw_mesh(&plant, a.mesh_sketch_size, &preset.leaves);
+            crate::model::sketch::write_png(&img, png).map_err(Failure::input)?;
         }
         summary.export = Some(export);
     }
     if let Some(png) = &a.sketch {
-        super::sketch::write_sketch(&grown.skeleton, png, a.sketch_size).map_err(Failure::input)?;
+        crate::model::sketch::write_sketch(&grown.skeleton, png, a.sketch_size).map_err(Failure::input)?;
     }
     if a.json {
         println!("{}", serde_json::to_string(&summary).map_err(Failure::other)?);
@@ -240,7 +206,7 @@ fn fit_to_budget(
     file: &std::path::Path,
 ) -> Result<Choice, Failure> {
     super::check_range("--error-budget", max_delta_e as f64, 0.1, 100.0)?;
-    let off = crate::render::offscreen::Offscreen::new().map_err(super::render::render_failure)?;
+    let off = crate::render::offscreen::Offscreen::new().map_err(super::render_failure)?;
     let fitted = crate::render::budget::fit(&off, preset, crate::render::budget::SceneBudget { view, max_delta_e })
         .map_err(|e| Failure::input(format!("{e}: {}", file.display())))?;
     eprintln!("error budget ΔE {max_delta_e}: {}", fitted.summary());
@@ -263,19 +229,4 @@ fn fit_to_budget(_: &Preset, _: crate::model::lod::ViewSpec, _: f32, _: &std::pa
     Err(Failure::input(
         "--error-budget measures renders: this build has no renderer (feature `render`)",
     ))
-}
-
-/// Runs `f` on a pool of `threads` workers (or the global pool).
-pub fn with_threads<T: Send>(threads: Option<u16>, f: impl FnOnce() -> T + Send) -> Result<T, Failure> {
-    match threads {
-        None => Ok(f()),
-        Some(0) => Err(Failure::input("--threads must be at least 1")),
-        Some(n) => {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(n as usize)
-                .build()
-                .map_err(Failure::other)?;
-            Ok(pool.install(f))
-        }
-    }
 }

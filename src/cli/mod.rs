@@ -10,9 +10,9 @@ pub mod check;
 pub mod edit;
 pub mod export;
 pub mod grow;
+mod preset_input;
 #[cfg(feature = "render")]
 pub mod render;
-pub mod sketch;
 pub mod sky;
 #[cfg(feature = "render")]
 pub mod tradeoff;
@@ -101,6 +101,15 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Tradeoff(a) => tradeoff::run(&a),
         #[cfg(feature = "gui")]
         Command::Edit(a) => edit::run(&a),
+    }
+}
+
+#[cfg(feature = "render")]
+/// A renderer error with its exit code: 2 for sizes and sky settings the user chose, 1 otherwise.
+pub fn render_failure(e: crate::render::RenderError) -> Failure {
+    match e {
+        crate::render::RenderError::Size { .. } | crate::render::RenderError::Sky(_) => Failure::input(e),
+        _ => Failure::other(e),
     }
 }
 

@@ -7,13 +7,13 @@ use std::time::Instant;
 use clap::Args;
 use serde::Serialize;
 
-use super::grow::{load_with_overrides, with_threads};
-use super::{Failure, check_finite, check_range};
+use super::preset_input::{load_with_overrides, with_threads};
+use super::{Failure, check_finite, check_range, render_failure};
 use crate::model::growth::grow;
 use crate::model::mesh::plant::build_plant_mesh;
 use crate::model::seed::Seed;
 use crate::render::offscreen::Offscreen;
-use crate::render::{Exposure, OrbitCamera, RenderError, RenderSettings};
+use crate::render::{Exposure, OrbitCamera, RenderSettings};
 
 /// Arguments of `sylva render`.
 #[derive(Debug, Args)]
@@ -159,14 +159,6 @@ pub struct RenderSummary {
     pub render_secs: f64,
 }
 
-/// A renderer error with its exit code: 2 for sizes and sky settings the user chose, 1 otherwise.
-pub fn render_failure(e: RenderError) -> Failure {
-    match e {
-        RenderError::Size { .. } | RenderError::Sky(_) => Failure::input(e),
-        _ => Failure::other(e),
-    }
-}
-
 /// An angle in degrees as 0–360, with −0 and rounding dust read as 0.
 fn compass_deg(deg: f64) -> f64 {
     let d = deg.rem_euclid(360.0);
@@ -179,7 +171,7 @@ fn compass_deg(deg: f64) -> f64 {
 
 /// Runs `sylva render`.
 pub fn run(a: &RenderArgs) -> Result<(), Failure> {
-    super::sketch::check_png_path("--out", &a.out).map_err(Failure::input)?;
+    crate::model::sketch::check_png_path("--out", &a.out).map_err(Failure::input)?;
     check_range("--turbidity", a.turbidity, 2.0, 10.0)?;
     check_range("--sun-elevation-deg", a.sun_elevation_deg, -90.0, 90.0)?;
     check_finite("--sun-azimuth-deg", a.sun_azimuth_deg)?;
@@ -288,7 +280,7 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
         .render(&draw, &camera, a.width, a.height, &settings)
         .map_err(render_failure)?;
     let rgb = image::DynamicImage::ImageRgba8(image).to_rgb8();
-    super::sketch::write_png(&rgb, &a.out).map_err(Failure::other)?;
+    crate::model::sketch::write_png(&rgb, &a.out).map_err(Failure::other)?;
     let bark_triangles = draw
         .bark
         .get(frame.lod.bark_level)

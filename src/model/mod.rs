@@ -13,5 +13,6 @@ pub mod options;
 pub mod preset;
 pub mod seed;
 pub mod skeleton;
+pub mod sketch;
 pub mod sky;
 pub mod textures;

@@ -11,6 +11,7 @@ mod editor;
 mod export;
 mod extremes;
 mod invariants;
+mod layers;
 mod mesh;
 mod preset_docs;
 mod preset_schema;

@@ -63,7 +63,7 @@ pub fn run(a: &TradeoffArgs) -> Result<(), Failure> {
     let t0 = Instant::now();
     let plan = sweeps::Plan { quick: a.quick };
     let scene = measure::Scene::new(a.size, crate::render::renderer::DEFAULT_SHADOW_MAP_PX)
-        .map_err(|e| Failure::other(super::render::render_failure(e).message))?;
+        .map_err(|e| Failure::other(super::render_failure(e).message))?;
     let adapter = scene.offscreen.gpu.adapter_info.name.clone();
     let mut all = Vec::new();
     type Step<'a> = Box<dyn Fn() -> Result<Vec<sweeps::Sweep>, String> + 'a>;

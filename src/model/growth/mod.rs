@@ -10,6 +10,7 @@
 //! shoots: the same result as the paper's append-then-shed without growing wood that is dropped.
 
 pub mod allocation;
+mod bench_tree;
 pub mod buds;
 pub mod extension;
 pub mod pipe;
@@ -26,6 +27,7 @@ use crate::model::preset::{AllocationModel, EnvironmentKind, Preset};
 use crate::model::seed::Seed;
 use crate::model::skeleton::{Internode, Skeleton};
 use allocation::{LightSums, PriorityParams};
+pub use bench_tree::bench_preset;
 use buds::BudList;
 use extension::{BranchingAngle, ShootContext, ShootStart, grow_shoot};
 
