@@ -137,9 +137,7 @@ impl EditorApp {
     fn render_settings(&self) -> RenderSettings {
         let sky = &self.state.doc.sky;
         self.viewport.settings(RenderSettings {
-            turbidity: sky.turbidity,
-            sun_elevation_rad: sky.sun_elevation_rad,
-            sun_azimuth_rad: sky.sun_azimuth_rad,
+            sky: sky.sky,
             exposure: Exposure::Metered {
                 compensation_ev: sky.exposure_compensation_ev,
             },

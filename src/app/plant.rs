@@ -2,12 +2,12 @@
 //! scrubber shows any of them without regrowing), a meshed plant for the viewport, and glTF
 //! export. Pure model calls run on worker threads; nothing here names egui or wgpu.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Arc;
 use std::time::Instant;
 
 use super::jobs::{JobContext, JobResult};
-use crate::model::export::{Provenance, build_document, write_document};
+use crate::model::export::{ExportReport, Origin, export_plant};
 use crate::model::growth::{Grower, GrowthReport};
 use crate::model::lod::ViewSpec;
 use crate::model::mesh::plant::{PlantMesh, build_plant_mesh};
@@ -207,55 +207,22 @@ pub fn mesh_skeleton(skeleton: &Skeleton, iteration: u32, preset: &Preset) -> Jo
     })
 }
 
-/// What an export wrote.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ExportDone {
-    /// The file.
-    pub path: PathBuf,
-    /// Bytes written.
-    pub bytes: u64,
-    /// Triangles per level, finest first.
-    pub triangles_per_lod: Vec<usize>,
-}
-
 /// Meshes `skeleton` for `view` (detail that would not show there is left out) and writes glTF
-/// to `path` atomically: a failure leaves any file already there untouched.
+/// to `path` atomically ([`export_plant`]): a failure leaves any file already there untouched.
 pub fn export_job(
     skeleton: &Skeleton,
     preset: &Preset,
     preset_file: Option<&Path>,
     view: Option<ViewSpec>,
     path: &Path,
-) -> JobResult<ExportDone> {
-    let plant = build_plant_mesh(skeleton, preset, Seed(preset.seed), view);
-    plant.sanity_check().map_err(|e| {
-        format!(
-            "internal error, nothing written (please report): {e}: {}",
-            path.display()
-        )
-    })?;
-    let triangles_per_lod = plant.triangles_per_lod();
-    if triangles_per_lod.iter().all(|&t| t == 0) {
-        return Err(format!(
-            "nothing is left to draw at this view distance: bring the view nearer or raise the screen height: {}",
-            path.display()
-        ));
-    }
-    let provenance = Provenance {
-        preset_name: preset.name.clone(),
-        preset_file: preset_file
-            .and_then(Path::file_name)
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default(),
-        seed: preset.seed,
+) -> JobResult<ExportReport> {
+    let origin = Origin {
+        preset_file,
+        seed: Seed(preset.seed),
     };
-    let doc = build_document(&plant, &preset.leaves, &provenance);
-    let bytes = write_document(&doc, path).map_err(|e| e.to_string())?;
-    Ok(ExportDone {
-        path: path.to_path_buf(),
-        bytes,
-        triangles_per_lod,
-    })
+    export_plant(skeleton, preset, origin, view, path)
+        .map(|(_, report)| report)
+        .map_err(|e| e.to_string())
 }
 
 #[cfg(test)]

@@ -7,21 +7,19 @@ use std::sync::Arc;
 
 use super::history::History;
 use super::jobs::Worker;
-use super::plant::{ExportDone, GrowOutput, GrownPlant, MeshedPlant, export_job, grow_job, mesh_skeleton};
+use super::plant::{GrowOutput, GrownPlant, MeshedPlant, export_job, grow_job, mesh_skeleton};
+use crate::model::export::ExportReport;
 use crate::model::lod::ViewSpec;
 use crate::model::options::Stage;
 use crate::model::preset::{Preset, validate};
 use crate::model::seed::mix64;
+use crate::model::sky::SkyParams;
 
 /// Sky and light of the preview: part of the undo history, not of the preset file.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SkySettings {
-    /// Atmospheric turbidity, 2–10.
-    pub turbidity: f64,
-    /// Sun elevation above the horizon (rad).
-    pub sun_elevation_rad: f64,
-    /// Sun azimuth, clockwise from north (rad).
-    pub sun_azimuth_rad: f64,
+    /// Sky and sun.
+    pub sky: SkyParams,
     /// Exposure compensation on the metered exposure (EV).
     pub exposure_compensation_ev: f32,
     /// Draw the leaves' diffuse transmission.
@@ -33,9 +31,7 @@ pub struct SkySettings {
 impl Default for SkySettings {
     fn default() -> Self {
         Self {
-            turbidity: 3.0,
-            sun_elevation_rad: 40f64.to_radians(),
-            sun_azimuth_rad: 135f64.to_radians(),
+            sky: SkyParams::default(),
             exposure_compensation_ev: 0.0,
             leaf_transmission: true,
             sun_disc: true,
@@ -91,7 +87,7 @@ pub struct EditorState {
     pub path: Option<PathBuf>,
     grow_worker: Worker<GrowOutput>,
     mesh_worker: Worker<MeshedPlant>,
-    export_worker: Worker<ExportDone>,
+    export_worker: Worker<ExportReport>,
     /// Growth key of the running or finished growth, and of a cancelled one (not restarted).
     growth_requested: Option<Preset>,
     growth_cancelled: Option<Preset>,
@@ -280,9 +276,7 @@ impl EditorState {
             self.notice = Some(match result {
                 Ok(done) => Notice::Info(format!(
                     "exported {} ({} bytes; triangles per LOD {:?})",
-                    done.path.display(),
-                    done.bytes,
-                    done.triangles_per_lod
+                    done.out, done.bytes, done.triangles_per_lod
                 )),
                 Err(e) => Notice::Error(format!("export failed: {e}")),
             });
@@ -483,11 +477,11 @@ mod tests {
         assert_eq!(s.doc.preset.seed, small().seed);
         // Sky changes are undoable but do not dirty the preset.
         let mut s = EditorState::new(small(), None);
-        s.doc.sky.turbidity = 7.0;
+        s.doc.sky.sky.turbidity = 7.0;
         s.commit();
         assert!(!s.is_dirty());
         assert!(s.undo());
-        assert_eq!(s.doc.sky.turbidity, 3.0);
+        assert_eq!(s.doc.sky.sky.turbidity, 3.0);
     }
 
     #[test]

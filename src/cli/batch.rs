@@ -13,8 +13,9 @@ use clap::Args;
 use serde::Serialize;
 
 use super::Failure;
-use super::export::{LodArgs, mesh_and_export};
+use super::export::{LodArgs, export_failure};
 use super::preset_input::with_overrides;
+use crate::model::export::{Origin, export_plant};
 use crate::model::growth::grow;
 use crate::model::preset::Preset;
 use crate::model::seed::Seed;
@@ -402,7 +403,11 @@ fn run_item(a: &BatchArgs, job: &Item, view: Option<crate::model::lod::ViewSpec>
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_default();
         let out = a.out_dir.join(format!("{stem}_seed{seed}.{}", a.format));
-        let (_, export) = mesh_and_export(&grown.skeleton, preset, path, Seed(seed), view, &out)?;
+        let origin = Origin {
+            preset_file: Some(path),
+            seed: Seed(seed),
+        };
+        let (_, export) = export_plant(&grown.skeleton, preset, origin, view, &out).map_err(export_failure)?;
         item.file = export.out;
         item.triangles_per_lod = export.triangles_per_lod;
         item.leaves = export.leaves;

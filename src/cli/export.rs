@@ -1,19 +1,14 @@
-//! Meshing and export shared by `sylva grow --out` and `sylva batch`: the view and LOD flags,
-//! and one function from skeleton to file with timings.
+//! The view and LOD flags shared by `sylva grow --out` and `sylva batch`, and how their export
+//! failures are reported (the export itself is [`crate::model::export::export_plant`]).
 
 use std::path::Path;
-use std::time::Instant;
 
 use clap::Args;
-use serde::Serialize;
 
 use super::Failure;
-use crate::model::export::{Provenance, build_document, check_destination, write_document};
+use crate::model::export::{ExportError, check_destination};
 use crate::model::lod::ViewSpec;
-use crate::model::mesh::plant::{PlantMesh, build_plant_mesh};
 use crate::model::preset::Preset;
-use crate::model::seed::Seed;
-use crate::model::skeleton::Skeleton;
 
 /// Level-of-detail and "model only what a scene requires" flags.
 #[derive(Clone, Debug, Default, Args)]
@@ -78,75 +73,11 @@ pub fn check_out_path(out: &Path) -> Result<(), Failure> {
     check_destination(out).map(|_| ()).map_err(Failure::input)
 }
 
-/// What meshing and writing produced.
-#[derive(Clone, Debug, Serialize)]
-pub struct ExportSummary {
-    /// Output file.
-    pub out: String,
-    /// Triangles per level, finest first.
-    pub triangles_per_lod: Vec<usize>,
-    /// Leaves on the plant (the finest level may keep fewer when a view is given).
-    pub leaves: usize,
-    /// What each level leaves out against full detail.
-    pub left_out: Vec<String>,
-    /// Meshing time, with the sanity check of every level (s).
-    pub mesh_secs: f64,
-    /// Document building and writing time (s).
-    pub export_secs: f64,
-    /// Bytes written.
-    pub bytes: u64,
-}
-
-/// Meshes `skeleton` and writes it to `out` (.glb or .gltf). The writer checks `out` again;
-/// callers that have slow work to do first check it with [`check_out_path`] before.
-pub fn mesh_and_export(
-    skeleton: &Skeleton,
-    preset: &Preset,
-    preset_file: &Path,
-    seed: Seed,
-    view: Option<ViewSpec>,
-    out: &Path,
-) -> Result<(PlantMesh, ExportSummary), Failure> {
-    let t0 = Instant::now();
-    let plant = build_plant_mesh(skeleton, preset, seed, view);
-    // Every mesh must be sane before it leaves (DESIGN: no NaN, no zero-area triangle, unit
-    // normals); a failure here is a bug, reported rather than written.
-    plant.sanity_check().map_err(|e| {
-        Failure::other(format!(
-            "internal error, nothing written (please report): {e}: {}",
-            out.display()
-        ))
-    })?;
-    let triangles_per_lod = plant.triangles_per_lod();
-    if triangles_per_lod.iter().all(|&t| t == 0) {
-        return Err(Failure::input(format!(
-            "nothing is left to draw: at this view the plant is {:.2} px tall, below what shows; \
-             give a nearer --view-distance or a taller --screen-height-px: {}",
-            plant.lods.first().map_or(0.0, |l| l.level.plant_height_px),
-            out.display()
-        )));
+/// An export failure with its exit code: 2 for a request that was wrong, 1 otherwise.
+pub fn export_failure(e: ExportError) -> Failure {
+    if e.is_bad_request() {
+        Failure::input(e)
+    } else {
+        Failure::other(e)
     }
-    let mesh_secs = t0.elapsed().as_secs_f64();
-    let t1 = Instant::now();
-    let provenance = Provenance {
-        preset_name: preset.name.clone(),
-        preset_file: preset_file
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default(),
-        seed: seed.0,
-    };
-    let doc = build_document(&plant, &preset.leaves, &provenance);
-    let bytes = write_document(&doc, out).map_err(Failure::other)?;
-    let export_secs = t1.elapsed().as_secs_f64();
-    let summary = ExportSummary {
-        out: out.display().to_string(),
-        triangles_per_lod,
-        leaves: plant.leaves.len(),
-        left_out: plant.left_out(),
-        mesh_secs,
-        export_secs,
-        bytes,
-    };
-    Ok((plant, summary))
 }

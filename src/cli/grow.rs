@@ -89,7 +89,7 @@ pub struct GrowSummary {
     pub report: GrowthReport,
     /// Mesh and export figures, with --out.
     #[serde(flatten, skip_serializing_if = "Option::is_none")]
-    pub export: Option<super::export::ExportSummary>,
+    pub export: Option<crate::model::export::ExportReport>,
 }
 
 /// Runs `sylva grow`.
@@ -144,7 +144,12 @@ pub fn run(a: &GrowArgs) -> Result<(), Failure> {
     };
     if let Some(out) = &a.out {
         let (plant, export) = with_threads(a.threads, || {
-            super::export::mesh_and_export(&grown.skeleton, &preset, &a.preset, seed, view, out)
+            let origin = crate::model::export::Origin {
+                preset_file: Some(&a.preset),
+                seed,
+            };
+            crate::model::export::export_plant(&grown.skeleton, &preset, origin, view, out)
+                .map_err(super::export::export_failure)
         })??;
         if let Some(png) = &a.mesh_sketch {
             let img = crate::model::sketch::draw_mesh(&plant, a.mesh_sketch_size, &preset.leaves);

@@ -12,6 +12,7 @@ use super::{Failure, check_finite, check_range, render_failure};
 use crate::model::growth::grow;
 use crate::model::mesh::plant::build_plant_mesh;
 use crate::model::seed::Seed;
+use crate::model::sky::SkyParams;
 use crate::render::offscreen::Offscreen;
 use crate::render::{Exposure, OrbitCamera, RenderSettings};
 
@@ -258,9 +259,11 @@ pub fn run(a: &RenderArgs) -> Result<(), Failure> {
         }
     };
     let settings = RenderSettings {
-        turbidity: a.turbidity,
-        sun_elevation_rad,
-        sun_azimuth_rad,
+        sky: SkyParams {
+            turbidity: a.turbidity,
+            sun_elevation_rad,
+            sun_azimuth_rad,
+        },
         exposure: match a.ev100 {
             Some(ev100) => Exposure::Fixed { ev100 },
             None => Exposure::Metered {

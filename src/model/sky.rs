@@ -22,6 +22,36 @@ pub const TURBIDITY_MAX: f64 = 10.0;
 pub const MIN_COS_VIEW: f64 = 1e-3;
 /// Sun elevation (degrees, negative) below which the twilight fade stops at its floor.
 pub const NIGHT_ELEVATION_DEG: f64 = -18.0;
+/// The sky a scene is lit by: the one value sky settings travel in, from the command line or
+/// the editor's panel through the render settings to the lighting.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SkyParams {
+    /// Atmospheric turbidity, [`TURBIDITY_MIN`]–[`TURBIDITY_MAX`] (2 very clear, 3 clear, 6 hazy).
+    pub turbidity: f64,
+    /// Sun elevation above the horizon (rad; below 0 the sky dims through twilight).
+    pub sun_elevation_rad: f64,
+    /// Sun azimuth, clockwise from north (−Z) seen from above (rad).
+    pub sun_azimuth_rad: f64,
+}
+
+impl Default for SkyParams {
+    /// A clear sky with the sun 40° up in the south-east.
+    fn default() -> Self {
+        Self {
+            turbidity: 3.0,
+            sun_elevation_rad: 40f64.to_radians(),
+            sun_azimuth_rad: 135f64.to_radians(),
+        }
+    }
+}
+
+impl SkyParams {
+    /// The Preetham sky for these settings (an error outside the model's range).
+    pub fn sky(&self) -> Result<PreethamSky, SkyError> {
+        PreethamSky::new(self.turbidity, FRAC_PI_2 - self.sun_elevation_rad, self.sun_azimuth_rad)
+    }
+}
+
 /// Illuminance of the sun outside the atmosphere at normal incidence (lux).
 pub const SOLAR_ILLUMINANCE_LUX: f64 = 128_000.0;
 /// Wavelengths (µm) that stand in for linear sRGB's red, green and blue in the sun's

@@ -1,6 +1,6 @@
 //! Sun, sky ambient and exposure, all derived from the sky model.
 
-use crate::model::sky::{PreethamSky, SkyError};
+use crate::model::sky::{PreethamSky, SkyError, SkyParams};
 use glam::Vec3;
 
 /// Calibration constant of an incident-light meter (ISO 2720; 250 for a flat receptor).
@@ -48,18 +48,9 @@ pub struct Lighting {
 }
 
 impl Lighting {
-    /// Lighting for turbidity and sun angles, exposed as `exposure` says.
-    pub fn new(
-        turbidity: f64,
-        sun_elevation_rad: f64,
-        sun_azimuth_rad: f64,
-        exposure: Exposure,
-    ) -> Result<Self, SkyError> {
-        let sky = PreethamSky::new(
-            turbidity,
-            std::f64::consts::FRAC_PI_2 - sun_elevation_rad,
-            sun_azimuth_rad,
-        )?;
+    /// Lighting for the sky `params`, exposed as `exposure` says.
+    pub fn new(params: &SkyParams, exposure: Exposure) -> Result<Self, SkyError> {
+        let sky = params.sky()?;
         let sun_dir = sky.sun_direction().as_vec3();
         let sun = sky.sun_illuminance_rgb_lux();
         let ambient = sky.sky_irradiance_rgb_lux(24);
@@ -96,13 +87,12 @@ mod tests {
     use super::*;
 
     fn lit(elevation_deg: f64) -> Lighting {
-        Lighting::new(
-            3.0,
-            elevation_deg.to_radians(),
-            0.0,
-            Exposure::Metered { compensation_ev: 0.0 },
-        )
-        .unwrap()
+        let params = SkyParams {
+            turbidity: 3.0,
+            sun_elevation_rad: elevation_deg.to_radians(),
+            sun_azimuth_rad: 0.0,
+        };
+        Lighting::new(&params, Exposure::Metered { compensation_ev: 0.0 }).unwrap()
     }
 
     /// Display brightness (luminance) of a white horizontal surface.
@@ -125,7 +115,12 @@ mod tests {
             assert!(b < last && b.is_finite() && b >= 0.0, "{elevation}°: {b} after {last}");
             last = b;
         }
-        let fixed = Lighting::new(3.0, 0.3, 0.0, Exposure::Fixed { ev100: 9.0 }).unwrap();
+        let params = SkyParams {
+            turbidity: 3.0,
+            sun_elevation_rad: 0.3,
+            sun_azimuth_rad: 0.0,
+        };
+        let fixed = Lighting::new(&params, Exposure::Fixed { ev100: 9.0 }).unwrap();
         assert_eq!(fixed.ev100, 9.0);
     }
 }

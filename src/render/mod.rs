@@ -19,7 +19,6 @@ pub mod frame;
 pub mod gpu;
 pub mod lighting;
 pub mod offscreen;
-pub mod pruning;
 pub mod renderer;
 pub mod shaders;
 pub mod shadow;

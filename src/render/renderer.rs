@@ -4,25 +4,21 @@ use super::camera::OrbitCamera;
 use super::draw_data::{LeafInstance, PlantDrawData};
 use super::frame::{FRAME_UNIFORM_BYTES, FrameUniform};
 use super::lighting::{Exposure, Lighting};
-use super::pruning::{TRANSITION, ViewLod, area_factor, contrast_factor, mean_leaf_orientation, view_lod};
 use super::shaders;
 use super::shadow::{LightFit, SHADOW_FORMAT, fit_light};
 use super::target::{DEPTH_FORMAT, MSAA_SAMPLES, RenderTarget};
 use super::textures::MaterialTextures;
 use crate::model::lod::ViewSpec;
-use crate::model::sky::SkyError;
+use crate::model::lod::pruning::{TRANSITION, ViewLod, area_factor, contrast_factor, mean_leaf_orientation, view_lod};
+use crate::model::sky::{SkyError, SkyParams};
 use std::sync::Mutex;
 
 /// What a frame shows besides the plant and camera: sky, exposure, level of detail, material
 /// switches for comparisons.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RenderSettings {
-    /// Atmospheric turbidity, 2–10.
-    pub turbidity: f64,
-    /// Sun elevation above the horizon (rad).
-    pub sun_elevation_rad: f64,
-    /// Sun azimuth, clockwise from north (rad).
-    pub sun_azimuth_rad: f64,
+    /// Sky and sun.
+    pub sky: SkyParams,
     /// How the exposure is set: metered (with compensation) or fixed.
     pub exposure: Exposure,
     /// Camera distance (m) the level of detail is chosen for; `None` draws full detail.
@@ -49,9 +45,7 @@ pub struct RenderSettings {
 impl Default for RenderSettings {
     fn default() -> Self {
         Self {
-            turbidity: 3.0,
-            sun_elevation_rad: 40f64.to_radians(),
-            sun_azimuth_rad: 135f64.to_radians(),
+            sky: SkyParams::default(),
             exposure: Exposure::Metered { compensation_ev: 0.0 },
             lod_distance_m: None,
             leaf_transmission: true,
@@ -118,7 +112,7 @@ pub struct PlantRenderer {
 }
 
 /// The settings lighting depends on.
-type LightingKey = (f64, f64, f64, Exposure);
+type LightingKey = (SkyParams, Exposure);
 
 const BARK_LAYOUTS: [wgpu::VertexBufferLayout<'static>; 4] = [
     wgpu::VertexBufferLayout {
@@ -549,19 +543,14 @@ impl PlantRenderer {
 
     /// Lighting for `settings`, from the cache when the sky and exposure are unchanged.
     fn lighting(&self, settings: &RenderSettings) -> Result<Lighting, SkyError> {
-        let key = (
-            settings.turbidity,
-            settings.sun_elevation_rad,
-            settings.sun_azimuth_rad,
-            settings.exposure,
-        );
+        let key = (settings.sky, settings.exposure);
         let mut cache = self.lighting.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
         if let Some((cached_key, lighting)) = cache.as_ref()
             && *cached_key == key
         {
             return Ok(lighting.clone());
         }
-        let lighting = Lighting::new(key.0, key.1, key.2, key.3)?;
+        let lighting = Lighting::new(&key.0, key.1)?;
         *cache = Some((key, lighting.clone()));
         Ok(lighting)
     }
@@ -651,7 +640,7 @@ impl PlantRenderer {
                 leaf_area_factor,
             ],
             sky: [
-                settings.turbidity as f32,
+                settings.sky.turbidity as f32,
                 lighting.sky.twilight() as f32,
                 if settings.sun_disc { 1.0 } else { 0.0 },
                 settings

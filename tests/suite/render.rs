@@ -9,7 +9,7 @@ use image::RgbaImage;
 use support::{grown, preset};
 use sylva::model::mesh::plant::build_plant_mesh;
 use sylva::model::seed::Seed;
-use sylva::model::sky::PreethamSky;
+use sylva::model::sky::{PreethamSky, SkyParams};
 use sylva::render::offscreen::Offscreen;
 use sylva::render::renderer::scene_clip_from_world;
 use sylva::render::{OrbitCamera, PlantDrawData, RenderSettings};
@@ -27,8 +27,11 @@ fn plant(gpu: &Offscreen, stem: &str, seed: u64) -> PlantDrawData {
 
 fn settings(sun_elevation_deg: f64, sun_azimuth_deg: f64) -> RenderSettings {
     RenderSettings {
-        sun_elevation_rad: sun_elevation_deg.to_radians(),
-        sun_azimuth_rad: sun_azimuth_deg.to_radians(),
+        sky: SkyParams {
+            sun_elevation_rad: sun_elevation_deg.to_radians(),
+            sun_azimuth_rad: sun_azimuth_deg.to_radians(),
+            ..SkyParams::default()
+        },
         ..RenderSettings::default()
     }
 }
@@ -101,10 +104,8 @@ fn gpu_sky_matches_the_cpu_model() {
     ];
     let mut worst = 0.0f64;
     for (turbidity, sun_elev, sun_az, cam_az, cam_elev) in cases {
-        let s = RenderSettings {
-            turbidity,
-            ..settings(sun_elev, sun_az)
-        };
+        let mut s = settings(sun_elev, sun_az);
+        s.sky.turbidity = turbidity;
         let mut cam = camera(&draw, cam_az, cam_elev, w as f32 / h as f32);
         cam.fov_y_rad = 70f32.to_radians();
         let pixels = gpu.render_sky_xyy(&draw, &cam, w, h, &s).unwrap();

@@ -6,7 +6,8 @@ use crate::app::state::EditorState;
 /// Sky and light: turbidity, sun, exposure, transmission.
 pub(crate) fn sky_panel(ui: &mut egui::Ui, state: &mut EditorState) {
     egui::CollapsingHeader::new("Sky and light").show(ui, |ui| {
-        let sky = &mut state.doc.sky;
+        let settings = &mut state.doc.sky;
+        let sky = &mut settings.sky;
         ui.add(egui::Slider::new(&mut sky.turbidity, 2.0..=10.0).text("turbidity"))
             .on_hover_text("Haze of the Preetham sky: 2 very clear, 3 clear, 6 hazy, 10 very hazy.");
         let mut elev = sky.sun_elevation_rad.to_degrees();
@@ -30,13 +31,13 @@ pub(crate) fn sky_panel(ui: &mut egui::Ui, state: &mut EditorState) {
             sky.sun_azimuth_rad = az.to_radians();
         }
         ui.add(
-            egui::Slider::new(&mut sky.exposure_compensation_ev, -4.0..=4.0)
+            egui::Slider::new(&mut settings.exposure_compensation_ev, -4.0..=4.0)
                 .text("exposure")
                 .suffix(" EV"),
         )
         .on_hover_text("Compensation on the metered exposure (+1 EV is twice as bright).");
-        ui.checkbox(&mut sky.leaf_transmission, "leaf transmission")
+        ui.checkbox(&mut settings.leaf_transmission, "leaf transmission")
             .on_hover_text("Light through the leaves (KHR_materials_diffuse_transmission); off to see what it adds.");
-        ui.checkbox(&mut sky.sun_disc, "sun disc");
+        ui.checkbox(&mut settings.sun_disc, "sun disc");
     });
 }

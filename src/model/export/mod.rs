@@ -4,6 +4,7 @@
 
 pub mod document;
 pub mod glb;
+mod plant;
 
 use std::path::{Path, PathBuf};
 
@@ -11,6 +12,7 @@ use thiserror::Error;
 
 pub use document::{Document, Provenance, build_document};
 pub use glb::{glb_head, to_glb};
+pub use plant::{ExportReport, Origin, export_plant};
 
 use crate::model::atomic_write::{StagedFile, parent_dir, write_parts_atomically};
 
@@ -20,6 +22,25 @@ const GLB_MAX_BYTES: u64 = u32::MAX as u64;
 /// Why an export failed. File paths come last.
 #[derive(Debug, Error)]
 pub enum ExportError {
+    /// A level failed its sanity check: a bug, reported rather than written.
+    #[error("internal error, nothing written (please report): {message}: {path}")]
+    Internal {
+        /// What the check found.
+        message: String,
+        /// The export file.
+        path: PathBuf,
+    },
+    /// At the view asked for, the plant is too small for any of it to show.
+    #[error(
+        "nothing is left to draw: at this view the plant is {height_px:.2} px tall, below what shows; \
+         bring the view nearer or raise the screen height: {path}"
+    )]
+    NothingToDraw {
+        /// The plant's height on screen (px).
+        height_px: f32,
+        /// The export file.
+        path: PathBuf,
+    },
     /// The extension is neither `.glb` nor `.gltf`.
     #[error("export file name must be NAME.glb or NAME.gltf: {0}")]
     UnknownFormat(PathBuf),
@@ -52,6 +73,20 @@ pub enum ExportError {
         /// The file.
         path: PathBuf,
     },
+}
+
+impl ExportError {
+    /// True when the request itself was wrong (a bad path, a view too far to show anything),
+    /// false for failures of the machine (I/O) or of the program (a failed check).
+    pub fn is_bad_request(&self) -> bool {
+        matches!(
+            self,
+            ExportError::UnknownFormat(_)
+                | ExportError::MissingFolder { .. }
+                | ExportError::IsFolder(_)
+                | ExportError::NothingToDraw { .. }
+        )
+    }
 }
 
 /// The two glTF file forms.

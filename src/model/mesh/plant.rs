@@ -7,6 +7,7 @@ use super::CpuMesh;
 use super::axes::decompose;
 use super::branches::{TubeParams, build_branches};
 use super::leaves::{Leaf, crown_centre, leaf_cards, place_leaves};
+use crate::model::lod::pruning::prefix_side_scale;
 use crate::model::lod::{LodLevel, ViewSpec, kept_count, lod_chain};
 use crate::model::preset::Preset;
 use crate::model::seed::Seed;
@@ -156,20 +157,12 @@ pub fn build_plant_mesh(skeleton: &Skeleton, preset: &Preset, seed: Seed, view: 
     // Axes and leaves are independent: find them at once.
     let (axes, leaves) = rayon::join(|| decompose(skeleton), || place_leaves(skeleton, &preset.leaves, seed));
     let centre = crown_centre(&leaves);
-    let total_area: f64 = leaves.iter().map(|l| l.area_m2() as f64).sum();
     let lods = chain
         .par_iter()
         .map(|level| {
             let params = TubeParams::for_level(&preset.geometry, level);
             let kept = kept_count(leaves.len(), level.kept_fraction);
-            // Exact area preservation for the prefix actually kept (better than 1/λ for small
-            // prefixes, whose mean leaf size wanders).
-            let kept_area: f64 = leaves[..kept].iter().map(|l| l.area_m2() as f64).sum();
-            let side_scale = if kept_area > 0.0 {
-                (total_area / kept_area).sqrt() as f32
-            } else {
-                1.0
-            };
+            let side_scale = prefix_side_scale(leaves.iter().map(|l| l.area_m2() as f64), kept);
             // Tubes are swept in axis order (a lateral's frame starts from its parent's), so
             // the leaf cards are built beside them rather than after.
             let (branches, cards) = rayon::join(

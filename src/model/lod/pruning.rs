@@ -1,12 +1,50 @@
-//! Level of detail for a view: the kept leaf fraction λ and the bark level, chosen exactly as
-//! the export's LOD chain chooses them for a plant of that size on screen.
+//! The pruning maths (Cook et al. 2007; docs/algorithms.md §3): the kept fraction λ for a screen
+//! size, the kept prefix and the area factor that keeps the total leaf area, the shrink window
+//! that lets leaves crossing the cut fade instead of popping (the CPU twin of the shader's
+//! `prune_weight`), the level a view draws (chosen exactly as the export's chain chooses it),
+//! and the contrast correction.
 
 use glam::Vec3;
 
-use crate::model::lod::{ViewSpec, kept_fraction};
+use super::ViewSpec;
 use crate::model::preset::LodOptions;
 
-/// Half-width of the leaf shrink window around λ (REFERENCE §3: t = 0.1).
+/// Kept fraction `λ = b^(log ½ / log h)` for screen size ratio `b`, clamped to [min, 1].
+///
+/// `b ≥ 1` keeps everything; `h` must lie in (0, 1). NaN or non-positive `b` gives `min`.
+pub fn kept_fraction(size_ratio: f32, half_ratio: f32, min_fraction: f32) -> f32 {
+    if !(size_ratio > 0.0) {
+        return min_fraction;
+    }
+    if size_ratio >= 1.0 {
+        return 1.0;
+    }
+    let exponent = 0.5f32.ln() / half_ratio.ln();
+    size_ratio.powf(exponent).clamp(min_fraction, 1.0)
+}
+
+/// Leaves a level keeps out of `total`: `round(λ·total)`, at least one when there are any.
+pub fn kept_count(total: usize, kept_fraction: f32) -> usize {
+    if total == 0 {
+        return 0;
+    }
+    ((kept_fraction as f64 * total as f64).round() as usize).clamp(1, total)
+}
+
+/// Side scale of each kept leaf that makes the `kept` prefix of `areas_m2` (rank order) carry
+/// the whole plant's leaf area: `√(Σ all / Σ kept)`, exact for the prefix actually kept (better
+/// than `1/√λ` for small prefixes, whose mean leaf size wanders); 1 when nothing is kept.
+pub fn prefix_side_scale(areas_m2: impl Iterator<Item = f64> + Clone, kept: usize) -> f32 {
+    let total: f64 = areas_m2.clone().sum();
+    let kept_area: f64 = areas_m2.take(kept).sum();
+    if kept_area > 0.0 {
+        (total / kept_area).sqrt() as f32
+    } else {
+        1.0
+    }
+}
+
+/// Half-width of the leaf shrink window around λ (docs/algorithms.md §3: t = 0.1).
 pub const TRANSITION: f32 = 0.1;
 
 /// What one view draws.
@@ -230,5 +268,25 @@ mod tests {
             );
             last = w;
         }
+    }
+
+    #[test]
+    fn kept_fraction_matches_the_paper() {
+        // λ(h) = ½ by construction; λ(h²) = ¼; b ≥ 1 keeps all.
+        assert!((kept_fraction(0.4, 0.4, 0.0) - 0.5).abs() < 1e-6);
+        assert!((kept_fraction(0.16, 0.4, 0.0) - 0.25).abs() < 1e-6);
+        assert_eq!(kept_fraction(1.5, 0.4, 0.0), 1.0);
+        // Extremes: tiny, zero and NaN sizes clamp to the minimum.
+        assert_eq!(kept_fraction(1e-30, 0.4, 0.02), 0.02);
+        assert_eq!(kept_fraction(0.0, 0.4, 0.02), 0.02);
+        assert_eq!(kept_fraction(f32::NAN, 0.4, 0.02), 0.02);
+    }
+
+    #[test]
+    fn kept_count_edges() {
+        assert_eq!(kept_count(0, 0.5), 0);
+        assert_eq!(kept_count(10, 0.0), 1);
+        assert_eq!(kept_count(10, 1.0), 10);
+        assert_eq!(kept_count(10, 0.44), 4);
     }
 }

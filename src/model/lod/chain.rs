@@ -1,33 +1,12 @@
-//! Levels of detail: how much of the plant each screen size needs.
-//!
-//! Leaves follow stochastic pruning (Cook et al. 2007): with `b` the plant's screen size relative
-//! to the size that needs full detail, the kept fraction is `λ = b^(log ½ / log h)` (h = the `b`
-//! at which half are kept), the kept leaves are a prefix of the shuffled order, and they grow so
-//! the total leaf area stays the same. Branches drop twigs thinner than the level's pixel and
-//! coarsen their tolerance to a fraction of it. Level k is for the plant `H₀·h^k` pixels tall;
-//! `H₀` is the full-detail size, or the size at the closest view when a view is given (then
-//! nothing finer than that view shows is built).
+//! The level-of-detail chain of an export: level k is for the plant `H₀·h^k` pixels tall, with
+//! `H₀` the full-detail size (or the size at the closest view, when a view is given, so nothing
+//! finer than that view shows is built). Leaves are pruned to λ per level (see
+//! [`super::pruning`]); branches drop twigs thinner than the level's pixel and coarsen their
+//! tolerance to a fraction of it.
 
+use super::ViewSpec;
+use super::pruning::kept_fraction;
 use crate::model::preset::{GeometryOptions, LodOptions};
-
-/// A viewing situation: how big the plant can get on screen.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ViewSpec {
-    /// Closest camera distance to the plant (m).
-    pub distance_m: f32,
-    /// Screen (image) height (px).
-    pub screen_height_px: f32,
-    /// Vertical field of view (rad).
-    pub fov_y_rad: f32,
-}
-
-impl ViewSpec {
-    /// On-screen height (px) of an object `extent_m` tall seen from `distance_m`.
-    pub fn height_px(&self, extent_m: f32) -> f32 {
-        let visible_m = 2.0 * self.distance_m * (0.5 * self.fov_y_rad).tan();
-        extent_m / visible_m * self.screen_height_px
-    }
-}
 
 /// What one level of detail keeps.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -47,20 +26,6 @@ pub struct LodLevel {
     /// Lower bound of this level's range as a fraction of the screen height (MSFT_screencoverage);
     /// 0 for the last level (never culled).
     pub screen_coverage: f32,
-}
-
-/// Kept fraction `λ = b^(log ½ / log h)` for screen size ratio `b`, clamped to [min, 1].
-///
-/// `b ≥ 1` keeps everything; `h` must lie in (0, 1). NaN or non-positive `b` gives `min`.
-pub fn kept_fraction(size_ratio: f32, half_ratio: f32, min_fraction: f32) -> f32 {
-    if !(size_ratio > 0.0) {
-        return min_fraction;
-    }
-    if size_ratio >= 1.0 {
-        return 1.0;
-    }
-    let exponent = 0.5f32.ln() / half_ratio.ln();
-    size_ratio.powf(exponent).clamp(min_fraction, 1.0)
 }
 
 /// The chain of levels for a plant `extent_m` across (its larger on-screen dimension).
@@ -104,29 +69,9 @@ pub fn lod_chain(extent_m: f32, geometry: &GeometryOptions, lod: &LodOptions, vi
         .collect()
 }
 
-/// Leaves a level keeps out of `total`: `round(λ·total)`, at least one when there are any.
-pub fn kept_count(total: usize, kept_fraction: f32) -> usize {
-    if total == 0 {
-        return 0;
-    }
-    ((kept_fraction as f64 * total as f64).round() as usize).clamp(1, total)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn kept_fraction_matches_the_paper() {
-        // λ(h) = ½ by construction; λ(h²) = ¼; b ≥ 1 keeps all.
-        assert!((kept_fraction(0.4, 0.4, 0.0) - 0.5).abs() < 1e-6);
-        assert!((kept_fraction(0.16, 0.4, 0.0) - 0.25).abs() < 1e-6);
-        assert_eq!(kept_fraction(1.5, 0.4, 0.0), 1.0);
-        // Extremes: tiny, zero and NaN sizes clamp to the minimum.
-        assert_eq!(kept_fraction(1e-30, 0.4, 0.02), 0.02);
-        assert_eq!(kept_fraction(0.0, 0.4, 0.02), 0.02);
-        assert_eq!(kept_fraction(f32::NAN, 0.4, 0.02), 0.02);
-    }
 
     #[test]
     fn chain_halves_leaves_and_coarsens() {
@@ -162,13 +107,5 @@ mod tests {
             ..view
         };
         assert!(lod_chain(10.0, &GeometryOptions::default(), &lod, Some(near))[0].full_detail);
-    }
-
-    #[test]
-    fn kept_count_edges() {
-        assert_eq!(kept_count(0, 0.5), 0);
-        assert_eq!(kept_count(10, 0.0), 1);
-        assert_eq!(kept_count(10, 1.0), 10);
-        assert_eq!(kept_count(10, 0.44), 4);
     }
 }
