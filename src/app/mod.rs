@@ -17,6 +17,7 @@ pub mod paint;
 pub mod panels;
 pub mod plant;
 pub mod shapes;
+pub mod snapshots;
 pub mod state;
 pub mod viewport;
 pub mod volume_display;

@@ -7,7 +7,8 @@ use glam::Vec3;
 use super::state::{EditorState, Notice};
 use super::viewport::Viewport;
 use super::volume_display::{DisplayCache, VolumeDisplay};
-use crate::model::environment::brush::{Brush, BrushTarget, PaintOn, Ray, Stamp, Stroke, SurfaceHit, apply, pick};
+use crate::model::environment::brush::{Brush, BrushTarget, Stamp, Stroke, apply};
+use crate::model::environment::ray::{PaintOn, Ray, SurfaceHit, pick};
 use crate::model::environment::volume::{GrowthVolume, StrokeMode};
 
 /// What a left drag in the viewport does.

@@ -1,101 +1,20 @@
-//! The editor's background products: a grown plant with a skeleton for every iteration (the
-//! scrubber shows any of them without regrowing), a meshed plant for the viewport, and glTF
-//! export. Pure model calls run on worker threads; nothing here names egui or wgpu.
+//! The editor's background jobs: growing a plant (keeping a skeleton per iteration, see
+//! [`super::snapshots`]), meshing one for the viewport, and exporting glTF. Pure model calls run
+//! on worker threads; nothing here names egui or wgpu.
 
 use std::path::Path;
 use std::sync::Arc;
 use std::time::Instant;
 
 use super::jobs::{JobContext, JobResult};
+use super::snapshots::{SNAPSHOT_BUDGET_BYTES, Snapshots};
 use crate::model::export::{ExportReport, Origin, export_plant};
 use crate::model::growth::{Grower, GrowthReport};
 use crate::model::lod::ViewSpec;
 use crate::model::mesh::plant::{PlantMesh, build_plant_mesh};
 use crate::model::preset::Preset;
 use crate::model::seed::Seed;
-use crate::model::skeleton::{Internode, Skeleton, SkeletonStats};
-
-/// Memory the per-iteration skeletons may take before every other one is dropped (bytes).
-pub const SNAPSHOT_BUDGET_BYTES: usize = 512 << 20;
-
-/// Skeletons after each iteration (every `stride`-th once the budget is reached; the last is
-/// always kept).
-#[derive(Clone, Debug, Default)]
-pub struct Snapshots {
-    items: Vec<(u32, Arc<Skeleton>)>,
-    stride: u32,
-    bytes: usize,
-    budget_bytes: usize,
-}
-
-impl Snapshots {
-    /// Empty, with a memory budget (bytes).
-    pub fn with_budget(budget_bytes: usize) -> Self {
-        Self {
-            items: Vec::new(),
-            stride: 1,
-            bytes: 0,
-            budget_bytes,
-        }
-    }
-
-    /// Keeps the skeleton after `iteration`; past the budget, thins the older ones to every
-    /// other kept iteration (the newest stays, so the grown plant is always there).
-    pub fn push(&mut self, iteration: u32, skeleton: Arc<Skeleton>) {
-        // The previous newest was kept unconditionally; drop it now if it is off the stride.
-        if let Some(&(last, _)) = self.items.last()
-            && self.items.len() > 1
-            && !last.is_multiple_of(self.stride)
-        {
-            let (_, s) = self.items.pop().expect("checked non-empty");
-            self.bytes -= skeleton_bytes(&s);
-        }
-        self.bytes += skeleton_bytes(&skeleton);
-        self.items.push((iteration, skeleton));
-        while self.bytes > self.budget_bytes && self.items.len() > 2 {
-            self.stride = self.stride.saturating_mul(2);
-            let newest = self.items.len() - 1;
-            let stride = self.stride;
-            let mut bytes = 0;
-            let mut k = 0;
-            self.items.retain(|(it, s)| {
-                let keep = k == newest || it.is_multiple_of(stride);
-                k += 1;
-                if keep {
-                    bytes += skeleton_bytes(s);
-                }
-                keep
-            });
-            self.bytes = bytes;
-        }
-    }
-
-    /// The kept skeleton at or before `iteration` (the first one if none is): (its iteration, it).
-    pub fn at(&self, iteration: u32) -> Option<(u32, Arc<Skeleton>)> {
-        let k = self.items.partition_point(|(it, _)| *it <= iteration);
-        let (it, s) = self.items.get(k.saturating_sub(1))?;
-        Some((*it, s.clone()))
-    }
-
-    /// The newest (the grown plant).
-    pub fn last(&self) -> Option<(u32, Arc<Skeleton>)> {
-        self.items.last().map(|(it, s)| (*it, s.clone()))
-    }
-
-    /// Iterations kept, oldest first.
-    pub fn iterations(&self) -> Vec<u32> {
-        self.items.iter().map(|(it, _)| *it).collect()
-    }
-
-    /// Memory held (bytes).
-    pub fn bytes(&self) -> usize {
-        self.bytes
-    }
-}
-
-fn skeleton_bytes(s: &Skeleton) -> usize {
-    s.internodes.len() * size_of::<Internode>()
-}
+use crate::model::skeleton::{Skeleton, SkeletonStats};
 
 /// A finished growth run.
 #[derive(Debug)]
@@ -223,40 +142,4 @@ pub fn export_job(
     export_plant(skeleton, preset, origin, view, path)
         .map(|(_, report)| report)
         .map_err(|e| e.to_string())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn skeleton_of(n: usize) -> Arc<Skeleton> {
-        Arc::new(Skeleton {
-            internodes: vec![Internode::seedling(0.1, 0.01); n],
-            ..Default::default()
-        })
-    }
-
-    #[test]
-    fn snapshots_keep_every_iteration_under_budget_and_thin_past_it() {
-        let mut s = Snapshots::with_budget(usize::MAX);
-        for it in 0..10 {
-            s.push(it, skeleton_of(1));
-        }
-        assert_eq!(s.iterations(), (0..10).collect::<Vec<_>>());
-        assert_eq!(s.at(4).unwrap().0, 4);
-        assert_eq!(s.at(99).unwrap().0, 9);
-
-        let one = size_of::<Internode>();
-        let mut s = Snapshots::with_budget(10 * one);
-        for it in 0..20 {
-            s.push(it, skeleton_of(1));
-            assert!(s.bytes() <= 10 * one, "over budget at {it}");
-            assert_eq!(s.last().unwrap().0, it, "the newest is always kept");
-        }
-        let kept = s.iterations();
-        assert!(kept.len() >= 5, "{kept:?}");
-        // Asking for a dropped iteration gives the nearest earlier one.
-        let gap = (1..19).find(|it| !kept.contains(it)).unwrap();
-        assert!(s.at(gap).unwrap().0 < gap);
-    }
 }

@@ -12,6 +12,7 @@
 //! EV₁₀₀ = log₂(E·100/250), with half of each stop below daylight left dark) or fixed, then the
 //! ACES filmic curve (Narkowicz's fit) and sRGB.
 
+mod bindings;
 pub mod budget;
 pub mod camera;
 pub mod draw_data;
@@ -19,6 +20,7 @@ pub mod frame;
 pub mod gpu;
 pub mod lighting;
 pub mod offscreen;
+mod pipelines;
 pub mod renderer;
 pub mod shaders;
 pub mod shadow;

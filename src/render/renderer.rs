@@ -1,13 +1,13 @@
 //! PlantRenderer: the long-lived pipelines, material textures, shadow map and frame uniform.
 
+use super::bindings::Bindings;
 use super::camera::OrbitCamera;
-use super::draw_data::{LeafInstance, PlantDrawData};
-use super::frame::{FRAME_UNIFORM_BYTES, FrameUniform};
+use super::draw_data::PlantDrawData;
+use super::frame::FrameUniform;
 use super::lighting::{Exposure, Lighting};
-use super::shaders;
-use super::shadow::{LightFit, SHADOW_FORMAT, fit_light};
-use super::target::{DEPTH_FORMAT, MSAA_SAMPLES, RenderTarget};
-use super::textures::MaterialTextures;
+use super::pipelines::Pipelines;
+use super::shadow::{LightFit, fit_light};
+use super::target::{MSAA_SAMPLES, RenderTarget};
 use crate::model::lod::ViewSpec;
 use crate::model::lod::pruning::{TRANSITION, ViewLod, area_factor, contrast_factor, mean_leaf_orientation, view_lod};
 use crate::model::sky::{SkyError, SkyParams};
@@ -92,20 +92,9 @@ pub fn scene_clip_from_world(camera: &OrbitCamera, draw: &PlantDrawData, aspect:
 /// Pipelines and shared resources; one per device and colour format.
 pub struct PlantRenderer {
     format: wgpu::TextureFormat,
-    frame_buffer: wgpu::Buffer,
-    frame_group: wgpu::BindGroup,
-    material_group: wgpu::BindGroup,
-    shadow_group: wgpu::BindGroup,
-    shadow_view: wgpu::TextureView,
-    shadow_map_px: u32,
     samples: u32,
-    sky: wgpu::RenderPipeline,
-    sky_xyy: wgpu::RenderPipeline,
-    ground: wgpu::RenderPipeline,
-    bark: wgpu::RenderPipeline,
-    leaves: wgpu::RenderPipeline,
-    bark_shadow: wgpu::RenderPipeline,
-    leaf_shadow: wgpu::RenderPipeline,
+    bindings: Bindings,
+    pipelines: Pipelines,
     /// The last frame's lighting and what it was made from: orbiting the camera or moving the
     /// LOD does not change the sky, so its hemisphere integral (about 0.3 ms) is not redone.
     lighting: Mutex<Option<(LightingKey, Lighting)>>,
@@ -113,110 +102,6 @@ pub struct PlantRenderer {
 
 /// The settings lighting depends on.
 type LightingKey = (SkyParams, Exposure);
-
-const BARK_LAYOUTS: [wgpu::VertexBufferLayout<'static>; 4] = [
-    wgpu::VertexBufferLayout {
-        array_stride: 12,
-        step_mode: wgpu::VertexStepMode::Vertex,
-        attributes: &wgpu::vertex_attr_array![0 => Float32x3],
-    },
-    wgpu::VertexBufferLayout {
-        array_stride: 12,
-        step_mode: wgpu::VertexStepMode::Vertex,
-        attributes: &wgpu::vertex_attr_array![1 => Float32x3],
-    },
-    wgpu::VertexBufferLayout {
-        array_stride: 16,
-        step_mode: wgpu::VertexStepMode::Vertex,
-        attributes: &wgpu::vertex_attr_array![2 => Float32x4],
-    },
-    wgpu::VertexBufferLayout {
-        array_stride: 8,
-        step_mode: wgpu::VertexStepMode::Vertex,
-        attributes: &wgpu::vertex_attr_array![3 => Float32x2],
-    },
-];
-
-const LEAF_LAYOUT: [wgpu::VertexBufferLayout<'static>; 1] = [wgpu::VertexBufferLayout {
-    array_stride: std::mem::size_of::<LeafInstance>() as u64,
-    step_mode: wgpu::VertexStepMode::Instance,
-    attributes: &wgpu::vertex_attr_array![4 => Float32x3, 5 => Float32x3, 6 => Float32x3, 7 => Float32x3],
-}];
-
-fn texture_entry(binding: u32, sample_type: wgpu::TextureSampleType) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::FRAGMENT,
-        ty: wgpu::BindingType::Texture {
-            sample_type,
-            view_dimension: wgpu::TextureViewDimension::D2,
-            multisampled: false,
-        },
-        count: None,
-    }
-}
-
-fn sampler_entry(binding: u32, kind: wgpu::SamplerBindingType) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::FRAGMENT,
-        ty: wgpu::BindingType::Sampler(kind),
-        count: None,
-    }
-}
-
-/// One pipeline's varying parts.
-#[derive(Clone)]
-struct PipelineSpec<'a> {
-    label: &'a str,
-    module: &'a wgpu::ShaderModule,
-    layout: &'a wgpu::PipelineLayout,
-    vertex: &'a str,
-    fragment: Option<&'a str>,
-    buffers: &'a [wgpu::VertexBufferLayout<'a>],
-    /// Colour target and sample count; `None` for depth-only passes.
-    colour: Option<(wgpu::TextureFormat, u32)>,
-    depth: Option<wgpu::DepthStencilState>,
-    cull: Option<wgpu::Face>,
-    alpha_to_coverage: bool,
-}
-
-fn pipeline(device: &wgpu::Device, s: PipelineSpec) -> wgpu::RenderPipeline {
-    let buffers: Vec<Option<wgpu::VertexBufferLayout>> = s.buffers.iter().cloned().map(Some).collect();
-    let targets = [s.colour.map(|(format, _)| wgpu::ColorTargetState {
-        format,
-        blend: None,
-        write_mask: wgpu::ColorWrites::ALL,
-    })];
-    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some(s.label),
-        layout: Some(s.layout),
-        vertex: wgpu::VertexState {
-            module: s.module,
-            entry_point: Some(s.vertex),
-            compilation_options: Default::default(),
-            buffers: &buffers,
-        },
-        primitive: wgpu::PrimitiveState {
-            cull_mode: s.cull,
-            ..Default::default()
-        },
-        depth_stencil: s.depth,
-        multisample: wgpu::MultisampleState {
-            count: s.colour.map_or(1, |(_, n)| n),
-            mask: !0,
-            alpha_to_coverage_enabled: s.alpha_to_coverage,
-        },
-        fragment: s.fragment.map(|entry| wgpu::FragmentState {
-            module: s.module,
-            entry_point: Some(entry),
-            compilation_options: Default::default(),
-            targets: if s.colour.is_some() { &targets } else { &[] },
-        }),
-        multiview_mask: None,
-        cache: None,
-    })
-}
 
 /// A depth attachment cleared to the far plane.
 fn cleared_depth(view: &wgpu::TextureView, store: wgpu::StoreOp) -> wgpu::RenderPassDepthStencilAttachment<'_> {
@@ -227,21 +112,6 @@ fn cleared_depth(view: &wgpu::TextureView, store: wgpu::StoreOp) -> wgpu::Render
             store,
         }),
         stencil_ops: None,
-    }
-}
-
-fn depth_state(
-    format: wgpu::TextureFormat,
-    write: bool,
-    compare: wgpu::CompareFunction,
-    bias: wgpu::DepthBiasState,
-) -> wgpu::DepthStencilState {
-    wgpu::DepthStencilState {
-        format,
-        depth_write_enabled: Some(write),
-        depth_compare: Some(compare),
-        stencil: Default::default(),
-        bias,
     }
 }
 
@@ -263,281 +133,13 @@ impl PlantRenderer {
         samples: u32,
     ) -> Self {
         let samples = samples.max(1);
-        let [(sky_label, sky_src), (plant_label, plant_src)] = shaders::modules();
-        let sky_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some(sky_label),
-            source: wgpu::ShaderSource::Wgsl(sky_src.into()),
-        });
-        let plant_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some(plant_label),
-            source: wgpu::ShaderSource::Wgsl(plant_src.into()),
-        });
-
-        let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("frame"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: wgpu::BufferSize::new(FRAME_UNIFORM_BYTES),
-                },
-                count: None,
-            }],
-        });
-        let float = wgpu::TextureSampleType::Float { filterable: true };
-        let material_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("materials"),
-            entries: &[
-                texture_entry(0, float),
-                texture_entry(1, float),
-                texture_entry(2, float),
-                sampler_entry(3, wgpu::SamplerBindingType::Filtering),
-                sampler_entry(4, wgpu::SamplerBindingType::Filtering),
-            ],
-        });
-        let shadow_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("shadow map"),
-            entries: &[
-                texture_entry(0, wgpu::TextureSampleType::Depth),
-                sampler_entry(1, wgpu::SamplerBindingType::Comparison),
-            ],
-        });
-
-        let frame_buffer = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("frame uniform"),
-            size: FRAME_UNIFORM_BYTES,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let frame_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("frame"),
-            layout: &frame_layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: frame_buffer.as_entire_binding(),
-            }],
-        });
-
-        let textures = MaterialTextures::new(device, queue);
-        let sampler = |label: &str, mode: wgpu::AddressMode| {
-            device.create_sampler(&wgpu::SamplerDescriptor {
-                label: Some(label),
-                address_mode_u: mode,
-                address_mode_v: mode,
-                mag_filter: wgpu::FilterMode::Linear,
-                min_filter: wgpu::FilterMode::Linear,
-                mipmap_filter: wgpu::MipmapFilterMode::Linear,
-                anisotropy_clamp: 1,
-                ..Default::default()
-            })
-        };
-        let bark_sampler = sampler("bark", wgpu::AddressMode::Repeat);
-        let leaf_sampler = sampler("leaf", wgpu::AddressMode::ClampToEdge);
-        let material_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("materials"),
-            layout: &material_layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::TextureView(&textures.bark_albedo),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::TextureView(&textures.bark_normal),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: wgpu::BindingResource::TextureView(&textures.leaf_albedo),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 3,
-                    resource: wgpu::BindingResource::Sampler(&bark_sampler),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 4,
-                    resource: wgpu::BindingResource::Sampler(&leaf_sampler),
-                },
-            ],
-        });
-
-        let shadow_map_px = shadow_map_px.clamp(64, device.limits().max_texture_dimension_2d);
-        let shadow_texture = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("shadow map"),
-            size: wgpu::Extent3d {
-                width: shadow_map_px,
-                height: shadow_map_px,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: SHADOW_FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
-            view_formats: &[],
-        });
-        let shadow_view = shadow_texture.create_view(&Default::default());
-        let shadow_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("shadow comparison"),
-            mag_filter: wgpu::FilterMode::Linear,
-            min_filter: wgpu::FilterMode::Linear,
-            compare: Some(wgpu::CompareFunction::LessEqual),
-            ..Default::default()
-        });
-        let shadow_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("shadow map"),
-            layout: &shadow_layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::TextureView(&shadow_view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::Sampler(&shadow_sampler),
-                },
-            ],
-        });
-
-        let layout = |label: &str, groups: &[Option<&wgpu::BindGroupLayout>]| {
-            device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some(label),
-                bind_group_layouts: groups,
-                immediate_size: 0,
-            })
-        };
-        let sky_layout = layout("sky", &[Some(&frame_layout)]);
-        let main_layout = layout(
-            "main",
-            &[Some(&frame_layout), Some(&material_layout), Some(&shadow_layout)],
-        );
-        let caster_layout = layout("shadow casters", &[Some(&frame_layout), Some(&material_layout)]);
-
-        let main_depth = |write| depth_state(DEPTH_FORMAT, write, wgpu::CompareFunction::Less, Default::default());
-        // Slope-scaled only: a constant bias on Depth32Float is not portable (REFERENCE §6);
-        // the receivers' normal offset does the rest.
-        let caster_depth = depth_state(
-            SHADOW_FORMAT,
-            true,
-            wgpu::CompareFunction::Less,
-            wgpu::DepthBiasState {
-                constant: 0,
-                slope_scale: 2.0,
-                clamp: 0.0,
-            },
-        );
-        let sky_depth = depth_state(
-            DEPTH_FORMAT,
-            false,
-            wgpu::CompareFunction::LessEqual,
-            Default::default(),
-        );
-        // What the main-pass pipelines share; each below names only what differs.
-        let main = PipelineSpec {
-            label: "",
-            module: &plant_module,
-            layout: &main_layout,
-            vertex: "",
-            fragment: None,
-            buffers: &[],
-            colour: Some((format, samples)),
-            depth: Some(main_depth(true)),
-            cull: None,
-            alpha_to_coverage: false,
-        };
-        let caster = PipelineSpec {
-            layout: &caster_layout,
-            colour: None,
-            depth: Some(caster_depth),
-            ..main.clone()
-        };
-        let sky = PipelineSpec {
-            module: &sky_module,
-            layout: &sky_layout,
-            vertex: "vs_sky",
-            ..main.clone()
-        };
+        let bindings = Bindings::new(device, queue, shadow_map_px);
         Self {
             format,
-            sky: pipeline(
-                device,
-                PipelineSpec {
-                    label: "sky",
-                    fragment: Some("fs_sky"),
-                    depth: Some(sky_depth),
-                    ..sky.clone()
-                },
-            ),
-            sky_xyy: pipeline(
-                device,
-                PipelineSpec {
-                    label: "sky xyY",
-                    fragment: Some("fs_sky_xyy"),
-                    colour: Some((wgpu::TextureFormat::Rgba32Float, 1)),
-                    depth: None,
-                    ..sky
-                },
-            ),
-            ground: pipeline(
-                device,
-                PipelineSpec {
-                    label: "ground",
-                    vertex: "vs_ground",
-                    fragment: Some("fs_ground"),
-                    ..main.clone()
-                },
-            ),
-            bark: pipeline(
-                device,
-                PipelineSpec {
-                    label: "bark",
-                    vertex: "vs_bark",
-                    fragment: Some("fs_bark"),
-                    buffers: &BARK_LAYOUTS,
-                    cull: Some(wgpu::Face::Back),
-                    ..main.clone()
-                },
-            ),
-            leaves: pipeline(
-                device,
-                PipelineSpec {
-                    label: "leaves",
-                    vertex: "vs_leaf",
-                    fragment: Some("fs_leaf"),
-                    buffers: &LEAF_LAYOUT,
-                    // wgpu allows coverage from alpha only with several samples.
-                    alpha_to_coverage: samples > 1,
-                    ..main
-                },
-            ),
-            bark_shadow: pipeline(
-                device,
-                PipelineSpec {
-                    label: "bark shadow",
-                    vertex: "vs_bark_shadow",
-                    buffers: &BARK_LAYOUTS[..1],
-                    ..caster.clone()
-                },
-            ),
-            leaf_shadow: pipeline(
-                device,
-                PipelineSpec {
-                    label: "leaf shadow",
-                    vertex: "vs_leaf_shadow",
-                    fragment: Some("fs_leaf_shadow"),
-                    buffers: &LEAF_LAYOUT,
-                    ..caster
-                },
-            ),
-            lighting: Mutex::new(None),
-            frame_buffer,
-            frame_group,
-            material_group,
-            shadow_group,
-            shadow_view,
-            shadow_map_px,
+            pipelines: Pipelines::new(device, &bindings.layouts, format, samples),
+            bindings,
             samples,
+            lighting: Mutex::new(None),
         }
     }
 
@@ -610,7 +212,12 @@ impl PlantRenderer {
         } else {
             [1.0, 0.0, 0.0, 0.0]
         };
-        let light = fit_light(lighting.sun_dir, draw.centre_m, draw.radius_m, self.shadow_map_px);
+        let light = fit_light(
+            lighting.sun_dir,
+            draw.centre_m,
+            draw.radius_m,
+            self.bindings.shadow_map_px,
+        );
         let ground_half_m = GROUND_RADII * draw.radius_m;
         let clip_from_world = scene_clip_from_world(camera, draw, target_aspect);
         let leaves = &draw.leaf_material;
@@ -650,7 +257,7 @@ impl PlantRenderer {
             ],
             leaf_contrast,
         };
-        queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&uniform));
+        queue.write_buffer(&self.bindings.frame_buffer, 0, bytemuck::bytes_of(&uniform));
         Ok(PreparedFrame {
             lighting,
             lod,
@@ -685,21 +292,21 @@ impl PlantRenderer {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("sun shadow"),
                 color_attachments: &[],
-                depth_stencil_attachment: Some(cleared_depth(&self.shadow_view, wgpu::StoreOp::Store)),
+                depth_stencil_attachment: Some(cleared_depth(&self.bindings.shadow_view, wgpu::StoreOp::Store)),
                 timestamp_writes: None,
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            pass.set_bind_group(0, &self.frame_group, &[]);
-            pass.set_bind_group(1, &self.material_group, &[]);
+            pass.set_bind_group(0, &self.bindings.frame_group, &[]);
+            pass.set_bind_group(1, &self.bindings.material_group, &[]);
             if let Some(b) = bark {
-                pass.set_pipeline(&self.bark_shadow);
+                pass.set_pipeline(&self.pipelines.bark_shadow);
                 pass.set_vertex_buffer(0, b.streams[0].slice(..));
                 pass.set_index_buffer(b.indices.slice(..), wgpu::IndexFormat::Uint32);
                 pass.draw_indexed(0..b.index_count, 0, 0..1);
             }
             if let Some(leaves) = &draw.leaves {
-                pass.set_pipeline(&self.leaf_shadow);
+                pass.set_pipeline(&self.pipelines.leaf_shadow);
                 pass.set_vertex_buffer(0, leaves.slice(..));
                 pass.draw(0..6, 0..leaves_drawn);
             }
@@ -725,13 +332,13 @@ impl PlantRenderer {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        pass.set_bind_group(0, &self.frame_group, &[]);
-        pass.set_bind_group(1, &self.material_group, &[]);
-        pass.set_bind_group(2, &self.shadow_group, &[]);
-        pass.set_pipeline(&self.ground);
+        pass.set_bind_group(0, &self.bindings.frame_group, &[]);
+        pass.set_bind_group(1, &self.bindings.material_group, &[]);
+        pass.set_bind_group(2, &self.bindings.shadow_group, &[]);
+        pass.set_pipeline(&self.pipelines.ground);
         pass.draw(0..6, 0..1);
         if let Some(b) = bark {
-            pass.set_pipeline(&self.bark);
+            pass.set_pipeline(&self.pipelines.bark);
             for (slot, s) in b.streams.iter().enumerate() {
                 pass.set_vertex_buffer(slot as u32, s.slice(..));
             }
@@ -739,13 +346,13 @@ impl PlantRenderer {
             pass.draw_indexed(0..b.index_count, 0, 0..1);
         }
         if let Some(leaves) = &draw.leaves {
-            pass.set_pipeline(&self.leaves);
+            pass.set_pipeline(&self.pipelines.leaves);
             pass.set_vertex_buffer(0, leaves.slice(..));
             pass.draw(0..6, 0..leaves_drawn);
         }
         // Last, at the far plane with a less-or-equal test: only pixels nothing else covered
         // pay for the sky model.
-        pass.set_pipeline(&self.sky);
+        pass.set_pipeline(&self.pipelines.sky);
         pass.draw(0..3, 0..1);
     }
 
@@ -769,8 +376,8 @@ impl PlantRenderer {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        pass.set_bind_group(0, &self.frame_group, &[]);
-        pass.set_pipeline(&self.sky_xyy);
+        pass.set_bind_group(0, &self.bindings.frame_group, &[]);
+        pass.set_pipeline(&self.pipelines.sky_xyy);
         pass.draw(0..3, 0..1);
     }
 }

@@ -2,6 +2,7 @@
 
 pub mod brush;
 pub mod markers;
+pub mod ray;
 pub mod shadow_grid;
 pub mod volume;
 
