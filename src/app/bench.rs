@@ -11,7 +11,7 @@ use super::viewport::Viewport;
 const REGROW_MIN_ITERATIONS: u32 = 90;
 
 /// State of a running benchmark.
-pub struct FrameBench {
+pub(crate) struct FrameBench {
     frames: u32,
     phase: usize,
     ms: [Vec<f64>; 3],
@@ -22,7 +22,7 @@ pub struct FrameBench {
 
 impl FrameBench {
     /// A benchmark of `frames` frames per phase (the regrowth phase lasts as long as growth).
-    pub fn new(frames: u32) -> Self {
+    pub(crate) fn new(frames: u32) -> Self {
         Self {
             frames: frames.max(10),
             phase: 0,
@@ -35,7 +35,7 @@ impl FrameBench {
 
     /// Called once per frame with the CPU time the frame's UI code took (ms); returns the
     /// report when done.
-    pub fn frame(&mut self, state: &mut EditorState, viewport: &mut Viewport, ui_ms: f64) -> Option<String> {
+    pub(crate) fn frame(&mut self, state: &mut EditorState, viewport: &mut Viewport, ui_ms: f64) -> Option<String> {
         let busy = state.growth_progress().is_some() || state.meshing();
         // The first plant must be on screen before anything is measured.
         if self.phase == 0 && self.last.is_none() && (busy || state.shown.is_none()) {
@@ -102,7 +102,7 @@ impl FrameBench {
 }
 
 /// The `f` quantile (0–1, nearest rank) of `v`; `None` when empty.
-pub fn quantile(v: &[f64], f: f64) -> Option<f64> {
+pub(crate) fn quantile(v: &[f64], f: f64) -> Option<f64> {
     let mut s = v.to_vec();
     s.sort_by(f64::total_cmp);
     let last = s.len().checked_sub(1)?;

@@ -53,7 +53,7 @@ impl ExportSettings {
 }
 
 /// The export dialog's options.
-pub fn export_options(ui: &mut egui::Ui, e: &mut ExportSettings) {
+pub(crate) fn export_options(ui: &mut egui::Ui, e: &mut ExportSettings) {
     ui.add(egui::Slider::new(&mut e.levels, 1..=8).text("levels of detail"))
         .on_hover_text("MSFT_lod levels, full detail first; each keeps about half the leaves of the one before.");
     ui.checkbox(&mut e.for_view, "model only what this view requires")
@@ -95,7 +95,7 @@ pub fn export_options(ui: &mut egui::Ui, e: &mut ExportSettings) {
 
 /// What a dialog is for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum DialogKind {
+pub(crate) enum DialogKind {
     /// Open a preset.
     Open,
     /// Save the preset under a new name.
@@ -108,7 +108,7 @@ pub enum DialogKind {
 
 /// What the user chose this frame.
 #[derive(Clone, Debug, PartialEq)]
-pub enum DialogResult {
+pub(crate) enum DialogResult {
     /// Still open.
     Pending,
     /// Closed without a choice.
@@ -124,7 +124,7 @@ pub enum DialogResult {
 }
 
 /// A file dialog: a path field (and, to open, the preset browser).
-pub struct FileDialog {
+pub(crate) struct FileDialog {
     /// What it is for.
     pub kind: DialogKind,
     /// The path typed.
@@ -144,7 +144,7 @@ fn stem(current: Option<&Path>) -> String {
 
 impl FileDialog {
     /// Open a preset.
-    pub fn open(browser: &PresetBrowser) -> Self {
+    pub(crate) fn open(browser: &PresetBrowser) -> Self {
         Self {
             kind: DialogKind::Open,
             path: browser.dir.join("").display().to_string(),
@@ -154,7 +154,7 @@ impl FileDialog {
     }
 
     /// Save as, starting from the current file's name.
-    pub fn save_as(current: Option<&Path>, browser: &PresetBrowser) -> Self {
+    pub(crate) fn save_as(current: Option<&Path>, browser: &PresetBrowser) -> Self {
         Self {
             kind: DialogKind::SaveAs,
             path: match current {
@@ -167,7 +167,7 @@ impl FileDialog {
     }
 
     /// Export glTF, named after the preset, in the working folder.
-    pub fn export(current: Option<&Path>) -> Self {
+    pub(crate) fn export(current: Option<&Path>) -> Self {
         Self {
             kind: DialogKind::Export,
             path: format!("{}.glb", stem(current)),
@@ -177,7 +177,7 @@ impl FileDialog {
     }
 
     /// Screenshot, named after the preset, in the working folder.
-    pub fn screenshot(current: Option<&Path>) -> Self {
+    pub(crate) fn screenshot(current: Option<&Path>) -> Self {
         Self {
             kind: DialogKind::Screenshot,
             path: format!("{}.png", stem(current)),
@@ -187,7 +187,7 @@ impl FileDialog {
     }
 
     /// Shows the dialog window.
-    pub fn show(
+    pub(crate) fn show(
         &mut self,
         ctx: &egui::Context,
         browser: &mut PresetBrowser,

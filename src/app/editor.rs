@@ -554,7 +554,7 @@ impl eframe::App for EditorApp {
 }
 
 /// The preset the editor opens with no file named: presets/oak.ron when it is there.
-pub fn default_preset(options: &EditorOptions) -> Result<(Preset, Option<PathBuf>), String> {
+pub(crate) fn default_preset(options: &EditorOptions) -> Result<(Preset, Option<PathBuf>), String> {
     let path = options
         .preset
         .clone()

@@ -3,14 +3,14 @@
 
 /// Undo/redo stacks of earlier and later states.
 #[derive(Clone, Debug)]
-pub struct History<T> {
+pub(crate) struct History<T> {
     undo: Vec<T>,
     redo: Vec<T>,
     limit: usize,
 }
 
 /// Undo steps kept unless the caller asks otherwise.
-pub const DEFAULT_UNDO_LIMIT: usize = 500;
+pub(crate) const DEFAULT_UNDO_LIMIT: usize = 500;
 
 impl<T> Default for History<T> {
     fn default() -> Self {
@@ -20,7 +20,7 @@ impl<T> Default for History<T> {
 
 impl<T> History<T> {
     /// Empty history keeping at most `limit` undo steps (at least 1).
-    pub fn with_limit(limit: usize) -> Self {
+    pub(crate) fn with_limit(limit: usize) -> Self {
         Self {
             undo: Vec::new(),
             redo: Vec::new(),
@@ -29,7 +29,7 @@ impl<T> History<T> {
     }
 
     /// Records the state before an edit; a new edit forgets what could be redone.
-    pub fn record(&mut self, before: T) {
+    pub(crate) fn record(&mut self, before: T) {
         self.redo.clear();
         self.undo.push(before);
         if self.undo.len() > self.limit {
@@ -38,7 +38,7 @@ impl<T> History<T> {
     }
 
     /// The state before the last edit, with `current` kept for redo; `None` when nothing to undo.
-    pub fn undo(&mut self, current: T) -> Result<T, T> {
+    pub(crate) fn undo(&mut self, current: T) -> Result<T, T> {
         match self.undo.pop() {
             Some(before) => {
                 self.redo.push(current);
@@ -49,7 +49,7 @@ impl<T> History<T> {
     }
 
     /// The state the last undo left, with `current` kept for undo; `Err(current)` when nothing to redo.
-    pub fn redo(&mut self, current: T) -> Result<T, T> {
+    pub(crate) fn redo(&mut self, current: T) -> Result<T, T> {
         match self.redo.pop() {
             Some(after) => {
                 self.undo.push(current);
@@ -60,12 +60,12 @@ impl<T> History<T> {
     }
 
     /// Whether there is an edit to undo.
-    pub fn can_undo(&self) -> bool {
+    pub(crate) fn can_undo(&self) -> bool {
         !self.undo.is_empty()
     }
 
     /// Whether there is an undone edit to redo.
-    pub fn can_redo(&self) -> bool {
+    pub(crate) fn can_redo(&self) -> bool {
         !self.redo.is_empty()
     }
 }

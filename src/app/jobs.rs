@@ -29,7 +29,7 @@ impl JobContext {
 }
 
 /// A job's end: its value, or why it has none.
-pub type JobResult<T> = Result<T, String>;
+pub(crate) type JobResult<T> = Result<T, String>;
 
 struct Running {
     generation: u64,
@@ -38,7 +38,7 @@ struct Running {
 }
 
 /// One kind of background job (growth, meshing, export), newest wins.
-pub struct Worker<T> {
+pub(crate) struct Worker<T> {
     name: String,
     generation: u64,
     running: Option<Running>,
@@ -51,7 +51,7 @@ pub struct Worker<T> {
 
 impl<T: Send + 'static> Worker<T> {
     /// A worker whose threads are called `name` (visible in debuggers and `top -H`).
-    pub fn new(name: &str) -> Self {
+    pub(crate) fn new(name: &str) -> Self {
         let (tx, rx) = channel();
         Self {
             name: name.to_string(),
@@ -66,13 +66,13 @@ impl<T: Send + 'static> Worker<T> {
     }
 
     /// Called from the job's thread on progress and when it ends (the editor asks egui to repaint).
-    pub fn set_notify(&mut self, notify: Arc<dyn Fn() + Send + Sync>) {
+    pub(crate) fn set_notify(&mut self, notify: Arc<dyn Fn() + Send + Sync>) {
         self.notify = notify;
     }
 
     /// Starts `job` on a new thread, cancelling the job before; returns its generation. `job`
     /// returns `None` when it saw the cancel flag. A panic inside it becomes an error result.
-    pub fn start(
+    pub(crate) fn start(
         &mut self,
         job: impl FnOnce(&JobContext) -> Option<JobResult<T>> + Send + 'static,
     ) -> Result<u64, String> {
@@ -115,7 +115,7 @@ impl<T: Send + 'static> Worker<T> {
     }
 
     /// The newest job's result once it has arrived; results of older jobs are dropped.
-    pub fn poll(&mut self) -> Option<JobResult<T>> {
+    pub(crate) fn poll(&mut self) -> Option<JobResult<T>> {
         let mut newest = None;
         while let Ok((generation, result)) = self.rx.try_recv() {
             let current = self.running.as_ref().is_some_and(|r| r.generation == generation);
@@ -130,31 +130,32 @@ impl<T: Send + 'static> Worker<T> {
     }
 
     /// Whether a job is running whose result is still wanted.
-    pub fn is_running(&self) -> bool {
+    pub(crate) fn is_running(&self) -> bool {
         self.running.is_some()
     }
 
     /// The running job's progress (0–1), `None` when idle.
-    pub fn progress(&self) -> Option<f32> {
+    pub(crate) fn progress(&self) -> Option<f32> {
         self.running
             .as_ref()
             .map(|r| f32::from_bits(r.progress.load(Ordering::Relaxed)))
     }
 
     /// Threads of this worker still running, cancelled ones included.
-    pub fn live_threads(&self) -> usize {
+    pub(crate) fn live_threads(&self) -> usize {
         self.live.load(Ordering::SeqCst)
     }
 
+    #[cfg(test)]
     /// Results that arrived from superseded or cancelled jobs and were dropped.
-    pub fn stale_dropped(&self) -> u64 {
+    pub(crate) fn stale_dropped(&self) -> u64 {
         self.stale_dropped
     }
 }
 
 impl<T> Worker<T> {
     /// Asks the running job to stop; its result, if it still sends one, is dropped.
-    pub fn cancel(&mut self) {
+    pub(crate) fn cancel(&mut self) {
         if let Some(r) = self.running.take() {
             r.cancel.store(true, Ordering::Relaxed);
         }

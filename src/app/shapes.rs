@@ -8,7 +8,7 @@ use crate::model::environment::volume::{GrowthVolume, Shape};
 
 /// The shapes and obstacles of `volume` as a list; `selected` is the one whose fields are open
 /// (shapes first, then obstacles).
-pub fn shapes_ui(ui: &mut egui::Ui, volume: &mut GrowthVolume, selected: &mut Option<usize>) {
+pub(crate) fn shapes_ui(ui: &mut egui::Ui, volume: &mut GrowthVolume, selected: &mut Option<usize>) {
     ui.horizontal_wrapped(|ui| {
         ui.label("add");
         for (name, shape) in new_shapes() {

@@ -18,7 +18,7 @@ use crate::render::{GpuContext, OrbitCamera, PlantDrawData, PlantRenderer, Rende
 /// Colour format of the viewport's texture: egui samples textures as gamma-encoded values, so
 /// the scene is drawn into a plain `Rgba8Unorm` target and the shaders encode sRGB themselves (an
 /// sRGB texture would be decoded to linear on sampling and shown too dark).
-pub const VIEWPORT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+pub(crate) const VIEWPORT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 
 /// Default camera angles: from the south-west, a little above.
 const DEFAULT_AZIMUTH_RAD: f32 = 200f32.to_radians();
@@ -64,7 +64,7 @@ struct ViewportGpu {
 }
 
 /// The range of [`Viewport::resolution_scale`]: the flag, the slider and the renderer use it.
-pub const RESOLUTION_SCALE: std::ops::RangeInclusive<f32> = 0.25..=1.0;
+pub(crate) const RESOLUTION_SCALE: std::ops::RangeInclusive<f32> = 0.25..=1.0;
 
 /// Camera, display options and (with a GPU) the renderer.
 pub struct Viewport {

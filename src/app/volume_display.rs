@@ -25,7 +25,7 @@ const DISPLAY_MAX_POINTS: usize = 40_000;
 
 /// Points sampled from a volume for display, and what they were sampled from.
 #[derive(Default)]
-pub struct DisplayCache {
+pub(crate) struct DisplayCache {
     volume: Option<GrowthVolume>,
     display: Option<VolumeDisplay>,
     inside: Vec<Vec3>,
@@ -68,7 +68,7 @@ impl DisplayCache {
     }
 
     /// Draws the points over the viewport (call after the scene image).
-    pub fn draw(
+    pub(crate) fn draw(
         &mut self,
         painter: &egui::Painter,
         viewport: &Viewport,

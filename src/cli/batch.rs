@@ -52,12 +52,12 @@ pub struct BatchArgs {
 
 /// One row of the batch report.
 #[derive(Clone, Debug, Serialize)]
-pub struct BatchItem {
+pub(crate) struct BatchItem {
     /// Position in the full (unsharded) item list.
     pub index: usize,
     /// Preset file.
     pub preset: String,
-    /// Seed.
+    /// The seed it was grown with.
     pub seed: u64,
     /// Output file (empty when the item failed before writing).
     pub file: String,
@@ -98,7 +98,7 @@ impl BatchItem {
 
 /// The JSON written to the output folder.
 #[derive(Debug, Serialize)]
-pub struct BatchReport {
+pub(crate) struct BatchReport {
     /// Sylva version.
     pub sylva_version: &'static str,
     /// `I/N`, or `0/1` when unsharded.
@@ -114,7 +114,7 @@ pub struct BatchReport {
 }
 
 /// Parses `A..B` (inclusive) or `A`.
-pub fn parse_seeds(text: &str) -> Result<Vec<u64>, Failure> {
+pub(crate) fn parse_seeds(text: &str) -> Result<Vec<u64>, Failure> {
     let bad = || {
         Failure::input(format!(
             "--seeds {text:?}: expected A..B (inclusive, A ≤ B, at most 1,000,000 seeds) or one seed"
@@ -137,7 +137,7 @@ pub fn parse_seeds(text: &str) -> Result<Vec<u64>, Failure> {
 }
 
 /// Parses `I/N` with 0 ≤ I < N.
-pub fn parse_shard(text: &str) -> Result<(usize, usize), Failure> {
+pub(crate) fn parse_shard(text: &str) -> Result<(usize, usize), Failure> {
     let bad = || Failure::input(format!("--shard {text:?}: expected I/N with 0 ≤ I < N, e.g. 0/4"));
     let (i, n) = text.split_once('/').ok_or_else(bad)?;
     let (i, n) = (
@@ -151,7 +151,7 @@ pub fn parse_shard(text: &str) -> Result<(usize, usize), Failure> {
 }
 
 /// Preset files named by `paths`: files as given, folders expanded to their sorted `*.ron`.
-pub fn expand_presets(paths: &[PathBuf]) -> Result<Vec<PathBuf>, Failure> {
+pub(crate) fn expand_presets(paths: &[PathBuf]) -> Result<Vec<PathBuf>, Failure> {
     let mut out = Vec::new();
     for p in paths {
         if p.is_dir() {
@@ -179,7 +179,7 @@ pub fn expand_presets(paths: &[PathBuf]) -> Result<Vec<PathBuf>, Failure> {
 }
 
 /// Runs `sylva batch`.
-pub fn run(a: &BatchArgs) -> Result<(), Failure> {
+pub(crate) fn run(a: &BatchArgs) -> Result<(), Failure> {
     let t0 = Instant::now();
     let seeds = parse_seeds(&a.seeds)?;
     let (shard, shards) = a.shard.as_deref().map(parse_shard).transpose()?.unwrap_or((0, 1));

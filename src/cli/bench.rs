@@ -39,7 +39,7 @@ pub struct BenchArgs {
 
 /// One measurement.
 #[derive(Debug, Serialize)]
-pub struct BenchResult {
+pub(crate) struct BenchResult {
     /// "shadow" or "space".
     pub env: String,
     /// Internodes grown.
@@ -81,7 +81,7 @@ fn proc_status_bytes(key: &str) -> u64 {
 }
 
 /// Runs `sylva bench`.
-pub fn run(a: &BenchArgs) -> Result<(), Failure> {
+pub(crate) fn run(a: &BenchArgs) -> Result<(), Failure> {
     let kind = match a.env {
         BenchEnv::Shadow => EnvironmentKind::ShadowPropagation,
         BenchEnv::Space => EnvironmentKind::SpaceColonisation,

@@ -16,7 +16,7 @@ pub struct CheckArgs {
 }
 
 /// Runs `sylva check`: one line per file; exit code 2 if any is invalid.
-pub fn run(a: &CheckArgs) -> Result<(), Failure> {
+pub(crate) fn run(a: &CheckArgs) -> Result<(), Failure> {
     let mut bad = 0;
     // Folders expand to their presets; files are kept as given, so a missing one is reported
     // among the rest rather than stopping the check.

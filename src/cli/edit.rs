@@ -26,7 +26,7 @@ pub struct EditArgs {
 }
 
 /// The folder the preset browser lists unless `--presets-dir` says otherwise.
-pub const DEFAULT_PRESETS_DIR: &str = "presets";
+pub(crate) const DEFAULT_PRESETS_DIR: &str = "presets";
 
 impl Default for EditArgs {
     fn default() -> Self {
@@ -40,7 +40,7 @@ impl Default for EditArgs {
 }
 
 /// Runs the editor until its window closes.
-pub fn run(a: &EditArgs) -> Result<(), Failure> {
+pub(crate) fn run(a: &EditArgs) -> Result<(), Failure> {
     if let Some(r) = a.resolution {
         super::check_range("--resolution", r as f64, 0.25, 1.0)?;
     }

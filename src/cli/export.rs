@@ -30,7 +30,7 @@ pub struct LodArgs {
 }
 
 /// The field of view when `--fov-deg` is not given (degrees).
-pub const DEFAULT_FOV_DEG: f32 = 45.0;
+pub(crate) const DEFAULT_FOV_DEG: f32 = 45.0;
 
 impl LodArgs {
     /// True when any of these flags was given.
@@ -69,12 +69,12 @@ impl LodArgs {
 }
 
 /// Checks an export path before any work (see [`check_destination`]); bad paths are input errors.
-pub fn check_out_path(out: &Path) -> Result<(), Failure> {
+pub(crate) fn check_out_path(out: &Path) -> Result<(), Failure> {
     check_destination(out).map(|_| ()).map_err(Failure::input)
 }
 
 /// An export failure with its exit code: 2 for a request that was wrong, 1 otherwise.
-pub fn export_failure(e: ExportError) -> Failure {
+pub(crate) fn export_failure(e: ExportError) -> Failure {
     if e.is_bad_request() {
         Failure::input(e)
     } else {

@@ -60,7 +60,7 @@ pub struct GrowArgs {
 
 /// The summary printed by `sylva grow --json`.
 #[derive(Debug, Serialize)]
-pub struct GrowSummary {
+pub(crate) struct GrowSummary {
     /// Preset file as given.
     pub preset: String,
     /// Preset name.
@@ -93,7 +93,7 @@ pub struct GrowSummary {
 }
 
 /// Runs `sylva grow`.
-pub fn run(a: &GrowArgs) -> Result<(), Failure> {
+pub(crate) fn run(a: &GrowArgs) -> Result<(), Failure> {
     let preset = a
         .lod
         .apply(&load_with_overrides(&a.preset, a.iterations, &a.overrides)?);

@@ -3,19 +3,19 @@
 //! also what `sylva` alone runs. Each command is a plain struct
 //! parsed once; errors carry an exit code (2 for bad input) and a one-line message.
 
-pub mod batch;
-pub mod bench;
-pub mod check;
+pub(crate) mod batch;
+pub(crate) mod bench;
+pub(crate) mod check;
 #[cfg(feature = "gui")]
-pub mod edit;
-pub mod export;
-pub mod grow;
+pub(crate) mod edit;
+pub(crate) mod export;
+pub(crate) mod grow;
 mod preset_input;
 #[cfg(feature = "render")]
-pub mod render;
-pub mod sky;
+pub(crate) mod render;
+pub(crate) mod sky;
 #[cfg(feature = "render")]
-pub mod tradeoff;
+pub(crate) mod tradeoff;
 
 use clap::{Parser, Subcommand};
 

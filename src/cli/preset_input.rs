@@ -8,12 +8,16 @@ use crate::model::preset::{Preset, apply_override, validate};
 
 /// Loads the preset and applies `--iterations` and `--set`, validating the result. Problems that
 /// only the overrides introduced are blamed on the command line, not on the file.
-pub fn load_with_overrides(path: &Path, iterations: Option<u32>, overrides: &[String]) -> Result<Preset, Failure> {
+pub(super) fn load_with_overrides(
+    path: &Path,
+    iterations: Option<u32>,
+    overrides: &[String],
+) -> Result<Preset, Failure> {
     with_overrides(Preset::load(path).map_err(Failure::input)?, path, iterations, overrides)
 }
 
 /// `preset` (loaded from `path`) with `--iterations` and `--set` applied and validated.
-pub fn with_overrides(
+pub(super) fn with_overrides(
     mut preset: Preset,
     path: &Path,
     iterations: Option<u32>,
@@ -38,7 +42,7 @@ pub fn with_overrides(
 }
 
 /// Runs `f` on a pool of `threads` workers (or the global pool).
-pub fn with_threads<T: Send>(threads: Option<u16>, f: impl FnOnce() -> T + Send) -> Result<T, Failure> {
+pub(super) fn with_threads<T: Send>(threads: Option<u16>, f: impl FnOnce() -> T + Send) -> Result<T, Failure> {
     match threads {
         None => Ok(f()),
         Some(0) => Err(Failure::input("--threads must be at least 1")),

@@ -108,7 +108,7 @@ pub struct RenderArgs {
 
 /// What `sylva render` reports: enough to render the same picture again.
 #[derive(Debug, Serialize)]
-pub struct RenderSummary {
+pub(crate) struct RenderSummary {
     /// PNG written.
     pub out: String,
     /// Preset file as given.
@@ -135,7 +135,7 @@ pub struct RenderSummary {
     pub sun_elevation_deg: f64,
     /// Sun azimuth (degrees clockwise from north, 0–360).
     pub sun_azimuth_deg: f64,
-    /// Turbidity.
+    /// Atmospheric turbidity used, 2–10.
     pub turbidity: f64,
     /// What the exposure meter read (EV₁₀₀).
     pub metered_ev100: f32,
@@ -171,7 +171,7 @@ fn compass_deg(deg: f64) -> f64 {
 }
 
 /// Runs `sylva render`.
-pub fn run(a: &RenderArgs) -> Result<(), Failure> {
+pub(crate) fn run(a: &RenderArgs) -> Result<(), Failure> {
     crate::model::sketch::check_png_path("--out", &a.out).map_err(Failure::input)?;
     check_range("--turbidity", a.turbidity, 2.0, 10.0)?;
     check_range("--sun-elevation-deg", a.sun_elevation_deg, -90.0, 90.0)?;

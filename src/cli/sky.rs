@@ -69,7 +69,7 @@ impl SolarTimeArgs {
 }
 
 /// The sun's zenith angle and azimuth (rad) from either form of the arguments.
-pub fn sun_angles(a: &SkyArgs) -> Result<(f64, f64), Failure> {
+pub(crate) fn sun_angles(a: &SkyArgs) -> Result<(f64, f64), Failure> {
     match a.solar_time.sun_angles()? {
         Some(angles) => Ok(angles),
         None => {
@@ -82,7 +82,7 @@ pub fn sun_angles(a: &SkyArgs) -> Result<(f64, f64), Failure> {
 }
 
 /// Runs `sylva sky`.
-pub fn run(a: &SkyArgs) -> Result<(), Failure> {
+pub(crate) fn run(a: &SkyArgs) -> Result<(), Failure> {
     check_range("--turbidity", a.turbidity, 2.0, 10.0)?;
     let (sun_zenith, sun_azimuth) = sun_angles(a)?;
     check_range("--view-zenith-deg", a.view_zenith_deg, 0.0, 180.0)?;

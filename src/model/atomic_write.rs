@@ -8,19 +8,19 @@ use std::sync::atomic::{AtomicU64, Ordering};
 static NEXT_TEMP: AtomicU64 = AtomicU64::new(0);
 
 /// The folder a file goes into: its parent, or "." for a bare file name.
-pub fn parent_dir(path: &Path) -> &Path {
+pub(crate) fn parent_dir(path: &Path) -> &Path {
     path.parent()
         .filter(|d| !d.as_os_str().is_empty())
         .unwrap_or(Path::new("."))
 }
 
 /// What failed ("write" or "rename") and the OS error.
-pub type WriteError = (&'static str, std::io::Error);
+pub(crate) type WriteError = (&'static str, std::io::Error);
 
 /// A complete, synced temporary file beside its destination, not yet renamed into place.
 /// Dropping it without [`StagedFile::commit`] removes it.
 #[derive(Debug)]
-pub struct StagedFile {
+pub(crate) struct StagedFile {
     temp: PathBuf,
     path: PathBuf,
     committed: bool,
@@ -28,7 +28,7 @@ pub struct StagedFile {
 
 impl StagedFile {
     /// Writes `parts` (in order) to a temporary file beside `path` and syncs it.
-    pub fn stage(path: &Path, parts: &[&[u8]]) -> Result<Self, WriteError> {
+    pub(crate) fn stage(path: &Path, parts: &[&[u8]]) -> Result<Self, WriteError> {
         let dir = parent_dir(path);
         let name = path
             .file_name()
@@ -49,7 +49,7 @@ impl StagedFile {
     }
 
     /// Renames the temporary file over the destination.
-    pub fn commit(mut self) -> Result<(), WriteError> {
+    pub(crate) fn commit(mut self) -> Result<(), WriteError> {
         std::fs::rename(&self.temp, &self.path).map_err(|e| ("rename", e))?;
         self.committed = true;
         Ok(())
@@ -68,13 +68,13 @@ impl Drop for StagedFile {
 ///
 /// On failure the temporary file is removed and `path` is untouched; the error says which step
 /// failed ("write" or "rename").
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
+pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
     write_parts_atomically(path, &[bytes])
 }
 
 /// [`write_atomically`] for a file given as consecutive parts (written in order, not joined in
 /// memory first).
-pub fn write_parts_atomically(path: &Path, parts: &[&[u8]]) -> Result<(), WriteError> {
+pub(crate) fn write_parts_atomically(path: &Path, parts: &[&[u8]]) -> Result<(), WriteError> {
     StagedFile::stage(path, parts)?.commit()
 }
 

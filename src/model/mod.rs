@@ -1,7 +1,7 @@
 //! The pure model: presets, growth, environments, the skeleton, meshes, levels of detail and
 //! export. No GPU or GUI code here.
 
-pub mod atomic_write;
+pub(crate) mod atomic_write;
 pub mod environment;
 pub mod export;
 pub mod growth;
@@ -13,6 +13,6 @@ pub mod options;
 pub mod preset;
 pub mod seed;
 pub mod skeleton;
-pub mod sketch;
+pub(crate) mod sketch;
 pub mod sky;
-pub mod textures;
+pub(crate) mod textures;

@@ -3,7 +3,7 @@
 //! Every random draw that shapes output comes from a stream named for its subsystem, so adding a
 //! draw in one subsystem never shifts another's numbers. The generator is SplitMix64, written out
 //! here rather than taken from a crate, so the same seed gives the same tree in every future
-//! version regardless of dependency upgrades. Counter-based draws ([`hash_draw`]) make per-item
+//! version regardless of dependency upgrades. Counter-based draws (`hash_draw`) make per-item
 //! randomness independent of processing order and thread count.
 
 use glam::Vec3;
@@ -16,7 +16,7 @@ pub struct Seed(pub u64);
 /// The subsystems that draw random numbers, each with its own stream.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(u64)]
-pub enum Stream {
+pub(crate) enum Stream {
     /// Marker sampling inside the growth volume (space colonisation).
     Markers = 1,
     /// Small random deviations of shoot directions.
@@ -29,7 +29,7 @@ pub enum Stream {
 
 /// One SplitMix64 step: a bijective 64-bit mixer with good avalanche.
 #[inline]
-pub fn mix64(mut z: u64) -> u64 {
+pub(crate) fn mix64(mut z: u64) -> u64 {
     z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
@@ -38,19 +38,19 @@ pub fn mix64(mut z: u64) -> u64 {
 
 /// A deterministic draw for item `index` of `stream`: independent of the order items are visited.
 #[inline]
-pub fn hash_draw(seed: Seed, stream: Stream, index: u64) -> u64 {
+pub(crate) fn hash_draw(seed: Seed, stream: Stream, index: u64) -> u64 {
     mix64(mix64(seed.0 ^ mix64(stream as u64)) ^ index)
 }
 
 /// A sequential random stream (SplitMix64) for one subsystem.
 #[derive(Clone, Debug)]
-pub struct Rng {
+pub(crate) struct Rng {
     state: u64,
 }
 
 impl Rng {
     /// The stream `stream` of `seed`.
-    pub fn new(seed: Seed, stream: Stream) -> Self {
+    pub(crate) fn new(seed: Seed, stream: Stream) -> Self {
         Self {
             state: mix64(seed.0 ^ mix64(stream as u64)),
         }
@@ -58,26 +58,26 @@ impl Rng {
 
     /// The next 64 random bits.
     #[inline]
-    pub fn next_u64(&mut self) -> u64 {
+    pub(crate) fn next_u64(&mut self) -> u64 {
         self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
         mix64(self.state)
     }
 
     /// A uniform f32 in [0, 1).
     #[inline]
-    pub fn next_f32(&mut self) -> f32 {
+    pub(crate) fn next_f32(&mut self) -> f32 {
         unit_f32(self.next_u64())
     }
 }
 
 /// Maps 64 random bits to a uniform f32 in [0, 1) (24 mantissa bits).
 #[inline]
-pub fn unit_f32(bits: u64) -> f32 {
+pub(crate) fn unit_f32(bits: u64) -> f32 {
     (bits >> 40) as f32 * (1.0 / (1u64 << 24) as f32)
 }
 
 /// A uniformly distributed unit vector from 64 random bits.
-pub fn unit_vector(bits: u64) -> Vec3 {
+pub(crate) fn unit_vector(bits: u64) -> Vec3 {
     let u = unit_f32(bits);
     let w = unit_f32(mix64(bits));
     let z = 2.0 * u - 1.0;

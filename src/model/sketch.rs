@@ -15,12 +15,12 @@ use crate::model::skeleton::Skeleton;
 use crate::model::textures::{BARK_ALBEDO_PNG, LEAF_ALBEDO_PNG};
 
 /// Draws `skel` into a `2·size × size` PNG at `path` (written atomically).
-pub fn write_sketch(skel: &Skeleton, path: &Path, size: u32) -> Result<(), String> {
+pub(crate) fn write_sketch(skel: &Skeleton, path: &Path, size: u32) -> Result<(), String> {
     write_png(&draw(skel, size), path)
 }
 
 /// Renders the two views.
-pub fn draw(skel: &Skeleton, size: u32) -> RgbImage {
+pub(crate) fn draw(skel: &Skeleton, size: u32) -> RgbImage {
     let mut img = RgbImage::from_pixel(2 * size, size, Rgb([246, 244, 238]));
     let (mut lo, mut hi) = (glam::Vec3::splat(f32::INFINITY), glam::Vec3::splat(f32::NEG_INFINITY));
     for n in &skel.internodes {
@@ -80,7 +80,7 @@ fn line(img: &mut RgbImage, a: Vec2, b: Vec2, r: f32, c: Rgb<u8>) {
 /// Front views (x–y) of every level of a meshed plant, side by side, each `size` pixels square:
 /// the real triangles, z-buffered, textured with the exported bark and leaf images (leaves
 /// alpha-tested and tinted as the leaf material says), flat-shaded by one light.
-pub fn draw_mesh(plant: &PlantMesh, size: u32, leaves: &LeafOptions) -> RgbImage {
+pub(crate) fn draw_mesh(plant: &PlantMesh, size: u32, leaves: &LeafOptions) -> RgbImage {
     let levels = plant.lods.len().max(1) as u32;
     let mut img = RgbImage::from_pixel(levels * size, size, Rgb([246, 244, 238]));
     let Some((lo, hi)) = plant.lods.first().and_then(|l| union_bounds(&l.bark, &l.leaves)) else {
@@ -203,7 +203,7 @@ fn fill_triangle(img: &mut RgbImage, depth: &mut [f32], p: [Vec3; 3], uv: [Vec2;
 }
 
 /// Checks a PNG path given to `flag` before any work: a `.png` name in an existing folder.
-pub fn check_png_path(flag: &str, png: &Path) -> Result<(), String> {
+pub(crate) fn check_png_path(flag: &str, png: &Path) -> Result<(), String> {
     if !png.extension().is_some_and(|e| e.eq_ignore_ascii_case("png")) {
         return Err(format!(
             "{flag} writes PNG: the file name must end in .png: {}",
@@ -225,7 +225,7 @@ pub fn check_png_path(flag: &str, png: &Path) -> Result<(), String> {
 }
 
 /// Encodes `img` as PNG and writes it atomically to `path`.
-pub fn write_png(img: &RgbImage, path: &Path) -> Result<(), String> {
+pub(crate) fn write_png(img: &RgbImage, path: &Path) -> Result<(), String> {
     let mut bytes = Vec::new();
     img.write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
         .map_err(|e| format!("could not encode PNG: {e}"))?;

@@ -257,7 +257,7 @@ impl PreethamSky {
         })
     }
 
-    /// Turbidity.
+    /// Atmospheric turbidity, 2–10.
     pub fn turbidity(&self) -> f64 {
         self.turbidity
     }

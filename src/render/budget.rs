@@ -28,12 +28,12 @@ use crate::model::skeleton::Skeleton;
 
 /// Largest side of the measuring renders (px): the view is cropped to it, the plant keeps its
 /// on-screen pixel size.
-pub const MEASURE_PX: u32 = 384;
+pub(crate) const MEASURE_PX: u32 = 384;
 /// Azimuth of the measuring camera (rad, clockwise from north): from the south-west, as the
 /// trade-off report's renders.
-pub const MEASURE_AZIMUTH_RAD: f32 = 200.0 * std::f32::consts::PI / 180.0;
+pub(crate) const MEASURE_AZIMUTH_RAD: f32 = 200.0 * std::f32::consts::PI / 180.0;
 /// Elevation of the measuring camera (rad).
-pub const MEASURE_ELEVATION_RAD: f32 = 10.0 * std::f32::consts::PI / 180.0;
+pub(crate) const MEASURE_ELEVATION_RAD: f32 = 10.0 * std::f32::consts::PI / 180.0;
 /// Voxel size factors tried (× the preset's).
 const VOXEL_FACTORS: [f32; 3] = [1.5, 2.0, 3.0];
 /// `lod.full_detail_height_px` tried, as multiples of the plant's height at the view (1 = full

@@ -12,7 +12,7 @@ use wgpu::util::DeviceExt;
 /// One leaf card as the leaf vertex shader reads it (instance step).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
-pub struct LeafInstance {
+pub(super) struct LeafInstance {
     /// Card centre (m).
     pub centre_m: [f32; 3],
     /// Half the blade along its length (m), petiole to tip.
@@ -25,7 +25,7 @@ pub struct LeafInstance {
 
 /// Leaf instances for every leaf in rank order, taken from the export's own cards (so the
 /// preview draws the same corners, sides and normals the glTF carries).
-pub fn leaf_instances(plant: &PlantMesh, leaves: &LeafOptions) -> Vec<LeafInstance> {
+pub(super) fn leaf_instances(plant: &PlantMesh, leaves: &LeafOptions) -> Vec<LeafInstance> {
     let cards = leaf_cards(
         &plant.leaves,
         plant.leaves.len(),

@@ -6,7 +6,7 @@ use bytemuck::{Pod, Zeroable};
 /// so the Rust and WGSL layouts agree without padding rules.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
-pub struct FrameUniform {
+pub(crate) struct FrameUniform {
     /// Clip from world (camera).
     pub clip_from_world: [[f32; 4]; 4],
     /// World from clip (the sky pass's view rays).
@@ -41,4 +41,4 @@ pub struct FrameUniform {
 }
 
 /// Size of the block on the GPU (bytes).
-pub const FRAME_UNIFORM_BYTES: u64 = std::mem::size_of::<FrameUniform>() as u64;
+pub(crate) const FRAME_UNIFORM_BYTES: u64 = std::mem::size_of::<FrameUniform>() as u64;

@@ -15,15 +15,15 @@
 mod bindings;
 pub mod budget;
 pub mod camera;
-pub mod draw_data;
-pub mod frame;
+mod draw_data;
+pub(crate) mod frame;
 pub mod gpu;
 pub mod lighting;
 pub mod offscreen;
 mod pipelines;
 pub mod renderer;
-pub mod shaders;
-pub mod shadow;
+pub(crate) mod shaders;
+pub(crate) mod shadow;
 pub mod target;
 mod textures;
 

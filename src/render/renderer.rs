@@ -78,10 +78,10 @@ pub struct PreparedFrame {
 /// Texels per shadow-map side unless the caller asks otherwise.
 pub const DEFAULT_SHADOW_MAP_PX: u32 = 2048;
 /// Normal offset of shadow receivers (texels), with the casters' slope-scaled bias.
-pub const SHADOW_NORMAL_OFFSET_TEXELS: f32 = 1.5;
+pub(crate) const SHADOW_NORMAL_OFFSET_TEXELS: f32 = 1.5;
 /// The ground square reaches this many plant radii from the trunk (shadows fall inside it; the
 /// sky pass continues the ground beyond it).
-pub const GROUND_RADII: f32 = 12.0;
+pub(crate) const GROUND_RADII: f32 = 12.0;
 
 /// The camera's clip-from-world matrix for `draw` as the renderer uses it (near and far planes
 /// around the plant and its ground square).

@@ -1,10 +1,10 @@
 //! The sun's shadow map: one orthographic depth map fitted to the plant's bounding sphere
 //! (better than cascades for a single plant), its projection snapped to whole texels.
 
-use glam::{Mat4, Vec3, Vec4};
+use glam::{Mat4, Vec3};
 
 /// Depth format of the shadow map.
-pub const SHADOW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+pub(crate) const SHADOW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 /// The light's projection for a sphere of casters.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -23,7 +23,7 @@ const RADIUS_STEPS_PER_OCTAVE: f32 = 4.0;
 /// of `size_px` texels; `sun_dir` points toward the sun. The view is anchored at the world origin
 /// and the map's window is moved in whole texels, so a caster that stays put lands on the same
 /// texels however the plant's bounds change within a radius step.
-pub fn fit_light(sun_dir: Vec3, centre_m: Vec3, radius_m: f32, size_px: u32) -> LightFit {
+pub(crate) fn fit_light(sun_dir: Vec3, centre_m: Vec3, radius_m: f32, size_px: u32) -> LightFit {
     let dir = sun_dir.try_normalize().unwrap_or(Vec3::Y);
     // Two texels of margin: snapping moves the window by up to half a texel.
     let padded = radius_m.max(1e-3) * (1.0 + 2.0 / size_px.max(1) as f32);
@@ -49,9 +49,10 @@ pub fn fit_light(sun_dir: Vec3, centre_m: Vec3, radius_m: f32, size_px: u32) -> 
     }
 }
 
+#[cfg(test)]
 /// Shadow-map coordinates (u, v, depth) of a world point, as the shaders compute them.
-pub fn shadow_coords(fit: &LightFit, world_m: Vec3) -> Vec3 {
-    let c: Vec4 = fit.clip_from_world * world_m.extend(1.0);
+pub(crate) fn shadow_coords(fit: &LightFit, world_m: Vec3) -> Vec3 {
+    let c: glam::Vec4 = fit.clip_from_world * world_m.extend(1.0);
     let ndc = c.truncate() / c.w;
     Vec3::new(0.5 * ndc.x + 0.5, 0.5 - 0.5 * ndc.y, ndc.z)
 }

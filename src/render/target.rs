@@ -6,7 +6,7 @@ use super::{GpuContext, RenderError};
 /// Samples per pixel: with alpha to coverage this smooths leaf cut-outs as well as edges.
 pub const MSAA_SAMPLES: u32 = 4;
 /// Depth format of the main pass.
-pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+pub(crate) const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 /// Colour and depth targets for one image size.
 pub struct RenderTarget {
@@ -101,7 +101,12 @@ impl RenderTarget {
 
 /// `Ok` when a `width × height` image of `bytes_per_pixel` fits the device's textures and can be
 /// read back in one buffer; else the size error with the largest side allowed.
-pub fn check_size(device: &wgpu::Device, width: u32, height: u32, bytes_per_pixel: u32) -> Result<(), RenderError> {
+pub(crate) fn check_size(
+    device: &wgpu::Device,
+    width: u32,
+    height: u32,
+    bytes_per_pixel: u32,
+) -> Result<(), RenderError> {
     let limits = device.limits();
     let max = limits.max_texture_dimension_2d;
     let readback_bytes = (bytes_per_pixel as u64 * width as u64)
@@ -114,7 +119,11 @@ pub fn check_size(device: &wgpu::Device, width: u32, height: u32, bytes_per_pixe
 }
 
 /// Copies a single-sampled texture's first mip back to memory, rows tightly packed.
-pub fn read_texture(gpu: &GpuContext, texture: &wgpu::Texture, bytes_per_pixel: u32) -> Result<Vec<u8>, RenderError> {
+pub(crate) fn read_texture(
+    gpu: &GpuContext,
+    texture: &wgpu::Texture,
+    bytes_per_pixel: u32,
+) -> Result<Vec<u8>, RenderError> {
     let (width, height) = (texture.width(), texture.height());
     let row = bytes_per_pixel * width;
     let padded_row = row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;

@@ -5,7 +5,7 @@ use crate::model::textures::{BARK_ALBEDO_PNG, BARK_NORMAL_PNG, LEAF_ALBEDO_PNG};
 use image::RgbaImage;
 
 /// The three material textures.
-pub struct MaterialTextures {
+pub(super) struct MaterialTextures {
     /// Bark albedo (sRGB).
     pub bark_albedo: wgpu::TextureView,
     /// Bark normal map (linear, tangent space).
@@ -16,7 +16,7 @@ pub struct MaterialTextures {
 
 impl MaterialTextures {
     /// Decodes and uploads the project's textures.
-    pub fn new(device: &wgpu::Device, queue: &wgpu::Queue) -> Self {
+    pub(super) fn new(device: &wgpu::Device, queue: &wgpu::Queue) -> Self {
         let decode = |png: &[u8]| {
             image::load_from_memory(png)
                 .expect("the project's own PNG decodes")

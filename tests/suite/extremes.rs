@@ -3,7 +3,6 @@
 use crate::support;
 
 use glam::Vec3;
-use sylva::model::environment::markers::MarkerSet;
 use sylva::model::environment::volume::{BrushStamp, GrowthVolume, Shape, StrokeMode};
 use sylva::model::growth::{Grower, GrowthError, StopReason, grow};
 use sylva::model::preset::Preset;
@@ -155,24 +154,6 @@ fn markers_out_of_reach_stop_growth_at_once() {
     assert_eq!(g.report.stop_reason, StopReason::NoMarkersPerceived);
     assert_eq!((g.skeleton.len(), g.report.iterations_run), (1, 0));
     assert_eq!(g.report.markers_left, g.report.markers_initial);
-}
-
-#[test]
-fn markers_exactly_on_buds_and_many_buds_on_one_line() {
-    // 100 buds sharing x and z (a straight trunk: the case that breaks kd-trees), markers on
-    // every bud and between them, occupancy radius 0.
-    let pos: Vec<Vec3> = (0..100).map(|i| Vec3::new(1.0, i as f32 * 0.1, 1.0)).collect();
-    let dir = vec![Vec3::Y; 100];
-    let mut markers: Vec<Vec3> = pos.clone();
-    markers.extend(pos.iter().map(|p| *p + Vec3::new(0.0, 0.05, 0.0)));
-    let mut set = MarkerSet::new(markers, 0.0, 0.3, 0.8);
-    let mut q = vec![0.0; 100];
-    let mut v = vec![Vec3::ZERO; 100];
-    set.evaluate(&pos, &dir, &[true; 100], &mut q, &mut v);
-    assert_eq!(set.len(), 100, "markers on buds are deleted, the others stay");
-    assert!(v.iter().all(|d| d.is_finite() && (d.length() - 1.0).abs() < 1e-5));
-    // Each in-between marker goes to the bud just below it (closest, inside its cone).
-    assert_eq!(q.iter().filter(|&&x| x == 1.0).count(), 100);
 }
 
 #[test]

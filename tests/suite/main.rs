@@ -17,6 +17,4 @@ mod preset_docs;
 mod preset_schema;
 mod presets;
 mod render;
-mod shaders;
 mod sky;
-mod textures;

@@ -18,7 +18,7 @@ use crate::render::{OrbitCamera, PlantDrawData, RenderError, RenderSettings};
 
 /// The camera every render of a sweep shares: the reference plant's box, from the south-west
 /// (the error-budget fit's measuring direction).
-pub fn camera_for(draw: &PlantDrawData) -> OrbitCamera {
+pub(super) fn camera_for(draw: &PlantDrawData) -> OrbitCamera {
     OrbitCamera::framing_box(
         draw.lo_m,
         draw.hi_m,
@@ -30,7 +30,7 @@ pub fn camera_for(draw: &PlantDrawData) -> OrbitCamera {
 }
 
 /// A square render target and the device that draws it.
-pub struct Scene {
+pub(super) struct Scene {
     /// The device and renderer.
     pub offscreen: Offscreen,
     /// Image side (px).
@@ -38,7 +38,7 @@ pub struct Scene {
 }
 
 /// A render and its cost.
-pub struct Shot {
+pub(super) struct Shot {
     /// The image.
     pub image: RgbaImage,
     /// Wall time of the fastest of the timed renders (ms), readback included.
@@ -49,12 +49,12 @@ pub struct Shot {
 
 impl Scene {
     /// A scene of `size_px`² renders with a `shadow_map_px` shadow map.
-    pub fn new(size_px: u32, shadow_map_px: u32) -> Result<Self, RenderError> {
+    pub(super) fn new(size_px: u32, shadow_map_px: u32) -> Result<Self, RenderError> {
         Self::with_samples(size_px, shadow_map_px, MSAA_SAMPLES)
     }
 
     /// The same drawing `samples` per pixel.
-    pub fn with_samples(size_px: u32, shadow_map_px: u32, samples: u32) -> Result<Self, RenderError> {
+    pub(super) fn with_samples(size_px: u32, shadow_map_px: u32, samples: u32) -> Result<Self, RenderError> {
         Ok(Self {
             offscreen: Offscreen::with_options(OFFSCREEN_FORMAT, shadow_map_px, samples)?,
             size_px,
@@ -63,7 +63,12 @@ impl Scene {
 
     /// Uploads `plant`; with `bounds_of`, the draw data takes that plant's box, so near and far
     /// planes, ground and shadow fit (and so the background) are the same for every variant.
-    pub fn upload(&self, plant: &PlantMesh, preset: &Preset, bounds_of: Option<&PlantDrawData>) -> PlantDrawData {
+    pub(super) fn upload(
+        &self,
+        plant: &PlantMesh,
+        preset: &Preset,
+        bounds_of: Option<&PlantDrawData>,
+    ) -> PlantDrawData {
         let d = self.offscreen.upload(plant, preset);
         match bounds_of {
             Some(r) => d.with_bounds_of(r),
@@ -72,7 +77,7 @@ impl Scene {
     }
 
     /// The same view with nothing in it (sky, ground and no shadow).
-    pub fn background(
+    pub(super) fn background(
         &self,
         like: &PlantDrawData,
         plant: &PlantMesh,
@@ -85,7 +90,7 @@ impl Scene {
 
     /// What a sweep's variants are measured against, seen from `camera`: the view without the
     /// reference plant (`draw` of `plant`), then the reference drawn with `settings`.
-    pub fn baseline(
+    pub(super) fn baseline(
         &self,
         draw: &PlantDrawData,
         plant: &PlantMesh,
@@ -101,7 +106,7 @@ impl Scene {
     }
 
     /// Renders `runs` times (after one untimed warm-up when `runs > 1`) and keeps the fastest.
-    pub fn shot(
+    pub(super) fn shot(
         &self,
         draw: &PlantDrawData,
         camera: &OrbitCamera,
@@ -128,14 +133,14 @@ impl Scene {
 }
 
 /// `image` against `reference`, both in front of `background`.
-pub fn diff(image: &RgbaImage, reference: &RgbaImage, background: &RgbaImage) -> ImageDiff {
+pub(super) fn diff(image: &RgbaImage, reference: &RgbaImage, background: &RgbaImage) -> ImageDiff {
     compare(image, reference, background).expect("renders of one scene share its size")
 }
 
 /// Form figures of a grown plant.
 #[derive(Clone, Copy, Debug)]
-pub struct Form {
-    /// Internodes.
+pub(super) struct Form {
+    /// Internodes grown.
     pub internodes: f64,
     /// Height (m).
     pub height_m: f64,
@@ -150,7 +155,7 @@ const CROWN_CELL_M: f32 = 0.25;
 
 impl Form {
     /// The figures of `skeleton`.
-    pub fn of(skeleton: &Skeleton) -> Self {
+    pub(super) fn of(skeleton: &Skeleton) -> Self {
         let s = skeleton.stats();
         let mut cells: Vec<(i32, i32, i32)> = skeleton
             .internodes
@@ -172,7 +177,7 @@ impl Form {
 
     /// Signed relative differences from `reference`'s figures: height, crown width, crown
     /// volume, internodes (a figure whose reference is 0 counts 1 when it is not 0 itself).
-    pub fn relative_errors(&self, reference: &Form) -> [f64; 4] {
+    pub(super) fn relative_errors(&self, reference: &Form) -> [f64; 4] {
         let rel = |a: f64, b: f64| {
             if b == 0.0 { (a != 0.0) as u8 as f64 } else { (a - b) / b }
         };
@@ -185,7 +190,7 @@ impl Form {
     }
 
     /// Largest of [`Self::relative_errors`] in size.
-    pub fn worst_relative_error(&self, reference: &Form) -> f64 {
+    pub(super) fn worst_relative_error(&self, reference: &Form) -> f64 {
         self.relative_errors(reference)
             .into_iter()
             .fold(0.0, |w, e| w.max(e.abs()))
@@ -194,6 +199,6 @@ impl Form {
 
 /// Bytes a mesh takes in the export's vertex layout (position, normal, tangent, uv: 48 B a
 /// vertex) plus 4 B an index.
-pub fn mesh_bytes(m: &CpuMesh) -> usize {
+pub(super) fn mesh_bytes(m: &CpuMesh) -> usize {
     m.positions.len() * 48 + m.indices.len() * 4
 }

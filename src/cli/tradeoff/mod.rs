@@ -6,7 +6,7 @@
 //! cost-against-error plot per knob.
 
 mod measure;
-pub mod plot;
+mod plot;
 mod report;
 mod sweeps;
 
@@ -42,7 +42,7 @@ pub struct TradeoffArgs {
 }
 
 /// Runs `sylva tradeoff`.
-pub fn run(a: &TradeoffArgs) -> Result<(), Failure> {
+pub(crate) fn run(a: &TradeoffArgs) -> Result<(), Failure> {
     super::check_range("--error-budget", a.error_budget as f64, 0.1, 100.0)?;
     let preset = Preset::load(&a.preset).map_err(Failure::input)?;
     let markers = Preset::load(&a.markers_preset).map_err(Failure::input)?;

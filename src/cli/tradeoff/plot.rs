@@ -4,7 +4,7 @@
 use image::{Rgb, RgbImage};
 
 /// One line in a plot.
-pub struct Series {
+pub(super) struct Series {
     /// Legend text (letters, digits and `.-=%λ` draw; others are skipped).
     pub label: String,
     /// (cost, error) points in sweep order.
@@ -133,7 +133,7 @@ fn short(v: f64) -> String {
 
 /// A plot of every series, cost on x and error on y (log x when `log_x`); the axes' names are in
 /// the corners. Non-finite points are left out.
-pub fn plot(series: &[Series], x_name: &str, y_name: &str, log_x: bool) -> RgbImage {
+pub(super) fn plot(series: &[Series], x_name: &str, y_name: &str, log_x: bool) -> RgbImage {
     let mut img = RgbImage::from_pixel(W, H, Rgb([255, 255, 255]));
     let finite: Vec<(f64, f64)> = series
         .iter()

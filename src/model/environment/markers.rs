@@ -66,7 +66,7 @@ const UNCLAIMED: u32 = u32::MAX;
 
 /// The markers, bucketed by cells of the perception radius, and the query radii (m).
 #[derive(Clone, Debug)]
-pub struct MarkerSet {
+pub(crate) struct MarkerSet {
     /// Marker positions (plant space, m), sorted by cell; dead ones stay until compaction.
     positions: Vec<Vec3>,
     alive: Vec<bool>,
@@ -84,7 +84,7 @@ pub struct MarkerSet {
 
 impl MarkerSet {
     /// A marker set from explicit positions.
-    pub fn new(positions: Vec<Vec3>, occupancy_m: f32, perception_m: f32, half_angle_rad: f32) -> Self {
+    pub(crate) fn new(positions: Vec<Vec3>, occupancy_m: f32, perception_m: f32, half_angle_rad: f32) -> Self {
         let cell_m = perception_m.max(occupancy_m).max(1e-6);
         let inv = 1.0 / cell_m;
         let mut keyed: Vec<((i32, i32, i32), u32, Vec3)> = positions
@@ -142,7 +142,7 @@ impl MarkerSet {
 
     /// Samples markers uniformly inside `volume` at `density_per_m3`, from the seed's marker
     /// stream: the volume's bounding box gets `density × box volume` candidates, those inside stay.
-    pub fn sample_positions(
+    pub(crate) fn sample_positions(
         volume: &GrowthVolume,
         density_per_m3: f64,
         max_markers: u64,
@@ -172,17 +172,17 @@ impl MarkerSet {
     }
 
     /// Live marker count.
-    pub fn len(&self) -> usize {
+    pub(crate) fn len(&self) -> usize {
         self.live
     }
 
     /// True when every marker has been consumed.
-    pub fn is_empty(&self) -> bool {
+    pub(crate) fn is_empty(&self) -> bool {
         self.live == 0
     }
 
     /// Bytes held.
-    pub fn bytes(&self) -> usize {
+    pub(crate) fn bytes(&self) -> usize {
         use std::mem::size_of;
         self.positions.capacity() * size_of::<Vec3>()
             + self.alive.capacity() * size_of::<bool>()
@@ -195,7 +195,7 @@ impl MarkerSet {
     ///
     /// `fresh[b]` says bud `b` appeared since the previous call: a marker no bud perceived last
     /// time is only looked at again when a fresh bud is within reach.
-    pub fn evaluate(&mut self, pos: &[Vec3], dir: &[Vec3], fresh: &[bool], q: &mut [f32], v: &mut [Vec3]) {
+    pub(crate) fn evaluate(&mut self, pos: &[Vec3], dir: &[Vec3], fresh: &[bool], q: &mut [f32], v: &mut [Vec3]) {
         q.iter_mut().for_each(|x| *x = 0.0);
         v.iter_mut().for_each(|x| *x = Vec3::ZERO);
         let reach = self.perception_m.max(self.occupancy_m);
@@ -461,6 +461,24 @@ impl BudGrid {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn markers_exactly_on_buds_and_many_buds_on_one_line() {
+        // 100 buds sharing x and z (a straight trunk: the case that breaks kd-trees), markers on
+        // every bud and between them, occupancy radius 0.
+        let pos: Vec<Vec3> = (0..100).map(|i| Vec3::new(1.0, i as f32 * 0.1, 1.0)).collect();
+        let dir = vec![Vec3::Y; 100];
+        let mut markers: Vec<Vec3> = pos.clone();
+        markers.extend(pos.iter().map(|p| *p + Vec3::new(0.0, 0.05, 0.0)));
+        let mut set = MarkerSet::new(markers, 0.0, 0.3, 0.8);
+        let mut q = vec![0.0; 100];
+        let mut v = vec![Vec3::ZERO; 100];
+        set.evaluate(&pos, &dir, &[true; 100], &mut q, &mut v);
+        assert_eq!(set.len(), 100, "markers on buds are deleted, the others stay");
+        assert!(v.iter().all(|d| d.is_finite() && (d.length() - 1.0).abs() < 1e-5));
+        // Each in-between marker goes to the bud just below it (closest, inside its cone).
+        assert_eq!(q.iter().filter(|&&x| x == 1.0).count(), 100);
+    }
 
     #[test]
     fn closest_bud_wins_ties_by_index() {

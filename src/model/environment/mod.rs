@@ -1,9 +1,9 @@
 //! Environments that give every bud an exposure `Q` and an optimal growth direction `V`.
 
 pub mod brush;
-pub mod markers;
+pub(crate) mod markers;
 pub mod ray;
-pub mod shadow_grid;
+pub(crate) mod shadow_grid;
 pub mod volume;
 
 use glam::Vec3;
@@ -78,7 +78,7 @@ pub enum EnvironmentError {
 
 /// The environment a plant grows in.
 #[derive(Clone, Debug)]
-pub enum Environment {
+pub(crate) enum Environment {
     /// Shadow propagation.
     Shadow(ShadowGrid),
     /// Space colonisation.
@@ -87,7 +87,7 @@ pub enum Environment {
 
 impl Environment {
     /// Records a new node at `p` (shadow: casts its pyramid).
-    pub fn node_added(&mut self, p: Vec3) -> Result<(), EnvironmentError> {
+    pub(crate) fn node_added(&mut self, p: Vec3) -> Result<(), EnvironmentError> {
         match self {
             Environment::Shadow(g) => g.add_node(p),
             Environment::Markers(_) => Ok(()),
@@ -95,7 +95,7 @@ impl Environment {
     }
 
     /// Forgets a shed node at `p` (shadow: removes its pyramid exactly).
-    pub fn node_removed(&mut self, p: Vec3) {
+    pub(crate) fn node_removed(&mut self, p: Vec3) {
         if let Environment::Shadow(g) = self {
             g.remove_node(p);
         }
@@ -108,7 +108,7 @@ impl Environment {
     /// for the buds that grow, from the same unchanged grid.
     /// `fresh[b]` marks buds that appeared since the previous call (only markers use it, to skip
     /// work; shadow propagation accepts an empty slice).
-    pub fn evaluate(&mut self, pos: &[Vec3], dir: &[Vec3], fresh: &[bool], q: &mut [f32], v: &mut [Vec3]) {
+    pub(crate) fn evaluate(&mut self, pos: &[Vec3], dir: &[Vec3], fresh: &[bool], q: &mut [f32], v: &mut [Vec3]) {
         match self {
             Environment::Shadow(g) => {
                 let g = &*g;
@@ -123,7 +123,7 @@ impl Environment {
 
     /// Optimal directions for the buds listed in `which` (indices into `pos`/`dir`/`v`).
     /// Must run before any node of this iteration is added, so results do not depend on order.
-    pub fn fill_directions(&self, pos: &[Vec3], dir: &[Vec3], which: &[u32], v: &mut [Vec3]) {
+    pub(crate) fn fill_directions(&self, pos: &[Vec3], dir: &[Vec3], which: &[u32], v: &mut [Vec3]) {
         if let Environment::Shadow(g) = self {
             let out: Vec<Vec3> = which
                 .par_iter()
@@ -137,7 +137,7 @@ impl Environment {
     }
 
     /// Live markers (0 for shadow propagation).
-    pub fn marker_count(&self) -> usize {
+    pub(crate) fn marker_count(&self) -> usize {
         match self {
             Environment::Shadow(_) => 0,
             Environment::Markers(m) => m.len(),
@@ -145,7 +145,7 @@ impl Environment {
     }
 
     /// Bytes held (grid voxels or marker positions).
-    pub fn bytes(&self) -> usize {
+    pub(crate) fn bytes(&self) -> usize {
         match self {
             Environment::Shadow(g) => g.bytes(),
             Environment::Markers(m) => m.bytes(),

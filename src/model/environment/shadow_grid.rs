@@ -55,7 +55,7 @@ const SCALE: f64 = 65_536.0;
 
 /// The shadow grid and its parameters.
 #[derive(Clone, Debug)]
-pub struct ShadowGrid {
+pub(crate) struct ShadowGrid {
     voxel_size_m: f32,
     inv_voxel_size: f32,
     /// Voxel coordinate of `data[0]`.
@@ -77,7 +77,7 @@ pub struct ShadowGrid {
 
 impl ShadowGrid {
     /// An empty grid (no voxels allocated until the first node).
-    pub fn new(o: &ShadowOptions) -> Self {
+    pub(crate) fn new(o: &ShadowOptions) -> Self {
         let delta = (0..=o.q_max)
             .map(|q| (o.shadow_a as f64 * (o.shadow_b as f64).powi(-(q as i32)) * SCALE).round() as Fixed)
             .collect();
@@ -111,17 +111,17 @@ impl ShadowGrid {
 
     /// Voxel containing a plant-space point.
     #[inline]
-    pub fn voxel_of(&self, p: Vec3) -> IVec3 {
+    pub(crate) fn voxel_of(&self, p: Vec3) -> IVec3 {
         (p * self.inv_voxel_size).floor().as_ivec3()
     }
 
     /// Allocated voxels.
-    pub fn voxel_count(&self) -> usize {
+    pub(crate) fn voxel_count(&self) -> usize {
         self.data.len()
     }
 
     /// Bytes held by the grid.
-    pub fn bytes(&self) -> usize {
+    pub(crate) fn bytes(&self) -> usize {
         self.data.capacity() * std::mem::size_of::<Fixed>()
     }
 
@@ -134,8 +134,9 @@ impl ShadowGrid {
         Some(((l.y as usize * self.dims.z as usize) + l.z as usize) * self.dims.x as usize + l.x as usize)
     }
 
+    #[cfg(test)]
     /// Shadow value at a voxel (shadow units; 0 outside the allocated grid).
-    pub fn shadow_at(&self, v: IVec3) -> f32 {
+    pub(crate) fn shadow_at(&self, v: IVec3) -> f32 {
         (self.raw(v) as f64 / SCALE) as f32
     }
 
@@ -196,12 +197,12 @@ impl ShadowGrid {
     }
 
     /// Allocates voxels covering the plant-space box `lo_m..hi_m` (values are unaffected).
-    pub fn reserve(&mut self, lo_m: Vec3, hi_m: Vec3) -> Result<(), EnvironmentError> {
+    pub(crate) fn reserve(&mut self, lo_m: Vec3, hi_m: Vec3) -> Result<(), EnvironmentError> {
         self.ensure(self.voxel_of(lo_m), self.voxel_of(hi_m))
     }
 
     /// Adds the shadow pyramid of a node at `p` (plant space).
-    pub fn add_node(&mut self, p: Vec3) -> Result<(), EnvironmentError> {
+    pub(crate) fn add_node(&mut self, p: Vec3) -> Result<(), EnvironmentError> {
         let c = self.voxel_of(p);
         if c.y < self.floor_y {
             return Ok(());
@@ -219,7 +220,7 @@ impl ShadowGrid {
     }
 
     /// Removes the shadow pyramid of a node at `p` exactly (the inverse of [`Self::add_node`]).
-    pub fn remove_node(&mut self, p: Vec3) {
+    pub(crate) fn remove_node(&mut self, p: Vec3) {
         let c = self.voxel_of(p);
         if c.y < self.floor_y {
             return;
@@ -263,7 +264,7 @@ impl ShadowGrid {
     /// Exposure `Q = max(C − s + a, 0)` of a bud at `p` (`a` cancels its own node's shadow; the
     /// cancel is done in fixed point, so it removes exactly what the node added).
     #[inline]
-    pub fn exposure(&self, p: Vec3) -> f32 {
+    pub(crate) fn exposure(&self, p: Vec3) -> f32 {
         let others = self.raw(self.voxel_of(p)).saturating_sub(self.delta[0]);
         (self.full_light - (others as f64 / SCALE) as f32).max(0.0)
     }
@@ -274,7 +275,7 @@ impl ShadowGrid {
     /// less shadowed than the bud's own voxel (its own node's shadow discounted): a negative
     /// shadow gradient restricted to the cone. `dir` is returned when no neighbour is better
     /// (open space).
-    pub fn optimal_direction(&self, p: Vec3, dir: Vec3) -> Vec3 {
+    pub(crate) fn optimal_direction(&self, p: Vec3, dir: Vec3) -> Vec3 {
         let c = self.voxel_of(p);
         let own = self.raw(c);
         let reference = own as i64 - self.delta[0] as i64;

@@ -234,7 +234,7 @@ const VOLUME_LIMIT_M: f64 = 1e5;
 impl OptionValue for Option<GrowthVolume> {
     const KIND: Kind = Kind::Volume;
 
-    /// Every shape and stamp finite, sizes greater than 0, all within [`VOLUME_LIMIT_M`].
+    /// Every shape and stamp finite, sizes greater than 0, all within 1e5 m.
     fn check(&self, path: &str, _range: Option<(f64, f64)>, out: &mut Vec<FieldProblem>) {
         let Some(v) = self else { return };
         for (list, name) in [(&v.shapes, "shapes"), (&v.obstacles, "obstacles")] {

@@ -35,7 +35,7 @@ pub struct Provenance {
     /// Preset file name without its folder (so the bytes do not depend on how the path was
     /// typed; may be empty).
     pub preset_file: String,
-    /// Seed.
+    /// The seed it was grown with.
     pub seed: u64,
 }
 

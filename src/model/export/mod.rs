@@ -2,8 +2,8 @@
 //! `.bin`). Metres, Y up. Files are written to a temporary name and renamed, so a failure never
 //! leaves a partial file or destroys an existing one.
 
-pub mod document;
-pub mod glb;
+mod document;
+mod glb;
 mod plant;
 
 use std::path::{Path, PathBuf};

@@ -7,7 +7,7 @@ use crate::model::skeleton::{NO_NODE, Skeleton};
 
 /// Light gathered per internode by the basipetal pass.
 #[derive(Clone, Debug, Default)]
-pub struct LightSums {
+pub(crate) struct LightSums {
     /// Light from the axis continuation: terminal bud or main-child subtree.
     pub main: Vec<f32>,
     /// Light from the lateral bud or lateral subtree.
@@ -19,14 +19,14 @@ pub struct LightSums {
 impl LightSums {
     /// Total light of the subtree rooted at `i`.
     #[inline]
-    pub fn total(&self, i: usize) -> f32 {
+    pub(crate) fn total(&self, i: usize) -> f32 {
         self.main[i] + self.lateral[i]
     }
 }
 
 /// Basipetal pass: `buds` lists the live buds in ascending order and `q` their exposures. Also
 /// stores each internode's subtree light in `Internode::light`.
-pub fn gather_light(skel: &mut Skeleton, buds: &[BudId], q: &[f32], out: &mut LightSums) {
+pub(crate) fn gather_light(skel: &mut Skeleton, buds: &[BudId], q: &[f32], out: &mut LightSums) {
     let n = skel.len();
     // Walk the buds backwards alongside the internodes: no per-internode scatter arrays.
     let mut k = buds.len();
@@ -68,7 +68,7 @@ pub fn gather_light(skel: &mut Skeleton, buds: &[BudId], q: &[f32], out: &mut Li
 
 /// Resource reaching each live bud, per internode (0 where there is no live bud).
 #[derive(Clone, Debug, Default)]
-pub struct BudResource {
+pub(crate) struct BudResource {
     /// Resource for the terminal bud of each internode.
     pub terminal: Vec<f32>,
     /// Resource for the lateral bud of each internode.
@@ -80,7 +80,7 @@ pub struct BudResource {
 impl BudResource {
     /// Resource reaching bud `b`.
     #[inline]
-    pub fn of(&self, b: BudId) -> f32 {
+    pub(crate) fn of(&self, b: BudId) -> f32 {
         if b.is_lateral() {
             self.lateral[b.internode()]
         } else {
@@ -99,7 +99,7 @@ impl BudResource {
 
 /// Apical control λ for iteration `iteration` (1-based) of `iterations`: `lambda_start` at the
 /// first, `lambda_end` at the last, linear in between.
-pub fn apical_control_at(a: &AllocationOptions, iteration: u32, iterations: u32) -> f32 {
+pub(crate) fn apical_control_at(a: &AllocationOptions, iteration: u32, iterations: u32) -> f32 {
     let t = if iterations > 1 {
         (iteration.saturating_sub(1) as f32 / (iterations - 1) as f32).min(1.0)
     } else {
@@ -113,7 +113,7 @@ pub fn apical_control_at(a: &AllocationOptions, iteration: u32, iterations: u32)
 /// `v_m = v·λQ_m / (λQ_m + (1−λ)Q_l)`; when the weighted light is zero (both sides dark, or λ ∈
 /// {0, 1} with the favoured side dark) the split falls back to `λ` and `1 − λ`.
 #[inline]
-pub fn bh_split(v: f32, q_main: f32, q_lateral: f32, lambda: f32) -> (f32, f32) {
+pub(crate) fn bh_split(v: f32, q_main: f32, q_lateral: f32, lambda: f32) -> (f32, f32) {
     let wm = lambda * q_main;
     let wl = (1.0 - lambda) * q_lateral;
     let denom = wm + wl;
@@ -126,7 +126,13 @@ pub fn bh_split(v: f32, q_main: f32, q_lateral: f32, lambda: f32) -> (f32, f32) 
 }
 
 /// Extended Borchert–Honda: resource `α·Q` at the base, split at every fork by [`bh_split`].
-pub fn allocate_borchert_honda(skel: &Skeleton, light: &LightSums, alpha: f32, lambda: f32, out: &mut BudResource) {
+pub(crate) fn allocate_borchert_honda(
+    skel: &Skeleton,
+    light: &LightSums,
+    alpha: f32,
+    lambda: f32,
+    out: &mut BudResource,
+) {
     let n = skel.len();
     out.reset(n);
     if n == 0 {
@@ -153,7 +159,7 @@ pub fn allocate_borchert_honda(skel: &Skeleton, light: &LightSums, alpha: f32, l
 
 /// Parameters of the priority model.
 #[derive(Clone, Copy, Debug)]
-pub struct PriorityParams {
+pub(crate) struct PriorityParams {
     /// Weight of the first rank.
     pub w_max: f32,
     /// Weight from rank κN on.
@@ -164,7 +170,7 @@ pub struct PriorityParams {
 
 /// Weight of rank `r` (0-based) of `n`: linear from `w_max` to `w_min` over the first κN ranks.
 #[inline]
-pub fn priority_weight(r: usize, n: usize, p: PriorityParams) -> f32 {
+pub(crate) fn priority_weight(r: usize, n: usize, p: PriorityParams) -> f32 {
     let span = p.kappa * n as f32;
     if span <= 0.0 || r as f32 >= span {
         p.w_min
@@ -175,7 +181,7 @@ pub fn priority_weight(r: usize, n: usize, p: PriorityParams) -> f32 {
 
 /// Priority model: on every axis the terminal ranks first, the laterals follow by decreasing
 /// light (ties by position along the axis); `v_i = v·Q_i·w_i / Σ Q_j·w_j`.
-pub fn allocate_priority(
+pub(crate) fn allocate_priority(
     skel: &Skeleton,
     light: &LightSums,
     alpha: f32,

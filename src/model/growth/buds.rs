@@ -9,31 +9,31 @@ use crate::model::skeleton::Skeleton;
 
 /// A bud: `internode << 1 | lateral`. Sorting by id sorts by internode, terminal first.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub struct BudId(u32);
+pub(crate) struct BudId(u32);
 
 impl BudId {
     /// The terminal (`lateral = false`) or lateral bud of `internode`.
     #[inline]
-    pub fn new(internode: usize, lateral: bool) -> Self {
+    pub(crate) fn new(internode: usize, lateral: bool) -> Self {
         Self((internode as u32) << 1 | lateral as u32)
     }
 
     /// Index of the internode the bud sits on (at its tip).
     #[inline]
-    pub fn internode(self) -> usize {
+    pub(crate) fn internode(self) -> usize {
         (self.0 >> 1) as usize
     }
 
     /// True for the lateral bud.
     #[inline]
-    pub fn is_lateral(self) -> bool {
+    pub(crate) fn is_lateral(self) -> bool {
         self.0 & 1 == 1
     }
 }
 
 /// Every live bud, in ascending id order, with its position and default direction.
 #[derive(Clone, Debug, Default)]
-pub struct BudList {
+pub(crate) struct BudList {
     /// Bud ids, ascending.
     pub ids: Vec<BudId>,
     /// Position of each bud (its internode's tip, plant space, m).
@@ -44,17 +44,12 @@ pub struct BudList {
 
 impl BudList {
     /// Number of buds.
-    pub fn len(&self) -> usize {
+    pub(crate) fn len(&self) -> usize {
         self.ids.len()
     }
 
-    /// True when no bud is alive.
-    pub fn is_empty(&self) -> bool {
-        self.ids.is_empty()
-    }
-
     /// Refills the list from `skel`.
-    pub fn collect(&mut self, skel: &Skeleton, angle: BranchingAngle) {
+    pub(crate) fn collect(&mut self, skel: &Skeleton, angle: BranchingAngle) {
         self.ids.clear();
         for (i, n) in skel.internodes.iter().enumerate() {
             if n.has_terminal_bud() {

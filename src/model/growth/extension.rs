@@ -14,27 +14,27 @@ use crate::model::skeleton::{BudState, Internode, NO_NODE};
 /// The branching angle between a lateral bud and its internode, with its sine and cosine worked
 /// out once (every bud of every iteration uses them).
 #[derive(Clone, Copy, Debug)]
-pub struct BranchingAngle {
+pub(crate) struct BranchingAngle {
     sin: f32,
     cos: f32,
 }
 
 impl BranchingAngle {
     /// The angle `rad` (radians).
-    pub fn new(rad: f32) -> Self {
+    pub(crate) fn new(rad: f32) -> Self {
         let (sin, cos) = rad.sin_cos();
         Self { sin, cos }
     }
 
     /// Default direction of the lateral bud of `node`: leaning from its direction toward its frame.
     #[inline]
-    pub fn lateral_direction(self, node: &Internode) -> Vec3 {
+    pub(crate) fn lateral_direction(self, node: &Internode) -> Vec3 {
         node.direction * self.cos + node.frame_ref * self.sin
     }
 
     /// Default direction and frame reference (perpendicular to it) of the lateral bud of `node`.
     #[inline]
-    pub fn lateral_frame(self, node: &Internode) -> (Vec3, Vec3) {
+    pub(crate) fn lateral_frame(self, node: &Internode) -> (Vec3, Vec3) {
         let reference = node.frame_ref * self.cos - node.direction * self.sin;
         (self.lateral_direction(node), reference)
     }
@@ -42,7 +42,7 @@ impl BranchingAngle {
 
 /// Tropism weight η for an axis of order `order`.
 #[inline]
-pub fn tropism_weight(d: &DirectionOptions, order: u16) -> f32 {
+pub(crate) fn tropism_weight(d: &DirectionOptions, order: u16) -> f32 {
     if order == 0 {
         d.trunk_tropism
     } else {
@@ -53,7 +53,7 @@ pub fn tropism_weight(d: &DirectionOptions, order: u16) -> f32 {
 /// Transports `reference` from heading `from` to heading `to` by the minimal rotation and
 /// re-orthonormalises it; falls back to any perpendicular if it collapses.
 #[inline]
-pub fn transport_frame(reference: Vec3, from: Vec3, to: Vec3) -> Vec3 {
+pub(crate) fn transport_frame(reference: Vec3, from: Vec3, to: Vec3) -> Vec3 {
     let r = Quat::from_rotation_arc(from, to) * reference;
     (r - to * r.dot(to))
         .try_normalize()
@@ -62,14 +62,14 @@ pub fn transport_frame(reference: Vec3, from: Vec3, to: Vec3) -> Vec3 {
 
 /// Rolls `reference` about unit `axis` by `angle_rad`.
 #[inline]
-pub fn roll(reference: Vec3, axis: Vec3, angle_rad: f32) -> Vec3 {
+pub(crate) fn roll(reference: Vec3, axis: Vec3, angle_rad: f32) -> Vec3 {
     let (s, c) = angle_rad.sin_cos();
     (reference * c + axis.cross(reference) * s).normalize_or(reference)
 }
 
 /// What a shoot starts from.
 #[derive(Clone, Copy, Debug)]
-pub struct ShootStart {
+pub(crate) struct ShootStart {
     /// Internode whose bud grows.
     pub parent: u32,
     /// True for the lateral bud.
@@ -89,7 +89,7 @@ pub struct ShootStart {
 }
 
 /// What every shoot of one iteration shares.
-pub struct ShootContext<'a> {
+pub(crate) struct ShootContext<'a> {
     /// Direction weights, tropism, phyllotaxis.
     pub direction: &'a DirectionOptions,
     /// Base internode length (m).
@@ -109,7 +109,7 @@ pub struct ShootContext<'a> {
 /// Appends the metamers of one shoot to `arena`; returns how many were made.
 ///
 /// `budget` is the most internodes this shoot may add (global cap).
-pub fn grow_shoot(arena: &mut Vec<Internode>, s: ShootStart, ctx: &ShootContext, budget: usize) -> usize {
+pub(crate) fn grow_shoot(arena: &mut Vec<Internode>, s: ShootStart, ctx: &ShootContext, budget: usize) -> usize {
     if !(s.v >= 1.0) {
         return 0;
     }

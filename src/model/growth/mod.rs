@@ -9,12 +9,12 @@
 //! Shedding is decided on this iteration's light (step 2) and the doomed branches get no new
 //! shoots: the same result as the paper's append-then-shed without growing wood that is dropped.
 
-pub mod allocation;
+pub(crate) mod allocation;
 mod bench_tree;
-pub mod buds;
-pub mod extension;
-pub mod pipe;
-pub mod shedding;
+pub(crate) mod buds;
+pub(crate) mod extension;
+pub(crate) mod pipe;
+pub(crate) mod shedding;
 
 use glam::{DVec3, Vec3};
 use serde::Serialize;

@@ -11,7 +11,13 @@ use crate::model::skeleton::{NO_NODE, Skeleton};
 /// `pow` caches `r^n` per internode and `dirty` is scratch; the caller keeps both between calls
 /// and clears `pow` whenever the arena is compacted (indices move). An internode is recomputed
 /// when it is new (beyond the cache) or a child changed.
-pub fn update_radii(skel: &mut Skeleton, exponent: f32, tip_radius_m: f32, pow: &mut Vec<f32>, dirty: &mut Vec<bool>) {
+pub(crate) fn update_radii(
+    skel: &mut Skeleton,
+    exponent: f32,
+    tip_radius_m: f32,
+    pow: &mut Vec<f32>,
+    dirty: &mut Vec<bool>,
+) {
     let n = skel.len();
     let inv = 1.0 / exponent;
     let tip_pow = tip_radius_m.powf(exponent);

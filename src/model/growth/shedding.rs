@@ -8,7 +8,7 @@ use crate::model::skeleton::{BudState, NO_NODE, Skeleton};
 /// Marks the internodes to shed: every lateral branch (an internode that is its parent's
 /// `lateral_child`) older than `min_age` iterations with `light / internodes < threshold`, and
 /// everything above it. Returns the number marked.
-pub fn mark_shed(
+pub(crate) fn mark_shed(
     skel: &Skeleton,
     light: &LightSums,
     threshold: f32,
@@ -38,7 +38,7 @@ pub fn mark_shed(
 
 /// Removes marked internodes, keeping parent-before-child order, and their shadow; the parent
 /// of a shed branch loses its lateral bud for good.
-pub fn remove_shed(skel: &mut Skeleton, shed: &[bool], env: &mut Environment) {
+pub(crate) fn remove_shed(skel: &mut Skeleton, shed: &[bool], env: &mut Environment) {
     if !shed.iter().any(|&s| s) {
         return;
     }

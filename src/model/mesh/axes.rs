@@ -17,7 +17,7 @@ pub struct Axis {
 }
 
 /// The dominant child of internode `i`, if it has any child.
-pub fn dominant_child(skeleton: &Skeleton, i: usize) -> Option<u32> {
+pub(crate) fn dominant_child(skeleton: &Skeleton, i: usize) -> Option<u32> {
     let n = &skeleton.internodes[i];
     match (n.main_child, n.lateral_child) {
         (NO_NODE, NO_NODE) => None,

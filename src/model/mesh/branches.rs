@@ -86,7 +86,7 @@ pub struct RingSpan {
 }
 
 /// Sides per ring for radius `radius_m` at tolerance `tol_m`: the fewest with sagitta ≤ tol.
-pub fn sides_for(radius_m: f32, tol_m: f32, min_sides: u32, max_sides: u32) -> u32 {
+pub(crate) fn sides_for(radius_m: f32, tol_m: f32, min_sides: u32, max_sides: u32) -> u32 {
     let ratio = tol_m / radius_m;
     let n = if !(ratio < 1.0) {
         min_sides as f32

@@ -17,7 +17,7 @@ const ZERO_SQUARED: f64 = 1e-24;
 /// rounding never accumulates). Guards: coincident points skip the first reflection and rotate by
 /// the minimal arc instead (a lone reflection would mirror the frame); a vanishing second
 /// reflection vector (for example a 180° reversal along the chord) keeps the first reflection.
-pub fn double_reflection_step(x_i: DVec3, t_i: DVec3, r_i: DVec3, x_next: DVec3, t_next: DVec3) -> DVec3 {
+pub(crate) fn double_reflection_step(x_i: DVec3, t_i: DVec3, r_i: DVec3, x_next: DVec3, t_next: DVec3) -> DVec3 {
     let v1 = x_next - x_i;
     let c1 = v1.length_squared();
     let r = if c1 <= ZERO_SQUARED {
@@ -37,14 +37,15 @@ pub fn double_reflection_step(x_i: DVec3, t_i: DVec3, r_i: DVec3, x_next: DVec3,
 }
 
 /// `r` made unit and perpendicular to the unit `t`; any perpendicular if `r` is (nearly) parallel.
-pub fn orthonormal_reference(r: DVec3, t: DVec3) -> DVec3 {
+pub(crate) fn orthonormal_reference(r: DVec3, t: DVec3) -> DVec3 {
     (r - r.dot(t) * t)
         .try_normalize()
         .unwrap_or_else(|| t.any_orthonormal_vector())
 }
 
+#[cfg(test)]
 /// Reference vectors along a whole polyline, starting from `r0` (made perpendicular to `t[0]`).
-pub fn transport(points: &[DVec3], tangents: &[DVec3], r0: DVec3) -> Vec<DVec3> {
+pub(crate) fn transport(points: &[DVec3], tangents: &[DVec3], r0: DVec3) -> Vec<DVec3> {
     let mut out = Vec::with_capacity(points.len());
     transport_into(points.iter().copied().zip(tangents.iter().copied()), r0, &mut out);
     out
@@ -52,7 +53,7 @@ pub fn transport(points: &[DVec3], tangents: &[DVec3], r0: DVec3) -> Vec<DVec3> 
 
 /// [`transport`] over (position, unit tangent) pairs into a reused buffer (cleared first): the
 /// form the mesher calls on each axis's kept rings.
-pub fn transport_into(mut samples: impl Iterator<Item = (DVec3, DVec3)>, r0: DVec3, out: &mut Vec<DVec3>) {
+pub(crate) fn transport_into(mut samples: impl Iterator<Item = (DVec3, DVec3)>, r0: DVec3, out: &mut Vec<DVec3>) {
     out.clear();
     let Some((mut x, mut t)) = samples.next() else {
         return;

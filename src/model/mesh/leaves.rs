@@ -117,7 +117,7 @@ fn shuffle<T>(items: &mut [T], seed: Seed) {
 }
 
 /// Mean of the leaf centres: the crown centre that outward normals point away from.
-pub fn crown_centre(leaves: &[Leaf]) -> Vec3 {
+pub(crate) fn crown_centre(leaves: &[Leaf]) -> Vec3 {
     if leaves.is_empty() {
         return Vec3::ZERO;
     }

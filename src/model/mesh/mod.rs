@@ -4,10 +4,10 @@
 pub mod axes;
 pub mod branches;
 pub mod distance;
-pub mod frames;
+pub(crate) mod frames;
 pub mod leaves;
 pub mod plant;
-pub mod sanity;
+mod sanity;
 
 pub use sanity::MeshError;
 

@@ -8,7 +8,7 @@ use super::CpuMesh;
 
 /// Largest deviation of a normal's or tangent's length from 1 that passes (the glTF validator
 /// allows about 0.0067; this is far stricter).
-pub const UNIT_TOLERANCE: f32 = 1e-4;
+pub(super) const UNIT_TOLERANCE: f32 = 1e-4;
 
 /// A broken mesh invariant, naming the first offending element.
 #[derive(Debug, Error, PartialEq)]
@@ -174,7 +174,7 @@ fn is_unit_squared(len2: f32) -> bool {
 
 /// True when the f32 triangle (a, b, c) has non-zero area (the test `sanity_check` applies).
 #[inline]
-pub fn has_area(a: Vec3, b: Vec3, c: Vec3) -> bool {
+pub(super) fn has_area(a: Vec3, b: Vec3, c: Vec3) -> bool {
     (b - a).cross(c - a) != Vec3::ZERO
 }
 

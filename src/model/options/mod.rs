@@ -1,5 +1,5 @@
-//! Options declared once. Every tunable of a preset is declared with [`options!`](options) (or
-//! [`choice!`](choice) for a list of variants): its name, type, default, valid range, what a
+//! Options declared once. Every tunable of a preset is declared with `options!` (or
+//! `choice!` for a list of variants): its name, type, default, valid range, what a
 //! change to it invalidates, and its doc. That one declaration is the Rust struct (with serde
 //! and `Default`), the schema the editor builds its panels from and `docs/presets.md` is
 //! generated from, and the validation that reports every out-of-range value by its field path.

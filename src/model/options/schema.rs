@@ -1,7 +1,7 @@
 //! The schema of declared options: sections, their fields, and the variants of choices, as
 //! static data built by [`super::options`] and [`super::choice`].
 
-/// A section of options: one struct declared with [`super::options`].
+/// A section of options: one struct declared with `options!` (see the [module docs](super)).
 #[derive(Debug)]
 pub struct Section {
     /// The Rust type name, e.g. `ShadowOptions`.
@@ -57,7 +57,7 @@ pub enum Kind {
     Volume,
 }
 
-/// A choice among named variants: one enum declared with [`super::choice`].
+/// A choice among named variants: one enum declared with `choice!`.
 #[derive(Debug)]
 pub struct Choice {
     /// The Rust type name, e.g. `EnvironmentKind`.

@@ -14,7 +14,7 @@ pub trait OptionValue {
     fn check(&self, path: &str, range: Option<(f64, f64)>, out: &mut Vec<FieldProblem>);
 }
 
-/// A section of options declared with [`super::options`].
+/// A section of options declared with `options!`.
 pub trait OptionSection: Sized {
     /// The section's schema.
     const SECTION: Section;

@@ -12,7 +12,7 @@ use sylva::model::seed::Seed;
 use sylva::model::skeleton::{NO_NODE, Skeleton};
 
 /// An empty folder of this name under the test target's scratch space (emptied if it exists).
-pub fn fresh_dir(name: &str) -> PathBuf {
+pub(crate) fn fresh_dir(name: &str) -> PathBuf {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
@@ -20,12 +20,12 @@ pub fn fresh_dir(name: &str) -> PathBuf {
 }
 
 /// The repository's presets folder.
-pub fn presets_dir() -> PathBuf {
+pub(crate) fn presets_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("presets")
 }
 
 /// Every shipped preset, sorted by file name.
-pub fn all_presets() -> Vec<(PathBuf, Preset)> {
+pub(crate) fn all_presets() -> Vec<(PathBuf, Preset)> {
     let mut paths: Vec<PathBuf> = std::fs::read_dir(presets_dir())
         .expect("presets folder")
         .map(|e| e.unwrap().path())
@@ -42,17 +42,17 @@ pub fn all_presets() -> Vec<(PathBuf, Preset)> {
 }
 
 /// Loads one shipped preset by file stem.
-pub fn preset(stem: &str) -> Preset {
+pub(crate) fn preset(stem: &str) -> Preset {
     Preset::load(&presets_dir().join(format!("{stem}.ron"))).unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// Grows and unwraps.
-pub fn grown(p: &Preset, seed: u64) -> Grown {
+pub(crate) fn grown(p: &Preset, seed: u64) -> Grown {
     grow(p, Seed(seed)).unwrap_or_else(|e| panic!("{}: {e}", p.name))
 }
 
 /// A small, quick shadow-propagation preset.
-pub fn small_preset(iterations: u32) -> Preset {
+pub(crate) fn small_preset(iterations: u32) -> Preset {
     let mut p = Preset {
         name: "small".into(),
         ..Default::default()
@@ -62,7 +62,7 @@ pub fn small_preset(iterations: u32) -> Preset {
 }
 
 /// Asserts the skeleton's structure, finiteness and pipe-model radii.
-pub fn assert_sane(skel: &Skeleton, exponent: f32, context: &str) {
+pub(crate) fn assert_sane(skel: &Skeleton, exponent: f32, context: &str) {
     assert!(!skel.is_empty(), "{context}: empty skeleton");
     let errors = skel.structure_errors();
     assert!(errors.is_empty(), "{context}: {:?}", &errors[..errors.len().min(5)]);
@@ -87,7 +87,7 @@ pub fn assert_sane(skel: &Skeleton, exponent: f32, context: &str) {
 }
 
 /// Runs the Khronos validator (tools/gltf-validate) on `files`; one JSON report per file.
-pub fn validate(files: &[PathBuf]) -> Vec<Value> {
+pub(crate) fn validate(files: &[PathBuf]) -> Vec<Value> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     assert!(
         root.join("tools/gltf-validate/node_modules/gltf-validator").exists(),
@@ -110,7 +110,7 @@ pub fn validate(files: &[PathBuf]) -> Vec<Value> {
 }
 
 /// Asserts a validator report has no fatal error, no error and no warning.
-pub fn assert_clean(report: &Value) {
+pub(crate) fn assert_clean(report: &Value) {
     assert!(report.get("fatal").is_none(), "{report}");
     assert_eq!(report["errors"], 0, "{report}");
     assert_eq!(report["warnings"], 0, "{report}");

@@ -18,7 +18,7 @@ use super::plot::Series;
 use crate::model::preset::Preset;
 
 /// One setting's row: its name, then cost and error figures in the sweep's column order.
-pub struct Row {
+pub(super) struct Row {
     /// The setting ("0.05 m").
     pub setting: String,
     /// Cost figures.
@@ -28,8 +28,8 @@ pub struct Row {
 }
 
 /// A measured sweep: a table and the series of its plot.
-pub struct Sweep {
-    /// Heading.
+pub(super) struct Sweep {
+    /// The sweep's heading in the report.
     pub title: String,
     /// What was swept and what the reference is.
     pub about: String,
@@ -49,7 +49,7 @@ pub struct Sweep {
 
 /// How much of each sweep to run.
 #[derive(Clone, Copy, Debug)]
-pub struct Plan {
+pub(super) struct Plan {
     /// Fewer settings and distances (tests).
     pub quick: bool,
 }

@@ -1,8 +1,7 @@
 //! Every WGSL file parses and validates with naga, as the renderer composes it, and no file in
 //! shaders/ is left out of the modules the renderer builds.
-#![cfg(feature = "render")]
 
-use sylva::render::shaders::{FILES, modules};
+use super::{FILES, modules};
 
 #[test]
 fn every_module_validates_with_naga() {
@@ -44,7 +43,7 @@ fn every_shader_file_is_loaded() {
 
 #[test]
 fn the_frame_uniform_matches_its_wgsl_struct() {
-    use sylva::render::frame::{FRAME_UNIFORM_BYTES, FrameUniform};
+    use crate::render::frame::{FRAME_UNIFORM_BYTES, FrameUniform};
     for (label, source) in modules() {
         let module = naga::front::wgsl::parse_str(&source).unwrap();
         let (_, frame) = module

@@ -1,7 +1,8 @@
 //! The textures in assets/ are the generator's output (so anyone can rebuild them), and they tile.
-//! Regenerate with `SYLVA_BLESS=1 cargo test --release --test textures`.
+//! Regenerate with `SYLVA_BLESS=1 cargo test --release --lib textures`.
 
-use sylva::model::textures::{BARK_ALBEDO_PNG, BARK_NORMAL_PNG, LEAF_ALBEDO_PNG, generate_all};
+use super::generator::generate_all;
+use super::{BARK_ALBEDO_PNG, BARK_NORMAL_PNG, LEAF_ALBEDO_PNG};
 
 #[test]
 fn assets_match_the_generator() {
@@ -15,7 +16,7 @@ fn assets_match_the_generator() {
         let fresh = image::load_from_memory(&bytes).unwrap();
         assert!(
             on_disk.as_bytes() == fresh.as_bytes(),
-            "{} is stale: run SYLVA_BLESS=1 cargo test --release --test textures",
+            "{} is stale: run SYLVA_BLESS=1 cargo test --release --lib textures",
             path.display()
         );
     }
