@@ -26,6 +26,9 @@ const DEFAULT_ELEVATION_RAD: f32 = 12f32.to_radians();
 const DEFAULT_FOV_Y_RAD: f32 = 45f32.to_radians();
 /// Steepest the orbit goes (just short of straight down or up, rad).
 const MAX_ELEVATION_RAD: f32 = 1.55;
+/// Lowest the eye goes above the ground (m): the ground is opaque, so the orbit, pan, zoom and
+/// framing never take the camera under it.
+const MIN_EYE_HEIGHT_M: f32 = 0.05;
 
 /// What a frame depends on: when it equals the last one, the texture already shows it.
 #[derive(Clone, Debug, PartialEq)]
@@ -191,6 +194,13 @@ impl Viewport {
             let c = self.camera;
             self.camera = OrbitCamera::framing_box(lo, hi, c.azimuth_rad, c.elevation_rad, c.fov_y_rad, aspect);
         }
+        self.keep_above_ground();
+    }
+
+    /// The camera's eye kept above the ground after every move.
+    fn keep_above_ground(&mut self) {
+        self.camera.keep_above_ground(0.0, MIN_EYE_HEIGHT_M);
+        self.camera.elevation_rad = self.camera.elevation_rad.min(MAX_ELEVATION_RAD);
     }
 
     /// Orbit by a pointer drag (points).
@@ -198,6 +208,7 @@ impl Viewport {
         self.camera.azimuth_rad = (self.camera.azimuth_rad - delta.x * 0.008).rem_euclid(std::f32::consts::TAU);
         self.camera.elevation_rad =
             (self.camera.elevation_rad + delta.y * 0.006).clamp(-MAX_ELEVATION_RAD, MAX_ELEVATION_RAD);
+        self.keep_above_ground();
     }
 
     /// Pan the target in the view plane by a pointer drag (points), keeping the point under the
@@ -209,11 +220,13 @@ impl Viewport {
         let m_per_point =
             2.0 * self.camera.distance_m * (0.5 * self.camera.fov_y_rad).tan() / self.rect.height().max(1.0);
         self.camera.target_m += (-delta.x * right + delta.y * up) * m_per_point;
+        self.keep_above_ground();
     }
 
     /// Zoom by scroll steps (positive = nearer).
     pub fn zoom(&mut self, steps: f32) {
         self.camera.distance_m = (self.camera.distance_m * (-steps * 0.0015).exp()).clamp(0.05, 5e4);
+        self.keep_above_ground();
     }
 
     /// Clip from world as the renderer draws it for the current rect.

@@ -370,7 +370,7 @@ mod tests {
 
     #[test]
     fn zenith_matches_the_reference_check_values() {
-        // REFERENCE §5 (paper coefficients).
+        // docs/algorithms.md §5 (paper coefficients).
         let checks = [
             (2.0, 0.0, 15.500672, 0.266740, 0.277200),
             (2.0, 30.0, 5.886743, 0.251421, 0.255924),
@@ -407,7 +407,7 @@ mod tests {
 
     #[test]
     fn sun_attenuation_matches_check_values() {
-        // Kasten air mass and the corrected Rayleigh and aerosol terms (REFERENCE §5 errata),
+        // Kasten air mass and the corrected Rayleigh and aerosol terms (docs/algorithms.md §5, errata),
         // evaluated by hand from the formulas.
         for (deg, m) in [(0.0, 0.999494), (60.0, 1.992764), (85.0, 10.32308), (90.0, 36.510325)] {
             assert!(

@@ -53,6 +53,23 @@ impl OrbitCamera {
         }
     }
 
+    /// Keeps the eye above the ground plane `y = ground_y_m` (the ground is opaque: seen from
+    /// below it hides the plant): the target is lifted onto the ground if it is below, and the
+    /// elevation raised just enough that the eye is at least `clearance_m` above the ground (at
+    /// most half the distance, so a close camera can still look along the ground). The elevation
+    /// is never lowered; non-finite values are left to the caller.
+    pub fn keep_above_ground(&mut self, ground_y_m: f32, clearance_m: f32) {
+        if self.target_m.y < ground_y_m {
+            self.target_m.y = ground_y_m;
+        }
+        let distance = self.distance_m.max(1e-6);
+        let floor = ground_y_m + clearance_m.clamp(0.0, 0.5 * distance);
+        let lowest = ((floor - self.target_m.y) / distance).clamp(-1.0, 1.0).asin();
+        if self.elevation_rad < lowest {
+            self.elevation_rad = lowest;
+        }
+    }
+
     /// Camera position (world, m).
     pub fn eye_m(&self) -> Vec3 {
         let (sin_e, cos_e) = self.elevation_rad.sin_cos();
@@ -85,6 +102,45 @@ impl OrbitCamera {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_eye_stays_above_the_ground() {
+        for (target_y, distance, elevation_deg) in [
+            (3.0, 10.0, -80.0),
+            (3.0, 10.0, -10.0),
+            (0.0, 10.0, -45.0),
+            (-2.0, 5.0, 0.0),
+            (0.0, 0.05, -89.0),
+            (40.0, 1e4, -60.0),
+        ] {
+            let mut cam = OrbitCamera {
+                target_m: Vec3::new(0.0, target_y, 0.0),
+                distance_m: distance,
+                azimuth_rad: 1.0,
+                elevation_rad: f32::to_radians(elevation_deg),
+                fov_y_rad: 0.7,
+            };
+            cam.keep_above_ground(0.0, 0.1);
+            let eye = cam.eye_m();
+            assert!(cam.target_m.y >= 0.0, "{target_y} {distance} {elevation_deg}");
+            let want = 0.1f32.min(0.5 * distance);
+            assert!(
+                eye.y >= want - 1e-3 * distance,
+                "eye {eye} for {target_y} {distance} {elevation_deg}"
+            );
+        }
+        // A camera already above keeps its angle.
+        let mut cam = OrbitCamera {
+            target_m: Vec3::new(0.0, 3.0, 0.0),
+            distance_m: 10.0,
+            azimuth_rad: 0.0,
+            elevation_rad: 0.3,
+            fov_y_rad: 0.7,
+        };
+        let before = cam;
+        cam.keep_above_ground(0.0, 0.1);
+        assert_eq!(cam, before);
+    }
 
     #[test]
     fn the_image_turns_smoothly_over_the_top() {

@@ -108,6 +108,39 @@ fn a_slider_change_regrows_the_plant_and_undo_restores_it() {
 }
 
 #[test]
+fn orbiting_and_framing_never_take_the_camera_under_the_ground() {
+    let mut h = harness(small_preset(6), None);
+    let rect = h.state().viewport.rect;
+    assert!(rect.is_positive(), "the viewport was laid out");
+    // Drag up from the bottom to the top: the orbit tips the camera down as far as it goes.
+    let from = rect.center() + egui::vec2(0.0, 0.4 * rect.height());
+    let to = rect.center() - egui::vec2(0.0, 0.4 * rect.height());
+    h.drag_at(from);
+    for k in 1..=10 {
+        h.hover_at(from + (to - from) * (k as f32 / 10.0));
+        h.step();
+    }
+    h.drop_at(to);
+    h.step();
+    let eye = h.state().viewport.camera.eye_m();
+    assert!(eye.y >= 0.049, "orbited under the ground: eye {eye}");
+    // F frames the plant from where the camera is: still above the ground.
+    h.hover_at(rect.center());
+    h.key_press(egui::Key::F);
+    h.step();
+    let camera = h.state().viewport.camera;
+    assert!(
+        camera.eye_m().y >= 0.049,
+        "framed under the ground: eye {}",
+        camera.eye_m()
+    );
+    // Zooming all the way in keeps it there too.
+    h.state_mut().viewport.zoom(-1e5);
+    h.state_mut().viewport.zoom(1e5);
+    assert!(h.state().viewport.camera.eye_m().y >= 0.0);
+}
+
+#[test]
 fn a_painted_stroke_changes_the_volume_the_tree_and_the_saved_preset() {
     let dir = fresh_dir("editor-paint");
     let path = dir.join("painted.ron");

@@ -1,4 +1,4 @@
-//! Preetham sky: invariants and extremes (REFERENCE §5).
+//! Preetham sky: invariants and extremes (docs/algorithms.md §5).
 
 use glam::DVec3;
 use sylva::model::sky::{PreethamSky, SkyError, Xyy, direction_from_angles, zenith};

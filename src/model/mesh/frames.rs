@@ -3,7 +3,7 @@
 //! Frenet frames flip at inflections and are undefined on straight runs; parallel transport by
 //! rotation is O(h²). Double reflection costs the same and is O(h⁴), exact on straight runs and
 //! on closed planar circles. Frames are carried in f64: a branch sweeps thousands of steps and
-//! the check values (REFERENCE §4) are below f32 resolution.
+//! the check values (docs/algorithms.md §4.1) are below f32 resolution.
 
 use glam::{DQuat, DVec3};
 
@@ -102,7 +102,7 @@ mod tests {
     #[test]
     fn helix_turn_matches_total_torsion() {
         // (cos t, sin t, 0.5t), one turn: the frame ends rotated by −2πb/√(a²+b²) against the
-        // (periodic) Frenet normal: the REFERENCE §4 check value.
+        // (periodic) Frenet normal: the docs/algorithms.md §4.1 check value.
         let expected = -2.809_925_892_416_29;
         let (x, t) = helix(64);
         let frenet_normal = DVec3::new(-1.0, 0.0, 0.0);
@@ -110,12 +110,15 @@ mod tests {
         let last = *r.last().unwrap();
         let got = angle_about(t[64], frenet_normal, last);
         let err = (got - expected).abs();
-        assert!(err < 1e-7, "double reflection error {err:e} rad (REFERENCE: ~6e-8)");
+        assert!(
+            err < 1e-7,
+            "double reflection error {err:e} rad (docs/algorithms.md §4.1: ~6e-8)"
+        );
         let rot = rotation_method(&x, &t, frenet_normal);
         let rot_err = (angle_about(t[64], frenet_normal, rot) - expected).abs();
         assert!(
             rot_err > 1e-3 && rot_err < 3e-3,
-            "rotation method error {rot_err:e} (REFERENCE: ~1.8e-3)"
+            "rotation method error {rot_err:e} (docs/algorithms.md §4.1: ~1.8e-3)"
         );
         assert!(err * 1000.0 < rot_err);
     }
