@@ -212,11 +212,7 @@ pub(crate) fn run(a: &BatchArgs) -> Result<(), Failure> {
     let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
     let results: Mutex<Vec<Option<BatchItem>>> = Mutex::new(vec![None; mine.len()]);
-    let progress = Progress {
-        total: mine.len(),
-        tty: std::io::stderr().is_terminal(),
-        stderr: Mutex::new(std::io::stderr()),
-    };
+    let progress = Progress::new(mine.len());
     std::thread::scope(|scope| {
         for w in 0..jobs {
             let (next, done, results, progress, mine) = (&next, &done, &results, &progress, &mine);
@@ -246,6 +242,7 @@ pub(crate) fn run(a: &BatchArgs) -> Result<(), Failure> {
         }
         Ok::<(), Failure>(())
     })?;
+    progress.finish();
     let items: Vec<BatchItem> = results
         .into_inner()
         .map_err(|_| Failure::other("a batch worker failed"))?
@@ -287,42 +284,60 @@ pub(crate) fn run(a: &BatchArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-/// Progress on stderr: a bar on a terminal, one line per finished item otherwise.
-struct Progress {
-    total: usize,
-    tty: bool,
-    stderr: Mutex<std::io::Stderr>,
+/// Progress on stderr: indicatif's bar on a terminal, one line per finished item otherwise (logs
+/// and pipes keep a record of every item; a bar would only print control characters there).
+enum Progress {
+    /// A bar, with the item that finished last as its message.
+    Bar(indicatif::ProgressBar),
+    /// `[k/n] file seed S: ok` lines.
+    Lines {
+        total: usize,
+        stderr: Mutex<std::io::Stderr>,
+    },
 }
 
 impl Progress {
+    fn new(total: usize) -> Self {
+        if std::io::stderr().is_terminal() {
+            let style = indicatif::ProgressStyle::with_template("[{bar:30}] {pos}/{len} {msg} (ETA {eta})")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+                .progress_chars("#>-");
+            let bar = indicatif::ProgressBar::new(total as u64).with_style(style);
+            Progress::Bar(bar)
+        } else {
+            Progress::Lines {
+                total,
+                stderr: Mutex::new(std::io::stderr()),
+            }
+        }
+    }
+
     fn report(&self, k: usize, path: &Path, seed: u64, item: &BatchItem) {
-        let Ok(mut err) = self.stderr.lock() else { return };
-        if self.tty {
-            let width = 30;
-            let filled = k * width / self.total.max(1);
-            // \x1b[K clears what a longer earlier line left behind.
-            let _ = write!(
-                err,
-                "\r[{}{}] {k}/{} {} seed {seed}: {}\x1b[K",
-                "#".repeat(filled),
-                "-".repeat(width - filled),
-                self.total,
-                path.display(),
-                if item.error.is_some() {
+        match self {
+            Progress::Bar(bar) => {
+                let status = if item.error.is_some() {
                     "FAILED (see the table)"
                 } else {
                     "ok"
-                }
-            );
-            if k == self.total {
-                let _ = writeln!(err);
+                };
+                bar.set_message(format!("{} seed {seed}: {status}", path.display()));
+                bar.inc(1);
             }
-        } else {
-            let status = item
-                .error
-                .as_deref()
-                .map_or("ok".to_string(), |e| format!("FAILED: {e}"));
-            let _ = writeln!(err, "[{k}/{}] {} seed {seed}: {status}", self.total, path.display());
+            Progress::Lines { total, stderr } => {
+                let Ok(mut err) = stderr.lock() else { return };
+                let status = item
+                    .error
+                    .as_deref()
+                    .map_or("ok".to_string(), |e| format!("FAILED: {e}"));
+                let _ = writeln!(err, "[{k}/{total}] {} seed {seed}: {status}", path.display());
+            }
+        }
+    }
+
+    /// Clears the bar: the table that follows lists every item.
+    fn finish(&self) {
+        if let Progress::Bar(bar) = self {
+            bar.finish_and_clear();
         }
     }
 }
