@@ -73,6 +73,52 @@ fn code_only(text: &str) -> String {
                 chars.next();
                 in_block = 1;
             }
+            // A character literal that holds a quote or an escape ('"', '\'', '\\'): skip it whole,
+            // so the quote does not start a string.
+            '\'' if matches!(chars.peek(), Some('"' | '\\')) => {
+                let mut escaped = false;
+                for c in chars.by_ref() {
+                    if escaped {
+                        escaped = false;
+                    } else if c == '\\' {
+                        escaped = true;
+                    } else if c == '\'' {
+                        break;
+                    }
+                }
+                out.push_str("' '");
+            }
+            // A raw string, r"…" or r#"…"#: ends at the quote followed by as many #.
+            'r' if matches!(chars.peek(), Some('"' | '#')) && !out.chars().next_back().is_some_and(is_ident) => {
+                let mut hashes = 0;
+                while chars.peek() == Some(&'#') {
+                    chars.next();
+                    hashes += 1;
+                }
+                if chars.next() != Some('"') {
+                    // `r#ident` (a raw identifier), not a string.
+                    out.push('r');
+                    out.push_str(&"#".repeat(hashes));
+                    continue;
+                }
+                let mut closing = 0;
+                let mut quoted = false;
+                for c in chars.by_ref() {
+                    if quoted && c == '#' && closing < hashes {
+                        closing += 1;
+                    } else if c == '"' {
+                        quoted = true;
+                        closing = 0;
+                    } else {
+                        quoted = false;
+                        closing = 0;
+                    }
+                    if quoted && closing == hashes {
+                        break;
+                    }
+                }
+                out.push_str("\"\"");
+            }
             '"' => {
                 let mut escaped = false;
                 for c in chars.by_ref() {
@@ -258,9 +304,58 @@ struct Graph {
     uses: BTreeMap<Module, BTreeSet<Module>>,
 }
 
+/// The files of unit-test modules: those a parent declares with `#[cfg(test)]` (and maybe a
+/// `#[path = "…"]`) before `mod name;`. Like inline `mod tests { … }` blocks, they are not part
+/// of the structure.
+fn test_only_files(files: &[PathBuf]) -> BTreeSet<PathBuf> {
+    let mut out = BTreeSet::new();
+    for f in files {
+        let text = std::fs::read_to_string(f).unwrap();
+        let owns_folder = matches!(f.file_stem().and_then(|s| s.to_str()), Some("mod" | "lib" | "main"));
+        let dir = f.parent().unwrap();
+        let lines: Vec<&str> = text.lines().map(str::trim).collect();
+        for (i, line) in lines.iter().enumerate() {
+            if *line != "#[cfg(test)]" {
+                continue;
+            }
+            let mut next = lines[i + 1..].iter();
+            let mut item = next.next().copied().unwrap_or("");
+            let mut path_attr = None;
+            if let Some(rest) = item.strip_prefix("#[path = \"") {
+                path_attr = rest.strip_suffix("\"]").map(str::to_string);
+                item = next.next().copied().unwrap_or("");
+            }
+            let Some(name) = item.strip_prefix("mod ").and_then(|r| r.strip_suffix(';')) else {
+                continue;
+            };
+            let base = if owns_folder {
+                dir.to_path_buf()
+            } else {
+                dir.join(f.file_stem().unwrap())
+            };
+            match path_attr {
+                Some(p) => {
+                    out.insert(dir.join(p));
+                }
+                None => {
+                    out.insert(base.join(format!("{name}.rs")));
+                    out.insert(base.join(name).join("mod.rs"));
+                }
+            }
+        }
+    }
+    out
+}
+
 fn graph() -> Graph {
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
-    let files = rust_files(&src);
+    let all = rust_files(&src);
+    let tests = test_only_files(&all);
+    assert!(
+        tests.iter().any(|t| t.ends_with("environment/ray_tests.rs")),
+        "the reader finds test modules declared in their parents: {tests:?}"
+    );
+    let files: Vec<PathBuf> = all.into_iter().filter(|f| !tests.contains(f)).collect();
     let modules: BTreeSet<Module> = files.iter().map(|f| module_of(&src, f)).collect();
     let mut uses: BTreeMap<Module, BTreeSet<Module>> = BTreeMap::new();
     for f in &files {
@@ -358,6 +453,8 @@ fn the_reader_finds_paths_in_every_form() {
         "use crate::model::{lod::{ViewSpec, kept_count}, seed::Seed};\n\
          use super::axes::decompose; // crate::app::nope\n\
          let s = \"crate::cli::nope\"; let x = crate::render::Thing::new();\n\
+         let q = '\"'; let r = r#\"crate::app::nope \"quoted\" \"#; let e = '\\\\';\n\
+         use crate::model::skeleton::Skeleton;\n\
          use self::inner::X; fn f() { super::super::skeleton::NO_NODE }",
     );
     let mut refs: Vec<String> = references(&m, &code).iter().map(|p| p.join("::")).collect();
@@ -372,6 +469,7 @@ fn the_reader_finds_paths_in_every_form() {
             "model::mesh::plant::inner::X",
             "model::seed::Seed",
             "model::skeleton::NO_NODE",
+            "model::skeleton::Skeleton",
             "render::Thing::new",
         ]
     );

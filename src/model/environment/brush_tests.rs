@@ -3,30 +3,7 @@
 
 use super::*;
 use crate::model::environment::ray::{MAX_TRACE_STEPS, PaintOn, Ray, pick, ray_ground, ray_plane, ray_volume, trace};
-
-fn ray(o: [f32; 3], d: [f32; 3]) -> Ray {
-    Ray::new(Vec3::from(o), Vec3::from(d)).expect("valid ray")
-}
-
-fn near(a: Vec3, b: Vec3, tol: f32) -> bool {
-    (a - b).abs().max_element() <= tol
-}
-
-fn brush(radius_m: f32, strength: f32, mode: StrokeMode, target: BrushTarget) -> Brush {
-    Brush {
-        radius_m,
-        strength,
-        mode,
-        target,
-    }
-}
-
-fn hit(p: [f32; 3], n: [f32; 3]) -> SurfaceHit {
-    SurfaceHit {
-        point_m: Vec3::from(p),
-        normal: Vec3::from(n),
-    }
-}
+use crate::model::environment::test_support::{brush, hit, near, ray, unit_sphere};
 
 fn centre(s: &Stamp) -> Vec3 {
     match *s {
@@ -35,11 +12,6 @@ fn centre(s: &Stamp) -> Vec3 {
         | Stamp::EraseObstacles { centre_m, .. } => centre_m,
         Stamp::Obstacle(_) => panic!("brush made a non-sphere obstacle"),
     }
-}
-
-/// Unit sphere at (0, 2, 0).
-fn unit_sphere() -> GrowthVolume {
-    GrowthVolume::sphere(Vec3::new(0.0, 2.0, 0.0), 1.0)
 }
 
 #[test]

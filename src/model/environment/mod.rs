@@ -4,6 +4,8 @@ pub mod brush;
 pub(crate) mod markers;
 pub mod ray;
 pub(crate) mod shadow_grid;
+#[cfg(test)]
+mod test_support;
 pub mod volume;
 
 use glam::Vec3;

@@ -1,37 +1,9 @@
 //! Tests of the ray queries (`ray.rs`): hand values, every shape, erased dents, the step cap.
 
 use super::*;
-use crate::model::environment::brush::{Brush, BrushTarget, Stamp, Stroke, apply};
+use crate::model::environment::brush::{BrushTarget, Stamp, Stroke, apply};
+use crate::model::environment::test_support::{brush, hit, near, ray, unit_sphere};
 use crate::model::environment::volume::{BrushStamp, Shape, StrokeMode};
-
-fn ray(o: [f32; 3], d: [f32; 3]) -> Ray {
-    Ray::new(Vec3::from(o), Vec3::from(d)).expect("valid ray")
-}
-
-fn near(a: Vec3, b: Vec3, tol: f32) -> bool {
-    (a - b).abs().max_element() <= tol
-}
-
-fn hit(p: [f32; 3], n: [f32; 3]) -> SurfaceHit {
-    SurfaceHit {
-        point_m: Vec3::from(p),
-        normal: Vec3::from(n),
-    }
-}
-
-fn brush(radius_m: f32, strength: f32, mode: StrokeMode, target: BrushTarget) -> Brush {
-    Brush {
-        radius_m,
-        strength,
-        mode,
-        target,
-    }
-}
-
-/// Unit sphere at (0, 2, 0).
-fn unit_sphere() -> GrowthVolume {
-    GrowthVolume::sphere(Vec3::new(0.0, 2.0, 0.0), 1.0)
-}
 
 #[test]
 fn ray_new_normalises_and_rejects_bad_input() {
