@@ -10,7 +10,7 @@ use super::jobs::Worker;
 use super::plant::{GrowOutput, GrownPlant, MeshedPlant, export_job, grow_job, mesh_skeleton};
 use crate::model::export::ExportReport;
 use crate::model::lod::ViewSpec;
-use crate::model::options::Stage;
+use crate::model::options::{OptionSection, Stage};
 use crate::model::preset::{Preset, validate};
 use crate::model::seed::mix64;
 use crate::model::sky::SkyParams;
@@ -46,22 +46,6 @@ pub struct Document {
     pub preset: Preset,
     /// The preview's sky and light.
     pub sky: SkySettings,
-}
-
-/// What growth depends on: the preset's growth-stage sections (the preset declares which).
-fn growth_key(p: &Preset) -> Preset {
-    p.stage_key(Stage::Growth)
-}
-
-/// What the mesh depends on besides the skeleton: the preset's mesh-stage sections.
-fn mesh_key(p: &Preset) -> Preset {
-    p.stage_key(Stage::Mesh)
-}
-
-/// The preset a grown plant is meshed and exported with: what it was grown from, with the
-/// document's mesh and label sections (those do not need regrowth).
-fn mesh_preset(grown: &GrownPlant, doc: &Preset) -> Preset {
-    grown.preset.with_mesh_sections_of(doc)
 }
 
 /// A line for the status bar: what happened last.
@@ -257,7 +241,7 @@ impl EditorState {
                     self.growth_error = None;
                     // A new growth has a history of its own: show it grown.
                     self.scrub_iteration = None;
-                    self.mesh_requested = Some((out.meshed.iteration, mesh_key(&out.meshed.preset)));
+                    self.mesh_requested = Some((out.meshed.iteration, out.meshed.preset.stage_key(Stage::Mesh)));
                     self.set_shown(out.meshed);
                 }
                 Err(e) => self.growth_error = Some(e),
@@ -285,14 +269,16 @@ impl EditorState {
         if !self.problems.is_empty() || self.hold_regrowth {
             return;
         }
-        let key = growth_key(&self.doc.preset);
-        if self.growth_requested.as_ref() != Some(&key) && self.growth_cancelled.as_ref() != Some(&key) {
+        // Compared section by section, not by building keys: this runs every frame.
+        let doc = &self.doc.preset;
+        let grows = |key: &Option<Preset>| key.as_ref().is_some_and(|k| k.same_stage(doc, Stage::Growth));
+        if !grows(&self.growth_requested) && !grows(&self.growth_cancelled) {
             // A slider drag changes the preset every frame: cancel the old growth at once, but
             // start the next only when the cancelled ones have wound down (setting up a shadow
             // grid or sampling markers cannot be interrupted), so a drag cannot pile up threads.
             self.grow_worker.cancel();
             if self.grow_worker.live_threads() < MAX_LIVE_GROWTHS {
-                self.start_growth(key);
+                self.start_growth(self.doc.preset.stage_key(Stage::Growth));
             }
             return;
         }
@@ -305,10 +291,13 @@ impl EditorState {
         let Some((iteration, skeleton)) = grown.snapshots.at(wanted) else {
             return;
         };
-        let mesh_req = (iteration, mesh_key(&self.doc.preset));
-        if self.mesh_requested.as_ref() != Some(&mesh_req) {
-            self.mesh_requested = Some(mesh_req);
-            let preset = mesh_preset(grown, &self.doc.preset);
+        let meshed = self
+            .mesh_requested
+            .as_ref()
+            .is_some_and(|(it, key)| *it == iteration && key.same_stage(&self.doc.preset, Stage::Mesh));
+        if !meshed {
+            self.mesh_requested = Some((iteration, self.doc.preset.stage_key(Stage::Mesh)));
+            let preset = grown.preset.with_mesh_sections_of(&self.doc.preset);
             let started = self
                 .mesh_worker
                 .start(move |ctx| (!ctx.is_cancelled()).then(|| mesh_skeleton(&skeleton, iteration, &preset)));
@@ -379,7 +368,12 @@ impl EditorState {
         }
         crate::model::export::check_destination(path).map_err(|e| e.to_string())?;
         let grown = self.grown.as_ref().ok_or("nothing grown yet")?;
-        if self.grow_worker.is_running() || self.growth_requested.as_ref() != Some(&growth_key(&grown.preset)) {
+        if self.grow_worker.is_running()
+            || !self
+                .growth_requested
+                .as_ref()
+                .is_some_and(|k| k.same_stage(&grown.preset, Stage::Growth))
+        {
             return Err("the plant on screen is not grown from the current options yet: let growth finish".into());
         }
         if budget.is_some() && self.scrub_iteration.is_some() {
@@ -387,7 +381,7 @@ impl EditorState {
         }
         let wanted = self.scrub_iteration.unwrap_or(u32::MAX);
         let (_, skeleton) = grown.snapshots.at(wanted).ok_or("nothing grown yet")?;
-        let mut preset = mesh_preset(grown, &self.doc.preset);
+        let mut preset = grown.preset.with_mesh_sections_of(&self.doc.preset);
         if let Some(n) = levels {
             preset.lod.levels = n.clamp(1, 8);
         }

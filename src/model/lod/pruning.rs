@@ -31,14 +31,12 @@ pub fn kept_count(total: usize, kept_fraction: f32) -> usize {
     ((kept_fraction as f64 * total as f64).round() as usize).clamp(1, total)
 }
 
-/// Side scale of each kept leaf that makes the `kept` prefix of `areas_m2` (rank order) carry
-/// the whole plant's leaf area: `√(Σ all / Σ kept)`, exact for the prefix actually kept (better
-/// than `1/√λ` for small prefixes, whose mean leaf size wanders); 1 when nothing is kept.
-pub fn prefix_side_scale(areas_m2: impl Iterator<Item = f64> + Clone, kept: usize) -> f32 {
-    let total: f64 = areas_m2.clone().sum();
-    let kept_area: f64 = areas_m2.take(kept).sum();
-    if kept_area > 0.0 {
-        (total / kept_area).sqrt() as f32
+/// Side scale of each kept leaf that makes a kept prefix of `kept_area_m2` carry the whole
+/// plant's `total_area_m2`: `√(total / kept)`, exact for the prefix actually kept (better than
+/// `1/√λ` for small prefixes, whose mean leaf size wanders); 1 when nothing is kept.
+pub fn prefix_side_scale(total_area_m2: f64, kept_area_m2: f64) -> f32 {
+    if kept_area_m2 > 0.0 {
+        (total_area_m2 / kept_area_m2).sqrt() as f32
     } else {
         1.0
     }

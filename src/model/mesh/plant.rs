@@ -157,12 +157,14 @@ pub fn build_plant_mesh(skeleton: &Skeleton, preset: &Preset, seed: Seed, view: 
     // Axes and leaves are independent: find them at once.
     let (axes, leaves) = rayon::join(|| decompose(skeleton), || place_leaves(skeleton, &preset.leaves, seed));
     let centre = crown_centre(&leaves);
+    let total_area: f64 = leaves.iter().map(|l| l.area_m2() as f64).sum();
     let lods = chain
         .par_iter()
         .map(|level| {
             let params = TubeParams::for_level(&preset.geometry, level);
             let kept = kept_count(leaves.len(), level.kept_fraction);
-            let side_scale = prefix_side_scale(leaves.iter().map(|l| l.area_m2() as f64), kept);
+            let kept_area: f64 = leaves[..kept].iter().map(|l| l.area_m2() as f64).sum();
+            let side_scale = prefix_side_scale(total_area, kept_area);
             // Tubes are swept in axis order (a lateral's frame starts from its parent's), so
             // the leaf cards are built beside them rather than after.
             let (branches, cards) = rayon::join(

@@ -102,6 +102,13 @@ macro_rules! options {
                     }
                 )*
             }
+
+            fn same_stage(&self, other: &Self, stage: $crate::model::options::Stage) -> bool {
+                true $(
+                    && ($crate::model::options::options!(@stage $($stage)?) != stage
+                        || self.$field == other.$field)
+                )*
+            }
         }
 
         impl $crate::model::options::OptionValue for $name {
@@ -267,10 +274,13 @@ mod tests {
         );
 
         let mut copy = Thing::default();
+        assert!(copy.same_stage(&bad, Stage::Mesh), "no mesh field differs");
+        assert!(!copy.same_stage(&bad, Stage::Growth) && !copy.same_stage(&bad, Stage::Label));
         copy.copy_stage(&bad, Stage::Mesh);
         assert_eq!(copy, Thing::default(), "no mesh field differs");
         copy.copy_stage(&bad, Stage::Label);
         assert_eq!(copy.colour, bad.colour);
+        assert!(copy.same_stage(&bad, Stage::Label));
         assert_eq!(copy.size_m, 0.5);
     }
 }

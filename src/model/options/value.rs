@@ -24,6 +24,10 @@ pub trait OptionSection: Sized {
 
     /// Copies every field of `stage` from `from` into `self`.
     fn copy_stage(&mut self, from: &Self, stage: Stage);
+
+    /// True when every field of `stage` is equal in `self` and `other` (what `copy_stage` would
+    /// copy is already there), without copying anything.
+    fn same_stage(&self, other: &Self, stage: Stage) -> bool;
 }
 
 fn out_of_range(out: &mut Vec<FieldProblem>, path: &str, value: String, (lo, hi): (f64, f64)) {
