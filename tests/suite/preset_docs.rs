@@ -37,8 +37,8 @@ fn render() -> String {
             c.name,
             c.doc()
         ));
-        for (variant, doc) in c.variants {
-            md.push_str(&format!("| `{variant}` | {} |\n", doc.trim().replace('|', "\\|")));
+        for (variant, doc) in c.variants() {
+            md.push_str(&format!("| `{variant}` | {} |\n", doc.replace('|', "\\|")));
         }
     }
     md.push_str(

@@ -281,10 +281,10 @@ fn choices_list_every_variant_with_docs() {
         let Kind::Choice(choice) = f.kind else { continue };
         seen.push(choice.name);
         assert!(!choice.doc().is_empty(), "enum {}: no doc", choice.name);
-        assert!(!choice.variants.is_empty(), "enum {}: no variants", choice.name);
-        let names: Vec<&str> = choice.variants.iter().map(|(v, _)| *v).collect();
-        for (variant, doc) in choice.variants {
-            assert!(!doc.trim().is_empty(), "{}::{variant}: no doc", choice.name);
+        assert!(choice.variants().len() > 0, "enum {}: no variants", choice.name);
+        let names: Vec<&str> = choice.variants().map(|(v, _)| v).collect();
+        for (variant, doc) in choice.variants() {
+            assert!(!doc.is_empty(), "{}::{variant}: no doc", choice.name);
             // The variant name is its serde name: it goes in and comes back out unchanged.
             let p = apply_override(&Preset::default(), &format!("{path}={variant}"))
                 .unwrap_or_else(|e| panic!("{path}={variant}: {e}"));

@@ -177,9 +177,9 @@ fn edit_field(ui: &mut egui::Ui, path: &str, field: &Field, value: &mut Value) -
             let r = egui::ComboBox::from_label(&label)
                 .selected_text(&current)
                 .show_ui(ui, |ui| {
-                    for (variant, vdoc) in choice.variants {
-                        ui.selectable_value(&mut current, variant.to_string(), *variant)
-                            .on_hover_text(vdoc.trim());
+                    for (variant, vdoc) in choice.variants() {
+                        ui.selectable_value(&mut current, variant.to_string(), variant)
+                            .on_hover_text(vdoc);
                     }
                 })
                 .response;

@@ -252,7 +252,8 @@ mod tests {
         let Kind::Choice(mode) = s.field("mode").unwrap().kind else {
             panic!("mode is a choice")
         };
-        assert_eq!(mode.variants, [("A", " First."), ("B", " Second, in two lines.")]);
+        let variants: Vec<_> = mode.variants().collect();
+        assert_eq!(variants, [("A", "First."), ("B", "Second, in two lines.")]);
 
         let bad = Thing {
             size_m: 1.5,

@@ -6,8 +6,8 @@
 pub struct Section {
     /// The Rust type name, e.g. `ShadowOptions`.
     pub name: &'static str,
-    /// What the section is for (its doc comment).
-    pub doc: &'static str,
+    /// What the section is for, as the macro joined its doc lines (see [`Self::doc`]).
+    pub(crate) doc: &'static str,
     /// Its fields, in declaration (and serialisation) order.
     pub fields: &'static [Field],
 }
@@ -17,9 +17,8 @@ pub struct Section {
 pub struct Field {
     /// The field name, as serde and `--set` name it.
     pub name: &'static str,
-    /// Meaning and unit in words (its doc comment; range and default are [`Self::range`] and
-    /// [`Self::default_text`]).
-    pub doc: &'static str,
+    /// Meaning and unit in words, as the macro joined its doc lines (see [`Self::doc`]).
+    pub(crate) doc: &'static str,
     /// The value's type.
     pub kind: Kind,
     /// Valid values `lo..=hi` (per element for triples), when the option has a range.
@@ -62,10 +61,10 @@ pub enum Kind {
 pub struct Choice {
     /// The Rust type name, e.g. `EnvironmentKind`.
     pub name: &'static str,
-    /// What the choice is (its doc comment).
-    pub doc: &'static str,
-    /// `(variant, doc)` in declaration order; the variant name is also its serde name.
-    pub variants: &'static [(&'static str, &'static str)],
+    /// What the choice is, as the macro joined its doc lines (see [`Self::doc`]).
+    pub(crate) doc: &'static str,
+    /// `(variant, doc)` in declaration order, docs as joined (see [`Self::variants`]).
+    pub(crate) variants: &'static [(&'static str, &'static str)],
 }
 
 /// What a change to a field makes stale. The preset declares it per section, so the editor
@@ -293,6 +292,12 @@ impl Choice {
     /// The doc comment, trimmed.
     pub fn doc(&self) -> &'static str {
         self.doc.trim()
+    }
+
+    /// `(variant, doc)` in declaration order, docs trimmed; the variant name is also its serde
+    /// name.
+    pub fn variants(&self) -> impl ExactSizeIterator<Item = (&'static str, &'static str)> + '_ {
+        self.variants.iter().map(|&(name, doc)| (name, doc.trim()))
     }
 }
 
