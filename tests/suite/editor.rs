@@ -80,6 +80,17 @@ fn internodes(h: &Harness<'static, EditorApp>) -> usize {
 }
 
 /// A preset growing inside a sphere volume, small enough for tests.
+/// A primary-button drag from `from` to `to` in ten steps, then one more frame.
+fn drag(h: &mut Harness<'static, EditorApp>, from: egui::Pos2, to: egui::Pos2) {
+    h.drag_at(from);
+    for k in 1..=10 {
+        h.hover_at(from + (to - from) * (k as f32 / 10.0));
+        h.step();
+    }
+    h.drop_at(to);
+    h.step();
+}
+
 fn volume_preset() -> Preset {
     let mut p = small_preset(10);
     p.volume = Some(GrowthVolume::sphere(Vec3::new(0.0, 1.0, 0.0), 1.2));
@@ -115,13 +126,7 @@ fn orbiting_and_framing_never_take_the_camera_under_the_ground() {
     // Drag up from the bottom to the top: the orbit tips the camera down as far as it goes.
     let from = rect.center() + egui::vec2(0.0, 0.4 * rect.height());
     let to = rect.center() - egui::vec2(0.0, 0.4 * rect.height());
-    h.drag_at(from);
-    for k in 1..=10 {
-        h.hover_at(from + (to - from) * (k as f32 / 10.0));
-        h.step();
-    }
-    h.drop_at(to);
-    h.step();
+    drag(&mut h, from, to);
     let eye = h.state().viewport.camera.eye_m();
     assert!(eye.y >= 0.049, "orbited under the ground: eye {eye}");
     // F frames the plant from where the camera is: still above the ground.
@@ -162,13 +167,7 @@ fn a_painted_stroke_changes_the_volume_the_tree_and_the_saved_preset() {
     // Drag from the centre to the right edge of the sphere and beyond.
     let from = rect.center();
     let to = from + egui::vec2(rect.width() * 0.3, -rect.height() * 0.2);
-    h.drag_at(from);
-    for k in 1..=10 {
-        h.hover_at(from + (to - from) * (k as f32 / 10.0));
-        h.step();
-    }
-    h.drop_at(to);
-    h.step();
+    drag(&mut h, from, to);
     let strokes = h.state().state.doc.preset.volume.as_ref().unwrap().strokes.len();
     assert!(strokes >= 3, "the drag stamped along its path: {strokes}");
     let painted = h.state().state.doc.preset.volume.clone().unwrap();

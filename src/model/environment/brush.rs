@@ -254,24 +254,8 @@ fn ball_ok(centre_m: Vec3, radius_m: f32) -> bool {
 
 /// Every number of `shape` is finite.
 fn shape_ok(shape: &Shape) -> bool {
-    match *shape {
-        Shape::Sphere { centre_m, radius_m } => centre_m.is_finite() && radius_m.is_finite(),
-        Shape::Ellipsoid { centre_m, radii_m } => centre_m.is_finite() && radii_m.is_finite(),
-        Shape::Box {
-            centre_m,
-            half_extents_m,
-        } => centre_m.is_finite() && half_extents_m.is_finite(),
-        Shape::Cylinder {
-            base_centre_m,
-            radius_m,
-            height_m,
-        }
-        | Shape::Cone {
-            base_centre_m,
-            radius_m,
-            height_m,
-        } => base_centre_m.is_finite() && radius_m.is_finite() && height_m.is_finite(),
-    }
+    let ((_, at), sizes) = shape.numbers();
+    at.is_finite() && sizes.iter().all(|(_, size)| size.is_finite())
 }
 
 #[cfg(test)]

@@ -125,6 +125,49 @@ impl Shape {
     }
 }
 
+impl Shape {
+    /// Its numbers as a preset file names them: where it sits (`centre_m` or `base_centre_m`)
+    /// and its sizes (`radius_m`, `radii_m[1]`, `height_m`, ...), for the checks that each must
+    /// pass.
+    pub(crate) fn numbers(&self) -> ((&'static str, Vec3), Vec<(&'static str, f32)>) {
+        match *self {
+            Shape::Sphere { centre_m, radius_m } => (("centre_m", centre_m), vec![("radius_m", radius_m)]),
+            Shape::Ellipsoid { centre_m, radii_m } => (
+                ("centre_m", centre_m),
+                vec![
+                    ("radii_m[0]", radii_m.x),
+                    ("radii_m[1]", radii_m.y),
+                    ("radii_m[2]", radii_m.z),
+                ],
+            ),
+            Shape::Box {
+                centre_m,
+                half_extents_m: h,
+            } => (
+                ("centre_m", centre_m),
+                vec![
+                    ("half_extents_m[0]", h.x),
+                    ("half_extents_m[1]", h.y),
+                    ("half_extents_m[2]", h.z),
+                ],
+            ),
+            Shape::Cylinder {
+                base_centre_m,
+                radius_m,
+                height_m,
+            }
+            | Shape::Cone {
+                base_centre_m,
+                radius_m,
+                height_m,
+            } => (
+                ("base_centre_m", base_centre_m),
+                vec![("radius_m", radius_m), ("height_m", height_m)],
+            ),
+        }
+    }
+}
+
 /// Exact distance to a solid cone with base radius `r` on y = 0 and apex at y = `h`.
 fn cone_distance(q: Vec3, r: f32, h: f32) -> f32 {
     // 2-D problem in (radial distance, height): the triangle (0,0)-(r,0)-(0,h).
@@ -251,40 +294,10 @@ impl OptionValue for Option<GrowthVolume> {
 }
 
 fn check_shape(out: &mut Vec<FieldProblem>, path: &str, s: &Shape) {
-    match s {
-        Shape::Sphere { centre_m, radius_m } => {
-            finite3(out, &format!("{path}.centre_m"), *centre_m);
-            positive(out, &format!("{path}.radius_m"), *radius_m);
-        }
-        Shape::Ellipsoid { centre_m, radii_m } => {
-            finite3(out, &format!("{path}.centre_m"), *centre_m);
-            for (k, r) in radii_m.to_array().iter().enumerate() {
-                positive(out, &format!("{path}.radii_m[{k}]"), *r);
-            }
-        }
-        Shape::Box {
-            centre_m,
-            half_extents_m,
-        } => {
-            finite3(out, &format!("{path}.centre_m"), *centre_m);
-            for (k, r) in half_extents_m.to_array().iter().enumerate() {
-                positive(out, &format!("{path}.half_extents_m[{k}]"), *r);
-            }
-        }
-        Shape::Cylinder {
-            base_centre_m,
-            radius_m,
-            height_m,
-        }
-        | Shape::Cone {
-            base_centre_m,
-            radius_m,
-            height_m,
-        } => {
-            finite3(out, &format!("{path}.base_centre_m"), *base_centre_m);
-            positive(out, &format!("{path}.radius_m"), *radius_m);
-            positive(out, &format!("{path}.height_m"), *height_m);
-        }
+    let ((at_name, at), sizes) = s.numbers();
+    finite3(out, &format!("{path}.{at_name}"), at);
+    for (name, size) in sizes {
+        positive(out, &format!("{path}.{name}"), size);
     }
 }
 
@@ -311,6 +324,63 @@ fn finite3(out: &mut Vec<FieldProblem>, path: &str, v: Vec3) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_volume_check_names_every_bad_number_by_its_path() {
+        let bad = Vec3::new(f32::NAN, 0.0, 0.0);
+        let volume = Some(GrowthVolume {
+            shapes: vec![
+                Shape::Sphere {
+                    centre_m: bad,
+                    radius_m: 0.0,
+                },
+                Shape::Ellipsoid {
+                    centre_m: Vec3::ZERO,
+                    radii_m: Vec3::new(1.0, -1.0, 2e5),
+                },
+                Shape::Box {
+                    centre_m: Vec3::ZERO,
+                    half_extents_m: Vec3::new(1.0, 1.0, f32::INFINITY),
+                },
+                Shape::Cone {
+                    base_centre_m: Vec3::splat(2e5),
+                    radius_m: 1.0,
+                    height_m: f32::NAN,
+                },
+            ],
+            strokes: vec![BrushStamp {
+                centre_m: Vec3::ZERO,
+                radius_m: -0.5,
+                mode: StrokeMode::Add,
+            }],
+            obstacles: vec![Shape::Cylinder {
+                base_centre_m: Vec3::ZERO,
+                radius_m: 1.0,
+                height_m: 0.0,
+            }],
+        });
+        let mut problems = Vec::new();
+        volume.check("volume", None, &mut problems);
+        let paths: Vec<&str> = problems.iter().map(|p| p.path.as_str()).collect();
+        assert_eq!(
+            paths,
+            [
+                "volume.shapes[0].centre_m",
+                "volume.shapes[0].radius_m",
+                "volume.shapes[1].radii_m[1]",
+                "volume.shapes[1].radii_m[2]",
+                "volume.shapes[2].half_extents_m[2]",
+                "volume.shapes[3].base_centre_m",
+                "volume.shapes[3].height_m",
+                "volume.obstacles[0].height_m",
+                "volume.strokes[0].radius_m",
+            ]
+        );
+        let mut none = Vec::new();
+        Some(GrowthVolume::sphere(Vec3::Y, 1.0)).check("volume", None, &mut none);
+        None::<GrowthVolume>.check("volume", None, &mut none);
+        assert!(none.is_empty(), "{none:?}");
+    }
 
     #[test]
     fn shapes_inside_outside() {
