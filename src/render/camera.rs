@@ -125,7 +125,7 @@ mod tests {
             assert!(cam.target_m.y >= 0.0, "{target_y} {distance} {elevation_deg}");
             let want = 0.1f32.min(0.5 * distance);
             assert!(
-                eye.y >= want - 1e-3 * distance,
+                eye.y >= want - 1e-6 * distance - 1e-5,
                 "eye {eye} for {target_y} {distance} {elevation_deg}"
             );
         }

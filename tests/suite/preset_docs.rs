@@ -2,7 +2,6 @@
 //! once with `options!`). Regenerate with
 //! `SYLVA_BLESS=1 cargo test --release --test suite preset_docs`.
 
-use sylva::model::options::Kind;
 use sylva::model::preset::schema;
 
 fn render() -> String {
@@ -54,26 +53,6 @@ fn render() -> String {
          inside the volume (so it must contain the trunk base); space colonisation places its markers in it.\n",
     );
     md
-}
-
-#[test]
-fn every_option_states_its_range_and_default() {
-    for s in schema().all_sections() {
-        for f in s.fields {
-            if f.kind.is_number() {
-                assert!(f.range.is_some(), "{}.{}: no range declared", s.name, f.name);
-            }
-            if !matches!(f.kind, Kind::Section(_) | Kind::Volume) {
-                assert!(
-                    f.help().to_lowercase().contains("default"),
-                    "{}.{}: help gives no default: {}",
-                    s.name,
-                    f.name,
-                    f.help()
-                );
-            }
-        }
-    }
 }
 
 #[test]

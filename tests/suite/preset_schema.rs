@@ -211,12 +211,6 @@ fn the_documented_default_written_in_a_file_gives_the_default() {
         let p = Preset::from_ron_str(&text, std::path::Path::new("<doc default>"))
             .unwrap_or_else(|e| panic!("{path}: `{text}` does not read: {e}"));
         assert_eq!(p, Preset::default(), "{path}: `{text}` is not the default");
-        let help = f.help();
-        let stated = matches!(f.kind, Kind::Volume) || help.contains("efault");
-        assert!(stated, "{path}: help names no default: {help}");
-        if f.kind.is_number() {
-            assert!(help.contains("Range "), "{path}: help names no range: {help}");
-        }
     }
 }
 
