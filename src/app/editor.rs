@@ -589,14 +589,11 @@ pub fn run(options: EditorOptions) -> Result<(), String> {
     .map_err(|e| format!("the editor window could not start: {e}"))
 }
 
-/// The window's wgpu setup: Vulkan adapters only, as `sylva render` uses (GL is compiled in for
-/// the UI tests' sake, see Cargo.toml, but cannot draw every target format the viewport uses).
-/// `WGPU_BACKEND` still overrides.
+/// The window's wgpu setup: the renderer's back ends ([`crate::render::gpu::backends`]), not
+/// egui's default of every back end compiled in.
 fn vulkan_only() -> egui_wgpu::WgpuConfiguration {
     let mut setup = egui_wgpu::WgpuSetupCreateNew::without_display_handle();
-    if std::env::var_os("WGPU_BACKEND").is_none() {
-        setup.instance_descriptor.backends = wgpu::Backends::VULKAN;
-    }
+    setup.instance_descriptor.backends = crate::render::gpu::backends();
     egui_wgpu::WgpuConfiguration {
         wgpu_setup: egui_wgpu::WgpuSetup::CreateNew(setup),
         ..Default::default()

@@ -12,16 +12,20 @@ pub struct GpuContext {
     pub queue: wgpu::Queue,
 }
 
+/// The back ends Sylva draws with: Vulkan (lavapipe where there is no GPU), unless
+/// `WGPU_BACKEND` names others. GL is compiled in (the editor's UI tests turn it on, see
+/// Cargo.toml) but must not be fallen back to: a GL adapter cannot draw every target format the
+/// renderer uses (the sky test's Rgba32Float). The offscreen renderer and the editor's window
+/// both ask for these.
+pub fn backends() -> wgpu::Backends {
+    wgpu::Backends::from_env().unwrap_or(wgpu::Backends::VULKAN)
+}
+
 impl GpuContext {
     /// Opens the first adapter that works, preferring a real GPU, falling back to a CPU one.
     pub fn headless() -> Result<Self, RenderError> {
         let mut descriptor = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
-        // Vulkan only, as the crate is built for (lavapipe where there is no GPU): a build whose
-        // dependencies also enable GL (the editor's UI tests do) must not fall back to a GL
-        // adapter that cannot draw our Rgba32Float targets. WGPU_BACKEND still overrides.
-        if std::env::var_os("WGPU_BACKEND").is_none() {
-            descriptor.backends = wgpu::Backends::VULKAN;
-        }
+        descriptor.backends = backends();
         let instance = wgpu::Instance::new(descriptor);
         let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
             power_preference: wgpu::PowerPreference::HighPerformance,
