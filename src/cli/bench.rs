@@ -1,14 +1,18 @@
-//! `sylva bench`: growth speed (internodes per second) and peak memory for both environments,
-//! growing an unbounded tree until it holds a target number of internodes.
+//! `sylva bench`: growth speed (internodes per second) and peak memory, growing a tree until it
+//! holds a target number of internodes: the benchmark tree of either environment, or a preset
+//! grown on past its own age (`--preset`).
 
+use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::{Args, ValueEnum};
 use serde::Serialize;
 
 use super::Failure;
+use super::preset_input::{with_overrides, with_threads};
 use crate::model::environment::EnvironmentKind;
-use crate::model::growth::{bench_preset, grow};
+use crate::model::growth::{Grower, Grown, GrowthError, bench_preset};
+use crate::model::preset::Preset;
 use crate::model::seed::Seed;
 
 /// Which environment to measure.
@@ -23,9 +27,28 @@ pub enum BenchEnv {
 /// Arguments of `sylva bench`.
 #[derive(Debug, Args)]
 pub struct BenchArgs {
-    /// Environment to measure.
+    /// Environment of the benchmark tree (ignored with --preset, which names its own).
     #[arg(long, value_enum, default_value = "shadow")]
     pub env: BenchEnv,
+    /// Grow this preset instead of the benchmark tree, for as many iterations as it takes to
+    /// reach --internodes (shedding and all: a mature species grown on past its age).
+    #[arg(long)]
+    pub preset: Option<PathBuf>,
+    /// Override a field of --preset, e.g. `--set environment.shadow.max_grid_voxels=400000000`
+    /// (repeatable).
+    #[arg(long = "set", value_name = "PATH=VALUE", requires = "preset")]
+    pub overrides: Vec<String>,
+    /// Seed for --preset (default: the preset's).
+    #[arg(long, requires = "preset")]
+    pub seed: Option<u64>,
+    /// growth.iterations for --preset: growth stops at the end of the first iteration that holds
+    /// --internodes, but the apical-control schedule runs over this many (default 10,000, so λ
+    /// stays near lambda_start; `sylva grow --iterations K` grows the same tree for the same K).
+    #[arg(long, requires = "preset", value_parser = clap::value_parser!(u32).range(1..=10_000))]
+    pub iterations: Option<u32>,
+    /// Worker threads (default: one per core); the skeleton is the same for any count.
+    #[arg(long)]
+    pub threads: Option<u16>,
     /// Internodes to grow to (1–50,000,000).
     #[arg(long, default_value_t = 100_000, value_parser = clap::value_parser!(u32).range(1..=50_000_000))]
     pub internodes: u32,
@@ -42,6 +65,8 @@ pub struct BenchArgs {
 pub(crate) struct BenchResult {
     /// "shadow" or "space".
     pub env: String,
+    /// The preset grown ("bench-shadow" or "bench-space" for the benchmark tree).
+    pub preset: String,
     /// Internodes grown.
     pub internodes: usize,
     /// Iterations it took.
@@ -56,6 +81,10 @@ pub(crate) struct BenchResult {
     pub runs: u32,
     /// Internodes per second, at the median time.
     pub internodes_per_sec: f64,
+    /// Internodes shed on the way (each was grown, cast shade and was taken out again).
+    pub shed_internodes: u64,
+    /// Internodes grown per second, shed ones included: the work done, at the median time.
+    pub grown_per_sec: f64,
     /// Peak resident memory of the process during the first run (bytes, VmHWM).
     pub peak_rss_bytes: u64,
     /// Resident memory before growth (bytes).
@@ -82,11 +111,43 @@ fn proc_status_bytes(key: &str) -> u64 {
 
 /// Runs `sylva bench`.
 pub(crate) fn run(a: &BenchArgs) -> Result<(), Failure> {
-    let kind = match a.env {
-        BenchEnv::Shadow => EnvironmentKind::ShadowPropagation,
-        BenchEnv::Space => EnvironmentKind::SpaceColonisation,
+    let (preset, seed) = match &a.preset {
+        None => {
+            let kind = match a.env {
+                BenchEnv::Shadow => EnvironmentKind::ShadowPropagation,
+                BenchEnv::Space => EnvironmentKind::SpaceColonisation,
+            };
+            (bench_preset(kind, a.internodes), Seed(1))
+        }
+        Some(path) => {
+            // Grown on until it holds the internodes asked for (or the iteration cap).
+            let mut p = with_overrides(
+                Preset::load(path).map_err(Failure::input)?,
+                path,
+                Some(a.iterations.unwrap_or(MAX_ITERATIONS)),
+                &a.overrides,
+            )?;
+            // The cap would cut an iteration short; the loop stops between iterations instead.
+            p.growth.max_internodes = p.growth.max_internodes.max(a.internodes.saturating_mul(2));
+            let seed = Seed(a.seed.unwrap_or(p.seed));
+            (p, seed)
+        }
     };
-    let preset = bench_preset(kind, a.internodes);
+    with_threads(a.threads, || measure(a, &preset, seed))?
+}
+
+/// Most iterations `--preset` grows (the preset format's cap on growth.iterations).
+const MAX_ITERATIONS: u32 = 10_000;
+
+/// Grows `preset` until the end of the first iteration that holds `internodes` (or its end).
+fn grow_to(preset: &Preset, seed: Seed, internodes: u32) -> Result<Grown, GrowthError> {
+    let mut g = Grower::new(preset, seed)?;
+    while g.skeleton().len() < internodes as usize && g.step()? {}
+    Ok(g.finish())
+}
+
+/// Grows `preset` `a.runs` times and prints the figures.
+fn measure(a: &BenchArgs, preset: &Preset, seed: Seed) -> Result<(), Failure> {
     let baseline = proc_status_bytes("VmRSS:");
     let mut times = Vec::new();
     let mut peak = 0;
@@ -94,7 +155,7 @@ pub(crate) fn run(a: &BenchArgs) -> Result<(), Failure> {
     for _ in 0..a.runs {
         drop(grown.take());
         let t0 = Instant::now();
-        grown = Some(grow(&preset, Seed(1)).map_err(Failure::input)?);
+        grown = Some(grow_to(preset, seed, a.internodes).map_err(|e| Failure::input(format!("{e}: {}", preset.name)))?);
         times.push(t0.elapsed().as_secs_f64());
         if peak == 0 {
             // Memory from the first run only: later runs reuse (and fragment) freed memory.
@@ -106,8 +167,13 @@ pub(crate) fn run(a: &BenchArgs) -> Result<(), Failure> {
     let secs = times[times.len() / 2];
     let n = grown.skeleton.len();
     let env_bytes = grown.report.environment_bytes;
+    let shed = grown.report.shed_internodes;
     let r = BenchResult {
-        env: format!("{:?}", a.env).to_lowercase(),
+        env: match preset.environment.kind {
+            EnvironmentKind::ShadowPropagation => "shadow".into(),
+            EnvironmentKind::SpaceColonisation => "space".into(),
+        },
+        preset: preset.name.clone(),
         internodes: n,
         iterations: grown.report.iterations_run,
         grow_secs: secs,
@@ -115,6 +181,8 @@ pub(crate) fn run(a: &BenchArgs) -> Result<(), Failure> {
         grow_secs_max: times[times.len() - 1],
         runs: a.runs,
         internodes_per_sec: n as f64 / secs.max(1e-9),
+        shed_internodes: shed,
+        grown_per_sec: (n as u64 + shed) as f64 / secs.max(1e-9),
         peak_rss_bytes: peak,
         baseline_rss_bytes: baseline,
         bytes_per_internode: (peak.saturating_sub(baseline).saturating_sub(env_bytes)) as f64 / n.max(1) as f64,
@@ -125,7 +193,9 @@ pub(crate) fn run(a: &BenchArgs) -> Result<(), Failure> {
         println!("{}", serde_json::to_string(&r).map_err(Failure::other)?);
     } else {
         println!(
-            "{}: {} internodes in {} iterations, {:.3} s (median of {}; {:.3}–{:.3}), {:.0} internodes/s, peak RSS {:.1} MB, {:.0} B/internode + {:.1} MB environment",
+            "{} ({}): {} internodes in {} iterations, {:.3} s (median of {}; {:.3}–{:.3}), {:.0} internodes/s \
+             ({} shed; {:.0} grown/s), peak RSS {:.1} MB, {:.0} B/internode + {:.1} MB environment",
+            r.preset,
             r.env,
             r.internodes,
             r.iterations,
@@ -134,6 +204,8 @@ pub(crate) fn run(a: &BenchArgs) -> Result<(), Failure> {
             r.grow_secs_min,
             r.grow_secs_max,
             r.internodes_per_sec,
+            r.shed_internodes,
+            r.grown_per_sec,
             r.peak_rss_bytes as f64 / 1e6,
             r.bytes_per_internode,
             r.environment_bytes as f64 / 1e6

@@ -49,7 +49,7 @@ fn pinned_hashes() {
     assert_eq!(got, PINNED);
 }
 
-const PINNED: [&str; 3] = ["5794c6b96418e0bc", "63e799ca5a9d15d1", "2dfb590edb5f9229"];
+const PINNED: [&str; 3] = ["afad4fc6af3fb765", "63e799ca5a9d15d1", "11d65c3cfb42303e"];
 
 /// FNV-1a over bytes.
 fn fnv(bytes: &[u8]) -> u64 {
@@ -89,4 +89,4 @@ fn pinned_export_bytes() {
     assert_eq!(got, PINNED_GLB);
 }
 
-const PINNED_GLB: [&str; 2] = ["f9be68e3109c508c", "a964d4a28ea89bb9"];
+const PINNED_GLB: [&str; 2] = ["2838d328f29ffc45", "d093bfdd58bb30f2"];

@@ -89,18 +89,27 @@ pub(crate) enum Environment {
 }
 
 impl Environment {
-    /// Records a new node at `p` (shadow: casts its pyramid).
-    pub(crate) fn node_added(&mut self, p: Vec3) -> Result<(), EnvironmentError> {
-        match self {
-            Environment::Shadow(g) => g.add_node(p),
-            Environment::Markers(_) => Ok(()),
+    /// Records a new node at `p` (shadow: queues its pyramid; [`Self::flush`] casts it).
+    pub(crate) fn node_added(&mut self, p: Vec3) {
+        if let Environment::Shadow(g) = self {
+            g.queue_node(p, true);
         }
     }
 
-    /// Forgets a shed node at `p` (shadow: removes its pyramid exactly).
+    /// Forgets a shed node at `p` (shadow: queues the exact removal of its pyramid).
     pub(crate) fn node_removed(&mut self, p: Vec3) {
         if let Environment::Shadow(g) = self {
-            g.remove_node(p);
+            g.queue_node(p, false);
+        }
+    }
+
+    /// Applies the nodes added and removed since the last flush; reads need a flushed grid. Once
+    /// per iteration, after growth and shedding: batching lets the grid net the nodes per voxel
+    /// and write its planes in parallel.
+    pub(crate) fn flush(&mut self) -> Result<(), EnvironmentError> {
+        match self {
+            Environment::Shadow(g) => g.flush(),
+            Environment::Markers(_) => Ok(()),
         }
     }
 
@@ -115,6 +124,7 @@ impl Environment {
         match self {
             Environment::Shadow(g) => {
                 let g = &*g;
+                debug_assert!(!g.has_pending(), "the grid is read between flushes");
                 pos.par_iter()
                     .zip(q.par_iter_mut())
                     .with_min_len(8192)

@@ -14,12 +14,21 @@
 //! removing a shed branch restores the grid bit for bit (no float drift). A voxel's shadow is not
 //! bounded (every node above it adds shade, whether or not its buds grow), so an add that would
 //! pass 65536 shadow units fails with a clear error instead of wrapping. The shipped presets peak
-//! well below that. 32 bits rather than 64 keep the 1M-internode tree at 3.9 s instead of 5.0 s.
+//! well below that. 32 bits rather than 64 halve the memory traffic, which is what a pyramid costs.
 //! Voxel indices are `floor(p / voxel_size)` on a lattice fixed in plant space, so growing the
 //! grid never changes a value: a tree grown in a small grid that expands equals one grown in a
 //! big grid.
+//!
+//! Growth queues the nodes an iteration adds and sheds and [`ShadowGrid::flush`]es them once, at
+//! the end of the iteration (nothing reads the grid in between): a mature oak casts and removes
+//! about seven pyramids per internode it keeps, each touching ~450 voxels spread over ~70 cache
+//! lines of a grid far larger than the caches, so the flush is bound by memory and is split over
+//! the cores by z-plane (the data is laid out z, y, x, so a plane is one contiguous slice).
+//! Memory is allocated zeroed and rows that were never shaded are not copied when the grid grows,
+//! so the pages the tree never shades stay untouched and cost no resident memory.
 
 use glam::{IVec3, Vec3};
+use rayon::prelude::*;
 
 use super::EnvironmentError;
 use crate::model::options::options;
@@ -146,6 +155,8 @@ pub(crate) struct ShadowGrid {
     max_voxels: u64,
     /// Lowest voxel layer that receives shadow (just below the ground; nothing grows lower).
     floor_y: i32,
+    /// Nodes queued by [`Self::queue_node`] since the last [`Self::flush`]: voxel and `±1`.
+    pending: Vec<(IVec3, i32)>,
 }
 
 impl ShadowGrid {
@@ -193,6 +204,7 @@ impl ShadowGrid {
             neighbours,
             max_voxels: o.max_grid_voxels,
             floor_y: -1,
+            pending: Vec::new(),
         }
     }
 
@@ -218,7 +230,7 @@ impl ShadowGrid {
         if l.cmplt(IVec3::ZERO).any() || l.cmpge(self.dims).any() {
             return None;
         }
-        Some(((l.y as usize * self.dims.z as usize) + l.z as usize) * self.dims.x as usize + l.x as usize)
+        Some(((l.z as usize * self.dims.y as usize) + l.y as usize) * self.dims.x as usize + l.x as usize)
     }
 
     #[cfg(test)]
@@ -242,7 +254,7 @@ impl ShadowGrid {
         let (new_lo, new_hi) = if self.data.is_empty() {
             (lo - IVec3::splat(4), hi + IVec3::splat(4))
         } else {
-            let slack = (self.dims / 2).max(IVec3::splat(4));
+            let slack = (self.dims / 4).max(IVec3::splat(4));
             let mut nl = self.origin;
             let mut nh = old_hi;
             for k in 0..3 {
@@ -269,11 +281,18 @@ impl ShadowGrid {
         let mut data = vec![0 as Fixed; voxels as usize];
         if !self.data.is_empty() {
             let off = self.origin - new_lo;
-            for y in 0..self.dims.y {
-                for z in 0..self.dims.z {
-                    let src = ((y * self.dims.z + z) * self.dims.x) as usize;
-                    let dst = (((y + off.y) * dims.z + z + off.z) * dims.x + off.x) as usize;
-                    data[dst..dst + self.dims.x as usize].copy_from_slice(&self.data[src..src + self.dims.x as usize]);
+            let dx = self.dims.x as usize;
+            for z in 0..self.dims.z {
+                for y in 0..self.dims.y {
+                    let src = ((z * self.dims.y + y) * self.dims.x) as usize;
+                    let row = &self.data[src..src + dx];
+                    // Rows never shaded stay untouched pages of the zeroed allocation: copying
+                    // zeros would make them resident.
+                    if row.iter().all(|&v| v == 0) {
+                        continue;
+                    }
+                    let dst = (((z + off.z) * dims.y + y + off.y) * dims.x + off.x) as usize;
+                    data[dst..dst + dx].copy_from_slice(row);
                 }
             }
         }
@@ -288,81 +307,103 @@ impl ShadowGrid {
         self.ensure(self.voxel_of(lo_m), self.voxel_of(hi_m))
     }
 
-    /// Adds the shadow pyramid of a node at `p` (plant space).
+    /// Adds the shadow pyramid of a node at `p` (plant space) now.
+    #[cfg(test)]
     pub(crate) fn add_node(&mut self, p: Vec3) -> Result<(), EnvironmentError> {
+        self.queue_node(p, true);
+        self.flush()
+    }
+
+    /// Removes the shadow pyramid of a node at `p` now, exactly (the inverse of [`Self::add_node`]).
+    #[cfg(test)]
+    pub(crate) fn remove_node(&mut self, p: Vec3) {
+        self.queue_node(p, false);
+        self.flush().expect("removing cannot grow the grid or overflow");
+    }
+
+    /// Queues the pyramid of a node at `p` to be added (or removed) by the next [`Self::flush`].
+    /// Reads see the grid as of the last flush.
+    pub(crate) fn queue_node(&mut self, p: Vec3, add: bool) {
         let c = self.voxel_of(p);
-        if c.y < self.floor_y {
+        if c.y >= self.floor_y {
+            self.pending.push((c, if add { 1 } else { -1 }));
+        }
+    }
+
+    /// True when nodes are queued that the grid does not show yet.
+    pub(crate) fn has_pending(&self) -> bool {
+        !self.pending.is_empty()
+    }
+
+    /// Applies every queued node: counts are netted per voxel (a crown puts many nodes in one
+    /// voxel, and a shed branch takes many out of one), removes go before adds, and each z-plane
+    /// of the grid is written by one thread. Integer adds commute, so the grid is the same bits
+    /// for any thread count and any order. An add that takes a voxel past the largest stored
+    /// shadow fails; since removes go first, a voxel is checked on this iteration's net shade.
+    pub(crate) fn flush(&mut self) -> Result<(), EnvironmentError> {
+        if self.pending.is_empty() {
             return Ok(());
         }
-        let q = IVec3::new(self.q_max, 0, self.q_max);
-        let lo = IVec3::new(c.x - self.q_max, (c.y - self.q_max).max(self.floor_y), c.z - self.q_max);
-        self.ensure(lo, c + q)?;
-        if self.apply(c, false) {
-            Ok(())
-        } else {
+        let mut pending = std::mem::take(&mut self.pending);
+        pending.sort_unstable_by_key(|&(c, _)| (c.z, c.y, c.x));
+        let mut merged: Vec<(IVec3, i32)> = Vec::with_capacity(pending.len());
+        for &(c, k) in &pending {
+            match merged.last_mut() {
+                Some((last, count)) if *last == c => *count += k,
+                _ => merged.push((c, k)),
+            }
+        }
+        merged.retain(|&(_, k)| k != 0);
+        pending.clear();
+        self.pending = pending;
+        // Only adds can reach outside the grid: a removed node was added earlier.
+        let mut added = merged.iter().filter(|&&(_, k)| k > 0).map(|&(c, _)| c);
+        if let Some(first) = added.next() {
+            let (lo, hi) = added.fold((first, first), |(lo, hi), c| (lo.min(c), hi.max(c)));
+            let q = IVec3::new(self.q_max, 0, self.q_max);
+            let lo = IVec3::new(
+                lo.x - self.q_max,
+                (lo.y - self.q_max).max(self.floor_y),
+                lo.z - self.q_max,
+            );
+            self.ensure(lo, hi + q)?;
+        }
+        if merged.is_empty() {
+            return Ok(());
+        }
+        let plane = (self.dims.x * self.dims.y) as usize;
+        let layers = Layers {
+            delta: &self.delta,
+            q_max: self.q_max,
+            floor_y: self.floor_y,
+            origin: self.origin,
+            dx: self.dims.x as usize,
+        };
+        let merged = &merged;
+        let overflow = self
+            .data
+            .par_chunks_mut(plane)
+            .enumerate()
+            .map(|(lz, plane)| {
+                let z = self.origin.z + lz as i32;
+                let from = merged.partition_point(|&(c, _)| c.z < z - layers.q_max);
+                let to = merged.partition_point(|&(c, _)| c.z <= z + layers.q_max);
+                let near = &merged[from..to];
+                for &(c, k) in near.iter().filter(|&&(_, k)| k < 0) {
+                    layers.remove(plane, z, c, k.unsigned_abs());
+                }
+                near.iter()
+                    .filter(|&&(_, k)| k > 0)
+                    .fold(false, |o, &(c, k)| layers.add(plane, z, c, k as u32) | o)
+            })
+            .reduce(|| false, |a, b| a | b);
+        if overflow {
             Err(EnvironmentError::ShadowOverflow {
                 max: Fixed::MAX as f64 / SCALE,
             })
+        } else {
+            Ok(())
         }
-    }
-
-    /// Removes the shadow pyramid of a node at `p` exactly (the inverse of [`Self::add_node`]).
-    pub(crate) fn remove_node(&mut self, p: Vec3) {
-        let c = self.voxel_of(p);
-        if c.y < self.floor_y {
-            return;
-        }
-        // Removing only subtracts what an earlier add put there: it cannot underflow.
-        self.apply(c, true);
-    }
-
-    /// Adds (or removes) the pyramid at voxel `c`; false if an add overflowed a voxel.
-    fn apply(&mut self, c: IVec3, remove: bool) -> bool {
-        let mut overflow = false;
-        let dx = self.dims.x as usize;
-        let dz = self.dims.z as usize;
-        // The apex (q = 0) carries nothing.
-        for q in 1..=self.q_max {
-            let y = c.y - q;
-            if y < self.floor_y {
-                break;
-            }
-            let [inside, rim, corner] = self.delta[q as usize];
-            let ly = (y - self.origin.y) as usize;
-            let x0 = (c.x - q - self.origin.x) as usize;
-            let n = (2 * q + 1) as usize;
-            for z in (c.z - q)..=(c.z + q) {
-                let lz = (z - self.origin.z) as usize;
-                let start = (ly * dz + lz) * dx + x0;
-                let row = &mut self.data[start..start + n];
-                // Edge rows are rim voxels with corners at their ends; inner rows have a rim voxel
-                // at each end.
-                let (end, middle) = if (z - c.z).abs() == q {
-                    (corner, rim)
-                } else {
-                    (rim, inside)
-                };
-                let (first, rest) = row.split_first_mut().expect("a row has 2q + 1 ≥ 3 voxels");
-                let (last, middle_row) = rest.split_last_mut().expect("a row has 2q + 1 ≥ 3 voxels");
-                if remove {
-                    *first = first.wrapping_sub(end);
-                    *last = last.wrapping_sub(end);
-                    middle_row.iter_mut().for_each(|s| *s = s.wrapping_sub(middle));
-                } else {
-                    for (s, d) in [(first, end), (last, end)] {
-                        let (v, o) = s.overflowing_add(d);
-                        *s = v;
-                        overflow |= o;
-                    }
-                    for s in middle_row.iter_mut() {
-                        let (v, o) = s.overflowing_add(middle);
-                        *s = v;
-                        overflow |= o;
-                    }
-                }
-            }
-        }
-        !overflow
     }
 
     /// Exposure `Q = max(C − s, 0)` of a bud at `p` (its own node's pyramid starts below it, so
@@ -392,6 +433,70 @@ impl ShadowGrid {
             }
         }
         v.try_normalize().unwrap_or(dir)
+    }
+}
+
+/// What writing one z-plane of pyramids needs (borrowed from the grid while its data is split).
+struct Layers<'a> {
+    delta: &'a [[Fixed; 3]],
+    q_max: i32,
+    floor_y: i32,
+    origin: IVec3,
+    dx: usize,
+}
+
+impl Layers<'_> {
+    /// The rows of plane `z` that the pyramid at voxel `c` covers: for each layer `q` that reaches
+    /// the plane, the row's start in `plane`, its length and its `(end, middle)` weights. Edge
+    /// rows (`|z − c.z| = q`) are rim voxels with corners at their ends; inner rows have a rim
+    /// voxel at each end. The apex (q = 0) carries nothing.
+    fn rows(&self, z: i32, c: IVec3) -> impl Iterator<Item = (usize, usize, Fixed, Fixed)> + '_ {
+        let dz = (z - c.z).abs();
+        (dz.max(1)..=self.q_max)
+            .take_while(move |&q| c.y - q >= self.floor_y)
+            .map(move |q| {
+                let [inside, rim, corner] = self.delta[q as usize];
+                let ly = (c.y - q - self.origin.y) as usize;
+                let x0 = (c.x - q - self.origin.x) as usize;
+                let (end, middle) = if dz == q { (corner, rim) } else { (rim, inside) };
+                (ly * self.dx + x0, (2 * q + 1) as usize, end, middle)
+            })
+    }
+
+    /// Subtracts `count` pyramids at `c` from plane `z` (exact: only what adds put there).
+    fn remove(&self, plane: &mut [Fixed], z: i32, c: IVec3, count: u32) {
+        for (start, n, end, middle) in self.rows(z, c) {
+            let row = &mut plane[start..start + n];
+            let (end, middle) = (end.wrapping_mul(count), middle.wrapping_mul(count));
+            row[0] = row[0].wrapping_sub(end);
+            row[n - 1] = row[n - 1].wrapping_sub(end);
+            row[1..n - 1].iter_mut().for_each(|s| *s = s.wrapping_sub(middle));
+        }
+    }
+
+    /// Adds `count` pyramids at `c` to plane `z`; true if a voxel overflowed.
+    fn add(&self, plane: &mut [Fixed], z: i32, c: IVec3, count: u32) -> bool {
+        let mut overflow = false;
+        for (start, n, end, middle) in self.rows(z, c) {
+            let (Ok(end), Ok(middle)) = (
+                Fixed::try_from(end as u64 * count as u64),
+                Fixed::try_from(middle as u64 * count as u64),
+            ) else {
+                return true;
+            };
+            let row = &mut plane[start..start + n];
+            for i in [0, n - 1] {
+                let (v, o) = row[i].overflowing_add(end);
+                row[i] = v;
+                overflow |= o;
+            }
+            for s in row[1..n - 1].iter_mut() {
+                let (v, o) = s.overflowing_add(middle);
+                *s = v;
+                overflow |= o;
+            }
+        }
+        overflow
     }
 }
 
@@ -457,6 +562,69 @@ mod tests {
         let total_before: u64 = before.iter().map(|&s| s as u64).sum();
         let total_now: u64 = g.data.iter().map(|&s| s as u64).sum();
         assert_eq!(total_before, total_now, "nothing left behind outside the old region");
+    }
+
+    #[test]
+    fn a_batched_flush_equals_one_node_at_a_time_on_any_thread_count() {
+        // Nodes sharing voxels (netted), and removes of earlier adds in the same batch as adds.
+        let pts: Vec<Vec3> = (0..400)
+            .map(|i| Vec3::new((i % 9) as f32 * 0.7, 4.0 + (i % 11) as f32 * 0.6, (i % 7) as f32 * 0.8))
+            .collect();
+        let mut one_by_one = ShadowGrid::new(&opts());
+        for p in &pts {
+            one_by_one.add_node(*p).unwrap();
+        }
+        for p in pts.iter().step_by(3) {
+            one_by_one.remove_node(*p);
+        }
+        let batched = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| {
+                let mut g = ShadowGrid::new(&opts());
+                for p in &pts[..200] {
+                    g.queue_node(*p, true);
+                }
+                g.flush().unwrap();
+                // One batch holding removes of the first batch's nodes and the rest's adds.
+                for p in &pts[200..] {
+                    g.queue_node(*p, true);
+                }
+                for p in pts.iter().step_by(3) {
+                    g.queue_node(*p, false);
+                }
+                assert!(g.has_pending());
+                g.flush().unwrap();
+                assert!(!g.has_pending());
+                g
+            })
+        };
+        for threads in [1, 2, 3] {
+            let g = batched(threads);
+            let voxels = |g: &ShadowGrid| {
+                let (o, d) = (one_by_one.origin, one_by_one.dims);
+                (0..d.z)
+                    .flat_map(|z| (0..d.y).flat_map(move |y| (0..d.x).map(move |x| o + IVec3::new(x, y, z))))
+                    .map(|v| g.raw(v))
+                    .collect::<Vec<_>>()
+            };
+            assert_eq!(voxels(&g), voxels(&one_by_one), "{threads} threads");
+            let total = |g: &ShadowGrid| g.data.iter().map(|&v| v as u64).sum::<u64>();
+            assert_eq!(total(&g), total(&one_by_one), "nothing outside the compared region");
+        }
+    }
+
+    #[test]
+    fn an_overflowing_flush_is_an_error() {
+        let mut g = ShadowGrid::new(&ShadowOptions {
+            shadow_a: 100.0,
+            ..opts()
+        });
+        // 50 units a node just below it; 2000 nodes in one voxel pass the 65536 units stored.
+        for _ in 0..2000 {
+            g.queue_node(Vec3::new(0.5, 5.5, 0.5), true);
+        }
+        let err = g.flush().unwrap_err();
+        assert!(err.to_string().contains("shadow_a"), "{err}");
     }
 
     #[test]

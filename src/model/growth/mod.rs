@@ -192,7 +192,8 @@ impl Grower {
         if !bud_site_ok(preset, seedling.tip_plant_m()) {
             return Err(GrowthError::SeedlingOutsideVolume { tip_height_m: l });
         }
-        grower.env.node_added(seedling.tip_plant_m())?;
+        grower.env.node_added(seedling.tip_plant_m());
+        grower.env.flush()?;
         grower.skeleton.internodes.push(seedling);
         Ok(grower)
     }
@@ -363,7 +364,7 @@ impl Grower {
             let first = skel.len();
             grow_shoot(&mut skel.internodes, start, &ctx, budget);
             for node in &skel.internodes[first..] {
-                self.env.node_added(node.tip_plant_m())?;
+                self.env.node_added(node.tip_plant_m());
             }
         }
         if skel.len() >= max_n && self.stop.is_none() {
@@ -374,9 +375,19 @@ impl Grower {
         if marked > 0 {
             s.shed.resize(skel.len(), false);
             shedding::remove_shed(skel, &s.shed, &mut self.env);
-            s.pipe_pow.clear();
+            // Keep the cached r^n of the survivors: compaction keeps their order, and this
+            // iteration's shoots lie beyond the cache and are never shed. Recomputing the whole
+            // tree after every shed would make each iteration cost the whole tree.
+            let shed = &s.shed;
+            let mut k = 0;
+            s.pipe_pow.retain(|_| {
+                k += 1;
+                !shed[k - 1]
+            });
             self.shed_total += marked as u64;
         }
+        // The grid takes this iteration's new and shed nodes at once (next iteration reads it).
+        self.env.flush()?;
 
         // 5. Pipe model.
         s.update_radii(skel, p);
@@ -394,6 +405,7 @@ impl Grower {
     /// Runs to the end and returns the plant.
     pub fn run(mut self) -> Result<Grown, GrowthError> {
         while self.step()? {}
+
         Ok(self.finish())
     }
 
