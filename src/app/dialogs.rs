@@ -4,9 +4,10 @@
 use std::path::{Path, PathBuf};
 
 use super::browser::PresetBrowser;
+use crate::model::export::VertexEncoding;
 use crate::model::lod::ViewSpec;
 
-/// Export options: levels and the view the export is for.
+/// Export options: levels, the view the export is for, and how attributes are stored.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ExportSettings {
     /// Levels of detail, 1–8.
@@ -21,6 +22,8 @@ pub struct ExportSettings {
     pub fov_deg: f32,
     /// Choose the cheapest settings within this ΔE at the view, by measuring renders.
     pub error_budget: Option<f32>,
+    /// Write quantised attributes (KHR_mesh_quantization).
+    pub quantize: bool,
 }
 
 impl Default for ExportSettings {
@@ -32,6 +35,7 @@ impl Default for ExportSettings {
             screen_height_px: 1080.0,
             fov_deg: 45.0,
             error_budget: None,
+            quantize: false,
         }
     }
 }
@@ -40,6 +44,15 @@ impl ExportSettings {
     /// The error budget, when a view is given.
     pub fn budget(&self) -> Option<f32> {
         self.error_budget.filter(|_| self.for_view)
+    }
+
+    /// How the export stores its vertex attributes.
+    pub fn encoding(&self) -> VertexEncoding {
+        if self.quantize {
+            VertexEncoding::Quantized
+        } else {
+            VertexEncoding::Float
+        }
     }
 
     /// The view the export is for, if any.
@@ -56,6 +69,10 @@ impl ExportSettings {
 pub(crate) fn export_options(ui: &mut egui::Ui, e: &mut ExportSettings) {
     ui.add(egui::Slider::new(&mut e.levels, 1..=8).text("levels of detail"))
         .on_hover_text("MSFT_lod levels, full detail first; each keeps about half the leaves of the one before.");
+    ui.checkbox(&mut e.quantize, "quantise attributes").on_hover_text(
+        "KHR_mesh_quantization: 16-bit positions and UVs, 8-bit normals; about 40 % smaller, every position within \
+         the chord tolerance. Viewers must support the extension (three.js, Babylon.js and Blender do).",
+    );
     ui.checkbox(&mut e.for_view, "model only what this view requires")
         .on_hover_text("Leave out detail that would not show from this distance on this screen.");
     ui.add_enabled_ui(e.for_view, |ui| {

@@ -414,10 +414,13 @@ impl EditorApp {
                     Err(e) => dialog.error = Some(e),
                 },
                 DialogResult::Export(p) => {
-                    match self
-                        .state
-                        .export(&p, Some(self.export.levels), self.export.view(), self.export.budget())
-                    {
+                    match self.state.export(
+                        &p,
+                        Some(self.export.levels),
+                        self.export.view(),
+                        self.export.budget(),
+                        self.export.encoding(),
+                    ) {
                         Ok(()) => self.file_dialog = None,
                         Err(e) => dialog.error = Some(e),
                     }

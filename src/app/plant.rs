@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use super::jobs::{JobContext, JobResult};
 use super::snapshots::{SNAPSHOT_BUDGET_BYTES, Snapshots};
-use crate::model::export::{ExportReport, Origin, export_plant};
+use crate::model::export::{ExportReport, Origin, VertexEncoding, export_plant};
 use crate::model::growth::{Grower, GrowthReport};
 use crate::model::lod::ViewSpec;
 use crate::model::mesh::plant::{PlantMesh, build_plant_mesh};
@@ -127,19 +127,21 @@ pub fn mesh_skeleton(skeleton: &Skeleton, iteration: u32, preset: &Preset) -> Jo
 }
 
 /// Meshes `skeleton` for `view` (detail that would not show there is left out) and writes glTF
-/// to `path` atomically ([`export_plant`]): a failure leaves any file already there untouched.
+/// to `path` atomically ([`export_plant`]), its attributes stored as `encoding` says: a failure
+/// leaves any file already there untouched.
 pub fn export_job(
     skeleton: &Skeleton,
     preset: &Preset,
     preset_file: Option<&Path>,
     view: Option<ViewSpec>,
+    encoding: VertexEncoding,
     path: &Path,
 ) -> JobResult<ExportReport> {
     let origin = Origin {
         preset_file,
         seed: Seed(preset.seed),
     };
-    export_plant(skeleton, preset, origin, view, path)
+    export_plant(skeleton, preset, origin, view, encoding, path)
         .map(|(_, report)| report)
         .map_err(|e| e.to_string())
 }

@@ -8,7 +8,7 @@ use std::sync::Arc;
 use super::history::History;
 use super::jobs::Worker;
 use super::plant::{GrowOutput, GrownPlant, MeshedPlant, export_job, grow_job, mesh_skeleton};
-use crate::model::export::ExportReport;
+use crate::model::export::{ExportReport, VertexEncoding};
 use crate::model::lod::ViewSpec;
 use crate::model::options::{OptionSection, Stage};
 use crate::model::preset::{Preset, validate};
@@ -352,13 +352,14 @@ impl EditorState {
     ///
     /// With `budget` (a ΔE, needs `view`) the settings are fitted to it by measuring renders on a
     /// device of the export thread's own ([`crate::render::budget::fit_grown`]), from the grown
-    /// plant on screen.
+    /// plant on screen. `encoding` chooses f32 or quantised attributes.
     pub fn export(
         &mut self,
         path: &Path,
         levels: Option<u32>,
         view: Option<ViewSpec>,
         budget: Option<f32>,
+        encoding: VertexEncoding,
     ) -> Result<(), String> {
         if self.export_worker.is_running() {
             return Err("an export is still running".into());
@@ -406,8 +407,8 @@ impl EditorState {
                             crate::render::budget::SceneBudget { view, max_delta_e },
                         )
                     })
-                    .and_then(|f| export_job(&f.grown.skeleton, &f.preset, file.as_deref(), f.view, &out)),
-                _ => export_job(&skeleton, &preset, file.as_deref(), view, &out),
+                    .and_then(|f| export_job(&f.grown.skeleton, &f.preset, file.as_deref(), f.view, encoding, &out)),
+                _ => export_job(&skeleton, &preset, file.as_deref(), view, encoding, &out),
             })
         })?;
         self.notice = Some(Notice::Info(format!("exporting {}…", path.display())));
@@ -600,14 +601,14 @@ mod tests {
         // Nothing current to export: refused, with the reason.
         let out = std::env::temp_dir().join(format!("sylva-state-export-{}.glb", std::process::id()));
         assert!(
-            s.export(&out, None, None, None)
+            s.export(&out, None, None, None, VertexEncoding::Float)
                 .unwrap_err()
                 .contains("not grown from the current options")
         );
         s.doc.preset.geometry.min_sides = 40;
         s.update();
         assert!(
-            s.export(&out, None, None, None)
+            s.export(&out, None, None, None, VertexEncoding::Float)
                 .unwrap_err()
                 .contains("geometry.max_sides")
         );

@@ -6,11 +6,11 @@ use std::path::Path;
 use clap::Args;
 
 use super::Failure;
-use crate::model::export::{ExportError, check_destination};
+use crate::model::export::{ExportError, VertexEncoding, check_destination};
 use crate::model::lod::ViewSpec;
 use crate::model::preset::Preset;
 
-/// Level-of-detail and "model only what a scene requires" flags.
+/// Level-of-detail, "model only what a scene requires" and attribute-encoding flags.
 #[derive(Clone, Debug, Default, Args)]
 pub struct LodArgs {
     /// Levels of detail in the export, 1–8 (default: the preset's lod.levels); a level that
@@ -27,6 +27,10 @@ pub struct LodArgs {
     /// Vertical field of view in degrees for --view-distance (default 45).
     #[arg(long, value_name = "DEG", requires = "view_distance")]
     pub fov_deg: Option<f32>,
+    /// Write 16- and 8-bit vertex attributes (KHR_mesh_quantization, a required extension)
+    /// instead of f32: about 40 % smaller, every position within the chord tolerance.
+    #[arg(long)]
+    pub quantize: bool,
 }
 
 /// The field of view when `--fov-deg` is not given (degrees).
@@ -35,7 +39,20 @@ pub(crate) const DEFAULT_FOV_DEG: f32 = 45.0;
 impl LodArgs {
     /// True when any of these flags was given.
     pub fn is_set(&self) -> bool {
-        self.lods.is_some() || self.view_distance.is_some() || self.screen_height_px.is_some() || self.fov_deg.is_some()
+        self.lods.is_some()
+            || self.view_distance.is_some()
+            || self.screen_height_px.is_some()
+            || self.fov_deg.is_some()
+            || self.quantize
+    }
+
+    /// How the export stores its vertex attributes.
+    pub fn encoding(&self) -> VertexEncoding {
+        if self.quantize {
+            VertexEncoding::Quantized
+        } else {
+            VertexEncoding::Float
+        }
     }
 
     /// The view, checked, if one was given.

@@ -114,7 +114,7 @@ pub(crate) fn run(a: &GrowArgs) -> Result<(), Failure> {
         Some(out) => super::export::check_out_path(out)?,
         None if a.lod.is_set() => {
             return Err(Failure::input(
-                "--lods, --view-distance, --screen-height-px and --fov-deg shape the export: add --out FILE",
+                "--lods, --view-distance, --screen-height-px, --fov-deg and --quantize shape the export: add --out FILE",
             ));
         }
         None => {}
@@ -156,7 +156,7 @@ pub(crate) fn run(a: &GrowArgs) -> Result<(), Failure> {
                 preset_file: Some(&a.preset),
                 seed,
             };
-            crate::model::export::export_plant(&grown.skeleton, &preset, origin, view, out)
+            crate::model::export::export_plant(&grown.skeleton, &preset, origin, view, a.lod.encoding(), out)
                 .map_err(super::export::export_failure)
         })??;
         if let Some(png) = &a.mesh_sketch {

@@ -13,6 +13,9 @@ use crate::model::preset::{BarkKind, LeafShape};
 /// Bark texture size (px): width (around), height (along).
 pub(crate) const BARK_SIZE_PX: (u32, u32) = (256, 512);
 
+/// Leaf texture size (px), square.
+pub(crate) const LEAF_SIZE_PX: u32 = 256;
+
 /// Every leaf shape, in declaration order (its index is `shape as usize`).
 pub(crate) const ALL_LEAF_SHAPES: [LeafShape; 13] = [
     LeafShape::Generic,

@@ -316,7 +316,9 @@ fn export_writes_a_valid_glb_and_a_screenshot() {
     let app = h.state_mut();
     (app.export.for_view, app.export.distance_m, app.export.error_budget) = (true, 60.0, Some(5.0));
     let (levels, view, budget) = (Some(app.export.levels), app.export.view(), app.export.budget());
-    app.state.export(&fitted, levels, view, budget).unwrap();
+    app.state
+        .export(&fitted, levels, view, budget, app.export.encoding())
+        .unwrap();
     settle(&mut h);
     assert!(fitted.is_file(), "{:?}", h.state().state.notice);
     assert_clean(&validate(std::slice::from_ref(&fitted))[0]);

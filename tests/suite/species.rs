@@ -180,7 +180,8 @@ fn every_species_exports_validator_clean() {
             preset_file: Some(&path),
             seed: Seed(preset.seed),
         };
-        sylva::model::export::export_plant(&skeleton, &preset, origin, None, &out)
+        let float = sylva::model::export::VertexEncoding::Float;
+        sylva::model::export::export_plant(&skeleton, &preset, origin, None, float, &out)
             .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         files.push(out);
     }

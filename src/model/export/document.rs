@@ -6,22 +6,33 @@
 //! 4-byte boundary. The top level's node is the only one in the scene; it names the coarser
 //! levels' nodes in `MSFT_lod.ids` and carries switch hints in `extras.MSFT_screencoverage`
 //! (fraction of the screen height; one value per level, the last 0 = never culled).
+//!
+//! With [`VertexEncoding::Quantized`] the attributes are integers (`KHR_mesh_quantization`, see
+//! [`super::quantize`]): the same views in the same order, each level's node carrying the
+//! position grid as `scale` and `translation`, and the bark textures a `KHR_texture_transform`.
 
 use std::borrow::Cow;
 
 use serde_json::{Value, json};
 
+use super::quantize::{
+    NORMAL_STRIDE_BYTES, POSITION_STRIDE_BYTES, PlantGrids, PositionGrid, QuantizationReport, UvGrid, VertexEncoding,
+    encode_normals, encode_tangents,
+};
 use crate::model::mesh::CpuMesh;
 use crate::model::mesh::plant::PlantMesh;
 use crate::model::preset::Preset;
-use crate::model::textures::{bark_file_names, bark_pngs, leaf_albedo_png, leaf_file_name};
+use crate::model::textures::{BARK_SIZE_PX, LEAF_SIZE_PX, bark_file_names, bark_pngs, leaf_albedo_png, leaf_file_name};
 
 /// glTF `ARRAY_BUFFER` and `ELEMENT_ARRAY_BUFFER` buffer-view targets.
 const ARRAY_BUFFER: u32 = 34962;
 const ELEMENT_ARRAY_BUFFER: u32 = 34963;
 /// Component types.
 const FLOAT: u32 = 5126;
+const BYTE: u32 = 5120;
 const UNSIGNED_BYTE: u32 = 5121;
+const SHORT: u32 = 5122;
+const UNSIGNED_SHORT: u32 = 5123;
 const UNSIGNED_INT: u32 = 5125;
 /// Sampler filters and wraps.
 const LINEAR: u32 = 9729;
@@ -50,6 +61,8 @@ pub struct Document<'a> {
     pub json: Value,
     /// The buffer, in order: mesh arrays, zero padding to 4 bytes, textures.
     pub chunks: Vec<Cow<'a, [u8]>>,
+    /// The grids a quantised document chose (`None` for float attributes).
+    pub quantization: Option<QuantizationReport>,
 }
 
 impl Document<'_> {
@@ -99,6 +112,47 @@ impl<'a> Builder<'a> {
         self.accessors.len() - 1
     }
 
+    /// An integer vector accessor over `bytes` (`count` elements of `component`, each `stride`
+    /// bytes apart when padded to glTF's 4-byte alignment).
+    fn integers(
+        &mut self,
+        bytes: Vec<u8>,
+        count: usize,
+        stride: Option<usize>,
+        (component, normalized): (u32, bool),
+        kind: &str,
+    ) -> usize {
+        let view = self.view(Cow::Owned(bytes), Some(ARRAY_BUFFER));
+        if let Some(stride) = stride {
+            self.views[view]["byteStride"] = json!(stride);
+        }
+        let mut accessor = json!({ "bufferView": view, "componentType": component, "count": count, "type": kind });
+        if normalized {
+            accessor["normalized"] = json!(true);
+        }
+        self.accessors.push(accessor);
+        self.accessors.len() - 1
+    }
+
+    /// POSITION: on `grid` (i16, min/max the integers written), or f32 without one (min/max
+    /// of the f32 data written).
+    fn positions(&mut self, mesh: &'a CpuMesh, grid: Option<PositionGrid>) -> usize {
+        let Some(grid) = grid else {
+            let position = self.floats(&mesh.positions, "VEC3");
+            if let Some((lo, hi)) = mesh.bounds() {
+                self.accessors[position]["min"] = json!(lo.to_vec());
+                self.accessors[position]["max"] = json!(hi.to_vec());
+            }
+            return position;
+        };
+        let (bytes, lo, hi) = grid.encode(&mesh.positions);
+        let count = mesh.positions.len();
+        let position = self.integers(bytes, count, Some(POSITION_STRIDE_BYTES), (SHORT, false), "VEC3");
+        self.accessors[position]["min"] = json!(lo.to_vec());
+        self.accessors[position]["max"] = json!(hi.to_vec());
+        position
+    }
+
     /// A normalised unsigned-byte VEC4 accessor (COLOR_0).
     fn colours(&mut self, data: &'a [[u8; 4]]) -> usize {
         let count = data.len();
@@ -118,24 +172,50 @@ impl<'a> Builder<'a> {
     }
 
     /// A primitive for `mesh` with `material`, or `None` for an empty mesh.
-    fn primitive(&mut self, mesh: &'a CpuMesh, material: usize) -> Option<Value> {
+    fn primitive(&mut self, mesh: &'a CpuMesh, material: usize, layout: Layout) -> Option<Value> {
         if mesh.indices.is_empty() {
             return None;
         }
-        let position = self.floats(&mesh.positions, "VEC3");
-        // POSITION needs min/max of the f32 data written.
-        if let Some((lo, hi)) = mesh.bounds() {
-            self.accessors[position]["min"] = json!(lo.to_vec());
-            self.accessors[position]["max"] = json!(hi.to_vec());
-        }
-        let mut attributes = json!({
-            "POSITION": position,
-            "NORMAL": self.floats(&mesh.normals, "VEC3"),
-        });
+        let mut attributes = match layout {
+            Layout::Float => json!({
+                "POSITION": self.positions(mesh, None),
+                "NORMAL": self.floats(&mesh.normals, "VEC3"),
+            }),
+            Layout::Quantized { position, .. } => json!({
+                "POSITION": self.positions(mesh, position),
+                "NORMAL": self.integers(
+                    encode_normals(&mesh.normals),
+                    mesh.normals.len(),
+                    Some(NORMAL_STRIDE_BYTES),
+                    (BYTE, true),
+                    "VEC3",
+                ),
+            }),
+        };
         if !mesh.tangents.is_empty() {
-            attributes["TANGENT"] = json!(self.floats(&mesh.tangents, "VEC4"));
+            attributes["TANGENT"] = json!(match layout {
+                Layout::Float => self.floats(&mesh.tangents, "VEC4"),
+                Layout::Quantized { .. } => {
+                    self.integers(
+                        encode_tangents(&mesh.tangents),
+                        mesh.tangents.len(),
+                        None,
+                        (BYTE, true),
+                        "VEC4",
+                    )
+                }
+            });
         }
-        attributes["TEXCOORD_0"] = json!(self.floats(&mesh.uvs, "VEC2"));
+        attributes["TEXCOORD_0"] = json!(match layout {
+            Layout::Quantized { uv: Some(grid), .. } => self.integers(
+                grid.encode(&mesh.uvs),
+                mesh.uvs.len(),
+                None,
+                (UNSIGNED_SHORT, grid.normalized()),
+                "VEC2"
+            ),
+            _ => self.floats(&mesh.uvs, "VEC2"),
+        });
         if !mesh.colours.is_empty() {
             attributes["COLOR_0"] = json!(self.colours(&mesh.colours));
         }
@@ -143,6 +223,30 @@ impl<'a> Builder<'a> {
             json!({ "attributes": attributes, "indices": self.indices(&mesh.indices), "material": material, "mode": 4 }),
         )
     }
+}
+
+/// How one primitive's attributes are written.
+#[derive(Clone, Copy)]
+enum Layout {
+    /// f32 everywhere.
+    Float,
+    /// Integers (`KHR_mesh_quantization`); a grid of `None` keeps that attribute f32.
+    Quantized {
+        /// The plant's position grid.
+        position: Option<PositionGrid>,
+        /// This material's UV grid.
+        uv: Option<UvGrid>,
+    },
+}
+
+/// A material's reference to texture `index`, with the `KHR_texture_transform` that undoes
+/// the material's UV grid when it has one.
+fn texture_info(index: usize, uv: Option<UvGrid>) -> Value {
+    let mut info = json!({ "index": index });
+    if let Some((offset, scale)) = uv.and_then(|g| g.transform()) {
+        info["extensions"] = json!({ "KHR_texture_transform": { "offset": offset, "scale": scale } });
+    }
+    info
 }
 
 /// The little-endian bytes of plain numeric data (glTF is little-endian): borrowed as is on
@@ -162,8 +266,19 @@ fn texture_name(file: &str) -> &str {
     file.strip_suffix(".png").unwrap_or(file)
 }
 
-/// Builds the document for `plant`, meshed from `preset` (whose materials it writes).
+/// Builds the document for `plant`, meshed from `preset` (whose materials it writes), with f32
+/// attributes.
 pub fn build_document<'a>(plant: &'a PlantMesh, preset: &Preset, provenance: &Provenance) -> Document<'a> {
+    build_encoded_document(plant, preset, provenance, VertexEncoding::Float)
+}
+
+/// [`build_document`] with the attributes stored as `encoding` says.
+pub fn build_encoded_document<'a>(
+    plant: &'a PlantMesh,
+    preset: &Preset,
+    provenance: &Provenance,
+    encoding: VertexEncoding,
+) -> Document<'a> {
     let (leaves, geometry) = (&preset.leaves, &preset.geometry);
     let mut b = Builder {
         chunks: Vec::new(),
@@ -177,16 +292,37 @@ pub fn build_document<'a>(plant: &'a PlantMesh, preset: &Preset, provenance: &Pr
     let has_leaves = plant.lods.iter().any(|l| !l.leaves.indices.is_empty());
     let bark_material = 0;
     let leaf_material = has_bark as usize;
+    // A plant with nothing to draw has nothing to quantise: its file stays plain glTF.
+    let grids = (encoding == VertexEncoding::Quantized && (has_bark || has_leaves))
+        .then(|| PlantGrids::fit(plant, BARK_SIZE_PX, (LEAF_SIZE_PX, LEAF_SIZE_PX)));
+    let (bark_layout, leaf_layout) = match grids {
+        None => (Layout::Float, Layout::Float),
+        Some(g) => (
+            Layout::Quantized {
+                position: g.position,
+                uv: g.bark_uv,
+            },
+            Layout::Quantized {
+                position: g.position,
+                uv: g.leaf_uv,
+            },
+        ),
+    };
     let mut meshes = Vec::new();
     let mut nodes = Vec::new();
     for lod in &plant.lods {
         // Vertex colours (the bark's thick-bark tint, each leaf's colour) are COLOR_0, which glTF
         // multiplies into the base colour.
-        let bark = b.primitive(&lod.bark, bark_material);
-        let cards = b.primitive(&lod.leaves, leaf_material);
+        let bark = b.primitive(&lod.bark, bark_material, bark_layout);
+        let cards = b.primitive(&lod.leaves, leaf_material, leaf_layout);
         let primitives: Vec<Value> = [bark, cards].into_iter().flatten().collect();
         let name = format!("{}_LOD{}", provenance.preset_name, lod.level.index);
         let mut node = json!({ "name": name });
+        // Every level on the same grid, so any level shows right under any level's transform.
+        if let Some(grid) = grids.and_then(|g| g.position) {
+            node["translation"] = json!(grid.offset_m);
+            node["scale"] = json!([grid.step_m, grid.step_m, grid.step_m]);
+        }
         if !primitives.is_empty() {
             meshes.push(json!({ "name": name, "primitives": primitives }));
             node["mesh"] = json!(meshes.len() - 1);
@@ -201,6 +337,8 @@ pub fn build_document<'a>(plant: &'a PlantMesh, preset: &Preset, provenance: &Pr
         textures.len() - 1
     };
     let mut used = Vec::new();
+    let bark_uv = grids.and_then(|g| g.bark_uv);
+    let leaf_uv = grids.and_then(|g| g.leaf_uv);
     if has_bark {
         samplers
             .push(json!({ "magFilter": LINEAR, "minFilter": LINEAR_MIPMAP_LINEAR, "wrapS": REPEAT, "wrapT": REPEAT }));
@@ -212,11 +350,11 @@ pub fn build_document<'a>(plant: &'a PlantMesh, preset: &Preset, provenance: &Pr
         let mut material = json!({
             "name": "bark",
             "pbrMetallicRoughness": {
-                "baseColorTexture": { "index": albedo },
+                "baseColorTexture": texture_info(albedo, bark_uv),
                 "metallicFactor": 0.0,
                 "roughnessFactor": 0.9
             },
-            "normalTexture": { "index": normal }
+            "normalTexture": texture_info(normal, bark_uv)
         });
         // glTF's default factor is white: an untinted bark writes none, as before tints existed.
         if geometry.bark_colour != [1.0; 3] {
@@ -236,7 +374,7 @@ pub fn build_document<'a>(plant: &'a PlantMesh, preset: &Preset, provenance: &Pr
         materials.push(json!({
             "name": "leaf",
             "pbrMetallicRoughness": {
-                "baseColorTexture": { "index": albedo },
+                "baseColorTexture": texture_info(albedo, leaf_uv),
                 "baseColorFactor": [r, g, bl, 1.0],
                 "metallicFactor": 0.0,
                 "roughnessFactor": 0.6
@@ -261,6 +399,19 @@ pub fn build_document<'a>(plant: &'a PlantMesh, preset: &Preset, provenance: &Pr
         nodes[0]["extras"] = json!({ "MSFT_screencoverage": coverage });
         used.push("MSFT_lod");
     }
+    // Without these a viewer would misplace the vertices or stretch the bark: required.
+    let mut required = Vec::new();
+    if grids.is_some() {
+        required.push("KHR_mesh_quantization");
+    }
+    let transforms = [(has_bark, bark_uv), (has_leaves, leaf_uv)];
+    if transforms
+        .iter()
+        .any(|(used, uv)| *used && uv.is_some_and(|g| g.transform().is_some()))
+    {
+        required.push("KHR_texture_transform");
+    }
+    used.extend(&required);
     let mut json = json!({
         "asset": {
             "version": "2.0",
@@ -288,6 +439,7 @@ pub fn build_document<'a>(plant: &'a PlantMesh, preset: &Preset, provenance: &Pr
     // glTF forbids empty top-level arrays: write each only when it has entries.
     for (key, list) in [
         ("extensionsUsed", used.into_iter().map(Value::from).collect()),
+        ("extensionsRequired", required.into_iter().map(Value::from).collect()),
         ("meshes", meshes),
         ("materials", materials),
         ("textures", textures),
@@ -300,5 +452,9 @@ pub fn build_document<'a>(plant: &'a PlantMesh, preset: &Preset, provenance: &Pr
             json[key] = Value::Array(list);
         }
     }
-    Document { json, chunks: b.chunks }
+    Document {
+        json,
+        chunks: b.chunks,
+        quantization: grids.map(|g| g.report()),
+    }
 }

@@ -1,18 +1,21 @@
 //! glTF 2.0 export of a meshed plant: `.glb` (one file) or `.gltf` + `.bin` (textures inside the
-//! `.bin`). Metres, Y up. Files are written to a temporary name and renamed, so a failure never
-//! leaves a partial file or destroys an existing one.
+//! `.bin`), with f32 attributes or quantised ones (`KHR_mesh_quantization`). Metres, Y up.
+//! Files are written to a temporary name and renamed, so a failure never leaves a partial file
+//! or destroys an existing one.
 
 mod document;
 mod glb;
 mod plant;
+mod quantize;
 
 use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
-pub use document::{Document, Provenance, build_document};
+pub use document::{Document, Provenance, build_document, build_encoded_document};
 pub use glb::{glb_head, to_glb};
 pub use plant::{ExportReport, Origin, export_plant};
+pub use quantize::{QuantizationReport, VertexEncoding};
 
 use crate::model::atomic_write::{StagedFile, parent_dir, write_parts_atomically};
 

@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use super::{ExportError, Provenance, build_document, write_document};
+use super::{ExportError, Provenance, QuantizationReport, VertexEncoding, build_encoded_document, write_document};
 use crate::model::lod::ViewSpec;
 use crate::model::mesh::plant::{PlantMesh, build_plant_mesh};
 use crate::model::preset::Preset;
@@ -31,6 +31,9 @@ pub struct ExportReport {
     pub export_secs: f64,
     /// Bytes written.
     pub bytes: u64,
+    /// With `--quantize`: the grids chosen and their error bounds.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub quantization: Option<QuantizationReport>,
 }
 
 /// Where the plant to export comes from: its preset file (only the file name is recorded, so
@@ -47,12 +50,13 @@ pub struct Origin<'a> {
 /// `None`: every size) and writes it to `out` (`.glb` or `.gltf`). Nothing is written when a
 /// level fails its sanity check (a bug, reported as [`ExportError::Internal`]) or when nothing is
 /// left to draw at that view ([`ExportError::NothingToDraw`]); a failed write leaves any file
-/// already at `out` as it was.
+/// already at `out` as it was. `encoding` chooses f32 or quantised attributes.
 pub fn export_plant(
     skeleton: &Skeleton,
     preset: &Preset,
     origin: Origin<'_>,
     view: Option<ViewSpec>,
+    encoding: VertexEncoding,
     out: &Path,
 ) -> Result<(PlantMesh, ExportReport), ExportError> {
     let t0 = Instant::now();
@@ -80,7 +84,7 @@ pub fn export_plant(
             .unwrap_or_default(),
         seed: origin.seed.0,
     };
-    let doc = build_document(&plant, preset, &provenance);
+    let doc = build_encoded_document(&plant, preset, &provenance, encoding);
     let bytes = write_document(&doc, out)?;
     let report = ExportReport {
         out: out.display().to_string(),
@@ -90,6 +94,7 @@ pub fn export_plant(
         mesh_secs,
         export_secs: t1.elapsed().as_secs_f64(),
         bytes,
+        quantization: doc.quantization.clone(),
     };
     Ok((plant, report))
 }

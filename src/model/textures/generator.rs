@@ -4,7 +4,7 @@
 
 use image::{Rgb, RgbImage, Rgba, RgbaImage};
 
-use super::{ALL_BARK_KINDS, ALL_LEAF_SHAPES, BARK_SIZE_PX, bark_file_names, leaf_file_name};
+use super::{ALL_BARK_KINDS, ALL_LEAF_SHAPES, BARK_SIZE_PX, LEAF_SIZE_PX, bark_file_names, leaf_file_name};
 use crate::model::preset::{BarkKind, LeafShape};
 use crate::model::seed::mix64;
 
@@ -14,9 +14,6 @@ mod cells;
 mod needles;
 mod outline;
 mod raster;
-
-/// Leaf texture size (px, square).
-const LEAF_SIZE_PX: u32 = 256;
 
 /// Value noise on a lattice that wraps every `period` cells in x and y, so the texture tiles.
 fn periodic_noise(x: f32, y: f32, period: (u32, u32), salt: u64) -> f32 {
