@@ -16,6 +16,7 @@ mod mesh;
 mod preset_docs;
 mod preset_schema;
 mod presets;
+mod quantize;
 mod render;
 mod sky;
 mod species;

@@ -121,6 +121,30 @@ pub(crate) fn validate(files: &[PathBuf]) -> Vec<Value> {
     reports
 }
 
+/// Loads `files` with three.js's GLTFLoader under Node (tools/threejs-load); one JSON report per
+/// file (triangles and bounds per node, parse times, the loader's warnings).
+pub(crate) fn threejs_load(files: &[PathBuf]) -> Vec<Value> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    assert!(
+        root.join("tools/threejs-load/node_modules/three").exists(),
+        "three.js is not installed: run `npm ci --prefix tools/threejs-load`"
+    );
+    let out = Command::new("node")
+        .arg(root.join("tools/threejs-load/load.mjs"))
+        .args(files)
+        .output()
+        .expect("node (Node.js) must be installed to load files with three.js");
+    let text = String::from_utf8_lossy(&out.stdout);
+    let reports: Vec<Value> = text.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    assert_eq!(
+        reports.len(),
+        files.len(),
+        "three.js output: {text} {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    reports
+}
+
 /// Asserts a validator report has no fatal error, no error and no warning.
 pub(crate) fn assert_clean(report: &Value) {
     assert!(report.get("fatal").is_none(), "{report}");
