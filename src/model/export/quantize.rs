@@ -44,8 +44,8 @@ pub enum VertexEncoding {
     /// f32 everywhere: core glTF 2.0, every viewer loads it.
     #[default]
     Float,
-    /// `KHR_mesh_quantization` (a required extension): 16- and 8-bit integers (see
-    /// [the module docs](self)).
+    /// `KHR_mesh_quantization` (a required extension): 16- and 8-bit integers, positions within
+    /// the chord tolerance (the layout: docs/algorithms.md §7).
     Quantized,
 }
 
