@@ -257,7 +257,10 @@ fn quantized_exports_pass_the_khronos_validator() {
     bare.leaves.enabled = false;
     let mut seedling = small_preset(0);
     seedling.lod.levels = 2;
-    cases.extend([("leafless", bare), ("seedling", seedling)]);
+    // A tolerance 16 bits cannot meet across the plant: f32 positions, the rest quantised.
+    let mut fine = small_preset(6);
+    fine.geometry.chord_tolerance_m = 1e-5;
+    cases.extend([("leafless", bare), ("seedling", seedling), ("fine-tolerance", fine)]);
     let mut files = Vec::new();
     for (name, p) in &cases {
         let plant = plant_of(p, 3);
@@ -298,6 +301,20 @@ fn quantized_exports_pass_the_khronos_validator() {
         strings(&leafless["extensionsRequired"]),
         ["KHR_mesh_quantization", "KHR_texture_transform"]
     );
+    let (fine, _) = glb_parts(&std::fs::read(dir.join("fine-tolerance.glb")).unwrap());
+    for primitive in fine["meshes"][0]["primitives"].as_array().unwrap() {
+        let accessor = |name: &str| &fine["accessors"][primitive["attributes"][name].as_u64().unwrap() as usize];
+        assert_eq!(accessor("POSITION")["componentType"], 5126);
+        assert_eq!(accessor("NORMAL")["componentType"], 5120);
+    }
+    assert!(
+        fine["nodes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|n| n.get("scale").is_none())
+    );
+    assert!(strings(&fine["extensionsRequired"]).contains(&"KHR_mesh_quantization"));
     // Every file requires the texture transform exactly when a material uses it.
     for file in files.iter().filter(|f| f.extension().is_some_and(|e| e == "glb")) {
         let (json, _) = glb_parts(&std::fs::read(file).unwrap());
