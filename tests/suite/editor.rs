@@ -310,6 +310,24 @@ fn export_writes_a_valid_glb_and_a_screenshot() {
     settle(&mut h);
     assert!(glb.is_file(), "{:?}", h.state().state.notice);
     assert_clean(&validate(std::slice::from_ref(&glb))[0]);
+    // The dialog's "quantise attributes": KHR_mesh_quantization, required, and a smaller file.
+    let quantized = dir.join("quantized.glb");
+    h.get_by_label("File").click();
+    h.run_steps(3);
+    h.get_by_label("Export glTF…").click();
+    h.run_steps(3);
+    h.get_by_label("quantise attributes").click();
+    path_field(&h).set_text_value_accesskit(quantized.to_str().unwrap());
+    h.step();
+    h.get_by_label("Export").click();
+    h.run_steps(3);
+    settle(&mut h);
+    assert!(quantized.is_file(), "{:?}", h.state().state.notice);
+    assert_clean(&validate(std::slice::from_ref(&quantized))[0]);
+    let required = gltf::Gltf::from_slice_without_validation(&std::fs::read(&quantized).unwrap()).unwrap();
+    assert!(required.extensions_required().any(|e| e == "KHR_mesh_quantization"));
+    assert!(std::fs::metadata(&quantized).unwrap().len() < std::fs::metadata(&glb).unwrap().len());
+    h.state_mut().export.quantize = false;
     // "Model only what this view requires" within an error budget: fitted by measuring, then
     // written, valid, and smaller than the full-detail file.
     let fitted = dir.join("fitted.glb");
