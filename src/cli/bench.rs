@@ -49,9 +49,17 @@ pub struct BenchArgs {
     /// Worker threads (default: one per core); the skeleton is the same for any count.
     #[arg(long)]
     pub threads: Option<u16>,
-    /// Internodes to grow to (1–50,000,000).
-    #[arg(long, default_value_t = 100_000, value_parser = clap::value_parser!(u32).range(1..=50_000_000))]
-    pub internodes: u32,
+    /// Internodes to grow to (1–50,000,000; default 100,000 for the benchmark tree, and for
+    /// --preset the preset at its own age).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=50_000_000))]
+    pub internodes: Option<u32>,
+    /// Also mesh and export the grown plant to this file (.glb or .gltf) --runs times, timing
+    /// the whole export as `sylva grow --out` runs it: mesh, check, document, write and sync.
+    #[arg(long, value_name = "FILE")]
+    pub export: Option<PathBuf>,
+    /// Export with KHR_mesh_quantization (as `sylva grow --quantize`).
+    #[arg(long, requires = "export")]
+    pub quantize: bool,
     /// Times to grow it (1–20); the time reported is the median, with the range.
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=20))]
     pub runs: u32,
@@ -95,6 +103,9 @@ pub(crate) struct BenchResult {
     pub environment_bytes: u64,
     /// Skeleton hash, so runs can be compared.
     pub skeleton_hash: String,
+    /// Export figures, with --export.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub export: Option<ExportBench>,
 }
 
 /// Reads a `Vm…:` line of /proc/self/status in bytes (0 where unavailable).
@@ -111,30 +122,39 @@ fn proc_status_bytes(key: &str) -> u64 {
 
 /// Runs `sylva bench`.
 pub(crate) fn run(a: &BenchArgs) -> Result<(), Failure> {
-    let (preset, seed) = match &a.preset {
+    let (preset, seed, target) = match &a.preset {
         None => {
             let kind = match a.env {
                 BenchEnv::Shadow => EnvironmentKind::ShadowPropagation,
                 BenchEnv::Space => EnvironmentKind::SpaceColonisation,
             };
-            (bench_preset(kind, a.internodes), Seed(1))
+            let n = a.internodes.unwrap_or(DEFAULT_INTERNODES);
+            (bench_preset(kind, n), Seed(1), n)
         }
         Some(path) => {
-            // Grown on until it holds the internodes asked for (or the iteration cap).
-            let mut p = with_overrides(
-                Preset::load(path).map_err(Failure::input)?,
-                path,
-                Some(a.iterations.unwrap_or(MAX_ITERATIONS)),
-                &a.overrides,
-            )?;
-            // The cap would cut an iteration short; the loop stops between iterations instead.
-            p.growth.max_internodes = p.growth.max_internodes.max(a.internodes.saturating_mul(2));
+            let loaded = Preset::load(path).map_err(Failure::input)?;
+            let (iterations, target) = match a.internodes {
+                // Grown on until it holds the internodes asked for (or the iteration cap).
+                Some(n) => (Some(a.iterations.unwrap_or(MAX_ITERATIONS)), n),
+                None => (a.iterations, u32::MAX),
+            };
+            let mut p = with_overrides(loaded, path, iterations, &a.overrides)?;
+            if let Some(n) = a.internodes {
+                // The cap would cut an iteration short; the loop stops between iterations instead.
+                p.growth.max_internodes = p.growth.max_internodes.max(n.saturating_mul(2));
+            }
             let seed = Seed(a.seed.unwrap_or(p.seed));
-            (p, seed)
+            (p, seed, target)
         }
     };
-    with_threads(a.threads, || measure(a, &preset, seed))?
+    if let Some(out) = &a.export {
+        super::export::check_out_path(out)?;
+    }
+    with_threads(a.threads, || measure(a, &preset, seed, target))?
 }
+
+/// Internodes the benchmark tree grows to by default.
+const DEFAULT_INTERNODES: u32 = 100_000;
 
 /// Most iterations `--preset` grows (the preset format's cap on growth.iterations).
 const MAX_ITERATIONS: u32 = 10_000;
@@ -146,8 +166,9 @@ fn grow_to(preset: &Preset, seed: Seed, internodes: u32) -> Result<Grown, Growth
     Ok(g.finish())
 }
 
-/// Grows `preset` `a.runs` times and prints the figures.
-fn measure(a: &BenchArgs, preset: &Preset, seed: Seed) -> Result<(), Failure> {
+/// Grows `preset` `a.runs` times (to `target` internodes), exports it if asked, and prints the
+/// figures.
+fn measure(a: &BenchArgs, preset: &Preset, seed: Seed, target: u32) -> Result<(), Failure> {
     let baseline = proc_status_bytes("VmRSS:");
     let mut times = Vec::new();
     let mut peak = 0;
@@ -155,7 +176,7 @@ fn measure(a: &BenchArgs, preset: &Preset, seed: Seed) -> Result<(), Failure> {
     for _ in 0..a.runs {
         drop(grown.take());
         let t0 = Instant::now();
-        grown = Some(grow_to(preset, seed, a.internodes).map_err(|e| Failure::input(format!("{e}: {}", preset.name)))?);
+        grown = Some(grow_to(preset, seed, target).map_err(|e| Failure::input(format!("{e}: {}", preset.name)))?);
         times.push(t0.elapsed().as_secs_f64());
         if peak == 0 {
             // Memory from the first run only: later runs reuse (and fragment) freed memory.
@@ -188,6 +209,10 @@ fn measure(a: &BenchArgs, preset: &Preset, seed: Seed) -> Result<(), Failure> {
         bytes_per_internode: (peak.saturating_sub(baseline).saturating_sub(env_bytes)) as f64 / n.max(1) as f64,
         environment_bytes: env_bytes,
         skeleton_hash: format!("{:016x}", grown.skeleton.hash()),
+        export: match &a.export {
+            Some(out) => Some(time_export(a, preset, seed, &grown, out)?),
+            None => None,
+        },
     };
     if a.json {
         println!("{}", serde_json::to_string(&r).map_err(Failure::other)?);
@@ -210,6 +235,90 @@ fn measure(a: &BenchArgs, preset: &Preset, seed: Seed) -> Result<(), Failure> {
             r.bytes_per_internode,
             r.environment_bytes as f64 / 1e6
         );
+        if let Some(e) = &r.export {
+            println!(
+                "export: {} triangles at the finest level ({} in all levels), {:.3} s (median of {}; {:.3}–{:.3}; \
+                 mesh {:.3} s), {:.2} M finest-level triangles/s ({:.2} M in all), {:.1} MB",
+                e.finest_triangles,
+                e.triangles,
+                e.secs,
+                r.runs,
+                e.secs_min,
+                e.secs_max,
+                e.mesh_secs,
+                e.finest_triangles_per_sec / 1e6,
+                e.triangles_per_sec / 1e6,
+                e.bytes as f64 / 1e6
+            );
+        }
     }
     Ok(())
+}
+
+/// Export figures: the median of `--runs` exports of one grown plant.
+#[derive(Debug, Serialize)]
+pub(crate) struct ExportBench {
+    /// Triangles of the finest level (LOD0).
+    pub finest_triangles: usize,
+    /// Triangles of every level together.
+    pub triangles: usize,
+    /// Wall time of the whole export (mesh, check, document, write, sync), median (s).
+    pub secs: f64,
+    /// Fastest export (s).
+    pub secs_min: f64,
+    /// Slowest export (s).
+    pub secs_max: f64,
+    /// Meshing part of the median run (s).
+    pub mesh_secs: f64,
+    /// Finest-level triangles per second of the whole export, at the median.
+    pub finest_triangles_per_sec: f64,
+    /// All levels' triangles per second, at the median.
+    pub triangles_per_sec: f64,
+    /// Bytes written.
+    pub bytes: u64,
+    /// "f32" or "quantized".
+    pub encoding: String,
+}
+
+/// Exports `grown` to `out` `a.runs` times, timing each whole export.
+fn time_export(
+    a: &BenchArgs,
+    preset: &Preset,
+    seed: Seed,
+    grown: &Grown,
+    out: &std::path::Path,
+) -> Result<ExportBench, Failure> {
+    use crate::model::export::{Origin, VertexEncoding, export_plant};
+    let encoding = if a.quantize {
+        VertexEncoding::Quantized
+    } else {
+        VertexEncoding::Float
+    };
+    let origin = Origin {
+        preset_file: a.preset.as_deref(),
+        seed,
+    };
+    let mut runs = Vec::new();
+    for _ in 0..a.runs {
+        let t0 = Instant::now();
+        let (_, report) = export_plant(&grown.skeleton, preset, origin, None, encoding, out)
+            .map_err(super::export::export_failure)?;
+        runs.push((t0.elapsed().as_secs_f64(), report));
+    }
+    runs.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let (secs, report) = &runs[runs.len() / 2];
+    let finest = report.triangles_per_lod.first().copied().unwrap_or(0);
+    let all: usize = report.triangles_per_lod.iter().sum();
+    Ok(ExportBench {
+        finest_triangles: finest,
+        triangles: all,
+        secs: *secs,
+        secs_min: runs[0].0,
+        secs_max: runs[runs.len() - 1].0,
+        mesh_secs: report.mesh_secs,
+        finest_triangles_per_sec: finest as f64 / secs.max(1e-9),
+        triangles_per_sec: all as f64 / secs.max(1e-9),
+        bytes: report.bytes,
+        encoding: if a.quantize { "quantized" } else { "f32" }.into(),
+    })
 }

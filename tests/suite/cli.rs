@@ -1060,3 +1060,45 @@ fn tradeoff_writes_a_report_with_a_plot_per_sweep_and_refuses_bad_input() {
         "a file as out dir",
     );
 }
+
+#[test]
+fn bench_grows_a_preset_on_and_times_its_export() {
+    let dir = fresh_dir("bench_preset_export");
+    let out = dir.join("oak.glb");
+    let o = sylva(&[
+        "bench",
+        "--preset",
+        OAK,
+        "--internodes",
+        "3000",
+        "--runs",
+        "1",
+        "--export",
+        out.to_str().unwrap(),
+        "--quantize",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(r["preset"], "Oak");
+    let n = r["internodes"].as_u64().unwrap();
+    assert!(n >= 3000, "grown on until it holds the internodes asked for: {n}");
+    let shed = r["shed_internodes"].as_u64().unwrap();
+    assert!(r["grown_per_sec"].as_f64().unwrap() >= r["internodes_per_sec"].as_f64().unwrap());
+    assert!(shed < 100 * n);
+    let e = &r["export"];
+    assert_eq!(e["encoding"], "quantized");
+    assert!(e["finest_triangles"].as_u64().unwrap() > 0);
+    assert!(e["triangles"].as_u64().unwrap() >= e["finest_triangles"].as_u64().unwrap());
+    assert_eq!(e["bytes"].as_u64().unwrap(), std::fs::metadata(&out).unwrap().len());
+    let report = &support::validate(std::slice::from_ref(&out))[0];
+    support::assert_clean(report);
+    // The same preset at its own age when no count is asked for: the plain `grow` tree.
+    let own = sylva(&["bench", "--preset", OAK, "--runs", "1", "--json"]);
+    let grow = sylva(&["grow", "--preset", OAK, "--json"]);
+    let (own, grow): (serde_json::Value, serde_json::Value) = (
+        serde_json::from_slice(&own.stdout).unwrap(),
+        serde_json::from_slice(&grow.stdout).unwrap(),
+    );
+    assert_eq!(own["skeleton_hash"], grow["skeleton_hash"]);
+}

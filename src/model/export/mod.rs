@@ -17,7 +17,7 @@ pub use glb::{glb_head, to_glb};
 pub use plant::{ExportReport, Origin, export_plant};
 pub use quantize::{QuantizationReport, VertexEncoding};
 
-use crate::model::atomic_write::{StagedFile, parent_dir, write_parts_atomically};
+use crate::model::atomic_write::{StagedFile, parent_dir};
 
 /// GLB files are limited to 4 GiB by their 32-bit length fields.
 const GLB_MAX_BYTES: u64 = u32::MAX as u64;
@@ -144,8 +144,38 @@ pub fn check_destination(path: &Path) -> Result<Format, ExportError> {
 /// For `.gltf` the buffer goes to `<stem>.bin` beside it. Both are written and synced under
 /// temporary names before either is renamed, so a failed write leaves the old pair as it was.
 pub fn write_document(doc: &Document, path: &Path) -> Result<u64, ExportError> {
+    stage_document(doc, path)?.commit()
+}
+
+/// A document written and synced under temporary names beside its destination, not yet renamed
+/// into place: dropping it removes the temporaries and leaves the destination as it was.
+#[derive(Debug)]
+pub(crate) struct StagedDocument {
+    /// The staged files with their destinations (`.bin` first for `.gltf`).
+    files: Vec<(StagedFile, PathBuf)>,
+    /// Bytes written.
+    bytes: u64,
+}
+
+impl StagedDocument {
+    /// Renames every staged file over its destination; returns the bytes written.
+    pub(crate) fn commit(self) -> Result<u64, ExportError> {
+        for (file, path) in self.files {
+            file.commit().map_err(|e| io_error(e, &path))?;
+        }
+        Ok(self.bytes)
+    }
+}
+
+/// Writes `doc` for `path` under temporary names and syncs it (see [`write_document`]).
+pub(crate) fn stage_document(doc: &Document, path: &Path) -> Result<StagedDocument, ExportError> {
     // Checked before anything is staged, so a failed rename cannot leave one file of a pair new.
     let format = check_destination(path)?;
+    let stage = |path: &Path, parts: &[&[u8]]| {
+        StagedFile::stage(path, parts)
+            .map(|f| (f, path.to_path_buf()))
+            .map_err(|e| io_error(e, path))
+    };
     match format {
         Format::Glb => {
             let head = glb_head(doc);
@@ -159,13 +189,17 @@ pub fn write_document(doc: &Document, path: &Path) -> Result<u64, ExportError> {
             let parts: Vec<&[u8]> = std::iter::once(&head[..])
                 .chain(doc.chunks.iter().map(|c| &c[..]))
                 .collect();
-            write_parts_atomically(path, &parts).map_err(|e| io_error(e, path))?;
-            Ok(len)
+            Ok(StagedDocument {
+                files: vec![stage(path, &parts)?],
+                bytes: len,
+            })
         }
         Format::Gltf if doc.bin_len() == 0 => {
             let text = serde_json::to_vec_pretty(&doc.json).expect("a serde_json::Value always serialises");
-            write_parts_atomically(path, &[&text]).map_err(|e| io_error(e, path))?;
-            Ok(text.len() as u64)
+            Ok(StagedDocument {
+                files: vec![stage(path, &[&text])?],
+                bytes: text.len() as u64,
+            })
         }
         Format::Gltf => {
             let bin_path = path.with_extension("bin");
@@ -178,11 +212,12 @@ pub fn write_document(doc: &Document, path: &Path) -> Result<u64, ExportError> {
             let text = serde_json::to_vec_pretty(&json).expect("a serde_json::Value always serialises");
             let parts: Vec<&[u8]> = doc.chunks.iter().map(|c| &c[..]).collect();
             // Both files complete before either is renamed: a failed write leaves the old pair.
-            let bin = StagedFile::stage(&bin_path, &parts).map_err(|e| io_error(e, &bin_path))?;
-            let gltf = StagedFile::stage(path, &[&text]).map_err(|e| io_error(e, path))?;
-            bin.commit().map_err(|e| io_error(e, &bin_path))?;
-            gltf.commit().map_err(|e| io_error(e, path))?;
-            Ok((text.len() + doc.bin_len()) as u64)
+            let bin = stage(&bin_path, &parts)?;
+            let gltf = stage(path, &[&text])?;
+            Ok(StagedDocument {
+                files: vec![bin, gltf],
+                bytes: (text.len() + doc.bin_len()) as u64,
+            })
         }
     }
 }

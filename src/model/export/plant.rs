@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use super::{ExportError, Provenance, QuantizationReport, VertexEncoding, build_encoded_document, write_document};
+use super::{ExportError, Provenance, QuantizationReport, VertexEncoding, build_encoded_document, stage_document};
 use crate::model::lod::ViewSpec;
 use crate::model::mesh::plant::{PlantMesh, build_plant_mesh};
 use crate::model::preset::Preset;
@@ -25,9 +25,10 @@ pub struct ExportReport {
     pub leaves: usize,
     /// What each level leaves out against full detail.
     pub left_out: Vec<String>,
-    /// Meshing time, with the sanity check of every level (s).
+    /// Meshing time (s).
     pub mesh_secs: f64,
-    /// Document building and writing time (s).
+    /// Document building, writing and syncing time, with the sanity check of every level
+    /// (which runs beside the write) (s).
     pub export_secs: f64,
     /// Bytes written.
     pub bytes: u64,
@@ -61,11 +62,6 @@ pub fn export_plant(
 ) -> Result<(PlantMesh, ExportReport), ExportError> {
     let t0 = Instant::now();
     let plant = build_plant_mesh(skeleton, preset, origin.seed, view);
-    // Every mesh is sane before it leaves (no NaN, no zero-area triangle, unit normals).
-    plant.sanity_check().map_err(|message| ExportError::Internal {
-        message,
-        path: out.to_path_buf(),
-    })?;
     let triangles_per_lod = plant.triangles_per_lod();
     if triangles_per_lod.iter().all(|&t| t == 0) {
         return Err(ExportError::NothingToDraw {
@@ -85,7 +81,15 @@ pub fn export_plant(
         seed: origin.seed.0,
     };
     let doc = build_encoded_document(&plant, preset, &provenance, encoding);
-    let bytes = write_document(&doc, out)?;
+    // Every mesh is sane before it leaves (no NaN, no zero-area triangle, unit normals). The
+    // check runs while the file is written under a temporary name, which is only renamed into
+    // place once the check has passed (a failed check removes it): the check costs no time.
+    let (sane, staged) = rayon::join(|| plant.sanity_check(), || stage_document(&doc, out));
+    sane.map_err(|message| ExportError::Internal {
+        message,
+        path: out.to_path_buf(),
+    })?;
+    let bytes = staged?.commit()?;
     let report = ExportReport {
         out: out.display().to_string(),
         triangles_per_lod,
