@@ -33,6 +33,7 @@
 //! Every value is computed element by element from the mesh alone, so the bytes are the same
 //! for any thread count.
 
+use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::model::mesh::CpuMesh;
@@ -156,19 +157,36 @@ impl PositionGrid {
 
     /// `positions` as padded little-endian i16 triples, with their per-axis min and max.
     pub(crate) fn encode(&self, positions: &[[f32; 3]]) -> (Vec<u8>, [i16; 3], [i16; 3]) {
-        let mut bytes = Vec::with_capacity(positions.len() * POSITION_STRIDE_BYTES);
-        let (mut lo, mut hi) = ([i16::MAX; 3], [i16::MIN; 3]);
-        for p in positions {
-            for k in 0..3 {
-                let q = self.index(p[k], k);
-                (lo[k], hi[k]) = (lo[k].min(q), hi[k].max(q));
-                bytes.extend_from_slice(&q.to_le_bytes());
-            }
-            bytes.extend_from_slice(&[0, 0]);
-        }
+        let q: Vec<[i16; 3]> = positions
+            .par_iter()
+            .with_min_len(PARALLEL_MIN)
+            .map(|p| [0, 1, 2].map(|k| self.index(p[k], k)))
+            .collect();
+        let (lo, hi) = q
+            .par_iter()
+            .with_min_len(PARALLEL_MIN)
+            .fold(
+                || ([i16::MAX; 3], [i16::MIN; 3]),
+                |(lo, hi), v| ([0, 1, 2].map(|k| lo[k].min(v[k])), [0, 1, 2].map(|k| hi[k].max(v[k]))),
+            )
+            .reduce(
+                || ([i16::MAX; 3], [i16::MIN; 3]),
+                |(a, b), (c, d)| ([0, 1, 2].map(|k| a[k].min(c[k])), [0, 1, 2].map(|k| b[k].max(d[k]))),
+            );
+        let bytes = q
+            .par_iter()
+            .with_min_len(PARALLEL_MIN)
+            .flat_map_iter(|v| {
+                let [x, y, z] = v.map(i16::to_le_bytes);
+                [x[0], x[1], y[0], y[1], z[0], z[1], 0, 0]
+            })
+            .collect();
         (bytes, lo, hi)
     }
 }
+
+/// Fewest vertices an encoding task takes: below it, splitting costs more than it saves.
+const PARALLEL_MIN: usize = 16_384;
 
 /// How one material's TEXCOORD_0 is stored.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -233,18 +251,21 @@ impl UvGrid {
 
     /// `uvs` as little-endian u16 pairs.
     pub(crate) fn encode(&self, uvs: &[[f32; 2]]) -> Vec<u8> {
-        let mut bytes = Vec::with_capacity(uvs.len() * 4);
-        for uv in uvs {
-            for k in 0..2 {
-                let c = uv[k] as f64;
-                let q = match *self {
-                    UvGrid::Unit => c * USHORT_MAX,
-                    UvGrid::Grid { offset, step } => (c - offset[k] as f64) / step[k] as f64,
-                };
-                bytes.extend_from_slice(&(q.round().clamp(0.0, USHORT_MAX) as u16).to_le_bytes());
-            }
-        }
-        bytes
+        let grid = *self;
+        uvs.par_iter()
+            .with_min_len(PARALLEL_MIN)
+            .flat_map_iter(move |uv| {
+                let [u, v] = [0, 1].map(|k| {
+                    let c = uv[k] as f64;
+                    let q = match grid {
+                        UvGrid::Unit => c * USHORT_MAX,
+                        UvGrid::Grid { offset, step } => (c - offset[k] as f64) / step[k] as f64,
+                    };
+                    (q.round().clamp(0.0, USHORT_MAX) as u16).to_le_bytes()
+                });
+                [u[0], u[1], v[0], v[1]]
+            })
+            .collect()
     }
 }
 
@@ -315,8 +336,9 @@ fn unit_i8(v: [f32; 3]) -> [i8; 3] {
 /// Unit normals as normalised i8 triples padded to 4 bytes.
 pub(crate) fn encode_normals(normals: &[[f32; 3]]) -> Vec<u8> {
     normals
-        .iter()
-        .flat_map(|&n| {
+        .par_iter()
+        .with_min_len(PARALLEL_MIN)
+        .flat_map_iter(|&n| {
             let [x, y, z] = unit_i8(n);
             [x as u8, y as u8, z as u8, 0]
         })
@@ -326,8 +348,9 @@ pub(crate) fn encode_normals(normals: &[[f32; 3]]) -> Vec<u8> {
 /// Tangents as normalised i8 quadruples, `w` ±127 (exactly ±1).
 pub(crate) fn encode_tangents(tangents: &[[f32; 4]]) -> Vec<u8> {
     tangents
-        .iter()
-        .flat_map(|&[x, y, z, w]| {
+        .par_iter()
+        .with_min_len(PARALLEL_MIN)
+        .flat_map_iter(|&[x, y, z, w]| {
             let [x, y, z] = unit_i8([x, y, z]);
             let w: i8 = if w < 0.0 { -127 } else { 127 };
             [x as u8, y as u8, z as u8, w as u8]
