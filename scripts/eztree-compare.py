@@ -50,6 +50,8 @@ def summarise_sylva(groups, order):
             "runs": len(reports),
             "mesh_secs_median": statistics.median(r["mesh_secs"] for r in reports),
             "export_secs_median": statistics.median(r["export_secs"] for r in reports),
+            # Growth is not part of the rate (EZ-Tree's generate() does grow its skeleton).
+            "grow_secs_median": statistics.median(r["grow_secs"] for r in reports) if "grow_secs" in reports[0] else None,
             "mesh_plus_export_secs_median": total,
             "mesh_plus_export_secs_min": best,
             "lod0_triangles_per_sec": tris[0] / total,
@@ -86,7 +88,11 @@ def build(ez, groups, order):
         }
     env = os.environ.get
     return {
-        "machine": {"nproc": int(env("EZC_NPROC", "0")), "cpu": env("EZC_CPU", "unknown")},
+        "machine": {
+            "nproc": int(env("EZC_NPROC", "0")),
+            "cpu": env("EZC_CPU", "unknown"),
+            "loadavg_at_start": env("EZC_LOADAVG", ""),
+        },
         "date": env("EZC_DATE", ""),
         "command": env("EZC_COMMAND", "scripts/eztree-compare.sh"),
         "versions": {
@@ -114,7 +120,9 @@ def markdown(doc):
     ez = doc["ez_tree"]
     v = doc["versions"]
     out = []
-    out.append(f"Machine: {doc['machine']['nproc']} cores ({doc['machine']['cpu']}), {doc['date']}.")
+    m = doc["machine"]
+    load = f", load average {m['loadavg_at_start']} at the start" if m["loadavg_at_start"] else ""
+    out.append(f"Machine: {m['nproc']} cores ({m['cpu']}){load}, {doc['date']}.")
     out.append(
         f"Versions: {v['sylva']}; EZ-Tree {v['ez_tree']}, three {v['three']}, Node {v['node']}."
     )
@@ -138,11 +146,12 @@ def markdown(doc):
     runs = next(iter(next(iter(sylva.values())).values()))["runs"]
     out.append(
         f"Sylva, a fresh `sylva grow --preset P --out FILE --json` per run, mesh_secs + export_secs "
-        f"(every level meshed and checked, GLB written to a synced file; growth excluded), median of {runs}:"
+        f"(every level meshed and checked, GLB written to a synced file; growth excluded, shown apart), "
+        f"median of {runs} (the parts in brackets are their own medians):"
     )
     out.append("")
-    head = "| Sylva preset | LOD0 triangles | all levels | mesh + export | LOD0 triangles/s | all levels triangles/s |"
-    rule = "|---|---:|---:|---:|---:|---:|"
+    head = "| Sylva preset | LOD0 triangles | all levels | grow (not timed) | mesh + export | LOD0 triangles/s | all levels triangles/s |"
+    rule = "|---|---:|---:|---:|---:|---:|---:|"
     if has_q:
         head += " `--quantize` mesh + export | `--quantize` LOD0 triangles/s |"
         rule += "---:|---:|"
@@ -150,8 +159,9 @@ def markdown(doc):
     out.append(rule)
     for preset, rows in sylva.items():
         p = rows["plain"]
+        grow = "–" if p["grow_secs_median"] is None else f"{p['grow_secs_median'] * 1e3:.0f} ms"
         line = (
-            f"| {preset} | {count(p['lod0_triangles'])} | {count(p['all_levels_triangles'])} | "
+            f"| {preset} | {count(p['lod0_triangles'])} | {count(p['all_levels_triangles'])} | {grow} | "
             f"{p['mesh_plus_export_secs_median'] * 1e3:.0f} ms ({p['mesh_secs_median'] * 1e3:.0f} + "
             f"{p['export_secs_median'] * 1e3:.0f}) | {mtri(p['lod0_triangles_per_sec'])} | "
             f"{mtri(p['all_levels_triangles_per_sec'])} |"

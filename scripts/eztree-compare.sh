@@ -128,6 +128,8 @@ if [[ $quantize == 1 ]] && ! grep -q -- '--quantize' <<<"$sylva_help"; then
     quantize=0
 fi
 
+loadavg=$(cut -d' ' -f1-3 /proc/loadavg 2>/dev/null || true)
+
 # --- EZ-Tree runs ---------------------------------------------------------------------------------
 log "EZ-Tree: $ez_warmup warm-up rounds, then $ez_runs timed generate() per preset"
 ez_args=(--runs "$ez_runs" --warmup "$ez_warmup")
@@ -163,7 +165,8 @@ rm -f "$glb"
 cpu=$(lscpu 2>/dev/null | sed -n 's/^Model name:[[:space:]]*//p' | head -1)
 commit=$(git -C "$repo" rev-parse --short HEAD 2>/dev/null || echo unknown)
 dirty=$(git -C "$repo" status --porcelain --untracked-files=no 2>/dev/null | head -1)
-[[ -z $dirty ]] || commit="$commit (uncommitted changes)"
+[[ -z $dirty ]] || commit="$commit + uncommitted changes"
+export EZC_LOADAVG=$loadavg
 export EZC_NPROC=$(nproc)
 export EZC_CPU=${cpu:-unknown}
 export EZC_DATE=$(date '+%Y-%m-%d %H:%M %Z')
