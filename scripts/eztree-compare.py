@@ -152,6 +152,10 @@ def markdown(doc):
     out.append("")
     head = "| Sylva preset | LOD0 triangles | all levels | grow (not timed) | mesh + export | LOD0 triangles/s | all levels triangles/s |"
     rule = "|---|---:|---:|---:|---:|---:|---:|"
+    has_w = any("warm" in rows for rows in sylva.values())
+    if has_w:
+        head += " warm mesh + export | warm LOD0 triangles/s |"
+        rule += "---:|---:|"
     if has_q:
         head += " `--quantize` mesh + export | `--quantize` LOD0 triangles/s |"
         rule += "---:|---:|"
@@ -166,6 +170,11 @@ def markdown(doc):
             f"{p['export_secs_median'] * 1e3:.0f}) | {mtri(p['lod0_triangles_per_sec'])} | "
             f"{mtri(p['all_levels_triangles_per_sec'])} |"
         )
+        w = rows.get("warm")
+        if w:
+            line += f" {w['mesh_plus_export_secs_median'] * 1e3:.0f} ms | {mtri(w['lod0_triangles_per_sec'])} |"
+        elif has_w:
+            line += " – | – |"
         if has_q:
             q = rows.get("quantize")
             if q:
@@ -188,6 +197,8 @@ def markdown(doc):
         "sylva_plain_all_levels": "Sylva all levels",
         "sylva_quantize_lod0": "Sylva `--quantize` LOD0",
         "sylva_quantize_all_levels": "Sylva `--quantize` all levels",
+        "sylva_warm_lod0": "Sylva LOD0, warm (`sylva bench --export`)",
+        "sylva_warm_all_levels": "Sylva all levels, warm",
     }
     for key, label in labels.items():
         if key in s:

@@ -25,7 +25,9 @@
 # Sylva: a fresh `sylva grow --preset P --out FILE --json` per run; growth is excluded, the time is
 # its mesh_secs (every level of detail meshed, plus the sanity check of every level) + export_secs
 # (the glTF document built and written to a temporary file beside FILE, fsync'd, renamed over
-# FILE). LOD0 triangles/s counts only the finest level against that whole time.
+# FILE). LOD0 triangles/s counts only the finest level against that whole time. Sylva warm: the
+# same export timed in one process, `sylva bench --preset P --export FILE --runs N` (the median of
+# N exports of one grown tree: allocations warm, as EZ-Tree's are), when this sylva has it.
 set -euo pipefail
 
 usage() { sed -n '2,/^set -euo/p' "$0" | sed '$d' | sed 's/^# \{0,1\}//'; }
@@ -159,6 +161,24 @@ print(json.dumps({"preset": sys.argv[2], "variant": sys.argv[3], "report": d}))'
         done
     done
 done
+# Warm: N exports in one process, as EZ-Tree's generate() calls run (median reported by bench).
+if "$sylva" bench --help | grep -q -- '--export'; then
+    for f in "${preset_files[@]}"; do
+        name=$(basename "$f" .ron)
+        log "Sylva: $name (warm, $runs exports in one process)"
+        line=$("$sylva" bench --preset "$f" --export "$glb" --runs "$runs" --json) \
+            || die "sylva bench --preset $f --export failed"
+        python3 -c 'import json, sys
+d = json.loads(sys.argv[1]); e = d["export"]
+# As a grow report: the finest level, the rest, and the export split into mesh and the remainder.
+r = {"triangles_per_lod": [e["finest_triangles"], e["triangles"] - e["finest_triangles"]],
+     "mesh_secs": e["mesh_secs"], "export_secs": e["secs"] - e["mesh_secs"], "bytes": e["bytes"],
+     "grow_secs": d["grow_secs"]}
+print(json.dumps({"preset": sys.argv[2], "variant": "warm", "report": r}))' "$line" "$name" >>"$runs_file"
+    done
+else
+    log "this sylva has no bench --export: the warm column is left out"
+fi
 rm -f "$glb"
 
 # --- report ---------------------------------------------------------------------------------------
