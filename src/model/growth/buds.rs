@@ -51,14 +51,18 @@ impl BudList {
     /// Refills the list from `skel`.
     pub(crate) fn collect(&mut self, skel: &Skeleton, angle: BranchingAngle) {
         self.ids.clear();
-        for (i, n) in skel.internodes.iter().enumerate() {
-            if n.has_terminal_bud() {
-                self.ids.push(BudId::new(i, false));
-            }
-            if n.has_lateral_bud() {
-                self.ids.push(BudId::new(i, true));
-            }
-        }
+        // In parallel, in internode order (rayon keeps the order when it collects).
+        self.ids.par_extend(
+            skel.internodes
+                .par_iter()
+                .enumerate()
+                .with_min_len(8192)
+                .flat_map_iter(|(i, n)| {
+                    let terminal = n.has_terminal_bud().then(|| BudId::new(i, false));
+                    let lateral = n.has_lateral_bud().then(|| BudId::new(i, true));
+                    terminal.into_iter().chain(lateral)
+                }),
+        );
         self.pos.clear();
         self.dir.clear();
         self.ids

@@ -6,6 +6,7 @@
 //! angle. No direction is ever built from a cross product with "up", so vertical shoots are safe.
 
 use glam::{Quat, Vec3};
+use rayon::prelude::*;
 
 use crate::model::preset::DirectionOptions;
 use crate::model::seed::{Seed, Stream, hash_draw, unit_vector};
@@ -103,28 +104,128 @@ pub(crate) struct ShootContext<'a> {
     /// Where buds can live (above ground, inside the volume): a metamer whose tip fails it still
     /// grows, but its buds are dead and the shoot ends there, since the next metamer would grow
     /// from one of them.
-    pub bud_site_ok: &'a dyn Fn(Vec3) -> bool,
+    pub bud_site_ok: &'a (dyn Fn(Vec3) -> bool + Sync),
+}
+
+/// Metamers a shoot with resource `v` is planned to get: `⌊v⌋`, at most `max_metamers` (it gets
+/// fewer only where a tip leaves the places buds can live, or at the internode cap).
+#[inline]
+fn planned_metamers(v: f32, max_metamers: u32) -> usize {
+    if v >= 1.0 {
+        (v.floor() as u64).min(max_metamers as u64) as usize
+    } else {
+        0
+    }
 }
 
 /// Appends the metamers of one shoot to `arena`; returns how many were made.
 ///
 /// `budget` is the most internodes this shoot may add (global cap).
 pub(crate) fn grow_shoot(arena: &mut Vec<Internode>, s: ShootStart, ctx: &ShootContext, budget: usize) -> usize {
-    if !(s.v >= 1.0) {
+    let first = arena.len();
+    let made = grow_shoot_into(arena, 0, s, ctx, planned_metamers(s.v, ctx.max_metamers).min(budget));
+    if made > 0 {
+        link_to_parent(arena, &s, first);
+    }
+    made
+}
+
+/// Grows the shoots of one iteration, in order, as [`grow_shoot`] one after another would (the
+/// same internodes at the same indices), adding at most `budget` internodes; returns how many.
+///
+/// A shoot's internodes and their random draws are keyed by arena index, so a shoot's first index
+/// must be known before it grows. It is, when every shoot before it gets its planned metamers,
+/// which is nearly always (a shoot is cut short only where a tip leaves the volume or the
+/// ground): chunks of shoots grow in parallel on that assumption, and from the first chunk in
+/// which a shoot came out short, the rest grow again one after another.
+pub(crate) fn grow_shoots(
+    arena: &mut Vec<Internode>,
+    starts: &[ShootStart],
+    ctx: &ShootContext,
+    budget: usize,
+) -> usize {
+    let grown_from = arena.len();
+    let planned: Vec<usize> = starts.iter().map(|s| planned_metamers(s.v, ctx.max_metamers)).collect();
+    let mut serial_from = 0;
+    if planned.iter().sum::<usize>() <= budget {
+        let mut first_index = Vec::with_capacity(starts.len().div_ceil(SHOOTS_PER_CHUNK));
+        let mut next = grown_from;
+        for chunk in planned.chunks(SHOOTS_PER_CHUNK) {
+            first_index.push(next);
+            next += chunk.iter().sum::<usize>();
+        }
+        let chunks: Vec<(Vec<Internode>, Vec<usize>, bool)> = starts
+            .par_chunks(SHOOTS_PER_CHUNK)
+            .zip(planned.par_chunks(SHOOTS_PER_CHUNK))
+            .zip(first_index.par_iter())
+            .map(|((starts, planned), &base)| {
+                let mut local = Vec::with_capacity(planned.iter().sum());
+                let mut made = Vec::with_capacity(starts.len());
+                let mut short = false;
+                for (s, &n) in starts.iter().zip(planned) {
+                    let m = grow_shoot_into(&mut local, base, *s, ctx, n);
+                    short |= m < n;
+                    made.push(m);
+                }
+                (local, made, short)
+            })
+            .collect();
+        for (c, (local, made, short)) in chunks.into_iter().enumerate() {
+            let mut first = arena.len();
+            arena.extend_from_slice(&local);
+            for (s, m) in starts[c * SHOOTS_PER_CHUNK..].iter().zip(made) {
+                if m > 0 {
+                    link_to_parent(arena, s, first);
+                }
+                first += m;
+            }
+            serial_from = (c + 1) * SHOOTS_PER_CHUNK;
+            if short {
+                break;
+            }
+        }
+    }
+    for s in starts.iter().skip(serial_from) {
+        let left = budget.saturating_sub(arena.len() - grown_from);
+        if left == 0 {
+            break;
+        }
+        grow_shoot(arena, *s, ctx, left);
+    }
+    arena.len() - grown_from
+}
+
+/// Shoots one parallel task grows.
+const SHOOTS_PER_CHUNK: usize = 256;
+
+/// Makes the shoot whose first internode is `first` its parent's lateral or main child.
+fn link_to_parent(arena: &mut [Internode], s: &ShootStart, first: usize) {
+    let p = &mut arena[s.parent as usize];
+    if s.lateral {
+        p.lateral_child = first as u32;
+    } else {
+        p.main_child = first as u32;
+    }
+}
+
+/// Appends up to `n` metamers of one shoot to `out`, whose first element is arena index `base`;
+/// returns how many were made. The first metamer is not linked to its parent (it may not be in
+/// `out`): the caller does that.
+fn grow_shoot_into(out: &mut Vec<Internode>, base: usize, s: ShootStart, ctx: &ShootContext, n: usize) -> usize {
+    if n == 0 {
         return 0;
     }
     let n_raw = s.v.floor();
     let d = ctx.direction;
     let iteration = ctx.iteration;
-    let n = (n_raw as u64).min(ctx.max_metamers as u64).min(budget as u64) as usize;
     let seg_len = ctx.internode_length_m * (s.v / n_raw);
     let eta = tropism_weight(d, s.order);
     let mut heading = s.heading;
     let mut reference = s.reference;
-    let mut base = s.base;
+    let mut pos = s.base;
     let mut parent = s.parent;
     for j in 0..n {
-        let index = arena.len();
+        let index = base + out.len();
         // Keyed by iteration and arena index: unique per new internode, and an index reused after
         // shedding gets a fresh draw.
         let key = (iteration as u64) << 32 | index as u64;
@@ -132,8 +233,8 @@ pub(crate) fn grow_shoot(arena: &mut Vec<Internode>, s: ShootStart, ctx: &ShootC
         let raw = heading + s.optimal * d.environment_weight + Vec3::Y * eta + jitter;
         let dir = raw.try_normalize().unwrap_or(heading);
         reference = roll(transport_frame(reference, heading, dir), dir, d.divergence_angle_rad);
-        arena.push(Internode {
-            base_plant_m: base,
+        out.push(Internode {
+            base_plant_m: pos,
             direction: dir,
             frame_ref: reference,
             length_m: seg_len,
@@ -147,15 +248,12 @@ pub(crate) fn grow_shoot(arena: &mut Vec<Internode>, s: ShootStart, ctx: &ShootC
             terminal_bud: BudState::Alive,
             lateral_bud: BudState::Alive,
         });
-        let p = &mut arena[parent as usize];
-        if j == 0 && s.lateral {
-            p.lateral_child = index as u32;
-        } else {
-            p.main_child = index as u32;
+        if j > 0 {
+            out[parent as usize - base].main_child = index as u32;
         }
-        base += dir * seg_len;
-        if !(ctx.bud_site_ok)(base) {
-            let tip = &mut arena[index];
+        pos += dir * seg_len;
+        if !(ctx.bud_site_ok)(pos) {
+            let tip = out.last_mut().expect("just pushed");
             tip.terminal_bud = BudState::Dead;
             tip.lateral_bud = BudState::Dead;
             return j + 1;
@@ -221,6 +319,62 @@ mod tests {
             iteration: 1,
             seed: Seed(1),
             bud_site_ok: &|_| true,
+        }
+    }
+
+    #[test]
+    fn shoots_grown_in_parallel_equal_one_after_another() {
+        // Many shoots from many parents with jitter, some cut short by a slanted roof (in the
+        // first, a middle and the last chunk), and a budget that runs out: every case must give
+        // the internodes one-after-another growth gives, on any thread count.
+        let d = DirectionOptions::default();
+        let parents: Vec<Internode> = (0..900)
+            .map(|i| Internode {
+                base_plant_m: Vec3::new(i as f32 * 0.01, 0.0, 0.0),
+                ..Internode::seedling(1.0, 0.1)
+            })
+            .collect();
+        let starts: Vec<ShootStart> = (0..900)
+            .map(|i| ShootStart {
+                parent: i as u32,
+                lateral: i % 3 == 0,
+                base: parents[i].tip_plant_m(),
+                v: 1.0 + (i % 7) as f32,
+                ..upward_shoot(1.0)
+            })
+            .collect();
+        let roofs: [&(dyn Fn(Vec3) -> bool + Sync); 3] = [
+            &|_| true,
+            &|p: Vec3| !(p.x < 0.02 || (4.0..4.05).contains(&p.x) || p.x > 8.95) || p.y < 1.15,
+            &|p: Vec3| p.y < 1.05 + p.x * 0.01,
+        ];
+        let planned: usize = starts.iter().map(|s| planned_metamers(s.v, 8)).sum();
+        for (r, roof) in roofs.into_iter().enumerate() {
+            for budget in [usize::MAX, 1500, 0] {
+                let ctx = ShootContext {
+                    bud_site_ok: roof,
+                    ..context(&d)
+                };
+                let mut serial = parents.clone();
+                for s in &starts {
+                    let left = budget.saturating_sub(serial.len() - parents.len());
+                    if left == 0 {
+                        break;
+                    }
+                    grow_shoot(&mut serial, *s, &ctx, left);
+                }
+                if budget == usize::MAX {
+                    let made = serial.len() - parents.len();
+                    assert_eq!(made < planned, r > 0, "roof {r} cuts shoots short: {made} of {planned}");
+                }
+                for threads in [1, 2, 4] {
+                    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+                    let mut parallel = parents.clone();
+                    let made = pool.install(|| grow_shoots(&mut parallel, &starts, &ctx, budget));
+                    assert_eq!(made, serial.len() - parents.len(), "{threads} threads, budget {budget}");
+                    assert!(parallel == serial, "{threads} threads, budget {budget}");
+                }
+            }
         }
     }
 

@@ -29,7 +29,7 @@ use crate::model::skeleton::{Internode, Skeleton};
 use allocation::{LightSums, PriorityParams};
 pub use bench_tree::bench_preset;
 use buds::BudList;
-use extension::{BranchingAngle, ShootContext, ShootStart, grow_shoot};
+use extension::{BranchingAngle, ShootContext, ShootStart, grow_shoots};
 
 /// Why growth cannot proceed.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -338,34 +338,32 @@ impl Grower {
         };
         let max_n = p.growth.max_internodes as usize;
         let grown_from = skel.len();
-        for &k in &s.growing {
-            let k = k as usize;
-            let b = buds.ids[k];
-            let budget = max_n.saturating_sub(skel.len());
-            if budget == 0 {
-                self.stop = Some(StopReason::MaxInternodes);
-                break;
-            }
-            let node = skel.internodes[b.internode()];
-            let start = ShootStart {
-                parent: b.internode() as u32,
-                lateral: b.is_lateral(),
-                base: buds.pos[k],
-                heading: buds.dir[k],
-                reference: if b.is_lateral() {
-                    angle.lateral_frame(&node).1
-                } else {
-                    node.frame_ref
-                },
-                order: node.axis_order + b.is_lateral() as u16,
-                optimal: s.v[k],
-                v: s.resource.of(b),
-            };
-            let first = skel.len();
-            grow_shoot(&mut skel.internodes, start, &ctx, budget);
-            for node in &skel.internodes[first..] {
-                self.env.node_added(node.tip_plant_m());
-            }
+        let starts: Vec<ShootStart> = s
+            .growing
+            .iter()
+            .map(|&k| {
+                let k = k as usize;
+                let b = buds.ids[k];
+                let node = &skel.internodes[b.internode()];
+                ShootStart {
+                    parent: b.internode() as u32,
+                    lateral: b.is_lateral(),
+                    base: buds.pos[k],
+                    heading: buds.dir[k],
+                    reference: if b.is_lateral() {
+                        angle.lateral_frame(node).1
+                    } else {
+                        node.frame_ref
+                    },
+                    order: node.axis_order + b.is_lateral() as u16,
+                    optimal: s.v[k],
+                    v: s.resource.of(b),
+                }
+            })
+            .collect();
+        grow_shoots(&mut skel.internodes, &starts, &ctx, max_n.saturating_sub(grown_from));
+        for node in &skel.internodes[grown_from..] {
+            self.env.node_added(node.tip_plant_m());
         }
         if skel.len() >= max_n && self.stop.is_none() {
             self.stop = Some(StopReason::MaxInternodes);

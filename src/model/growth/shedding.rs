@@ -5,6 +5,8 @@
 //! forester's figure) can also be stated: branches leaving the trunk below `(1 − c)·height` are
 //! shed.
 
+use rayon::prelude::*;
+
 use super::allocation::LightSums;
 use crate::model::environment::Environment;
 use crate::model::skeleton::{BudState, NO_NODE, Skeleton};
@@ -27,7 +29,12 @@ impl ShedRule {
     /// current height, scaled down below `live_crown_full_height_m`.
     pub(crate) fn new(o: &crate::model::preset::SheddingOptions, iteration: u32, skel: &Skeleton) -> Self {
         let crown_base_m = if o.live_crown_ratio < 1.0 {
-            let height = skel.internodes.iter().map(|n| n.tip_plant_m().y).fold(0.0, f32::max);
+            let height = skel
+                .internodes
+                .par_iter()
+                .with_min_len(8192)
+                .map(|n| n.tip_plant_m().y)
+                .reduce(|| 0.0, f32::max);
             crown_base_for(o.live_crown_ratio, o.live_crown_full_height_m, height)
         } else {
             0.0
@@ -57,20 +64,24 @@ fn crown_base_for(ratio: f32, full_height_m: f32, height_m: f32) -> f32 {
 /// leaving the trunk below the crown base, and everything above it. Returns the number marked.
 pub(crate) fn mark_shed(skel: &Skeleton, light: &LightSums, rule: ShedRule, shed: &mut Vec<bool>) -> usize {
     let n = skel.len();
+    // Each lateral's own verdict in parallel, then one pass in index order (parents first)
+    // carries a shed parent's verdict up to its subtree.
     shed.clear();
-    shed.resize(n, false);
+    shed.par_extend((0..n).into_par_iter().with_min_len(8192).map(|i| {
+        if i == 0 {
+            return false;
+        }
+        let node = &skel.internodes[i];
+        let parent = &skel.internodes[node.parent as usize];
+        if parent.lateral_child != i as u32 || node.created_iteration as u32 + rule.min_age > rule.iteration {
+            return false;
+        }
+        let below_crown = parent.axis_order == 0 && node.base_plant_m.y < rule.crown_base_m;
+        below_crown || light.total(i) / (light.count[i] as f32) < rule.threshold
+    }));
     let mut marked = 0;
     for i in 1..n {
-        let node = &skel.internodes[i];
-        let parent = node.parent as usize;
-        let mut s = shed[parent];
-        if !s
-            && skel.internodes[parent].lateral_child == i as u32
-            && node.created_iteration as u32 + rule.min_age <= rule.iteration
-        {
-            let below_crown = skel.internodes[parent].axis_order == 0 && node.base_plant_m.y < rule.crown_base_m;
-            s = below_crown || light.total(i) / (light.count[i] as f32) < rule.threshold;
-        }
+        let s = shed[i] || shed[skel.internodes[i].parent as usize];
         shed[i] = s;
         marked += s as usize;
     }
@@ -100,7 +111,7 @@ pub(crate) fn remove_shed(skel: &mut Skeleton, shed: &[bool], env: &mut Environm
         k += 1;
         keep
     });
-    for node in &mut skel.internodes {
+    skel.internodes.par_iter_mut().with_min_len(8192).for_each(|node| {
         node.parent = remap(node.parent);
         if node.lateral_child != NO_NODE && remap(node.lateral_child) == NO_NODE {
             node.lateral_bud = BudState::Dead;
@@ -110,7 +121,7 @@ pub(crate) fn remove_shed(skel: &mut Skeleton, shed: &[bool], env: &mut Environm
         }
         node.main_child = remap(node.main_child);
         node.lateral_child = remap(node.lateral_child);
-    }
+    });
 }
 
 #[cfg(test)]
