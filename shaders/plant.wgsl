@@ -159,17 +159,34 @@ struct LeafFragment {
     @location(0) colour: vec4<f32>,
 }
 
+// Leaves drawn with several samples: alpha to coverage. No `discard` anywhere in this entry point,
+// so a software rasteriser may test depth before shading (with a tested one it shades every
+// covered fragment of every card behind the front one).
 @fragment
 fn fs_leaf(in: LeafOut, @builtin(front_facing) front: bool) -> LeafFragment {
     let texel = textureSample(leaf_albedo, leaf_sampler, in.uv);
-    // Alpha to coverage with the cutoff kept sharp: the edge lands where alpha crosses the cutoff,
-    // and is about one pixel wide whatever the mip level.
-    let cutoff = frame.leaf_colour.w;
-    let coverage = clamp((texel.a - cutoff) / max(fwidth(texel.a), 1e-4) + 0.5, 0.0, 1.0);
-    // One sample per pixel has no alpha to coverage: test against the cutoff instead.
-    if (frame.sun_lux.w > 0.5 && coverage < 0.5) {
+    return shade_leaf(in, front, texel, leaf_coverage(texel.a));
+}
+
+// Leaves drawn with one sample: no alpha to coverage, tested against the cutoff instead.
+@fragment
+fn fs_leaf_tested(in: LeafOut, @builtin(front_facing) front: bool) -> LeafFragment {
+    let texel = textureSample(leaf_albedo, leaf_sampler, in.uv);
+    let coverage = leaf_coverage(texel.a);
+    if (coverage < 0.5) {
         discard;
     }
+    return shade_leaf(in, front, texel, coverage);
+}
+
+// Alpha to coverage with the cutoff kept sharp: the edge lands where alpha crosses the cutoff,
+// and is about one pixel wide whatever the mip level.
+fn leaf_coverage(alpha: f32) -> f32 {
+    let cutoff = frame.leaf_colour.w;
+    return clamp((alpha - cutoff) / max(fwidth(alpha), 1e-4) + 0.5, 0.0, 1.0);
+}
+
+fn shade_leaf(in: LeafOut, front: bool, texel: vec4<f32>, coverage: f32) -> LeafFragment {
     // Double-sided: the normal on the side the viewer sees.
     let n = select(-1.0, 1.0, front) * normalize(in.normal);
     let sun = frame.sun_dir.xyz;

@@ -7,6 +7,7 @@ use crate::model::mesh::plant::PlantMesh;
 use crate::model::preset::{BarkKind, LeafOptions, LodOptions, Preset};
 use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
+use std::sync::atomic::{AtomicU64, Ordering};
 use wgpu::util::DeviceExt;
 
 /// One leaf card as the leaf vertex shader reads it (instance step).
@@ -65,8 +66,13 @@ pub struct BarkBuffers {
     pub index_count: u32,
 }
 
+/// Source of [`PlantDrawData::id`]: every upload gets its own.
+static NEXT_DRAW_ID: AtomicU64 = AtomicU64::new(1);
+
 /// A plant ready to draw.
 pub struct PlantDrawData {
+    /// Unique per upload, so caches keyed on the plant (the shadow map) know its buffers.
+    pub(crate) id: u64,
     /// Bark per level (`None` where a level has no bark).
     pub bark: Vec<Option<BarkBuffers>>,
     /// Every leaf card in rank order (`None` without leaves).
@@ -165,6 +171,7 @@ impl PlantDrawData {
         }
         let (centre_m, radius_m) = ((lo + hi) * 0.5, ((hi - lo) * 0.5).length().max(1e-3));
         Self {
+            id: NEXT_DRAW_ID.fetch_add(1, Ordering::Relaxed),
             bark: plant.lods.iter().map(|l| bark_buffers(device, &l.bark)).collect(),
             leaves: (!instances.is_empty())
                 .then(|| stream(device, "leaf instances", &instances, wgpu::BufferUsages::VERTEX)),

@@ -238,7 +238,8 @@ impl Pipelines {
                 PipelineSpec {
                     label: "leaves",
                     vertex: "vs_leaf",
-                    fragment: Some("fs_leaf"),
+                    // One sample alpha-tests (a shader with `discard`); several use coverage.
+                    fragment: Some(if samples > 1 { "fs_leaf" } else { "fs_leaf_tested" }),
                     buffers: &LEAF_LAYOUT,
                     // wgpu allows coverage from alpha only with several samples.
                     alpha_to_coverage: samples > 1,

@@ -6,7 +6,7 @@ use super::draw_data::PlantDrawData;
 use super::frame::FrameUniform;
 use super::lighting::{Exposure, Lighting};
 use super::pipelines::Pipelines;
-use super::shadow::{LightFit, fit_light};
+use super::shadow::{LightFit, ShadowKey, fit_light};
 use super::target::{MSAA_SAMPLES, RenderTarget};
 use crate::model::lod::ViewSpec;
 use crate::model::lod::pruning::{TRANSITION, ViewLod, area_factor, contrast_factor, mean_leaf_orientation, view_lod};
@@ -98,6 +98,8 @@ pub struct PlantRenderer {
     /// The last frame's lighting and what it was made from: orbiting the camera or moving the
     /// LOD does not change the sky, so its hemisphere integral (about 0.3 ms) is not redone.
     lighting: Mutex<Option<(LightingKey, Lighting)>>,
+    /// What the shadow map holds (`None`: nothing known, draw it).
+    shadow: Mutex<Option<ShadowKey>>,
 }
 
 /// The settings lighting depends on.
@@ -140,6 +142,7 @@ impl PlantRenderer {
             bindings,
             samples,
             lighting: Mutex::new(None),
+            shadow: Mutex::new(None),
         }
     }
 
@@ -267,8 +270,9 @@ impl PlantRenderer {
         })
     }
 
-    /// Records the shadow pass and the main pass (ground, bark, leaves, then the sky behind them)
-    /// into `target`, for the frame `prepare` last uploaded: there is one frame uniform, so submit
+    /// Records the shadow pass (skipped when the map already holds this frame's shadows) and the
+    /// main pass (ground, bark, leaves, then the sky behind them) into `target`, for the frame
+    /// `prepare` last uploaded: there is one frame uniform, so submit
     /// this frame's commands before preparing the next view. `target` must have the renderer's
     /// colour format.
     pub fn encode(
@@ -293,7 +297,21 @@ impl PlantRenderer {
             draw.bark_kind,
         );
         let leaves_drawn = frame.leaves_drawn.min(draw.leaf_count);
-        {
+        let shadow_key = ShadowKey {
+            draw_id: draw.id,
+            light_clip_from_world: frame.light.clip_from_world,
+            bark_level: frame.lod.bark_level,
+            leaves_drawn,
+            kept_fraction: frame.lod.kept_fraction,
+            leaf_area_factor: frame.leaf_area_factor,
+        };
+        let shadow_current = {
+            let mut held = self.shadow.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+            let current = *held == Some(shadow_key);
+            *held = Some(shadow_key);
+            current
+        };
+        if !shadow_current {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("sun shadow"),
                 color_attachments: &[],
@@ -359,6 +377,12 @@ impl PlantRenderer {
         // pay for the sky model.
         pass.set_pipeline(&self.pipelines.sky);
         pass.draw(0..3, 0..1);
+    }
+
+    /// Forgets what the shadow map holds, so the next frame draws it again (after commands
+    /// encoded with [`Self::encode`] were dropped rather than submitted).
+    pub fn invalidate_shadow(&self) {
+        *self.shadow.lock().unwrap_or_else(|poisoned| poisoned.into_inner()) = None;
     }
 
     /// Records the raw sky model (x, y, Y kcd/m² per pixel, no disc or ground) into a

@@ -15,6 +15,25 @@ pub struct LightFit {
     pub texel_m: f32,
 }
 
+/// What the shadow map's texels depend on. Orbiting moves only the camera, so while a frame's key
+/// equals the one last drawn the map already holds its shadows and the shadow pass (every caster
+/// rasterised into a 2048² map) is skipped.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct ShadowKey {
+    /// The plant's buffers ([`super::PlantDrawData`]'s upload id).
+    pub draw_id: u64,
+    /// The sun's projection (sun direction and the plant's bounds).
+    pub light_clip_from_world: Mat4,
+    /// Bark level drawn.
+    pub bark_level: usize,
+    /// Leaf cards drawn.
+    pub leaves_drawn: u32,
+    /// Kept leaf fraction λ and the area factor: they scale each card.
+    pub kept_fraction: f32,
+    /// Factor on the kept cards' area.
+    pub leaf_area_factor: f32,
+}
+
 /// Radii are rounded up to steps of 2^(1/4) (about 19 %): the texel size then stays the same while
 /// a plant grows a little, and a fixed texel grid is what keeps shadow edges from crawling.
 const RADIUS_STEPS_PER_OCTAVE: f32 = 4.0;
