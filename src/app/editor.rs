@@ -26,6 +26,8 @@ pub struct EditorOptions {
     pub presets_dir: PathBuf,
     /// Measure frame times (idle, orbiting, orbiting during a regrowth) and quit, printing a report.
     pub bench_frames: Option<u32>,
+    /// Iterations the benchmark's regrowth grows to (`None`: its default).
+    pub bench_regrow_iterations: Option<u32>,
     /// Fraction of the viewport's pixels rendered (`None`: 1, or 0.5 on a software adapter).
     pub resolution_scale: Option<f32>,
 }
@@ -107,7 +109,9 @@ impl EditorApp {
             notify,
             notify_installed: false,
             frame_times: FrameTimes::default(),
-            bench: options.bench_frames.map(FrameBench::new),
+            bench: options
+                .bench_frames
+                .map(|n| FrameBench::new(n, options.bench_regrow_iterations)),
             export: ExportSettings::default(),
         }
     }
@@ -162,8 +166,9 @@ impl EditorApp {
         self.close_guard(&ctx);
         self.state.update();
         if let Some(shown) = &self.state.shown {
-            let (mesh, preset, version) = (shown.mesh.clone(), shown.preset.clone(), self.state.shown_version);
-            self.viewport.set_plant(&mesh, &preset, version);
+            let version = self.state.shown_version;
+            self.viewport
+                .set_plant(&shown.mesh, &shown.preset, version, shown.preview, &self.notify);
         }
 
         egui::Panel::top("menu").show(ui, |ui| self.menu_bar(ui));
@@ -204,7 +209,11 @@ impl EditorApp {
         if !busy {
             self.state.commit();
         }
-        if self.state.growth_progress().is_some() || self.state.meshing() || self.state.exporting() {
+        if self.state.growth_progress().is_some()
+            || self.state.meshing()
+            || self.state.exporting()
+            || self.viewport.uploading()
+        {
             ctx.request_repaint_after(Duration::from_millis(100));
         }
         let ui_ms = started.elapsed().as_secs_f64() * 1e3;

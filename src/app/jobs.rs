@@ -8,7 +8,7 @@ use std::sync::mpsc::{Receiver, Sender, channel};
 
 /// What a running job can see: whether it should stop, and where to report progress.
 #[derive(Clone)]
-pub struct JobContext {
+pub(crate) struct JobContext {
     cancel: Arc<AtomicBool>,
     progress: Arc<AtomicU32>,
     notify: Arc<dyn Fn() + Send + Sync>,
@@ -16,12 +16,12 @@ pub struct JobContext {
 
 impl JobContext {
     /// True once a newer job started or the job was cancelled: stop and return `None`.
-    pub fn is_cancelled(&self) -> bool {
+    pub(crate) fn is_cancelled(&self) -> bool {
         self.cancel.load(Ordering::Relaxed)
     }
 
     /// Reports progress as a fraction 0–1 (and wakes the UI).
-    pub fn set_progress(&self, fraction: f32) {
+    pub(crate) fn set_progress(&self, fraction: f32) {
         self.progress
             .store(fraction.clamp(0.0, 1.0).to_bits(), Ordering::Relaxed);
         (self.notify)();

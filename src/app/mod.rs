@@ -16,9 +16,11 @@ pub(crate) mod jobs;
 pub(crate) mod paint;
 pub(crate) mod panels;
 pub mod plant;
+pub(crate) mod preview;
 pub(crate) mod shapes;
 pub mod snapshots;
 pub mod state;
+pub(crate) mod upload;
 pub(crate) mod viewport;
 pub(crate) mod volume_display;
 

@@ -7,7 +7,8 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use super::jobs::{JobContext, JobResult};
-use super::snapshots::{SNAPSHOT_BUDGET_BYTES, Snapshots};
+use super::preview::{PreviewSchedule, PreviewSlot, mesh_preview};
+use super::snapshots::Snapshots;
 use crate::model::export::{ExportReport, Origin, VertexEncoding, export_plant};
 use crate::model::growth::{Grower, GrowthReport};
 use crate::model::lod::ViewSpec;
@@ -42,6 +43,19 @@ pub struct MeshedPlant {
     pub stats: SkeletonStats,
     /// Meshing wall time (s).
     pub mesh_secs: f64,
+    /// A coarse preview of a growth still running ([`super::preview`]).
+    pub preview: bool,
+}
+
+/// How a growth job keeps its history and shows the tree while it grows.
+#[derive(Clone)]
+pub(crate) struct GrowSettings {
+    /// Memory the per-iteration skeletons may take (bytes).
+    pub snapshot_budget_bytes: usize,
+    /// Least time between growing previews (`None`: none).
+    pub preview_interval: Option<std::time::Duration>,
+    /// Where previews go.
+    pub previews: PreviewSlot,
 }
 
 /// What a growth job returns: the run and its last iteration meshed.
@@ -55,15 +69,18 @@ pub struct GrowOutput {
 
 /// Grows `preset` one iteration at a time, checking for cancellation between iterations, then
 /// meshes the result. Progress: iterations run over requested (growth takes most of the time).
-pub fn grow_job(preset: Preset, ctx: &JobContext) -> Option<JobResult<GrowOutput>> {
+/// Only iterations the snapshots keep are copied (a 1M-internode skeleton is a few hundred MB),
+/// and every so often the newest is meshed coarsely into `settings.previews`.
+pub(crate) fn grow_job(preset: Preset, settings: GrowSettings, ctx: &JobContext) -> Option<JobResult<GrowOutput>> {
     let t0 = Instant::now();
     let seed = Seed(preset.seed);
     let mut grower = match Grower::new(&preset, seed) {
         Ok(g) => g,
         Err(e) => return Some(Err(e.to_string())),
     };
-    let mut snapshots = Snapshots::with_budget(SNAPSHOT_BUDGET_BYTES);
+    let mut snapshots = Snapshots::with_budget(settings.snapshot_budget_bytes);
     snapshots.push(0, Arc::new(grower.skeleton().clone()));
+    let mut schedule = PreviewSchedule::new(settings.preview_interval);
     let total = preset.growth.iterations.max(1) as f32;
     let mut failure = None;
     loop {
@@ -72,8 +89,25 @@ pub fn grow_job(preset: Preset, ctx: &JobContext) -> Option<JobResult<GrowOutput
         }
         match grower.step() {
             Ok(true) => {
-                snapshots.push(grower.iteration(), Arc::new(grower.skeleton().clone()));
-                ctx.set_progress(0.9 * grower.iteration() as f32 / total);
+                let iteration = grower.iteration();
+                let keep = snapshots.keeps(iteration);
+                let preview = schedule.due();
+                if keep || preview {
+                    let skeleton = Arc::new(grower.skeleton().clone());
+                    if preview {
+                        // A preview that fails to mesh is skipped: the finished plant reports it.
+                        if let Ok(m) = mesh_preview(&skeleton, iteration, &preset) {
+                            schedule.meshed(m.mesh_secs);
+                            settings.previews.put(m);
+                        } else {
+                            schedule.meshed(0.0);
+                        }
+                    }
+                    if keep {
+                        snapshots.push(iteration, skeleton);
+                    }
+                }
+                ctx.set_progress(0.9 * iteration as f32 / total);
             }
             Ok(false) => break,
             Err(e) => {
@@ -83,7 +117,13 @@ pub fn grow_job(preset: Preset, ctx: &JobContext) -> Option<JobResult<GrowOutput
         }
     }
     let grow_secs = t0.elapsed().as_secs_f64();
-    let grown = grower.finish();
+    let final_iteration = grower.iteration();
+    let mut grown = grower.finish();
+    // The finished skeleton is always kept, moved rather than copied when the stride skipped it.
+    if snapshots.last().is_none_or(|(it, _)| it != final_iteration) {
+        let skeleton = std::mem::take(&mut grown.skeleton);
+        snapshots.push(final_iteration, Arc::new(skeleton));
+    }
     if let Some(e) = failure {
         return Some(Err(format!(
             "growth stopped at iteration {}: {e}",
@@ -113,8 +153,18 @@ pub fn grow_job(preset: Preset, ctx: &JobContext) -> Option<JobResult<GrowOutput
 
 /// Meshes one skeleton at full detail with the preset's LOD chain.
 pub fn mesh_skeleton(skeleton: &Skeleton, iteration: u32, preset: &Preset) -> JobResult<MeshedPlant> {
+    mesh_for_view(skeleton, iteration, preset, None)
+}
+
+/// Meshes one skeleton with the preset's LOD chain for `view` (`None`: every size).
+pub(crate) fn mesh_for_view(
+    skeleton: &Skeleton,
+    iteration: u32,
+    preset: &Preset,
+    view: Option<ViewSpec>,
+) -> JobResult<MeshedPlant> {
     let t0 = Instant::now();
-    let mesh = build_plant_mesh(skeleton, preset, Seed(preset.seed), None);
+    let mesh = build_plant_mesh(skeleton, preset, Seed(preset.seed), view);
     mesh.sanity_check()
         .map_err(|e| format!("internal error meshing the plant (please report): {e}"))?;
     Ok(MeshedPlant {
@@ -123,6 +173,7 @@ pub fn mesh_skeleton(skeleton: &Skeleton, iteration: u32, preset: &Preset) -> Jo
         iteration,
         stats: skeleton.stats(),
         mesh_secs: t0.elapsed().as_secs_f64(),
+        preview: false,
     })
 }
 

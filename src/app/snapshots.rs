@@ -29,6 +29,42 @@ impl Snapshots {
         }
     }
 
+    /// Whether the skeleton after `iteration` would be kept past the next push: the growth thread
+    /// copies only those (and the last), not every iteration the stride thins away at once.
+    pub fn keeps(&self, iteration: u32) -> bool {
+        iteration.is_multiple_of(self.stride)
+    }
+
+    /// Every how many iterations one is kept (1: all).
+    pub fn stride(&self) -> u32 {
+        self.stride
+    }
+
+    /// The memory budget (bytes).
+    pub fn budget_bytes(&self) -> usize {
+        self.budget_bytes
+    }
+
+    /// What the stats panel says: which iterations the scrubber has and the memory they hold
+    /// against the budget, e.g. "every 4th iteration kept (43), 498 of 512 MB".
+    pub fn budget_report(&self) -> String {
+        let which = match self.stride {
+            1 => "every iteration kept".to_string(),
+            n => format!("every {} iteration kept", ordinal(n)),
+        };
+        let mb = |b: usize| b as f64 / (1 << 20) as f64;
+        // Whole MB for the real budget; a small one (tests) needs decimals to say anything.
+        let decimals = if self.budget_bytes < 10 << 20 { 2 } else { 0 };
+        format!(
+            "{which} ({}), {:.*} of {:.*} MB",
+            self.items.len(),
+            decimals,
+            mb(self.bytes),
+            decimals,
+            mb(self.budget_bytes)
+        )
+    }
+
     /// Keeps the skeleton after `iteration`; past the budget, thins the older ones to every
     /// other kept iteration (the newest stays, so the grown plant is always there).
     pub fn push(&mut self, iteration: u32, skeleton: Arc<Skeleton>) {
@@ -83,6 +119,18 @@ impl Snapshots {
     }
 }
 
+/// "2nd", "3rd", "4th", "11th", "21st".
+fn ordinal(n: u32) -> String {
+    let suffix = match (n % 10, n % 100) {
+        (_, 11..=13) => "th",
+        (1, _) => "st",
+        (2, _) => "nd",
+        (3, _) => "rd",
+        _ => "th",
+    };
+    format!("{n}{suffix}")
+}
+
 fn skeleton_bytes(s: &Skeleton) -> usize {
     s.internodes.len() * size_of::<Internode>()
 }
@@ -120,5 +168,49 @@ mod tests {
         // Asking for a dropped iteration gives the nearest earlier one.
         let gap = (1..19).find(|it| !kept.contains(it)).unwrap();
         assert!(s.at(gap).unwrap().0 < gap);
+        assert!(s.stride() > 1);
+        assert!(s.budget_report().starts_with(&format!("every {}", ordinal(s.stride()))));
+    }
+
+    #[test]
+    fn pushing_only_kept_iterations_gives_the_same_history() {
+        // The growth thread copies only iterations `keeps` accepts, plus the last: the history
+        // thins the same way as pushing every iteration (the stride may double at a different
+        // push, since a copy about to be dropped no longer counts against the budget).
+        let one = size_of::<Internode>();
+        let (mut every, mut kept) = (Snapshots::with_budget(40 * one), Snapshots::with_budget(40 * one));
+        for it in 0..30u32 {
+            let s = skeleton_of(1 + it as usize / 3);
+            every.push(it, s.clone());
+            if kept.keeps(it) || it == 29 {
+                kept.push(it, s);
+            }
+        }
+        assert_eq!(every.last().unwrap().0, 29);
+        assert_eq!(kept.last().unwrap().0, 29);
+        assert!(kept.bytes() <= 40 * one);
+        let its = kept.iterations();
+        assert!(
+            its[..its.len() - 1].iter().all(|it| it.is_multiple_of(kept.stride())),
+            "{its:?}"
+        );
+        assert!(kept.stride() <= every.stride());
+        assert!(
+            its.len() >= every.iterations().len(),
+            "{its:?} {:?}",
+            every.iterations()
+        );
+    }
+
+    #[test]
+    fn the_budget_report_names_the_stride_and_the_memory() {
+        let s = Snapshots::with_budget(512 << 20);
+        assert_eq!(s.budget_report(), "every iteration kept (0), 0 of 512 MB");
+        assert_eq!(
+            [1, 2, 3, 4, 11, 12, 13, 21, 22, 101].map(ordinal),
+            [
+                "1st", "2nd", "3rd", "4th", "11th", "12th", "13th", "21st", "22nd", "101st"
+            ]
+        );
     }
 }

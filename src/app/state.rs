@@ -7,7 +7,9 @@ use std::sync::Arc;
 
 use super::history::History;
 use super::jobs::Worker;
-use super::plant::{GrowOutput, GrownPlant, MeshedPlant, export_job, grow_job, mesh_skeleton};
+use super::plant::{GrowOutput, GrowSettings, GrownPlant, MeshedPlant, export_job, grow_job, mesh_skeleton};
+use super::preview::{PREVIEW_INTERVAL, PreviewSlot};
+use super::snapshots::SNAPSHOT_BUDGET_BYTES;
 use crate::model::export::{ExportReport, VertexEncoding};
 use crate::model::lod::ViewSpec;
 use crate::model::options::{OptionSection, Stage};
@@ -93,6 +95,12 @@ pub struct EditorState {
     /// While true (a brush stroke in progress) edits do not start growth: the plant regrows once,
     /// for the whole stroke, when it ends.
     pub hold_regrowth: bool,
+    /// Memory the scrubber's per-iteration skeletons of the next growth may take (bytes).
+    pub snapshot_budget_bytes: usize,
+    /// Least time between growing previews of the next growth (`None`: only the finished plant).
+    pub preview_interval: Option<std::time::Duration>,
+    /// Where the running growth leaves its previews.
+    previews: PreviewSlot,
 }
 
 impl EditorState {
@@ -122,6 +130,9 @@ impl EditorState {
             growth_error: None,
             notice: None,
             hold_regrowth: false,
+            snapshot_budget_bytes: SNAPSHOT_BUDGET_BYTES,
+            preview_interval: Some(PREVIEW_INTERVAL),
+            previews: PreviewSlot::default(),
         }
     }
 
@@ -143,6 +154,8 @@ impl EditorState {
     pub fn open_in_place(&mut self, path: &Path, notify: Arc<dyn Fn() + Send + Sync>) -> Result<(), String> {
         let mut fresh = Self::open(path)?;
         fresh.set_notify(notify);
+        fresh.snapshot_budget_bytes = self.snapshot_budget_bytes;
+        fresh.preview_interval = self.preview_interval;
         fresh.doc.sky = self.doc.sky.clone();
         fresh.committed.sky = self.doc.sky.clone();
         // Versions keep counting up, so the viewport never mistakes the new plant for the old.
@@ -244,8 +257,19 @@ impl EditorState {
                     self.mesh_requested = Some((out.meshed.iteration, out.meshed.preset.stage_key(Stage::Mesh)));
                     self.set_shown(out.meshed);
                 }
-                Err(e) => self.growth_error = Some(e),
+                Err(e) => {
+                    self.growth_error = Some(e);
+                    // The tree as far as it grew stays on screen beside the error.
+                    if let Some(shown) = self.shown.as_mut() {
+                        shown.preview = false;
+                    }
+                }
             }
+        }
+        if self.grow_worker.is_running()
+            && let Some(m) = self.previews.take()
+        {
+            self.set_shown(m);
         }
         if let Some(result) = self.mesh_worker.poll() {
             match result {
@@ -312,9 +336,29 @@ impl EditorState {
         self.growth_requested = Some(key);
         self.growth_cancelled = None;
         let preset = self.doc.preset.clone();
-        if let Err(e) = self.grow_worker.start(move |ctx| grow_job(preset, ctx)) {
+        // A slot per growth: a superseded growth's late previews land where nobody looks.
+        self.previews = PreviewSlot::default();
+        let settings = GrowSettings {
+            snapshot_budget_bytes: self.snapshot_budget_bytes,
+            preview_interval: self.preview_interval,
+            previews: self.previews.clone(),
+        };
+        if let Err(e) = self.grow_worker.start(move |ctx| grow_job(preset, settings, ctx)) {
             self.growth_error = Some(e);
         }
+    }
+
+    /// After a cancelled growth: a preview of it on screen is replaced by the last grown plant,
+    /// meshed again.
+    fn drop_preview(&mut self) {
+        if self.growing_preview() {
+            self.mesh_requested = None;
+        }
+    }
+
+    /// Whether the plant on screen is a coarse preview of a growth still running.
+    pub fn growing_preview(&self) -> bool {
+        self.shown.as_ref().is_some_and(|s| s.preview)
     }
 
     fn set_shown(&mut self, m: MeshedPlant) {
@@ -327,6 +371,7 @@ impl EditorState {
         if self.grow_worker.is_running() {
             self.grow_worker.cancel();
             self.growth_cancelled = self.growth_requested.take();
+            self.drop_preview();
             self.notice = Some(Notice::Info("growth cancelled".into()));
         }
     }

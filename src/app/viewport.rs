@@ -9,6 +9,7 @@ use std::time::Instant;
 use egui_wgpu::{CallbackTrait, RenderState};
 use glam::{Mat4, Vec3};
 
+use super::upload::{Upload, UploadPoll, uploads_in_background};
 use crate::model::mesh::plant::PlantMesh;
 use crate::model::preset::Preset;
 use crate::render::renderer::{DEFAULT_SHADOW_MAP_PX, PreparedFrame, scene_clip_from_world};
@@ -64,6 +65,10 @@ struct ViewportGpu {
     /// output is never rendered, as in UI tests, does not count).
     rendered: Arc<Mutex<Option<FrameKey>>>,
     report: Arc<Mutex<Option<Result<FrameReport, String>>>>,
+    /// A big plant being uploaded in the background.
+    upload: Option<Upload>,
+    /// Whether the plant uploaded is a growing preview.
+    draw_preview: bool,
 }
 
 /// The range of [`Viewport::resolution_scale`]: the flag, the slider and the renderer use it.
@@ -141,6 +146,8 @@ impl Viewport {
                     draw_version: 0,
                     rendered: Arc::new(Mutex::new(None)),
                     report: Arc::new(Mutex::new(None)),
+                    upload: None,
+                    draw_preview: false,
                 });
             }
         }
@@ -152,19 +159,85 @@ impl Viewport {
         self.gpu.as_ref().map(|g| g.gpu.adapter_info.name.clone())
     }
 
-    /// Uploads a newly meshed plant (when `version` is new) and frames it the first time.
-    pub fn set_plant(&mut self, mesh: &PlantMesh, preset: &Preset, version: u64) {
+    /// Uploads a newly meshed plant (when `version` is new) and frames it the first time. A big
+    /// one is uploaded on a thread ([`super::upload`]) while the plant before stays on screen;
+    /// `notify` wakes the UI when it is there. Framing follows growing previews (`preview`) until
+    /// the first finished plant, so a tree growing from nothing stays in view.
+    pub fn set_plant(
+        &mut self,
+        mesh: &Arc<PlantMesh>,
+        preset: &Preset,
+        version: u64,
+        preview: bool,
+        notify: &Arc<dyn Fn() + Send + Sync>,
+    ) {
+        self.poll_upload();
         let Some(g) = self.gpu.as_mut() else { return };
-        if g.draw_version == version {
+        if g.draw_version == version || g.upload.as_ref().is_some_and(|u| u.version == version) {
             return;
         }
-        let draw = PlantDrawData::new(&g.gpu.device, mesh, preset);
+        if !uploads_in_background(mesh) {
+            g.upload = None;
+            let draw = PlantDrawData::new(&g.gpu.device, mesh, preset);
+            self.uploaded(draw, version, preview);
+            return;
+        }
+        // One upload at a time: the newest plant is asked for again next frame.
+        if g.upload.is_some() {
+            return;
+        }
+        match Upload::start(
+            &g.gpu.device,
+            mesh.clone(),
+            preset.clone(),
+            version,
+            preview,
+            notify.clone(),
+        ) {
+            Ok(u) => g.upload = Some(u),
+            Err(e) => self.gpu_error = Some(e),
+        }
+    }
+
+    /// Takes a finished background upload.
+    fn poll_upload(&mut self) {
+        let Some(g) = self.gpu.as_mut() else { return };
+        let Some(u) = g.upload.as_ref() else { return };
+        match u.poll() {
+            UploadPoll::Running => {}
+            UploadPoll::Done(draw) => {
+                let (version, preview) = (u.version, u.preview);
+                g.upload = None;
+                self.uploaded(*draw, version, preview);
+            }
+            UploadPoll::Failed => {
+                g.upload = None;
+                self.gpu_error = Some("internal error uploading the plant (please report)".into());
+            }
+        }
+    }
+
+    fn uploaded(&mut self, draw: PlantDrawData, version: u64, preview: bool) {
+        let Some(g) = self.gpu.as_mut() else { return };
         g.draw = Some(Arc::new(draw));
         g.draw_version = version;
+        g.draw_preview = preview;
         if self.framed_for.is_none() {
             self.frame_plant();
-            self.framed_for = Some(version);
+            if !preview {
+                self.framed_for = Some(version);
+            }
         }
+    }
+
+    /// Whether the plant uploaded is a growing preview.
+    pub fn showing_preview(&self) -> bool {
+        self.gpu.as_ref().is_some_and(|g| g.draw_preview)
+    }
+
+    /// Whether a plant is being uploaded in the background.
+    pub fn uploading(&self) -> bool {
+        self.gpu.as_ref().is_some_and(|g| g.upload.is_some())
     }
 
     /// Version of the plant uploaded (the state's `shown_version` it came from; 0 before any).

@@ -16,9 +16,12 @@ pub struct EditArgs {
     #[arg(long, default_value = DEFAULT_PRESETS_DIR)]
     pub presets_dir: PathBuf,
     /// Measure frame times for N frames idle, N orbiting, then orbiting while the tree regrows
-    /// to 2.5× its iterations (at least 90); print the report and quit.
+    /// (to 2.5× its iterations, at most 10 more, at least 90); print the report and quit.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(10..=100_000))]
     pub bench_frames: Option<u32>,
+    /// Iterations the benchmark's regrowth grows to (with --bench-frames).
+    #[arg(long, value_name = "N", requires = "bench_frames", value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    pub bench_regrow_iterations: Option<u32>,
     /// Fraction of the viewport's pixels rendered, 0.25–1 (default 1, or 0.5 on a software
     /// adapter such as lavapipe).
     #[arg(long, value_name = "SCALE")]
@@ -34,6 +37,7 @@ impl Default for EditArgs {
             preset: None,
             presets_dir: DEFAULT_PRESETS_DIR.into(),
             bench_frames: None,
+            bench_regrow_iterations: None,
             resolution: None,
         }
     }
@@ -52,6 +56,7 @@ pub(crate) fn run(a: &EditArgs) -> Result<(), Failure> {
         preset: a.preset.clone(),
         presets_dir: a.presets_dir.clone(),
         bench_frames: a.bench_frames,
+        bench_regrow_iterations: a.bench_regrow_iterations,
         resolution_scale: a.resolution,
     })
     .map_err(Failure::other)

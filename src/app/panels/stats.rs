@@ -13,7 +13,8 @@ pub(crate) fn stats(ui: &mut egui::Ui, state: &EditorState, viewport: &Viewport,
             ui.end_row();
         };
         if let Some(s) = &state.shown {
-            row(ui, "iteration", s.iteration.to_string());
+            let growing = if s.preview { " (growing, preview)" } else { "" };
+            row(ui, "iteration", format!("{}{growing}", s.iteration));
             row(ui, "internodes", s.stats.internodes.to_string());
             row(ui, "leaves", s.mesh.leaves.len().to_string());
             row(ui, "height", format!("{:.2} m", s.stats.height_m));
@@ -26,15 +27,7 @@ pub(crate) fn stats(ui: &mut egui::Ui, state: &EditorState, viewport: &Viewport,
                 "growth",
                 format!("{:.0} ms ({:?})", g.grow_secs * 1e3, g.report.stop_reason),
             );
-            row(
-                ui,
-                "snapshots",
-                format!(
-                    "{} kept, {:.1} MB",
-                    g.snapshots.iterations().len(),
-                    g.snapshots.bytes() as f64 / 1e6
-                ),
-            );
+            row(ui, "snapshots", g.snapshots.budget_report());
         }
         if let Some(r) = &viewport.report {
             row(
