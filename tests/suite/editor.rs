@@ -21,36 +21,47 @@ use sylva::model::preset::Preset;
 const WAIT: Duration = Duration::from_secs(180);
 
 fn harness(preset: Preset, path: Option<&Path>) -> Harness<'static, EditorApp> {
+    let mut h = harness_of(EditorState::new(preset, path.map(Path::to_path_buf)));
+    settle(&mut h);
+    h
+}
+
+/// The editor on `state`, its first growth started but not waited for.
+fn harness_of(state: EditorState) -> Harness<'static, EditorApp> {
     let render_state = egui_kittest::wgpu::create_render_state(
         egui_kittest::wgpu::default_wgpu_setup(),
         egui_wgpu::RendererOptions::PREDICTABLE,
     );
     let app = EditorApp::new(
         Some(&render_state),
-        EditorState::new(preset, path.map(Path::to_path_buf)),
+        state,
         &EditorOptions {
             presets_dir: support::presets_dir(),
             ..Default::default()
         },
     );
-    let mut h = Harness::builder()
+    Harness::builder()
         .with_size(egui::vec2(1400.0, 900.0))
         .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(render_state))
-        .build_ui_state(|ui, app: &mut EditorApp| app.ui(ui), app);
-    settle(&mut h);
-    h
+        .build_ui_state(|ui, app: &mut EditorApp| app.ui(ui), app)
 }
 
-/// Steps the UI until no growth, meshing or export runs.
+/// Steps the UI until no growth, meshing, export or upload runs.
 fn settle(h: &mut Harness<'static, EditorApp>) {
+    let idle = |app: &EditorApp| {
+        let s = &app.state;
+        s.growth_progress().is_none()
+            && !s.meshing()
+            && !s.exporting()
+            && !app.viewport.uploading()
+            && app.viewport.uploaded_version() == s.shown_version
+    };
     let t0 = Instant::now();
     loop {
         h.step();
-        let s = &h.state().state;
-        if s.growth_progress().is_none() && !s.meshing() && !s.exporting() {
+        if idle(h.state()) {
             h.step();
-            let s = &h.state().state;
-            if s.growth_progress().is_none() && !s.meshing() && !s.exporting() {
+            if idle(h.state()) {
                 return;
             }
         }
@@ -416,4 +427,74 @@ fn the_preset_browser_lists_presets_with_thumbnails_and_opens_one() {
         before,
         "the oak is not the small plant"
     );
+}
+
+#[test]
+fn the_viewport_shows_the_tree_while_it_grows_then_the_finished_plant() {
+    // A preview after every iteration, so a short growth shows several.
+    let mut state = EditorState::new(small_preset(24), None);
+    state.preview_interval = Some(Duration::ZERO);
+    let mut h = harness_of(state);
+    let t0 = Instant::now();
+    let mut growing_iterations = Vec::new();
+    loop {
+        h.step();
+        let app = h.state();
+        let s = &app.state;
+        if s.growth_progress().is_some() && app.viewport.showing_preview() {
+            assert!(s.growing_preview());
+            growing_iterations.push(s.shown.as_ref().expect("a preview is shown").iteration);
+            if h.query_by_label_contains("(growing, preview)").is_none() {
+                panic!("the stats panel does not say the plant is a growing preview");
+            }
+        }
+        if s.growth_progress().is_none() && !s.meshing() && !app.viewport.uploading() {
+            break;
+        }
+        assert!(t0.elapsed() < WAIT, "growth did not end");
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    h.step();
+    let app = h.state();
+    let shown = app.state.shown.as_ref().expect("the finished plant is shown");
+    assert!(
+        !growing_iterations.is_empty(),
+        "no plant was on screen before growth ended"
+    );
+    // The last iteration's preview may show while the finished plant is meshed.
+    assert!(growing_iterations.iter().any(|&it| it < 24), "{growing_iterations:?}");
+    assert_eq!(shown.iteration, 24);
+    assert!(
+        !shown.preview && !app.viewport.showing_preview(),
+        "the finished plant replaced the preview"
+    );
+    assert_eq!(app.viewport.uploaded_version(), app.state.shown_version);
+}
+
+#[test]
+fn the_stats_panel_reports_snapshots_thinned_to_the_budget() {
+    let iterations = 24;
+    let mut h = harness(small_preset(iterations), None);
+    let everything = h.state().state.grown.clone().expect("grown");
+    assert_eq!(everything.snapshots.stride(), 1);
+    h.get_by_label_contains("every iteration kept");
+    // A budget of a third of what every iteration takes: the scrubber keeps fewer, within it.
+    let budget = everything.snapshots.bytes() / 3;
+    let mut state = EditorState::new(small_preset(iterations), None);
+    state.snapshot_budget_bytes = budget;
+    let mut h = harness_of(state);
+    settle(&mut h);
+    let grown = h.state().state.grown.clone().expect("grown");
+    let snapshots = &grown.snapshots;
+    assert!(snapshots.stride() > 1, "thinned");
+    assert!(snapshots.bytes() <= budget, "{} > {budget}", snapshots.bytes());
+    assert_eq!(snapshots.last().unwrap().0, iterations, "the grown plant is kept");
+    assert_eq!(
+        snapshots.last().unwrap().1.hash(),
+        everything.snapshots.last().unwrap().1.hash(),
+        "copying only kept iterations grows the same tree"
+    );
+    let report = snapshots.budget_report();
+    assert!(report.starts_with(&format!("every {}", snapshots.stride())), "{report}");
+    h.get_by_label(&report);
 }
