@@ -45,24 +45,32 @@ impl Snapshots {
         self.budget_bytes
     }
 
-    /// What the stats panel says: which iterations the scrubber has and the memory they hold
-    /// against the budget, e.g. "every 4th iteration kept (43), 498 of 512 MB".
-    pub fn budget_report(&self) -> String {
-        let which = match self.stride {
-            1 => "every iteration kept".to_string(),
-            n => format!("every {} iteration kept", ordinal(n)),
-        };
+    /// Which iterations the scrubber has: "every iteration" or "every 4th iteration".
+    pub fn stride_report(&self) -> String {
+        match self.stride {
+            1 => "every iteration".to_string(),
+            n => format!("every {} iteration", ordinal(n)),
+        }
+    }
+
+    /// How many are kept and the memory they hold against the budget: "43 kept, 498 of 512 MB".
+    pub fn memory_report(&self) -> String {
         let mb = |b: usize| b as f64 / (1 << 20) as f64;
         // Whole MB for the real budget; a small one (tests) needs decimals to say anything.
         let decimals = if self.budget_bytes < 10 << 20 { 2 } else { 0 };
         format!(
-            "{which} ({}), {:.*} of {:.*} MB",
+            "{} kept, {:.*} of {:.*} MB",
             self.items.len(),
             decimals,
             mb(self.bytes),
             decimals,
             mb(self.budget_bytes)
         )
+    }
+
+    /// Both: "every 4th iteration: 43 kept, 498 of 512 MB".
+    pub fn budget_report(&self) -> String {
+        format!("{}: {}", self.stride_report(), self.memory_report())
     }
 
     /// Keeps the skeleton after `iteration`; past the budget, thins the older ones to every
@@ -205,7 +213,7 @@ mod tests {
     #[test]
     fn the_budget_report_names_the_stride_and_the_memory() {
         let s = Snapshots::with_budget(512 << 20);
-        assert_eq!(s.budget_report(), "every iteration kept (0), 0 of 512 MB");
+        assert_eq!(s.budget_report(), "every iteration: 0 kept, 0 of 512 MB");
         assert_eq!(
             [1, 2, 3, 4, 11, 12, 13, 21, 22, 101].map(ordinal),
             [

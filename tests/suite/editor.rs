@@ -444,7 +444,7 @@ fn the_viewport_shows_the_tree_while_it_grows_then_the_finished_plant() {
         if s.growth_progress().is_some() && app.viewport.showing_preview() {
             assert!(s.growing_preview());
             growing_iterations.push(s.shown.as_ref().expect("a preview is shown").iteration);
-            if h.query_by_label_contains("(growing, preview)").is_none() {
+            if h.query_by_label_contains("(growing)").is_none() {
                 panic!("the stats panel does not say the plant is a growing preview");
             }
         }
@@ -474,10 +474,10 @@ fn the_viewport_shows_the_tree_while_it_grows_then_the_finished_plant() {
 #[test]
 fn the_stats_panel_reports_snapshots_thinned_to_the_budget() {
     let iterations = 24;
-    let mut h = harness(small_preset(iterations), None);
+    let h = harness(small_preset(iterations), None);
     let everything = h.state().state.grown.clone().expect("grown");
     assert_eq!(everything.snapshots.stride(), 1);
-    h.get_by_label_contains("every iteration kept");
+    h.get_by_label("every iteration");
     // A budget of a third of what every iteration takes: the scrubber keeps fewer, within it.
     let budget = everything.snapshots.bytes() / 3;
     let mut state = EditorState::new(small_preset(iterations), None);
@@ -494,7 +494,8 @@ fn the_stats_panel_reports_snapshots_thinned_to_the_budget() {
         everything.snapshots.last().unwrap().1.hash(),
         "copying only kept iterations grows the same tree"
     );
-    let report = snapshots.budget_report();
+    let report = snapshots.stride_report();
     assert!(report.starts_with(&format!("every {}", snapshots.stride())), "{report}");
     h.get_by_label(&report);
+    h.get_by_label(&snapshots.memory_report());
 }

@@ -13,7 +13,7 @@ pub(crate) fn stats(ui: &mut egui::Ui, state: &EditorState, viewport: &Viewport,
             ui.end_row();
         };
         if let Some(s) = &state.shown {
-            let growing = if s.preview { " (growing, preview)" } else { "" };
+            let growing = if s.preview { " (growing)" } else { "" };
             row(ui, "iteration", format!("{}{growing}", s.iteration));
             row(ui, "internodes", s.stats.internodes.to_string());
             row(ui, "leaves", s.mesh.leaves.len().to_string());
@@ -27,7 +27,8 @@ pub(crate) fn stats(ui: &mut egui::Ui, state: &EditorState, viewport: &Viewport,
                 "growth",
                 format!("{:.0} ms ({:?})", g.grow_secs * 1e3, g.report.stop_reason),
             );
-            row(ui, "snapshots", g.snapshots.budget_report());
+            row(ui, "snapshots", g.snapshots.memory_report());
+            row(ui, "snapshots of", g.snapshots.stride_report());
         }
         if let Some(r) = &viewport.report {
             row(
