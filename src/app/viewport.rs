@@ -4,7 +4,7 @@
 //! changed; an idle editor costs no GPU time.
 
 use std::sync::{Arc, Mutex};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use egui_wgpu::{CallbackTrait, RenderState};
 use glam::{Mat4, Vec3};
@@ -98,7 +98,18 @@ pub struct Viewport {
     pub rect: egui::Rect,
     /// Last frame's figures.
     pub report: Option<FrameReport>,
+    /// When the camera last moved (orbit, pan, zoom): until [`MOVING_HOLD`] after it, the view
+    /// draws [`MOVING_LEAF_SHARE`] of its leaves.
+    moved_at: Option<Instant>,
 }
+
+/// Share of the view's leaves drawn while the camera moves: on a software driver each leaf card
+/// costs microseconds, and a mature crown draws ~10⁵ of them, so a moving view draws half (the
+/// kept ones grow to keep the crown's leaf area) and the still view is drawn in full after it.
+pub(crate) const MOVING_LEAF_SHARE: f32 = 0.5;
+
+/// How long after the last camera move the view still counts as moving.
+pub(crate) const MOVING_HOLD: Duration = Duration::from_millis(250);
 
 impl Viewport {
     /// A viewport drawing with `render_state`'s device; without one, the UI works without a 3D view.
@@ -122,6 +133,7 @@ impl Viewport {
             framed_for: None,
             rect: egui::Rect::NOTHING,
             report: None,
+            moved_at: None,
         };
         match render_state {
             None => v.gpu_error = Some("no wgpu device: the 3D view is off".into()),
@@ -278,6 +290,7 @@ impl Viewport {
 
     /// Orbit by a pointer drag (points).
     pub fn orbit(&mut self, delta: egui::Vec2) {
+        self.moved();
         self.camera.azimuth_rad = (self.camera.azimuth_rad - delta.x * 0.008).rem_euclid(std::f32::consts::TAU);
         self.camera.elevation_rad =
             (self.camera.elevation_rad + delta.y * 0.006).clamp(-MAX_ELEVATION_RAD, MAX_ELEVATION_RAD);
@@ -287,6 +300,7 @@ impl Viewport {
     /// Pan the target in the view plane by a pointer drag (points), keeping the point under the
     /// cursor under it.
     pub fn pan(&mut self, delta: egui::Vec2) {
+        self.moved();
         let view = self.camera.view_from_world();
         let right = view.row(0).truncate();
         let up = view.row(1).truncate();
@@ -298,8 +312,20 @@ impl Viewport {
 
     /// Zoom by scroll steps (positive = nearer).
     pub fn zoom(&mut self, steps: f32) {
+        self.moved();
         self.camera.distance_m = (self.camera.distance_m * (-steps * 0.0015).exp()).clamp(0.05, 5e4);
         self.keep_above_ground();
+    }
+
+    /// Notes a camera move (see [`MOVING_LEAF_SHARE`]).
+    fn moved(&mut self) {
+        self.moved_at = Some(Instant::now());
+    }
+
+    /// Time left until the camera counts as still, while it counts as moving.
+    fn moving_for(&self) -> Option<Duration> {
+        let since = self.moved_at?.elapsed();
+        MOVING_HOLD.checked_sub(since).filter(|d| !d.is_zero())
     }
 
     /// Clip from world as the renderer draws it for the current rect.
@@ -349,12 +375,19 @@ impl Viewport {
         };
         base.ground_grid_m = self.grid_m;
         base.leaf_contrast_correction = self.contrast_correction;
+        if self.moving_for().is_some() && !self.full_detail {
+            base.moving_leaf_share = MOVING_LEAF_SHARE;
+        }
         base
     }
 
     /// Lays out the viewport in `rect`: renders the scene when it changed and shows it.
     pub fn show(&mut self, ui: &mut egui::Ui, rect: egui::Rect, settings: RenderSettings) {
         self.rect = rect;
+        // A moving view drew fewer leaves: come back when it is still to draw them all.
+        if let Some(left) = self.moving_for() {
+            ui.ctx().request_repaint_after(left);
+        }
         let ppp = ui.ctx().pixels_per_point();
         let Some(g) = self.gpu.as_mut() else {
             ui.painter().rect_filled(rect, 0.0, egui::Color32::from_gray(40));
@@ -523,5 +556,40 @@ impl CallbackTrait for SceneCallback {
         _resources: &egui_wgpu::CallbackResources,
     ) {
         // The image is drawn by egui's own textured quad right after this callback.
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_moving_camera_draws_a_share_of_the_leaves_until_it_is_still() {
+        let mut v = Viewport::new(None);
+        assert_eq!(v.settings(RenderSettings::default()).moving_leaf_share, 1.0, "still");
+        v.orbit(egui::vec2(3.0, 0.0));
+        assert_eq!(
+            v.settings(RenderSettings::default()).moving_leaf_share,
+            MOVING_LEAF_SHARE,
+            "moving"
+        );
+        v.full_detail = true;
+        assert_eq!(
+            v.settings(RenderSettings::default()).moving_leaf_share,
+            1.0,
+            "full detail is every leaf, moving or not"
+        );
+        v.full_detail = false;
+        // Still again once the hold has passed (the frame then drawn has every leaf).
+        v.moved_at = Some(Instant::now() - MOVING_HOLD);
+        assert_eq!(v.settings(RenderSettings::default()).moving_leaf_share, 1.0);
+        for mut moves in [
+            Box::new(|v: &mut Viewport| v.pan(egui::vec2(1.0, 0.0))) as Box<dyn FnMut(&mut Viewport)>,
+            Box::new(|v: &mut Viewport| v.zoom(1.0)),
+        ] {
+            v.moved_at = None;
+            moves(&mut v);
+            assert!(v.moving_for().is_some());
+        }
     }
 }

@@ -40,6 +40,10 @@ pub struct RenderSettings {
     /// Pull each kept leaf's shading toward the plant's mean by √λ (Cook et al. 2007's contrast
     /// correction); off by default (the trade-off report measures what it does).
     pub leaf_contrast_correction: bool,
+    /// Share (0–1] of the leaves the view asks for that are drawn: below 1 while the editor's
+    /// camera moves, so orbiting a mature crown stays interactive on a software driver; the
+    /// kept leaves grow to keep the crown's leaf area, as for any pruning.
+    pub moving_leaf_share: f32,
 }
 
 impl Default for RenderSettings {
@@ -56,6 +60,7 @@ impl Default for RenderSettings {
             kept_fraction_override: None,
             leaf_area_compensation: true,
             leaf_contrast_correction: false,
+            moving_leaf_share: 1.0,
         }
     }
 }
@@ -197,6 +202,8 @@ impl PlantRenderer {
         let mut lod = lod;
         if let Some(lambda) = settings.kept_fraction_override.filter(|l| l.is_finite()) {
             lod.kept_fraction = lambda.clamp(0.0, 1.0);
+        } else if settings.moving_leaf_share < 1.0 {
+            lod.kept_fraction *= settings.moving_leaf_share.clamp(0.01, 1.0);
         }
         let leaves_drawn = lod.leaves_drawn(draw.leaf_count as usize) as u32;
         let leaf_area_factor = if settings.leaf_area_compensation {
