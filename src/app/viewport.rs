@@ -98,9 +98,9 @@ pub struct Viewport {
     pub rect: egui::Rect,
     /// Last frame's figures.
     pub report: Option<FrameReport>,
-    /// When the camera last moved (orbit, pan, zoom): until [`MOVING_HOLD`] after it, the view
-    /// draws [`MOVING_LEAF_SHARE`] of its leaves.
-    moved_at: Option<Instant>,
+    /// The camera moved (orbit, pan, zoom) since the view was last shown: the frame drawn then
+    /// has [`MOVING_LEAF_SHARE`] of its leaves.
+    moved_since_shown: bool,
 }
 
 /// Share of the view's leaves drawn while the camera moves: on a software driver each leaf card
@@ -108,7 +108,8 @@ pub struct Viewport {
 /// kept ones grow to keep the crown's leaf area) and the still view is drawn in full after it.
 pub(crate) const MOVING_LEAF_SHARE: f32 = 0.5;
 
-/// How long after the last camera move the view still counts as moving.
+/// How long after a moving frame the still one is drawn when nothing else asks for a frame (a
+/// drag held still sends no events).
 pub(crate) const MOVING_HOLD: Duration = Duration::from_millis(250);
 
 impl Viewport {
@@ -133,7 +134,7 @@ impl Viewport {
             framed_for: None,
             rect: egui::Rect::NOTHING,
             report: None,
-            moved_at: None,
+            moved_since_shown: false,
         };
         match render_state {
             None => v.gpu_error = Some("no wgpu device: the 3D view is off".into()),
@@ -317,15 +318,10 @@ impl Viewport {
         self.keep_above_ground();
     }
 
-    /// Notes a camera move (see [`MOVING_LEAF_SHARE`]).
+    /// Notes a camera move (see [`MOVING_LEAF_SHARE`]). Counted in frames, not seconds: on a
+    /// software driver a frame can take longer than any hold would.
     fn moved(&mut self) {
-        self.moved_at = Some(Instant::now());
-    }
-
-    /// Time left until the camera counts as still, while it counts as moving.
-    fn moving_for(&self) -> Option<Duration> {
-        let since = self.moved_at?.elapsed();
-        MOVING_HOLD.checked_sub(since).filter(|d| !d.is_zero())
+        self.moved_since_shown = true;
     }
 
     /// Clip from world as the renderer draws it for the current rect.
@@ -375,7 +371,7 @@ impl Viewport {
         };
         base.ground_grid_m = self.grid_m;
         base.leaf_contrast_correction = self.contrast_correction;
-        if self.moving_for().is_some() && !self.full_detail {
+        if self.moved_since_shown && !self.full_detail {
             base.moving_leaf_share = MOVING_LEAF_SHARE;
         }
         base
@@ -384,9 +380,10 @@ impl Viewport {
     /// Lays out the viewport in `rect`: renders the scene when it changed and shows it.
     pub fn show(&mut self, ui: &mut egui::Ui, rect: egui::Rect, settings: RenderSettings) {
         self.rect = rect;
-        // A moving view drew fewer leaves: come back when it is still to draw them all.
-        if let Some(left) = self.moving_for() {
-            ui.ctx().request_repaint_after(left);
+        // This frame, if the camera moved, draws fewer leaves: come back to draw them all once it
+        // stops (the next frame without a move).
+        if std::mem::take(&mut self.moved_since_shown) {
+            ui.ctx().request_repaint_after(MOVING_HOLD);
         }
         let ppp = ui.ctx().pixels_per_point();
         let Some(g) = self.gpu.as_mut() else {
@@ -567,29 +564,27 @@ mod tests {
     fn a_moving_camera_draws_a_share_of_the_leaves_until_it_is_still() {
         let mut v = Viewport::new(None);
         assert_eq!(v.settings(RenderSettings::default()).moving_leaf_share, 1.0, "still");
-        v.orbit(egui::vec2(3.0, 0.0));
-        assert_eq!(
-            v.settings(RenderSettings::default()).moving_leaf_share,
-            MOVING_LEAF_SHARE,
-            "moving"
-        );
-        v.full_detail = true;
-        assert_eq!(
-            v.settings(RenderSettings::default()).moving_leaf_share,
-            1.0,
-            "full detail is every leaf, moving or not"
-        );
-        v.full_detail = false;
-        // Still again once the hold has passed (the frame then drawn has every leaf).
-        v.moved_at = Some(Instant::now() - MOVING_HOLD);
-        assert_eq!(v.settings(RenderSettings::default()).moving_leaf_share, 1.0);
-        for mut moves in [
-            Box::new(|v: &mut Viewport| v.pan(egui::vec2(1.0, 0.0))) as Box<dyn FnMut(&mut Viewport)>,
-            Box::new(|v: &mut Viewport| v.zoom(1.0)),
-        ] {
-            v.moved_at = None;
-            moves(&mut v);
-            assert!(v.moving_for().is_some());
+        let moves: [fn(&mut Viewport); 3] = [
+            |v| v.orbit(egui::vec2(3.0, 0.0)),
+            |v| v.pan(egui::vec2(1.0, 0.0)),
+            |v| v.zoom(1.0),
+        ];
+        for m in moves {
+            m(&mut v);
+            assert_eq!(
+                v.settings(RenderSettings::default()).moving_leaf_share,
+                MOVING_LEAF_SHARE
+            );
+            v.full_detail = true;
+            assert_eq!(
+                v.settings(RenderSettings::default()).moving_leaf_share,
+                1.0,
+                "full detail is every leaf, moving or not"
+            );
+            v.full_detail = false;
+            // Shown once (the moving frame): the next frame without a move has every leaf.
+            v.moved_since_shown = false;
+            assert_eq!(v.settings(RenderSettings::default()).moving_leaf_share, 1.0);
         }
     }
 }
