@@ -22,7 +22,7 @@ use super::quantize::{
 use crate::model::mesh::CpuMesh;
 use crate::model::mesh::plant::PlantMesh;
 use crate::model::preset::Preset;
-use crate::model::textures::{BARK_SIZE_PX, LEAF_SIZE_PX, bark_file_names, bark_pngs, leaf_albedo_png, leaf_file_name};
+use crate::model::textures::{bark_file_names, bark_pngs, leaf_albedo_png, leaf_file_name};
 
 /// glTF `ARRAY_BUFFER` and `ELEMENT_ARRAY_BUFFER` buffer-view targets.
 const ARRAY_BUFFER: u32 = 34962;
@@ -293,8 +293,8 @@ pub fn build_encoded_document<'a>(
     let bark_material = 0;
     let leaf_material = has_bark as usize;
     // A plant with nothing to draw has nothing to quantise: its file stays plain glTF.
-    let grids = (encoding == VertexEncoding::Quantized && (has_bark || has_leaves))
-        .then(|| PlantGrids::fit(plant, BARK_SIZE_PX, (LEAF_SIZE_PX, LEAF_SIZE_PX)));
+    let grids =
+        (encoding == VertexEncoding::Quantized && (has_bark || has_leaves)).then(|| PlantGrids::for_export(plant));
     let (bark_layout, leaf_layout) = match grids {
         None => (Layout::Float, Layout::Float),
         Some(g) => (

@@ -3,6 +3,9 @@
 //! Files are written to a temporary name and renamed, so a failure never leaves a partial file
 //! or destroys an existing one.
 
+// Only the trade-off sweep (which renders) reads a quantised plant back.
+#[cfg(any(feature = "render", test))]
+mod dequantize;
 mod document;
 mod glb;
 mod plant;
@@ -12,6 +15,8 @@ use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
+#[cfg(feature = "render")]
+pub(crate) use dequantize::dequantized;
 pub use document::{Document, Provenance, build_document, build_encoded_document};
 pub use glb::{glb_head, to_glb};
 pub use plant::{ExportReport, Origin, export_plant};

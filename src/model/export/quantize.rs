@@ -38,6 +38,7 @@ use serde::Serialize;
 
 use crate::model::mesh::CpuMesh;
 use crate::model::mesh::plant::PlantMesh;
+use crate::model::textures::{BARK_SIZE_PX, LEAF_SIZE_PX};
 
 /// How an export stores its vertex attributes.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -68,7 +69,7 @@ const UNIT_SLACK: f32 = 0.0065;
 /// Largest signed 16-bit grid index used (−32767..=32767, symmetric).
 const SHORT_MAX: f64 = 32767.0;
 /// Largest unsigned 16-bit value.
-const USHORT_MAX: f64 = 65535.0;
+pub(super) const USHORT_MAX: f64 = 65535.0;
 /// Bytes per padded POSITION element: three i16 and two bytes of padding.
 pub(crate) const POSITION_STRIDE_BYTES: usize = 8;
 /// Bytes per padded NORMAL element: three i8 and one byte of padding.
@@ -295,6 +296,12 @@ impl PlantGrids {
             bark_uv: UvGrid::fit(plant.lods.iter().map(|l| &l.bark), bark_px),
             leaf_uv: UvGrid::fit(plant.lods.iter().map(|l| &l.leaves), leaf_px),
         }
+    }
+
+    /// The grids an export of `plant` uses: UV steps bounded by a texel of its bark and leaf
+    /// textures.
+    pub(crate) fn for_export(plant: &PlantMesh) -> Self {
+        Self::fit(plant, BARK_SIZE_PX, (LEAF_SIZE_PX, LEAF_SIZE_PX))
     }
 
     /// What these grids mean for the user.
