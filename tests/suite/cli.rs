@@ -1003,7 +1003,7 @@ fn tradeoff_writes_a_report_with_a_plot_per_sweep_and_refuses_bad_input() {
     assert!(o.status.success(), "{}", stderr(&o));
     let md = std::fs::read_to_string(out.join("README.md")).unwrap();
     let sections: Vec<&str> = md.lines().filter(|l| l.starts_with("## ")).collect();
-    assert_eq!(sections.len(), 15, "{sections:?}");
+    assert_eq!(sections.len(), 16, "{sections:?}");
     for heading in [
         "voxel size",
         "marker density",
@@ -1013,6 +1013,7 @@ fn tradeoff_writes_a_report_with_a_plot_per_sweep_and_refuses_bad_input() {
         "contrast correction",
         "with area compensation",
         "Shadow map",
+        "vertex encoding",
         "Model only",
     ] {
         assert!(md.contains(heading), "no {heading} section");
@@ -1033,6 +1034,22 @@ fn tradeoff_writes_a_report_with_a_plot_per_sweep_and_refuses_bad_input() {
     let row = voxel.lines().find(|l| l.starts_with("| 0.")).unwrap();
     let peak_mb: f64 = row.split('|').nth(column).unwrap().trim().parse().unwrap_or(f64::NAN);
     assert!(peak_mb > 0.1, "peak heap of the finest grid: {row}");
+    // Quantised vertices: a much smaller file that a viewer shows all but unchanged.
+    let encoding = md.split("## Export: vertex encoding").nth(1).unwrap();
+    let header = encoding.lines().find(|l| l.starts_with("| setting")).unwrap();
+    let column = |name: &str| header.split('|').position(|c| c.trim() == name).unwrap();
+    let row = encoding.lines().find(|l| l.starts_with("| quantized")).unwrap();
+    let value = |name: &str| -> f64 {
+        row.split('|')
+            .nth(column(name))
+            .unwrap()
+            .trim()
+            .parse()
+            .unwrap_or(f64::NAN)
+    };
+    assert!(value("÷ f32") < 0.8, "quantised file size: {row}");
+    assert!(value("ΔE mean") < 1.0, "quantised image error: {row}");
+    assert!(value("Hausdorff mm") <= value("max position error mm") * 1.01, "{row}");
     let sweeps = md.split("## Model only").next().unwrap();
     for table in sweeps.split("|---|").skip(1) {
         let first = table.lines().nth(1).unwrap();

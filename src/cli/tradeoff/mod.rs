@@ -1,9 +1,10 @@
 //! `sylva tradeoff`: sweeps every knob that trades cost for accuracy — growth (voxel size,
 //! shade depth, iterations, marker density, perception radius), geometry (chord tolerance, curve
 //! samples, twig cut-off), leaves (kept fraction λ with and without area compensation, at four
-//! distances) and rendering (shadow-map size) — measures both sides against the finest setting,
-//! shows what the error-budget fit chooses for a few views, and writes a markdown report with one
-//! cost-against-error plot per knob.
+//! distances), rendering (shadow-map size) and the export's vertex encoding (f32 or
+//! `--quantize`) — measures both sides against the finest setting, shows what the error-budget
+//! fit chooses for a few views, and writes a markdown report with one cost-against-error plot
+//! per knob.
 
 mod measure;
 mod plot;
@@ -21,7 +22,7 @@ use crate::model::preset::Preset;
 /// Arguments of `sylva tradeoff`.
 #[derive(Debug, Args)]
 pub struct TradeoffArgs {
-    /// Preset for the shadow-propagation, geometry, leaf and rendering sweeps (default: the small
+    /// Preset for the shadow-propagation, geometry, leaf, rendering and vertex-encoding sweeps (default: the small
     /// test oak, which every sweep grows and renders many times; a mature species works too,
     /// only slower).
     #[arg(long, default_value = "tests/fixtures/presets/oak.ron")]
@@ -70,11 +71,12 @@ pub(crate) fn run(a: &TradeoffArgs) -> Result<(), Failure> {
     let mut all = Vec::new();
     type Step<'a> = Box<dyn Fn() -> Result<Vec<sweeps::Sweep>, String> + 'a>;
     let fit_presets = [preset.clone(), markers.clone()];
-    let steps: [(&str, Step); 5] = [
+    let steps: [(&str, Step); 6] = [
         ("growth", Box::new(|| sweeps::growth(&scene, &preset, &markers, plan))),
         ("geometry", Box::new(|| sweeps::geometry(&scene, &preset, plan))),
         ("leaves", Box::new(|| sweeps::leaves(&scene, &preset, plan))),
         ("rendering", Box::new(|| sweeps::rendering(a.size, &preset, plan))),
+        ("export", Box::new(|| sweeps::vertex_encoding(&scene, &preset, plan))),
         (
             "scene fits",
             Box::new(|| sweeps::scene_fits(&scene, &fit_presets, a.error_budget, plan)),

@@ -1,13 +1,16 @@
 //! The knobs, each swept from fine to coarse and measured against its finest setting: one file
-//! per family (growth, geometry, leaves, rendering, the error-budget fits), sharing the row and
+//! per family (growth, geometry, leaves, rendering, the export's vertex encoding, the error-budget
+//! fits), sharing the row and
 //! sweep types and the helpers here.
 
+mod encoding;
 mod fits;
 mod geometry;
 mod growth;
 mod leaves;
 mod rendering;
 
+pub(crate) use encoding::vertex_encoding;
 pub(crate) use fits::scene_fits;
 pub(crate) use geometry::geometry;
 pub(crate) use growth::growth;
