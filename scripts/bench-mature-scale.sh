@@ -48,13 +48,13 @@ echo
 python3 - "$out" <<'PY'
 import json, sys
 rows = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
-print("| preset | env | internodes | iterations | grow s | internodes/s | shed | grown/s | peak RSS MB | B/internode | environment MB |")
-print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+print("| preset | env | internodes | stopped | iterations | grow s | internodes/s | shed | grown/s | peak RSS MB | B/internode | environment MB |")
+print("|---|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|")
 for r in rows:
     if r.get("failed"):
-        print(f"| {r['preset']} | – | failed | | | | | | | | |")
+        print(f"| {r['preset']} | – | failed | | | | | | | | | |")
         continue
-    print(f"| {r['preset']} | {r['env']} | {r['internodes']:,} | {r['iterations']} | {r['grow_secs']:.2f} | "
+    print(f"| {r['preset']} | {r['env']} | {r['internodes']:,} | {r.get('stopped', '')} | {r['iterations']} | {r['grow_secs']:.2f} | "
           f"{r['internodes_per_sec']/1e3:,.0f}k | {r['shed_internodes']:,} | {r['grown_per_sec']/1e3:,.0f}k | "
           f"{r['peak_rss_bytes']/1e6:,.0f} | {r['bytes_per_internode']:.0f} | {r['environment_bytes']/1e6:,.0f} |")
 PY

@@ -79,6 +79,9 @@ pub(crate) struct BenchResult {
     pub internodes: usize,
     /// Iterations it took.
     pub iterations: u32,
+    /// Why growth stopped: "reached" (the internodes asked for), "plateau" (no new largest
+    /// skeleton for 40 iterations: shedding keeps pace with growth), or the growth's own reason.
+    pub stopped: String,
     /// Wall-clock growth time, median of the runs (s).
     pub grow_secs: f64,
     /// Fastest run (s).
@@ -159,12 +162,31 @@ const DEFAULT_INTERNODES: u32 = 100_000;
 /// Most iterations `--preset` grows (the preset format's cap on growth.iterations).
 const MAX_ITERATIONS: u32 = 10_000;
 
-/// Grows `preset` until the end of the first iteration that holds `internodes` (or its end).
-fn grow_to(preset: &Preset, seed: Seed, internodes: u32) -> Result<Grown, GrowthError> {
+/// Grows `preset` until the end of the first iteration that holds `internodes`, its end, or a
+/// plateau; returns the plant and why it stopped.
+fn grow_to(preset: &Preset, seed: Seed, internodes: u32) -> Result<(Grown, &'static str), GrowthError> {
     let mut g = Grower::new(preset, seed)?;
-    while g.skeleton().len() < internodes as usize && g.step()? {}
-    Ok(g.finish())
+    let (mut most, mut most_at) = (0, 0);
+    let why = loop {
+        let n = g.skeleton().len();
+        if n >= internodes as usize {
+            break "reached";
+        }
+        if n > most {
+            (most, most_at) = (n, g.iteration());
+        } else if g.iteration() >= most_at + PLATEAU_ITERATIONS {
+            // A preset whose shedding keeps pace with its growth never gets there.
+            break "plateau";
+        }
+        if !g.step()? {
+            break "stopped";
+        }
+    };
+    Ok((g.finish(), why))
 }
+
+/// Iterations without a new largest skeleton after which `--preset` growth counts as a plateau.
+const PLATEAU_ITERATIONS: u32 = 40;
 
 /// Grows `preset` `a.runs` times (to `target` internodes), exports it if asked, and prints the
 /// figures.
@@ -173,10 +195,13 @@ fn measure(a: &BenchArgs, preset: &Preset, seed: Seed, target: u32) -> Result<()
     let mut times = Vec::new();
     let mut peak = 0;
     let mut grown = None;
+    let mut stopped = "";
     for _ in 0..a.runs {
         drop(grown.take());
         let t0 = Instant::now();
-        grown = Some(grow_to(preset, seed, target).map_err(|e| Failure::input(format!("{e}: {}", preset.name)))?);
+        let (g, why) = grow_to(preset, seed, target).map_err(|e| Failure::input(format!("{e}: {}", preset.name)))?;
+        grown = Some(g);
+        stopped = why;
         times.push(t0.elapsed().as_secs_f64());
         if peak == 0 {
             // Memory from the first run only: later runs reuse (and fragment) freed memory.
@@ -197,6 +222,10 @@ fn measure(a: &BenchArgs, preset: &Preset, seed: Seed, target: u32) -> Result<()
         preset: preset.name.clone(),
         internodes: n,
         iterations: grown.report.iterations_run,
+        stopped: match stopped {
+            "stopped" => format!("{:?}", grown.report.stop_reason),
+            why => why.to_string(),
+        },
         grow_secs: secs,
         grow_secs_min: times[0],
         grow_secs_max: times[times.len() - 1],
@@ -218,12 +247,13 @@ fn measure(a: &BenchArgs, preset: &Preset, seed: Seed, target: u32) -> Result<()
         println!("{}", serde_json::to_string(&r).map_err(Failure::other)?);
     } else {
         println!(
-            "{} ({}): {} internodes in {} iterations, {:.3} s (median of {}; {:.3}–{:.3}), {:.0} internodes/s \
+            "{} ({}): {} internodes in {} iterations ({}), {:.3} s (median of {}; {:.3}–{:.3}), {:.0} internodes/s \
              ({} shed; {:.0} grown/s), peak RSS {:.1} MB, {:.0} B/internode + {:.1} MB environment",
             r.preset,
             r.env,
             r.internodes,
             r.iterations,
+            r.stopped,
             r.grow_secs,
             r.runs,
             r.grow_secs_min,
