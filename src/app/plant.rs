@@ -43,7 +43,7 @@ pub struct MeshedPlant {
     pub stats: SkeletonStats,
     /// Meshing wall time (s).
     pub mesh_secs: f64,
-    /// A coarse preview of a growth still running ([`super::preview`]).
+    /// A coarse preview of a growth still running (see the `preview` module).
     pub preview: bool,
 }
 

@@ -335,8 +335,8 @@ impl ShadowGrid {
         !self.pending.is_empty()
     }
 
-    /// Applies every queued node: counts are netted per voxel (a crown puts many nodes in one
-    /// voxel, and a shed branch takes many out of one), removes go before adds, and each z-plane
+    /// Applies every queued node: counts are netted per voxel (nodes sharing a voxel cost one
+    /// pyramid; about 6 % of a mature oak's), removes go before adds, and each z-plane
     /// of the grid is written by one thread. Integer adds commute, so the grid is the same bits
     /// for any thread count and any order. An add that takes a voxel past the largest stored
     /// shadow fails; since removes go first, a voxel is checked on this iteration's net shade.
