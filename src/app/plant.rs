@@ -7,7 +7,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use super::jobs::{JobContext, JobResult};
-use super::preview::{PreviewSchedule, PreviewSlot, mesh_preview};
+use super::preview::{PREVIEW_FOV_Y_RAD, PREVIEW_SCREEN_HEIGHT_PX, PreviewSchedule, PreviewSlot};
 use super::snapshots::Snapshots;
 use crate::model::export::{ExportReport, Origin, VertexEncoding, export_plant};
 use crate::model::growth::{Grower, GrowthReport};
@@ -55,7 +55,7 @@ pub(crate) struct GrowSettings {
     /// Least time between growing previews (`None`: none).
     pub preview_interval: Option<std::time::Duration>,
     /// Where previews go.
-    pub previews: PreviewSlot,
+    pub previews: PreviewSlot<MeshedPlant>,
 }
 
 /// What a growth job returns: the run and its last iteration meshed.
@@ -195,4 +195,22 @@ pub fn export_job(
     export_plant(skeleton, preset, origin, view, encoding, path)
         .map(|(_, report)| report)
         .map_err(|e| e.to_string())
+}
+
+/// Meshes `skeleton` as a growing preview: one level of detail, for the plant filling an
+/// `PREVIEW_SCREEN_HEIGHT_PX`-high view.
+pub(crate) fn mesh_preview(skeleton: &Skeleton, iteration: u32, preset: &Preset) -> JobResult<MeshedPlant> {
+    let mut one_level = preset.clone();
+    one_level.lod.levels = 1;
+    let extent_m = skeleton.stats().extent_m().max(1e-3);
+    let view = ViewSpec {
+        distance_m: extent_m / (2.0 * (0.5 * PREVIEW_FOV_Y_RAD).tan()),
+        screen_height_px: PREVIEW_SCREEN_HEIGHT_PX,
+        fov_y_rad: PREVIEW_FOV_Y_RAD,
+    };
+    let mut m = mesh_for_view(skeleton, iteration, &one_level, Some(view))?;
+    // The stats panel and the mesh options compare against the preset the user edits.
+    m.preset = preset.clone();
+    m.preview = true;
+    Ok(m)
 }

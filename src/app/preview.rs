@@ -1,15 +1,10 @@
 //! The tree on screen while it grows: every so often (by time, so meshing takes a bounded share
 //! of the growth thread) the latest skeleton is meshed as one coarse level and handed to the UI,
-//! which shows it until the finished plant replaces it.
+//! which shows it until the finished plant replaces it. The meshing itself is
+//! `super::plant::mesh_preview`; this module only holds what the growth thread and the UI share.
 
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
-
-use super::jobs::JobResult;
-use super::plant::{MeshedPlant, mesh_for_view};
-use crate::model::lod::ViewSpec;
-use crate::model::preset::Preset;
-use crate::model::skeleton::Skeleton;
 
 /// Least time between two growing previews unless the editor says otherwise.
 pub(crate) const PREVIEW_INTERVAL: Duration = Duration::from_millis(750);
@@ -17,23 +12,34 @@ pub(crate) const PREVIEW_INTERVAL: Duration = Duration::from_millis(750);
 /// took `t` to mesh, the next waits at least `t × (1 / share − 1)`.
 const MAX_PREVIEW_SHARE: f64 = 0.25;
 /// Screen height (px) the preview's single level is meshed for: coarse tubes, fewer twigs.
-const PREVIEW_SCREEN_HEIGHT_PX: f32 = 800.0;
+pub(crate) const PREVIEW_SCREEN_HEIGHT_PX: f32 = 800.0;
 /// Field of view the preview's level is chosen for (the viewport's, rad).
-const PREVIEW_FOV_Y_RAD: f32 = 45f32.to_radians();
+pub(crate) const PREVIEW_FOV_Y_RAD: f32 = 45f32.to_radians();
 
-/// Where the growth thread leaves its newest preview for the UI (one per growth job, so a
-/// superseded job's previews land where nobody looks).
-#[derive(Clone, Default)]
-pub(crate) struct PreviewSlot(Arc<Mutex<Option<MeshedPlant>>>);
+/// Where the growth thread leaves its newest preview (a meshed plant) for the UI (one per growth
+/// job, so a superseded job's previews land where nobody looks).
+pub(crate) struct PreviewSlot<T>(Arc<Mutex<Option<T>>>);
 
-impl PreviewSlot {
+impl<T> Default for PreviewSlot<T> {
+    fn default() -> Self {
+        Self(Arc::new(Mutex::new(None)))
+    }
+}
+
+impl<T> Clone for PreviewSlot<T> {
+    fn clone(&self) -> Self {
+        Self(self.0.clone())
+    }
+}
+
+impl<T> PreviewSlot<T> {
     /// Replaces any preview not yet taken.
-    pub(crate) fn put(&self, m: MeshedPlant) {
+    pub(crate) fn put(&self, m: T) {
         *self.0.lock().unwrap_or_else(|poisoned| poisoned.into_inner()) = Some(m);
     }
 
     /// The newest preview, once.
-    pub(crate) fn take(&self) -> Option<MeshedPlant> {
+    pub(crate) fn take(&self) -> Option<T> {
         self.0.lock().unwrap_or_else(|poisoned| poisoned.into_inner()).take()
     }
 }
@@ -70,24 +76,6 @@ impl PreviewSchedule {
 
 fn far_future() -> Instant {
     Instant::now() + Duration::from_secs(86_400 * 365)
-}
-
-/// Meshes `skeleton` as a growing preview: one level of detail, for the plant filling an
-/// [`PREVIEW_SCREEN_HEIGHT_PX`]-high view.
-pub(crate) fn mesh_preview(skeleton: &Skeleton, iteration: u32, preset: &Preset) -> JobResult<MeshedPlant> {
-    let mut one_level = preset.clone();
-    one_level.lod.levels = 1;
-    let extent_m = skeleton.stats().extent_m().max(1e-3);
-    let view = ViewSpec {
-        distance_m: extent_m / (2.0 * (0.5 * PREVIEW_FOV_Y_RAD).tan()),
-        screen_height_px: PREVIEW_SCREEN_HEIGHT_PX,
-        fov_y_rad: PREVIEW_FOV_Y_RAD,
-    };
-    let mut m = mesh_for_view(skeleton, iteration, &one_level, Some(view))?;
-    // The stats panel and the mesh options compare against the preset the user edits.
-    m.preset = preset.clone();
-    m.preview = true;
-    Ok(m)
 }
 
 #[cfg(test)]

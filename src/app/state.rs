@@ -100,7 +100,7 @@ pub struct EditorState {
     /// Least time between growing previews of the next growth (`None`: only the finished plant).
     pub preview_interval: Option<std::time::Duration>,
     /// Where the running growth leaves its previews.
-    previews: PreviewSlot,
+    previews: PreviewSlot<MeshedPlant>,
 }
 
 impl EditorState {

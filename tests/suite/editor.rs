@@ -404,9 +404,17 @@ fn the_preset_browser_lists_presets_with_thumbnails_and_opens_one() {
         .map(|e| e.name.clone().unwrap())
         .collect();
     assert!(names.contains(&"Oak".to_string()) && names.len() >= 7, "{names:?}");
-    // Thumbnails are grown in the background and arrive while the dialog is open.
+    // Thumbnails are grown in the background and arrive while the dialog is open. Wait for all
+    // of them: one arriving between locating the row and clicking it moves the rows.
     let t0 = Instant::now();
-    while !h.state().browser.entries[0].has_thumbnail() {
+    while !h
+        .state()
+        .browser
+        .entries
+        .iter()
+        .filter(|e| e.name.is_ok())
+        .all(|e| e.has_thumbnail())
+    {
         assert!(t0.elapsed() < WAIT, "no thumbnail arrived");
         h.step();
         std::thread::sleep(Duration::from_millis(20));
