@@ -11,7 +11,7 @@ use serde::Serialize;
 use super::Failure;
 use super::preset_input::{with_overrides, with_threads};
 use crate::model::environment::EnvironmentKind;
-use crate::model::growth::{Grower, Grown, GrowthError, bench_preset};
+use crate::model::growth::{Grower, Grown, GrowthError, StopReason, bench_preset};
 use crate::model::preset::Preset;
 use crate::model::seed::Seed;
 
@@ -164,22 +164,22 @@ const MAX_ITERATIONS: u32 = 10_000;
 
 /// Grows `preset` until the end of the first iteration that holds `internodes`, its end, or a
 /// plateau; returns the plant and why it stopped.
-fn grow_to(preset: &Preset, seed: Seed, internodes: u32) -> Result<(Grown, &'static str), GrowthError> {
+fn grow_to(preset: &Preset, seed: Seed, internodes: u32) -> Result<(Grown, String), GrowthError> {
     let mut g = Grower::new(preset, seed)?;
     let (mut most, mut most_at) = (0, 0);
     let why = loop {
         let n = g.skeleton().len();
         if n >= internodes as usize {
-            break "reached";
+            break "reached".to_string();
         }
         if n > most {
             (most, most_at) = (n, g.iteration());
         } else if g.iteration() >= most_at + PLATEAU_ITERATIONS {
             // A preset whose shedding keeps pace with its growth never gets there.
-            break "plateau";
+            break "plateau".to_string();
         }
         if !g.step()? {
-            break "stopped";
+            break format!("{:?}", g.stopped().unwrap_or(StopReason::Completed));
         }
     };
     Ok((g.finish(), why))
@@ -195,7 +195,7 @@ fn measure(a: &BenchArgs, preset: &Preset, seed: Seed, target: u32) -> Result<()
     let mut times = Vec::new();
     let mut peak = 0;
     let mut grown = None;
-    let mut stopped = "";
+    let mut stopped = String::new();
     for _ in 0..a.runs {
         drop(grown.take());
         let t0 = Instant::now();
@@ -222,10 +222,7 @@ fn measure(a: &BenchArgs, preset: &Preset, seed: Seed, target: u32) -> Result<()
         preset: preset.name.clone(),
         internodes: n,
         iterations: grown.report.iterations_run,
-        stopped: match stopped {
-            "stopped" => format!("{:?}", grown.report.stop_reason),
-            why => why.to_string(),
-        },
+        stopped,
         grow_secs: secs,
         grow_secs_min: times[0],
         grow_secs_max: times[times.len() - 1],

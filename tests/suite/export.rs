@@ -6,23 +6,10 @@
 use crate::support;
 
 use serde_json::Value;
-use support::{all_presets, assert_clean, fresh_dir, grown, preset, small_preset, validate};
-use sylva::model::export::{Provenance, build_document, to_glb, write_document};
-use sylva::model::mesh::plant::{PlantMesh, build_plant_mesh};
+use support::{all_presets, assert_clean, fresh_dir, plant_of, preset, provenance, small_preset, validate};
+use sylva::model::export::{build_document, to_glb, write_document};
+use sylva::model::mesh::plant::PlantMesh;
 use sylva::model::preset::Preset;
-use sylva::model::seed::Seed;
-
-fn plant_of(p: &Preset, seed: u64) -> PlantMesh {
-    build_plant_mesh(&grown(p, seed).skeleton, p, Seed(seed), None)
-}
-
-fn provenance(p: &Preset, seed: u64) -> Provenance {
-    Provenance {
-        preset_name: p.name.clone(),
-        preset_file: String::new(),
-        seed,
-    }
-}
 
 #[test]
 fn every_preset_passes_the_khronos_validator() {
@@ -77,14 +64,7 @@ fn every_preset_passes_the_khronos_validator() {
         files.push(file);
     }
     // Nothing left to draw at all (no leaves, every tube under the cut): still a valid file.
-    let mut empty = small_preset(6);
-    empty.leaves.enabled = false;
-    let view = sylva::model::lod::ViewSpec {
-        distance_m: 1e7,
-        screen_height_px: 100.0,
-        fov_y_rad: 0.8,
-    };
-    let nothing = build_plant_mesh(&grown(&empty, 1).skeleton, &empty, Seed(1), Some(view));
+    let (empty, nothing) = support::nothing_to_draw();
     assert!(nothing.triangles_per_lod().iter().all(|&t| t == 0));
     for name in ["nothing.glb", "nothing.gltf"] {
         let file = dir.join(name);

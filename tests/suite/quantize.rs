@@ -8,26 +8,11 @@ use std::path::Path;
 use std::process::Command;
 
 use serde_json::Value;
-use support::{assert_clean, fresh_dir, grown, preset, small_preset, threejs_load, validate};
-use sylva::model::export::{
-    Provenance, VertexEncoding, build_document, build_encoded_document, to_glb, write_document,
-};
+use support::{assert_clean, fresh_dir, plant_of, preset, provenance, small_preset, threejs_load, validate};
+use sylva::model::export::{VertexEncoding, build_document, build_encoded_document, to_glb, write_document};
 use sylva::model::mesh::CpuMesh;
-use sylva::model::mesh::plant::{PlantMesh, build_plant_mesh};
+use sylva::model::mesh::plant::PlantMesh;
 use sylva::model::preset::Preset;
-use sylva::model::seed::Seed;
-
-fn plant_of(p: &Preset, seed: u64) -> PlantMesh {
-    build_plant_mesh(&grown(p, seed).skeleton, p, Seed(seed), None)
-}
-
-fn provenance(p: &Preset, seed: u64) -> Provenance {
-    Provenance {
-        preset_name: p.name.clone(),
-        preset_file: String::new(),
-        seed,
-    }
-}
 
 fn quantized_glb(plant: &PlantMesh, p: &Preset, seed: u64) -> Vec<u8> {
     to_glb(&build_encoded_document(
@@ -272,14 +257,7 @@ fn quantized_exports_pass_the_khronos_validator() {
         }
     }
     // Nothing left to draw: nothing to quantise, so no extension either.
-    let mut empty = small_preset(6);
-    empty.leaves.enabled = false;
-    let view = sylva::model::lod::ViewSpec {
-        distance_m: 1e7,
-        screen_height_px: 100.0,
-        fov_y_rad: 0.8,
-    };
-    let nothing = build_plant_mesh(&grown(&empty, 1).skeleton, &empty, Seed(1), Some(view));
+    let (empty, nothing) = support::nothing_to_draw();
     let doc = build_encoded_document(&nothing, &empty, &provenance(&empty, 1), VertexEncoding::Quantized);
     assert!(doc.json.get("extensionsRequired").is_none() && doc.quantization.is_none());
     let file = dir.join("nothing.glb");

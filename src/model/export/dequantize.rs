@@ -106,15 +106,8 @@ pub(crate) fn decode_tangents(bytes: &[u8]) -> Vec<[f32; 4]> {
 
 #[cfg(test)]
 mod tests {
+    use super::super::quantize::tests::mesh;
     use super::*;
-
-    fn mesh(positions: Vec<[f32; 3]>, uvs: Vec<[f32; 2]>) -> CpuMesh {
-        CpuMesh {
-            positions,
-            uvs,
-            ..Default::default()
-        }
-    }
 
     #[test]
     fn decoding_inverts_the_encoders_bytes() {

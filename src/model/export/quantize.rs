@@ -366,10 +366,11 @@ pub(crate) fn encode_tangents(tangents: &[[f32; 4]]) -> Vec<u8> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    fn mesh(positions: Vec<[f32; 3]>, uvs: Vec<[f32; 2]>) -> CpuMesh {
+    /// A mesh of just these positions and UVs (the dequantiser's tests use it too).
+    pub(crate) fn mesh(positions: Vec<[f32; 3]>, uvs: Vec<[f32; 2]>) -> CpuMesh {
         CpuMesh {
             positions,
             uvs,

@@ -6,7 +6,9 @@ use std::process::Command;
 
 use serde_json::Value;
 
+use sylva::model::export::Provenance;
 use sylva::model::growth::{Grown, grow};
+use sylva::model::mesh::plant::{PlantMesh, build_plant_mesh};
 use sylva::model::preset::Preset;
 use sylva::model::seed::Seed;
 use sylva::model::skeleton::{NO_NODE, Skeleton};
@@ -63,6 +65,33 @@ pub(crate) fn grown(p: &Preset, seed: u64) -> Grown {
     grow(p, Seed(seed)).unwrap_or_else(|e| panic!("{}: {e}", p.name))
 }
 
+/// `p` grown from `seed` and meshed at every size.
+pub(crate) fn plant_of(p: &Preset, seed: u64) -> PlantMesh {
+    build_plant_mesh(&grown(p, seed).skeleton, p, Seed(seed), None)
+}
+
+/// Where an exported `p` says it came from (no file).
+pub(crate) fn provenance(p: &Preset, seed: u64) -> Provenance {
+    Provenance {
+        preset_name: p.name.clone(),
+        preset_file: String::new(),
+        seed,
+    }
+}
+
+/// A leafless plant seen from so far that every tube is under the cut: nothing left to draw.
+pub(crate) fn nothing_to_draw() -> (Preset, PlantMesh) {
+    let mut empty = small_preset(6);
+    empty.leaves.enabled = false;
+    let view = sylva::model::lod::ViewSpec {
+        distance_m: 1e7,
+        screen_height_px: 100.0,
+        fov_y_rad: 0.8,
+    };
+    let nothing = build_plant_mesh(&grown(&empty, 1).skeleton, &empty, Seed(1), Some(view));
+    (empty, nothing)
+}
+
 /// A small, quick shadow-propagation preset.
 pub(crate) fn small_preset(iterations: u32) -> Preset {
     let mut p = Preset {
@@ -100,46 +129,40 @@ pub(crate) fn assert_sane(skel: &Skeleton, exponent: f32, context: &str) {
 
 /// Runs the Khronos validator (tools/gltf-validate) on `files`; one JSON report per file.
 pub(crate) fn validate(files: &[PathBuf]) -> Vec<Value> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    assert!(
-        root.join("tools/gltf-validate/node_modules/gltf-validator").exists(),
-        "the glTF validator is not installed: run `npm ci --prefix tools/gltf-validate`"
-    );
-    let out = Command::new("node")
-        .arg(root.join("tools/gltf-validate/validate.mjs"))
-        .args(files)
-        .output()
-        .expect("node (Node.js) must be installed to run the glTF validator");
-    let text = String::from_utf8_lossy(&out.stdout);
-    let reports: Vec<Value> = text.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
-    assert_eq!(
-        reports.len(),
-        files.len(),
-        "validator output: {text} {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    reports
+    node_tool(
+        "gltf-validate",
+        "gltf-validator",
+        "validate.mjs",
+        "the glTF validator",
+        files,
+    )
 }
 
 /// Loads `files` with three.js's GLTFLoader under Node (tools/threejs-load); one JSON report per
 /// file (triangles and bounds per node, parse times, the loader's warnings).
 pub(crate) fn threejs_load(files: &[PathBuf]) -> Vec<Value> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    node_tool("threejs-load", "three", "load.mjs", "three.js", files)
+}
+
+/// Runs `tools/<tool>/<script>` under Node on `files` (its npm `package` installed by `npm ci
+/// --prefix tools/<tool>`); one JSON line of output per file. `what` names it in failures.
+fn node_tool(tool: &str, package: &str, script: &str, what: &str, files: &[PathBuf]) -> Vec<Value> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tools").join(tool);
     assert!(
-        root.join("tools/threejs-load/node_modules/three").exists(),
-        "three.js is not installed: run `npm ci --prefix tools/threejs-load`"
+        dir.join("node_modules").join(package).exists(),
+        "{what} is not installed: run `npm ci --prefix tools/{tool}`"
     );
     let out = Command::new("node")
-        .arg(root.join("tools/threejs-load/load.mjs"))
+        .arg(dir.join(script))
         .args(files)
         .output()
-        .expect("node (Node.js) must be installed to load files with three.js");
+        .unwrap_or_else(|e| panic!("node (Node.js) must be installed to run {what}: {e}"));
     let text = String::from_utf8_lossy(&out.stdout);
     let reports: Vec<Value> = text.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
     assert_eq!(
         reports.len(),
         files.len(),
-        "three.js output: {text} {}",
+        "{what} output: {text} {}",
         String::from_utf8_lossy(&out.stderr)
     );
     reports

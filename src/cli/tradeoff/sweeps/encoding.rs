@@ -7,7 +7,7 @@ use std::time::Instant;
 use glam::Vec3;
 
 use super::super::measure::{Scene, camera_for, diff};
-use super::{Plan, Row, Sweep, first_columns};
+use super::{Plan, Row, SURFACE_ERROR_NAMES, Sweep, first_columns, surface_errors};
 use crate::model::export::{
     Provenance, QuantizationReport, VertexEncoding, build_encoded_document, dequantized, to_glb,
 };
@@ -73,26 +73,14 @@ pub(crate) fn vertex_encoding(scene: &Scene, preset: &Preset, plan: Plan) -> Res
                 grid_mm(report.and_then(|r| r.position_step_m)),
                 grid_mm(report.and_then(|r| r.position_error_max_m)),
             ],
-            errors: vec![
-                d.mean_delta_e as f64,
-                d.silhouette_difference as f64,
-                d.p95_delta_e as f64,
-                g.hausdorff_m as f64 * 1e3,
-                g.mean_m as f64 * 1e3,
-            ],
+            errors: surface_errors(&d, &g),
         });
     }
     Ok(vec![Sweep {
         title: "Export: vertex encoding".into(),
         about: "`sylva grow --quantize` (`KHR_mesh_quantization`): positions as i16 on one power-of-two grid (the position step; a vertex moves at most √3/2 of it, kept within the chord tolerance), normals and tangents as normalised i8, bark UVs as u16 on a grid undone by `KHR_texture_transform`; the reference is the f32 file. Full detail, leaves on (their normals are rounded too). *File MB* and *export s* (median of several) are the GLB built in memory; the image and bark-surface errors are of the quantised file as a viewer loads it (every attribute decoded from the file's integers, directions renormalised) against the f32 one, from the same camera.".into(),
         cost_names: vec!["file MB", "÷ f32", "export s", "position step mm", "max position error mm"],
-        error_names: vec![
-            "ΔE mean",
-            "silhouette diff",
-            "ΔE p95",
-            "Hausdorff mm",
-            "mean distance mm",
-        ],
+        error_names: SURFACE_ERROR_NAMES.to_vec(),
         series: first_columns("encoding", &rows),
         rows,
         log_x: false,

@@ -4,7 +4,7 @@
 use std::time::Instant;
 
 use super::super::measure::{Scene, camera_for, diff, mesh_bytes};
-use super::{Plan, Row, Sweep, first_columns, pick, vary};
+use super::{Plan, Row, SURFACE_ERROR_NAMES, Sweep, first_columns, pick, surface_errors, vary};
 use crate::model::growth::grow;
 use crate::model::mesh::distance::surface_distance;
 use crate::model::mesh::plant::build_plant_mesh;
@@ -99,26 +99,14 @@ pub(crate) fn geometry(scene: &Scene, preset: &Preset, plan: Plan) -> Result<Vec
             rows.push(Row {
                 setting: label.clone(),
                 costs: vec![bark.triangle_count() as f64, mesh_bytes(bark) as f64 / 1e6, *secs],
-                errors: vec![
-                    d.mean_delta_e as f64,
-                    d.silhouette_difference as f64,
-                    d.p95_delta_e as f64,
-                    g.hausdorff_m as f64 * 1e3,
-                    g.mean_m as f64 * 1e3,
-                ],
+                errors: surface_errors(&d, &g),
             });
         }
         out.push(Sweep {
             title: title.into(),
             about: about.into(),
             cost_names: vec!["triangles", "MB", "mesh s"],
-            error_names: vec![
-                "ΔE mean",
-                "silhouette diff",
-                "ΔE p95",
-                "Hausdorff mm",
-                "mean distance mm",
-            ],
+            error_names: SURFACE_ERROR_NAMES.to_vec(),
             series: first_columns(id, &rows),
             rows,
             log_x: true,

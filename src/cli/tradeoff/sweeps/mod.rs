@@ -82,6 +82,30 @@ pub(super) fn vary<T>(
         .collect()
 }
 
+/// Error columns of a sweep that changes the mesh: the image against the reference and the
+/// sampled distance of its surface from the reference's (`surface_errors`' values).
+pub(super) const SURFACE_ERROR_NAMES: [&str; 5] = [
+    "ΔE mean",
+    "silhouette diff",
+    "ΔE p95",
+    "Hausdorff mm",
+    "mean distance mm",
+];
+
+/// The [`SURFACE_ERROR_NAMES`] columns of one row.
+pub(super) fn surface_errors(
+    d: &crate::model::image_diff::ImageDiff,
+    g: &crate::model::mesh::distance::SurfaceDistance,
+) -> Vec<f64> {
+    vec![
+        d.mean_delta_e as f64,
+        d.silhouette_difference as f64,
+        d.p95_delta_e as f64,
+        g.hausdorff_m as f64 * 1e3,
+        g.mean_m as f64 * 1e3,
+    ]
+}
+
 /// The one plot line of a sweep: its first cost column against its first error column.
 pub(super) fn first_columns(id: &str, rows: &[Row]) -> Vec<Series> {
     vec![Series {
