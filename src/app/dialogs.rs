@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use super::browser::PresetBrowser;
-use crate::model::export::VertexEncoding;
+use crate::model::export::{ExportOptions, LodLayout, VertexEncoding};
 use crate::model::lod::ViewSpec;
 
 /// Export options: levels, the view the export is for, and how attributes are stored.
@@ -24,6 +24,8 @@ pub struct ExportSettings {
     pub error_budget: Option<f32>,
     /// Write quantised attributes (KHR_mesh_quantization).
     pub quantize: bool,
+    /// Where the levels of detail go.
+    pub layout: LodLayout,
 }
 
 impl Default for ExportSettings {
@@ -36,6 +38,7 @@ impl Default for ExportSettings {
             fov_deg: 45.0,
             error_budget: None,
             quantize: false,
+            layout: LodLayout::default(),
         }
     }
 }
@@ -55,6 +58,15 @@ impl ExportSettings {
         }
     }
 
+    /// The view, encoding and layout the export is for.
+    pub fn options(&self) -> ExportOptions {
+        ExportOptions {
+            view: self.view(),
+            encoding: self.encoding(),
+            layout: self.layout,
+        }
+    }
+
     /// The view the export is for, if any.
     pub fn view(&self) -> Option<ViewSpec> {
         self.for_view.then(|| ViewSpec {
@@ -69,6 +81,16 @@ impl ExportSettings {
 pub(crate) fn export_options(ui: &mut egui::Ui, e: &mut ExportSettings) {
     ui.add(egui::Slider::new(&mut e.levels, 1..=8).text("levels of detail"))
         .on_hover_text("MSFT_lod levels, full detail first; each keeps about half the leaves of the one before.");
+    egui::ComboBox::from_label("LOD layout")
+        .selected_text(e.layout.name())
+        .show_ui(ui, |ui| {
+            for layout in LodLayout::ALL {
+                ui.selectable_value(&mut e.layout, layout, layout.name())
+                    .on_hover_text(layout.summary());
+            }
+        })
+        .response
+        .on_hover_text(e.layout.summary());
     ui.checkbox(&mut e.quantize, "quantise attributes").on_hover_text(
         "KHR_mesh_quantization: 16-bit positions and UVs, 8-bit normals; about 40 % smaller, every position within \
          the chord tolerance. Viewers must support the extension (three.js, Babylon.js and Blender do).",

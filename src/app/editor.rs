@@ -426,9 +426,8 @@ impl EditorApp {
                     match self.state.export(
                         &p,
                         Some(self.export.levels),
-                        self.export.view(),
                         self.export.budget(),
-                        self.export.encoding(),
+                        self.export.options(),
                     ) {
                         Ok(()) => self.file_dialog = None,
                         Err(e) => dialog.error = Some(e),

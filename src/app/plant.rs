@@ -9,7 +9,7 @@ use std::time::Instant;
 use super::jobs::{JobContext, JobResult};
 use super::preview::{PREVIEW_FOV_Y_RAD, PREVIEW_SCREEN_HEIGHT_PX, PreviewSchedule, PreviewSlot};
 use super::snapshots::Snapshots;
-use crate::model::export::{ExportReport, Origin, VertexEncoding, export_plant};
+use crate::model::export::{ExportOptions, ExportReport, Origin, export_plant};
 use crate::model::growth::{Grower, GrowthReport};
 use crate::model::lod::ViewSpec;
 use crate::model::mesh::plant::{PlantMesh, build_plant_mesh};
@@ -177,22 +177,21 @@ pub(crate) fn mesh_for_view(
     })
 }
 
-/// Meshes `skeleton` for `view` (detail that would not show there is left out) and writes glTF
-/// to `path` atomically ([`export_plant`]), its attributes stored as `encoding` says: a failure
-/// leaves any file already there untouched.
+/// Meshes `skeleton` for `options.view` (detail that would not show there is left out) and writes
+/// glTF to `path` atomically ([`export_plant`]), its attributes and levels as `options` say: a
+/// failure leaves any file already there untouched.
 pub fn export_job(
     skeleton: &Skeleton,
     preset: &Preset,
     preset_file: Option<&Path>,
-    view: Option<ViewSpec>,
-    encoding: VertexEncoding,
+    options: &ExportOptions,
     path: &Path,
 ) -> JobResult<ExportReport> {
     let origin = Origin {
         preset_file,
         seed: Seed(preset.seed),
     };
-    export_plant(skeleton, preset, origin, view, encoding, path)
+    export_plant(skeleton, preset, origin, options, path)
         .map(|(_, report)| report)
         .map_err(|e| e.to_string())
 }

@@ -10,8 +10,7 @@ use super::jobs::Worker;
 use super::plant::{GrowOutput, GrowSettings, GrownPlant, MeshedPlant, export_job, grow_job, mesh_skeleton};
 use super::preview::{PREVIEW_INTERVAL, PreviewSlot};
 use super::snapshots::SNAPSHOT_BUDGET_BYTES;
-use crate::model::export::{ExportReport, VertexEncoding};
-use crate::model::lod::ViewSpec;
+use crate::model::export::{ExportOptions, ExportReport};
 use crate::model::options::{OptionSection, Stage};
 use crate::model::preset::{Preset, validate};
 use crate::model::seed::mix64;
@@ -397,15 +396,15 @@ impl EditorState {
     ///
     /// With `budget` (a ΔE, needs `view`) the settings are fitted to it by measuring renders on a
     /// device of the export thread's own ([`crate::render::budget::fit_grown`]), from the grown
-    /// plant on screen. `encoding` chooses f32 or quantised attributes.
+    /// plant on screen. `options` choose f32 or quantised attributes and the LOD layout.
     pub fn export(
         &mut self,
         path: &Path,
         levels: Option<u32>,
-        view: Option<ViewSpec>,
         budget: Option<f32>,
-        encoding: VertexEncoding,
+        options: ExportOptions,
     ) -> Result<(), String> {
+        let view = options.view;
         if self.export_worker.is_running() {
             return Err("an export is still running".into());
         }
@@ -452,8 +451,14 @@ impl EditorState {
                             crate::render::budget::SceneBudget { view, max_delta_e },
                         )
                     })
-                    .and_then(|f| export_job(&f.grown.skeleton, &f.preset, file.as_deref(), f.view, encoding, &out)),
-                _ => export_job(&skeleton, &preset, file.as_deref(), view, encoding, &out),
+                    .and_then(|f| {
+                        let fitted = ExportOptions {
+                            view: f.view,
+                            ..options
+                        };
+                        export_job(&f.grown.skeleton, &f.preset, file.as_deref(), &fitted, &out)
+                    }),
+                _ => export_job(&skeleton, &preset, file.as_deref(), &options, &out),
             })
         })?;
         self.notice = Some(Notice::Info(format!("exporting {}…", path.display())));
@@ -646,14 +651,14 @@ mod tests {
         // Nothing current to export: refused, with the reason.
         let out = std::env::temp_dir().join(format!("sylva-state-export-{}.glb", std::process::id()));
         assert!(
-            s.export(&out, None, None, None, VertexEncoding::Float)
+            s.export(&out, None, None, ExportOptions::default())
                 .unwrap_err()
                 .contains("not grown from the current options")
         );
         s.doc.preset.geometry.min_sides = 40;
         s.update();
         assert!(
-            s.export(&out, None, None, None, VertexEncoding::Float)
+            s.export(&out, None, None, ExportOptions::default())
                 .unwrap_err()
                 .contains("geometry.max_sides")
         );

@@ -423,7 +423,7 @@ fn run_item(a: &BatchArgs, job: &Item, view: Option<crate::model::lod::ViewSpec>
             seed: Seed(seed),
         };
         let (_, export) =
-            export_plant(&grown.skeleton, preset, origin, view, a.lod.encoding(), &out).map_err(export_failure)?;
+            export_plant(&grown.skeleton, preset, origin, &a.lod.export_options(view), &out).map_err(export_failure)?;
         item.file = export.out;
         item.triangles_per_lod = export.triangles_per_lod;
         item.leaves = export.leaves;

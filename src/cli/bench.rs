@@ -315,7 +315,7 @@ fn time_export(
     grown: &Grown,
     out: &std::path::Path,
 ) -> Result<ExportBench, Failure> {
-    use crate::model::export::{Origin, VertexEncoding, export_plant};
+    use crate::model::export::{ExportOptions, Origin, VertexEncoding, export_plant};
     let encoding = if a.quantize {
         VertexEncoding::Quantized
     } else {
@@ -328,8 +328,17 @@ fn time_export(
     let mut runs = Vec::new();
     for _ in 0..a.runs {
         let t0 = Instant::now();
-        let (_, report) = export_plant(&grown.skeleton, preset, origin, None, encoding, out)
-            .map_err(super::export::export_failure)?;
+        let (_, report) = export_plant(
+            &grown.skeleton,
+            preset,
+            origin,
+            &ExportOptions {
+                encoding,
+                ..ExportOptions::default()
+            },
+            out,
+        )
+        .map_err(super::export::export_failure)?;
         runs.push((t0.elapsed().as_secs_f64(), report));
     }
     runs.sort_by(|x, y| x.0.total_cmp(&y.0));

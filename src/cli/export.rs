@@ -6,7 +6,7 @@ use std::path::Path;
 use clap::Args;
 
 use super::Failure;
-use crate::model::export::{ExportError, VertexEncoding, check_destination};
+use crate::model::export::{ExportError, ExportOptions, LodLayout, VertexEncoding, check_destination};
 use crate::model::lod::ViewSpec;
 use crate::model::preset::Preset;
 
@@ -31,6 +31,12 @@ pub struct LodArgs {
     /// instead of f32: about 40 % smaller, every position within the chord tolerance.
     #[arg(long)]
     pub quantize: bool,
+    /// Where the levels of detail go: msft (one file, the coarser levels chained by MSFT_lod;
+    /// three.js shows the finest), nodes (one file, a node NAME_LOD<k> per level under a parent,
+    /// Unity's LOD naming; viewers without LODs show every level) or files (NAME_LOD<k>.glb per
+    /// level beside --out, and NAME_lods.json with each level's switch coverage and distance).
+    #[arg(long, value_name = "LAYOUT", value_parser = LodLayout::parse)]
+    pub lod_layout: Option<LodLayout>,
 }
 
 /// The field of view when `--fov-deg` is not given (degrees).
@@ -44,6 +50,16 @@ impl LodArgs {
             || self.screen_height_px.is_some()
             || self.fov_deg.is_some()
             || self.quantize
+            || self.lod_layout.is_some()
+    }
+
+    /// The export options for `view` (from [`Self::view`]).
+    pub fn export_options(&self, view: Option<ViewSpec>) -> ExportOptions {
+        ExportOptions {
+            view,
+            encoding: self.encoding(),
+            layout: self.lod_layout.unwrap_or_default(),
+        }
     }
 
     /// How the export stores its vertex attributes.

@@ -156,7 +156,7 @@ pub(crate) fn run(a: &GrowArgs) -> Result<(), Failure> {
                 preset_file: Some(&a.preset),
                 seed,
             };
-            crate::model::export::export_plant(&grown.skeleton, &preset, origin, view, a.lod.encoding(), out)
+            crate::model::export::export_plant(&grown.skeleton, &preset, origin, &a.lod.export_options(view), out)
                 .map_err(super::export::export_failure)
         })??;
         if let Some(png) = &a.mesh_sketch {

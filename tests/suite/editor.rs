@@ -339,15 +339,41 @@ fn export_writes_a_valid_glb_and_a_screenshot() {
     assert!(required.extensions_required().any(|e| e == "KHR_mesh_quantization"));
     assert!(std::fs::metadata(&quantized).unwrap().len() < std::fs::metadata(&glb).unwrap().len());
     h.state_mut().export.quantize = false;
+    // The dialog's "LOD layout": `files` writes a file per level beside the path and a manifest.
+    let split = dir.join("split.glb");
+    h.get_by_label("File").click();
+    h.run_steps(3);
+    h.get_by_label("Export glTF…").click();
+    h.run_steps(3);
+    h.get_by_label("LOD layout").click();
+    h.run_steps(3);
+    h.get_by_label("files").click();
+    h.run_steps(3);
+    assert_eq!(h.state().export.layout, sylva::model::export::LodLayout::Files);
+    path_field(&h).set_text_value_accesskit(split.to_str().unwrap());
+    h.step();
+    h.get_by_label("Export").click();
+    h.run_steps(3);
+    settle(&mut h);
+    let manifest = dir.join("split_lods.json");
+    assert!(manifest.is_file() && !split.exists(), "{:?}", h.state().state.notice);
+    let levels: Vec<_> = (0..4).map(|k| dir.join(format!("split_LOD{k}.glb"))).collect();
+    assert!(
+        levels.iter().all(|f| f.is_file()),
+        "{:?}",
+        std::fs::read_dir(&dir).unwrap().collect::<Vec<_>>()
+    );
+    for report in validate(&levels) {
+        assert_clean(&report);
+    }
+    h.state_mut().export.layout = sylva::model::export::LodLayout::Msft;
     // "Model only what this view requires" within an error budget: fitted by measuring, then
     // written, valid, and smaller than the full-detail file.
     let fitted = dir.join("fitted.glb");
     let app = h.state_mut();
     (app.export.for_view, app.export.distance_m, app.export.error_budget) = (true, 60.0, Some(5.0));
-    let (levels, view, budget) = (Some(app.export.levels), app.export.view(), app.export.budget());
-    app.state
-        .export(&fitted, levels, view, budget, app.export.encoding())
-        .unwrap();
+    let (levels, budget, options) = (Some(app.export.levels), app.export.budget(), app.export.options());
+    app.state.export(&fitted, levels, budget, options).unwrap();
     settle(&mut h);
     assert!(fitted.is_file(), "{:?}", h.state().state.notice);
     assert_clean(&validate(std::slice::from_ref(&fitted))[0]);

@@ -180,8 +180,8 @@ fn every_species_exports_validator_clean() {
             preset_file: Some(&path),
             seed: Seed(preset.seed),
         };
-        let float = sylva::model::export::VertexEncoding::Float;
-        sylva::model::export::export_plant(&skeleton, &preset, origin, None, float, &out)
+        let options = sylva::model::export::ExportOptions::default();
+        sylva::model::export::export_plant(&skeleton, &preset, origin, &options, &out)
             .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         files.push(out);
     }

@@ -3,9 +3,11 @@
 //! Layout: per level, bark (POSITION, NORMAL, TANGENT, TEXCOORD_0, indices) and leaves
 //! (POSITION, NORMAL, TEXCOORD_0, indices, and COLOR_0 when leaf colours vary), then the PNG
 //! textures of the preset's bark kind and leaf shape. Every view starts on a
-//! 4-byte boundary. The top level's node is the only one in the scene; it names the coarser
-//! levels' nodes in `MSFT_lod.ids` and carries switch hints in `extras.MSFT_screencoverage`
-//! (fraction of the screen height; one value per level, the last 0 = never culled).
+//! 4-byte boundary. In the default [`DocumentLevels::Chain`] the top level's node is the only one
+//! in the scene; it names the coarser levels' nodes in `MSFT_lod.ids` and carries switch hints in
+//! `extras.MSFT_screencoverage` (fraction of the screen height; one value per level, the last 0 =
+//! never culled). [`DocumentLevels::Nodes`] puts every level's node in the scene under a parent,
+//! each with its `extras.lod_screen_coverage`; [`DocumentLevels::One`] writes one level alone.
 //!
 //! With [`VertexEncoding::Quantized`] the attributes are integers (`KHR_mesh_quantization`, see
 //! [`super::quantize`]): the same views in the same order, each level's node carrying the
@@ -279,6 +281,32 @@ pub fn build_encoded_document<'a>(
     provenance: &Provenance,
     encoding: VertexEncoding,
 ) -> Document<'a> {
+    build_levels_document(plant, preset, provenance, encoding, DocumentLevels::Chain)
+}
+
+/// Which levels of a plant a document holds, and how its scene shows them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DocumentLevels {
+    /// Every level; the finest alone in the scene, naming the others in `MSFT_lod`.
+    Chain,
+    /// Every level, each a node `<name>_LOD<k>` under one parent node in the scene.
+    Nodes,
+    /// Level `k` alone, its node in the scene.
+    One(usize),
+}
+
+/// The document of `levels` of `plant`, with the attributes stored as `encoding` says.
+pub fn build_levels_document<'a>(
+    plant: &'a PlantMesh,
+    preset: &Preset,
+    provenance: &Provenance,
+    encoding: VertexEncoding,
+    levels: DocumentLevels,
+) -> Document<'a> {
+    let lods = match levels {
+        DocumentLevels::One(k) => &plant.lods[k..=k],
+        DocumentLevels::Chain | DocumentLevels::Nodes => &plant.lods[..],
+    };
     let (leaves, geometry) = (&preset.leaves, &preset.geometry);
     let mut b = Builder {
         chunks: Vec::new(),
@@ -288,8 +316,8 @@ pub fn build_encoded_document<'a>(
     };
     // Only what some level uses is written: a leafless plant has no leaf material, texture or
     // transmission extension (each would be an unused object).
-    let has_bark = plant.lods.iter().any(|l| !l.bark.indices.is_empty());
-    let has_leaves = plant.lods.iter().any(|l| !l.leaves.indices.is_empty());
+    let has_bark = lods.iter().any(|l| !l.bark.indices.is_empty());
+    let has_leaves = lods.iter().any(|l| !l.leaves.indices.is_empty());
     let bark_material = 0;
     let leaf_material = has_bark as usize;
     // A plant with nothing to draw has nothing to quantise: its file stays plain glTF.
@@ -310,7 +338,7 @@ pub fn build_encoded_document<'a>(
     };
     let mut meshes = Vec::new();
     let mut nodes = Vec::new();
-    for lod in &plant.lods {
+    for lod in lods {
         // Vertex colours (the bark's thick-bark tint, each leaf's colour) are COLOR_0, which glTF
         // multiplies into the base colour.
         let bark = b.primitive(&lod.bark, bark_material, bark_layout);
@@ -392,13 +420,29 @@ pub fn build_encoded_document<'a>(
         used.push("KHR_materials_diffuse_transmission");
     }
     b.align();
-    if nodes.len() > 1 {
-        let ids: Vec<usize> = (1..nodes.len()).collect();
-        let coverage: Vec<f32> = plant.lods.iter().map(|l| l.level.screen_coverage).collect();
-        nodes[0]["extensions"] = json!({ "MSFT_lod": { "ids": ids } });
-        nodes[0]["extras"] = json!({ "MSFT_screencoverage": coverage });
-        used.push("MSFT_lod");
-    }
+    let coverage: Vec<f32> = lods.iter().map(|l| l.level.screen_coverage).collect();
+    let scene_nodes = match levels {
+        DocumentLevels::Chain => {
+            if nodes.len() > 1 {
+                let ids: Vec<usize> = (1..nodes.len()).collect();
+                nodes[0]["extensions"] = json!({ "MSFT_lod": { "ids": ids } });
+                nodes[0]["extras"] = json!({ "MSFT_screencoverage": coverage });
+                used.push("MSFT_lod");
+            }
+            vec![0]
+        }
+        DocumentLevels::Nodes => {
+            // Each level says when to leave it, in the terms an LOD group uses: the screen
+            // height fraction below which the next level takes over.
+            for (node, c) in nodes.iter_mut().zip(&coverage) {
+                node["extras"] = json!({ "lod_screen_coverage": c });
+            }
+            let children: Vec<usize> = (0..nodes.len()).collect();
+            nodes.push(json!({ "name": provenance.preset_name, "children": children }));
+            vec![nodes.len() - 1]
+        }
+        DocumentLevels::One(_) => vec![0],
+    };
     // Without these a viewer would misplace the vertices or stretch the bark: required.
     let mut required = Vec::new();
     if grids.is_some() {
@@ -429,7 +473,7 @@ pub fn build_encoded_document<'a>(
             }
         },
         "scene": 0,
-        "scenes": [{ "name": provenance.preset_name, "nodes": [0] }],
+        "scenes": [{ "name": provenance.preset_name, "nodes": scene_nodes }],
         "nodes": nodes,
     });
     // A buffer must have at least one byte: a plant with nothing left to draw has none.

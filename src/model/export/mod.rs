@@ -8,6 +8,7 @@
 mod dequantize;
 mod document;
 mod glb;
+pub mod layout;
 mod plant;
 mod quantize;
 
@@ -17,9 +18,12 @@ use thiserror::Error;
 
 #[cfg(feature = "render")]
 pub(crate) use dequantize::dequantized;
-pub use document::{Document, Provenance, build_document, build_encoded_document};
+pub use document::{
+    Document, DocumentLevels, Provenance, build_document, build_encoded_document, build_levels_document,
+};
 pub use glb::{glb_head, to_glb};
-pub use plant::{ExportReport, Origin, export_plant};
+pub use layout::LodLayout;
+pub use plant::{ExportOptions, ExportReport, Origin, export_plant};
 pub use quantize::{QuantizationReport, VertexEncoding};
 
 use crate::model::atomic_write::{StagedFile, parent_dir};
@@ -154,7 +158,7 @@ pub fn write_document(doc: &Document, path: &Path) -> Result<u64, ExportError> {
 
 /// A document written and synced under temporary names beside its destination, not yet renamed
 /// into place: dropping it removes the temporaries and leaves the destination as it was.
-#[derive(Debug)]
+#[derive(Debug, Default)]
 pub(crate) struct StagedDocument {
     /// The staged files with their destinations (`.bin` first for `.gltf`).
     files: Vec<(StagedFile, PathBuf)>,
@@ -163,6 +167,18 @@ pub(crate) struct StagedDocument {
 }
 
 impl StagedDocument {
+    /// Adds `other`'s files, to be renamed with these.
+    pub(crate) fn append(&mut self, other: StagedDocument) {
+        self.files.extend(other.files);
+        self.bytes += other.bytes;
+    }
+
+    /// Adds one staged file of `bytes` bytes bound for `path`.
+    pub(crate) fn push(&mut self, file: StagedFile, path: PathBuf, bytes: u64) {
+        self.files.push((file, path));
+        self.bytes += bytes;
+    }
+
     /// Renames every staged file over its destination; returns the bytes written.
     pub(crate) fn commit(self) -> Result<u64, ExportError> {
         for (file, path) in self.files {
@@ -227,7 +243,7 @@ pub(crate) fn stage_document(doc: &Document, path: &Path) -> Result<StagedDocume
     }
 }
 
-fn io_error((action, source): (&'static str, std::io::Error), path: &Path) -> ExportError {
+pub(crate) fn io_error((action, source): (&'static str, std::io::Error), path: &Path) -> ExportError {
     ExportError::Io {
         action,
         source,

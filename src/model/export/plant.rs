@@ -2,12 +2,17 @@
 //! editor): mesh the skeleton for the view, check every level is sane, refuse a plant with
 //! nothing left to draw, record where it came from, build the document and write it atomically.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use serde::Serialize;
 
-use super::{ExportError, Provenance, QuantizationReport, VertexEncoding, build_encoded_document, stage_document};
+use super::layout::{LodLayout, LodManifest, level_files};
+use super::{
+    DocumentLevels, ExportError, Provenance, QuantizationReport, StagedDocument, VertexEncoding, build_levels_document,
+    check_destination, io_error, stage_document,
+};
+use crate::model::atomic_write::StagedFile;
 use crate::model::lod::ViewSpec;
 use crate::model::mesh::plant::{PlantMesh, build_plant_mesh};
 use crate::model::preset::Preset;
@@ -17,8 +22,13 @@ use crate::model::skeleton::Skeleton;
 /// What an export meshed and wrote.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ExportReport {
-    /// The file written (`.glb`, or `.gltf` with its `.bin` beside it).
+    /// The file written (`.glb`, or `.gltf` with its `.bin` beside it); for the `files` layout,
+    /// the manifest.
     pub out: String,
+    /// How the levels were laid out (`msft`, `nodes` or `files`).
+    pub lod_layout: &'static str,
+    /// Every glTF file written (one, or one per level for the `files` layout), then the manifest.
+    pub files: Vec<String>,
     /// Triangles per level, finest first.
     pub triangles_per_lod: Vec<usize>,
     /// Leaves on the plant (the finest level may keep fewer when a view is given).
@@ -47,19 +57,30 @@ pub struct Origin<'a> {
     pub seed: Seed,
 }
 
-/// Meshes `skeleton` as `preset` says for `view` (detail that would not show there is left out;
-/// `None`: every size) and writes it to `out` (`.glb` or `.gltf`). Nothing is written when a
-/// level fails its sanity check (a bug, reported as [`ExportError::Internal`]) or when nothing is
-/// left to draw at that view ([`ExportError::NothingToDraw`]); a failed write leaves any file
-/// already at `out` as it was. `encoding` chooses f32 or quantised attributes.
+/// How an export is meshed and written.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ExportOptions {
+    /// The closest view: detail that would not show there is left out (`None`: every size).
+    pub view: Option<ViewSpec>,
+    /// f32 or quantised attributes.
+    pub encoding: VertexEncoding,
+    /// Where the levels of detail go.
+    pub layout: LodLayout,
+}
+
+/// Meshes `skeleton` as `preset` says for `options.view` and writes it to `out` (`.glb` or
+/// `.gltf`; for [`LodLayout::Files`], one file per level beside it and a manifest, see
+/// [`super::layout`]). Nothing is written when a level fails its sanity check (a bug, reported as
+/// [`ExportError::Internal`]) or when nothing is left to draw at that view
+/// ([`ExportError::NothingToDraw`]); a failed write leaves every file already there as it was.
 pub fn export_plant(
     skeleton: &Skeleton,
     preset: &Preset,
     origin: Origin<'_>,
-    view: Option<ViewSpec>,
-    encoding: VertexEncoding,
+    options: &ExportOptions,
     out: &Path,
 ) -> Result<(PlantMesh, ExportReport), ExportError> {
+    let ExportOptions { view, encoding, layout } = *options;
     let t0 = Instant::now();
     let plant = build_plant_mesh(skeleton, preset, origin.seed, view);
     let triangles_per_lod = plant.triangles_per_lod();
@@ -80,25 +101,96 @@ pub fn export_plant(
             .unwrap_or_default(),
         seed: origin.seed.0,
     };
-    let doc = build_encoded_document(&plant, preset, &provenance, encoding);
     // Every mesh is sane before it leaves (no NaN, no zero-area triangle, unit normals). The
-    // check runs while the file is written under a temporary name, which is only renamed into
-    // place once the check has passed (a failed check removes it): the check costs no time.
-    let (sane, staged) = rayon::join(|| plant.sanity_check(), || stage_document(&doc, out));
+    // check runs while the files are written under temporary names, which are only renamed into
+    // place once the check has passed (a failed check removes them): the check costs no time.
+    let (sane, staged) = rayon::join(
+        || plant.sanity_check(),
+        || stage_layout(&plant, preset, &provenance, encoding, layout, out),
+    );
     sane.map_err(|message| ExportError::Internal {
         message,
         path: out.to_path_buf(),
     })?;
-    let bytes = staged?.commit()?;
+    let Staged {
+        documents,
+        quantization,
+        report_path,
+        files,
+    } = staged?;
+    let bytes = documents.commit()?;
     let report = ExportReport {
-        out: out.display().to_string(),
+        out: report_path.display().to_string(),
+        lod_layout: layout.name(),
+        files: files.iter().map(|f| f.display().to_string()).collect(),
         triangles_per_lod,
         leaves: plant.leaves.len(),
         left_out: plant.left_out(),
         mesh_secs,
         export_secs: t1.elapsed().as_secs_f64(),
         bytes,
-        quantization: doc.quantization.clone(),
+        quantization,
     };
     Ok((plant, report))
+}
+
+/// An export's files, written and synced under temporary names.
+struct Staged {
+    documents: StagedDocument,
+    quantization: Option<QuantizationReport>,
+    /// The path the report names (the manifest for [`LodLayout::Files`]).
+    report_path: PathBuf,
+    /// The glTF files, then the manifest.
+    files: Vec<PathBuf>,
+}
+
+/// Builds and stages the documents of `layout`.
+fn stage_layout(
+    plant: &PlantMesh,
+    preset: &Preset,
+    provenance: &Provenance,
+    encoding: VertexEncoding,
+    layout: LodLayout,
+    out: &Path,
+) -> Result<Staged, ExportError> {
+    let one_file = |levels| {
+        let doc = build_levels_document(plant, preset, provenance, encoding, levels);
+        Ok(Staged {
+            documents: stage_document(&doc, out)?,
+            quantization: doc.quantization,
+            report_path: out.to_path_buf(),
+            files: vec![out.to_path_buf()],
+        })
+    };
+    match layout {
+        LodLayout::Msft => one_file(DocumentLevels::Chain),
+        LodLayout::Nodes => one_file(DocumentLevels::Nodes),
+        LodLayout::Files => {
+            check_destination(out)?;
+            let (level_paths, manifest_path) = level_files(out, plant.lods.len());
+            let mut documents = StagedDocument::default();
+            let mut quantization = None;
+            for (k, path) in level_paths.iter().enumerate() {
+                let doc = build_levels_document(plant, preset, provenance, encoding, DocumentLevels::One(k));
+                documents.append(stage_document(&doc, path)?);
+                // Every level is on the same grid: the first level's report stands for all.
+                quantization = quantization.or(doc.quantization);
+            }
+            if manifest_path.is_dir() {
+                return Err(ExportError::IsFolder(manifest_path));
+            }
+            let manifest = LodManifest::new(plant, &provenance.preset_name, provenance.seed, &level_paths);
+            let json = manifest.to_json();
+            let staged = StagedFile::stage(&manifest_path, &[&json]).map_err(|e| io_error(e, &manifest_path))?;
+            documents.push(staged, manifest_path.clone(), json.len() as u64);
+            let mut files = level_paths;
+            files.push(manifest_path.clone());
+            Ok(Staged {
+                documents,
+                quantization,
+                report_path: manifest_path,
+                files,
+            })
+        }
+    }
 }
