@@ -59,8 +59,11 @@ pub(crate) struct BatchItem {
     pub preset: String,
     /// The seed it was grown with.
     pub seed: u64,
-    /// Output file (empty when the item failed before writing).
+    /// Output file (empty when the item failed before writing; the manifest for
+    /// `--lod-layout files`).
     pub file: String,
+    /// Every file written (one, or one per level and the manifest).
+    pub files: Vec<String>,
     /// Triangles per level of detail.
     pub triangles_per_lod: Vec<usize>,
     /// Leaves on the plant.
@@ -69,7 +72,7 @@ pub(crate) struct BatchItem {
     pub secs: f64,
     /// Skeleton hash (16 hex digits).
     pub hash: String,
-    /// Bytes written.
+    /// Bytes written (all files together).
     pub bytes: u64,
     /// What each level leaves out against full detail.
     pub left_out: Vec<String>,
@@ -85,6 +88,7 @@ impl BatchItem {
             preset: path.display().to_string(),
             seed,
             file: String::new(),
+            files: Vec::new(),
             triangles_per_lod: Vec::new(),
             leaves: 0,
             secs: 0.0,
@@ -425,6 +429,7 @@ fn run_item(a: &BatchArgs, job: &Item, view: Option<crate::model::lod::ViewSpec>
         let (_, export) =
             export_plant(&grown.skeleton, preset, origin, &a.lod.export_options(view), &out).map_err(export_failure)?;
         item.file = export.out;
+        item.files = export.files;
         item.triangles_per_lod = export.triangles_per_lod;
         item.leaves = export.leaves;
         item.bytes = export.bytes;

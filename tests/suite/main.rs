@@ -12,6 +12,7 @@ mod export;
 mod extremes;
 mod invariants;
 mod layers;
+mod layouts;
 mod mesh;
 mod preset_docs;
 mod preset_schema;

@@ -8,7 +8,11 @@
 //    "parse_ms",        // loader.parse() until onLoad: the scene (the first MSFT_lod level)
 //    "all_levels_ms",   // then every node (three.js ignores MSFT_lod: the coarser levels too)
 //    "nodes": [{"name", "triangles", "position_array", "bbox_min", "bbox_max"}...],
+//                       // "triangles": the node's own mesh, not its child nodes'
+
 //    "triangles",       // sum over "nodes"
+//    "scene_triangles", // triangles in gltf.scene: what three.js draws (MSFT_lod levels left out)
+//    "scene_meshes",    // names of the meshes' nodes in gltf.scene
 //    "warnings": [...]} // what GLTFLoader printed with console.warn (unknown extensions, ...)
 // Bounding boxes are in the node's space after its transform (what is drawn), so a quantised
 // file and its float twin must agree within the quantisation step. "position_array" is the
@@ -52,6 +56,22 @@ function triangles(object) {
   return n;
 }
 
+/// Triangles of `object`'s own glTF node (its primitives), leaving out child glTF nodes.
+function ownTriangles(object, associations, index) {
+  let n = 0;
+  const visit = (o) => {
+    const a = associations.get(o);
+    if (o !== object && a && a.nodes !== undefined && a.nodes !== index) return;
+    if (o.isMesh) {
+      const geometry = o.geometry;
+      n += (geometry.index ? geometry.index.count : geometry.attributes.position.count) / 3;
+    }
+    o.children.forEach(visit);
+  };
+  visit(object);
+  return n;
+}
+
 function positionArray(object) {
   let name = null;
   object.traverse((o) => {
@@ -74,16 +94,21 @@ async function load(file) {
     const t0 = performance.now();
     const gltf = await parse(loader, arrayBuffer);
     const t1 = performance.now();
+    const sceneTriangles = triangles(gltf.scene);
+    const sceneMeshes = [];
+    gltf.scene.traverse((o) => {
+      if (o.isMesh) sceneMeshes.push(o.parent && o.parent.name && !o.name ? o.parent.name : o.name);
+    });
     const nodes = await gltf.parser.getDependencies('node');
     const t2 = performance.now();
-    const report = nodes.map((node) => {
+    const report = nodes.map((node, index) => {
       // A node of the scene carries its parents' transforms too (identity here); the others
       // have none.
       node.updateWorldMatrix(true, true);
       const box = new Box3().setFromObject(node);
       return {
         name: node.name,
-        triangles: triangles(node),
+        triangles: ownTriangles(node, gltf.parser.associations, index),
         position_array: positionArray(node),
         bbox_min: box.isEmpty() ? null : box.min.toArray(),
         bbox_max: box.isEmpty() ? null : box.max.toArray(),
@@ -96,6 +121,8 @@ async function load(file) {
       all_levels_ms: t2 - t1,
       nodes: report,
       triangles: report.reduce((sum, n) => sum + n.triangles, 0),
+      scene_triangles: sceneTriangles,
+      scene_meshes: sceneMeshes,
       warnings,
     };
   } finally {

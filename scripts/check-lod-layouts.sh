@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# Exports one preset in each LOD layout (--lod-layout msft|nodes|files) and loads every file in
+# real clients: the Khronos glTF validator, three.js's GLTFLoader under Node
+# (tools/threejs-load) and, when `blender` is installed, Blender's own importer headless
+# (scripts/blender-import.py, plain and --finest-only). Prints, per layout and file, the
+# triangles each client shows (three.js: what gltf.scene draws; Blender: visible objects).
+#
+# Usage: scripts/check-lod-layouts.sh [PRESET] [OUT_DIR]
+#   PRESET   default presets/silver_birch.ron
+#   OUT_DIR  default ${TMPDIR:-/tmp}/sylva-lod-layouts (emptied first)
+# Needs a release build (cargo build --release) and `npm ci` in tools/gltf-validate and
+# tools/threejs-load. Blender: apt-get install -y blender python3-numpy.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+preset=${1:-presets/silver_birch.ron}
+out=${2:-${TMPDIR:-/tmp}/sylva-lod-layouts}
+sylva=./target/release/sylva
+[[ -x $sylva ]] || { echo "build first: cargo build --release" >&2; exit 2; }
+rm -rf "$out" && mkdir -p "$out"
+name=$(basename "$preset" .ron)
+for layout in msft nodes files; do
+    "$sylva" grow --preset "$preset" --lod-layout "$layout" --out "$out/$layout-$name.glb" --json > "$out/$layout.json"
+done
+mapfile -t files < <(find "$out" -name '*.glb' | sort)
+node tools/gltf-validate/validate.mjs "${files[@]}" > "$out/validator.jsonl"
+node tools/threejs-load/load.mjs "${files[@]}" > "$out/threejs.jsonl"
+if command -v blender >/dev/null; then
+    blender -b --factory-startup --python scripts/blender-import.py -- "${files[@]}" 2>/dev/null | grep '^{' > "$out/blender.jsonl" || true
+    blender -b --factory-startup --python scripts/blender-import.py -- --finest-only "${files[@]}" 2>/dev/null | grep '^{' > "$out/blender-finest.jsonl" || true
+fi
+python3 - "$out" <<'PY'
+import json, os, sys
+out = sys.argv[1]
+def lines(name):
+    path = os.path.join(out, name)
+    if not os.path.exists(path):
+        return {}
+    rows = [json.loads(l) for l in open(path) if l.strip()]
+    return {os.path.basename(r.get("file", r.get("uri", ""))): r for r in rows}
+validator, three = lines("validator.jsonl"), lines("threejs.jsonl")
+blender, finest = lines("blender.jsonl"), lines("blender-finest.jsonl")
+print(f"| file | levels in file | validator errors/warnings | three.js shows | Blender shows | Blender --finest-only |")
+print("|---|---:|---:|---:|---:|---:|")
+for f in sorted(three):
+    v = validator.get(f, {})
+    t = three[f]
+    levels = sum(1 for n in t.get("nodes", []) if n.get("triangles"))
+    b = blender.get(f, {}).get("visible_triangles", "–")
+    bf = finest.get(f, {}).get("visible_triangles", "–")
+    print(f"| {f} | {levels} | {v.get('errors', '?')}/{v.get('warnings', '?')} | "
+          f"{t.get('scene_triangles', t.get('error'))} | {b} | {bf} |")
+PY
