@@ -426,8 +426,11 @@ fn run_item(a: &BatchArgs, job: &Item, view: Option<crate::model::lod::ViewSpec>
             preset_file: Some(path),
             seed: Seed(seed),
         };
-        let (_, export) =
-            export_plant(&grown.skeleton, preset, origin, &a.lod.export_options(view), &out).map_err(export_failure)?;
+        // A triangle budget is fitted per item: each plant has its own size and detail.
+        let seeded = Preset { seed, ..preset.clone() };
+        let (preset, view) = super::export::fit_triangle_budget(&a.lod, seeded, &grown, view, path)?;
+        let (_, export) = export_plant(&grown.skeleton, &preset, origin, &a.lod.export_options(view), &out)
+            .map_err(export_failure)?;
         item.file = export.out;
         item.files = export.files;
         item.triangles_per_lod = export.triangles_per_lod;

@@ -37,6 +37,13 @@ pub struct LodArgs {
     /// level beside --out, and NAME_lods.json with each level's switch coverage and distance).
     #[arg(long, value_name = "LAYOUT", value_parser = LodLayout::parse)]
     pub lod_layout: Option<LodLayout>,
+    /// At most N triangles in the finest level (a game budget, e.g. 15000): Sylva measures renders
+    /// (GPU) of that level at the view (--view-distance, or the plant filling the screen) and
+    /// picks the leaf pruning, twig cut-off and tube tolerance that meet it at the least error;
+    /// the coarser levels follow from there. A budget the plant cannot meet says the least it
+    /// reaches.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=1_000_000_000))]
+    pub max_triangles: Option<u64>,
 }
 
 /// The field of view when `--fov-deg` is not given (degrees).
@@ -51,6 +58,7 @@ impl LodArgs {
             || self.fov_deg.is_some()
             || self.quantize
             || self.lod_layout.is_some()
+            || self.max_triangles.is_some()
     }
 
     /// The export options for `view` (from [`Self::view`]).
@@ -112,5 +120,45 @@ pub(crate) fn export_failure(e: ExportError) -> Failure {
         Failure::input(e)
     } else {
         Failure::other(e)
+    }
+}
+
+/// With `--max-triangles`: the preset and view that bring `grown`'s finest level within the
+/// budget at the least measured error (printed to stderr), for the view given or the plant
+/// filling the screen; without it, `preset` and `view` as they are.
+#[cfg(feature = "render")]
+pub(crate) fn fit_triangle_budget(
+    lod: &LodArgs,
+    preset: Preset,
+    grown: &crate::model::growth::Grown,
+    view: Option<ViewSpec>,
+    file: &Path,
+) -> Result<(Preset, Option<ViewSpec>), Failure> {
+    use crate::render::triangle_budget::{filling_view, fit_triangles};
+    let Some(max) = lod.max_triangles else {
+        return Ok((preset, view));
+    };
+    let off = crate::render::offscreen::Offscreen::new().map_err(super::render_failure)?;
+    let at = view.unwrap_or_else(|| filling_view(&preset, grown.skeleton.stats().extent_m()));
+    let fit = fit_triangles(&off, &preset, grown, at, max as usize)
+        .map_err(|e| Failure::input(format!("{e}: {}", file.display())))?;
+    eprintln!("triangle budget {max}: {}", fit.summary());
+    Ok((fit.preset, fit.view.or(view)))
+}
+
+/// Without the renderer there is nothing to measure with.
+#[cfg(not(feature = "render"))]
+pub(crate) fn fit_triangle_budget(
+    lod: &LodArgs,
+    preset: Preset,
+    _: &crate::model::growth::Grown,
+    view: Option<ViewSpec>,
+    _: &Path,
+) -> Result<(Preset, Option<ViewSpec>), Failure> {
+    match lod.max_triangles {
+        None => Ok((preset, view)),
+        Some(_) => Err(Failure::input(
+            "--max-triangles measures renders: this build has no renderer (feature `render`)",
+        )),
     }
 }

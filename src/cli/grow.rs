@@ -50,7 +50,12 @@ pub struct GrowArgs {
     /// Error budget (mean ΔE of 4×4-pixel blocks against full detail, 0.1–100) for the view of
     /// --view-distance: Sylva measures renders (GPU) of the exported level to choose the cheapest
     /// voxel size, tube tolerance, twig cut-off and leaf pruning that stay within it.
-    #[arg(long, value_name = "DELTA_E", requires = "view_distance")]
+    #[arg(
+        long,
+        value_name = "DELTA_E",
+        requires = "view_distance",
+        conflicts_with = "max_triangles"
+    )]
     pub error_budget: Option<f32>,
     /// Draw the meshed plant's levels of detail (front views, CPU) to this PNG (needs --out).
     #[arg(long, value_name = "PNG", requires = "out")]
@@ -114,7 +119,8 @@ pub(crate) fn run(a: &GrowArgs) -> Result<(), Failure> {
         Some(out) => super::export::check_out_path(out)?,
         None if a.lod.is_set() => {
             return Err(Failure::input(
-                "--lods, --view-distance, --screen-height-px, --fov-deg and --quantize shape the export: add --out FILE",
+                "--lods, --view-distance, --screen-height-px, --fov-deg, --quantize, --lod-layout and --max-triangles \
+                 shape the export: add --out FILE",
             ));
         }
         None => {}
@@ -127,6 +133,10 @@ pub(crate) fn run(a: &GrowArgs) -> Result<(), Failure> {
         _ => {
             let grown = with_threads(a.threads, || grow(&preset, seed))?
                 .map_err(|e| Failure::input(format!("{e}: {}", a.preset.display())))?;
+            let seeded = Preset { seed: seed.0, ..preset };
+            let (preset, view) = with_threads(a.threads, || {
+                super::export::fit_triangle_budget(&a.lod, seeded, &grown, view, &a.preset)
+            })??;
             (preset, view, grown)
         }
     };

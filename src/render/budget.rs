@@ -21,7 +21,7 @@ use super::{OrbitCamera, PlantDrawData, RenderSettings};
 use crate::model::growth::{Grown, grow};
 use crate::model::image_diff::compare;
 use crate::model::lod::ViewSpec;
-use crate::model::mesh::plant::build_plant_mesh;
+use crate::model::mesh::plant::{PlantMesh, build_plant_mesh};
 use crate::model::preset::{EnvironmentKind, Preset, validate};
 use crate::model::seed::Seed;
 use crate::model::skeleton::Skeleton;
@@ -41,9 +41,11 @@ const VOXEL_FACTORS: [f32; 3] = [1.5, 2.0, 3.0];
 const FULL_DETAIL_MULTIPLES: [f32; 13] = [1.0, 1.1, 1.25, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0, 32.0, 64.0];
 /// `lod.twig_cut_px` values tried, finest first (0 keeps every twig: sub-pixel twigs still
 /// darken the crown together).
-const TWIG_CUT_PX: [f32; 7] = [0.0, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0];
+/// The coarsest values are for triangle budgets ([`super::triangle_budget`]), which may have to
+/// give up more error than any error budget would.
+const TWIG_CUT_PX: [f32; 9] = [0.0, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0];
 /// `lod.tolerance_px` values tried, finest first.
-const TOLERANCE_PX: [f32; 6] = [0.25, 0.5, 1.0, 2.0, 4.0, 8.0];
+const TOLERANCE_PX: [f32; 7] = [0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0];
 
 /// A view and how much it may differ from full detail.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -147,11 +149,12 @@ pub fn as_exported() -> RenderSettings {
 }
 
 /// The plant's height on screen at `view` (px), as the LOD chain computes it.
-fn plant_px(skeleton: &Skeleton, view: &ViewSpec) -> f32 {
+pub(crate) fn plant_px(skeleton: &Skeleton, view: &ViewSpec) -> f32 {
     view.height_px(skeleton.stats().extent_m())
 }
 
-struct Measure<'a> {
+/// Renders levels at a view and compares them with the full-detail plant there.
+pub(crate) struct Measure<'a> {
     off: &'a Offscreen,
     view: ViewSpec,
     camera: OrbitCamera,
@@ -163,15 +166,30 @@ struct Measure<'a> {
 
 /// A point of the search: indices into the knob tables.
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct Rules {
-    multiple: usize,
-    twig: usize,
-    tolerance: usize,
+pub(crate) struct Rules {
+    pub(crate) multiple: usize,
+    pub(crate) twig: usize,
+    pub(crate) tolerance: usize,
 }
 
+/// The knobs [`Rules::step`] turns.
+pub(crate) const KNOBS: usize = 3;
+
 impl Rules {
+    /// The first step down from full detail: leaves pruned a little, the finest bark rules.
+    pub(crate) const FIRST_STEP: Rules = Rules {
+        multiple: 1,
+        twig: 0,
+        tolerance: 0,
+    };
+
+    /// The chosen `lod.full_detail_height_px` as a multiple of the plant's height at the view.
+    pub(crate) fn full_detail_multiple(&self) -> f32 {
+        FULL_DETAIL_MULTIPLES[self.multiple]
+    }
+
     /// `preset` with these rules for a plant `px` tall at the view.
-    fn apply(&self, preset: &Preset, px: f32) -> Preset {
+    pub(crate) fn apply(&self, preset: &Preset, px: f32) -> Preset {
         let mut p = preset.clone();
         p.lod.full_detail_height_px = (FULL_DETAIL_MULTIPLES[self.multiple] * px).clamp(1.0, 100_000.0);
         p.lod.twig_cut_px = TWIG_CUT_PX[self.twig];
@@ -180,7 +198,7 @@ impl Rules {
     }
 
     /// The next coarser value of knob `k` (0 = leaves, 1 = twigs, 2 = tolerance), if any.
-    fn step(&self, k: usize) -> Option<(Rules, &'static str, f32)> {
+    pub(crate) fn step(&self, k: usize) -> Option<(Rules, &'static str, f32)> {
         let mut r = *self;
         let (i, table, name): (&mut usize, &[f32], _) = match k {
             0 => (&mut r.multiple, &FULL_DETAIL_MULTIPLES, "lod.full_detail_height_px ×"),
@@ -193,9 +211,35 @@ impl Rules {
     }
 }
 
-impl Measure<'_> {
+impl<'a> Measure<'a> {
+    /// Renders `full_mesh` (full detail, meshed from `preset`) at `view` as the reference.
+    pub(crate) fn new(
+        off: &'a Offscreen,
+        full_mesh: &PlantMesh,
+        preset: &Preset,
+        view: ViewSpec,
+    ) -> Result<Self, String> {
+        let reference_draw = off.upload(full_mesh, preset);
+        let (camera, size) = measuring_camera(reference_draw.centre_m, &view);
+        let (reference, _) = off
+            .render(&reference_draw, &camera, size, size, &as_exported())
+            .map_err(|e| e.to_string())?;
+        let background = off
+            .render_without_plant(full_mesh, preset, &reference_draw, &camera, size, size)
+            .map_err(|e| e.to_string())?;
+        Ok(Measure {
+            off,
+            view,
+            camera,
+            size,
+            reference_draw,
+            reference,
+            background,
+        })
+    }
+
     /// Block ΔE and triangles of `preset`'s exported level for the view, grown as `skeleton`.
-    fn eval(&self, skeleton: &Skeleton, preset: &Preset) -> Result<(f32, usize), String> {
+    pub(crate) fn eval(&self, skeleton: &Skeleton, preset: &Preset) -> Result<(f32, usize), String> {
         // Only the first level is measured (and the view's is the finest): mesh just that one.
         let one = Preset {
             lod: crate::model::preset::LodOptions {
@@ -229,7 +273,11 @@ fn check(budget: &SceneBudget) -> Result<(), String> {
     if !(budget.max_delta_e >= 0.1 && budget.max_delta_e <= 100.0) {
         return Err(format!("error budget ΔE = {}: expected 0.1 to 100", budget.max_delta_e));
     }
-    let view = budget.view;
+    check_view(&budget.view)
+}
+
+/// Refuses a view the fits cannot measure at, naming the field.
+pub(crate) fn check_view(view: &ViewSpec) -> Result<(), String> {
     if !(view.screen_height_px >= 1.0 && view.screen_height_px.is_finite()) {
         return Err(format!(
             "view screen height {} px: expected at least 1 px",
@@ -264,23 +312,7 @@ pub fn fit_grown(
     let view = budget.view;
     let seed = Seed(preset.seed);
     let full_mesh = build_plant_mesh(&full.skeleton, preset, seed, None);
-    let reference_draw = off.upload(&full_mesh, preset);
-    let (camera, size) = measuring_camera(reference_draw.centre_m, &view);
-    let (reference, _) = off
-        .render(&reference_draw, &camera, size, size, &as_exported())
-        .map_err(|e| e.to_string())?;
-    let background = off
-        .render_without_plant(&full_mesh, preset, &reference_draw, &camera, size, size)
-        .map_err(|e| e.to_string())?;
-    let m = Measure {
-        off,
-        view,
-        camera,
-        size,
-        reference_draw,
-        reference,
-        background,
-    };
+    let m = Measure::new(off, &full_mesh, preset, view)?;
     let triangles_full = full_mesh.lods.first().map_or(0, |l| l.triangle_count());
     let full_detail = |full: Grown, tried| Fitted {
         preset: preset.clone(),
@@ -298,11 +330,7 @@ pub fn fit_grown(
     let mut tried = Vec::new();
     // The first step down from full detail: leaves pruned a little, the finest bark rules.
     let px = plant_px(&full.skeleton, &view);
-    let mut rules = Rules {
-        multiple: 1,
-        twig: 0,
-        tolerance: 0,
-    };
+    let mut rules = Rules::FIRST_STEP;
     let mut best = rules.apply(preset, px);
     if let Some(problem) = validate(&best).first() {
         return Err(format!("the first step down is not a valid preset: {problem}"));

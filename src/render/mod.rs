@@ -26,6 +26,7 @@ pub(crate) mod shaders;
 pub(crate) mod shadow;
 pub mod target;
 mod textures;
+pub mod triangle_budget;
 
 pub use camera::OrbitCamera;
 pub use draw_data::PlantDrawData;

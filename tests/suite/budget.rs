@@ -250,3 +250,33 @@ fn area_compensation_keeps_the_crown_where_plain_pruning_thins_it() {
     );
     assert!(thinned.block_delta_e > kept.block_delta_e, "{thinned:?} vs {kept:?}");
 }
+
+#[test]
+fn a_triangle_budget_is_met_or_says_the_least_it_reaches() {
+    use sylva::render::triangle_budget::{filling_view, fit_triangles};
+    let off = Offscreen::new().expect("a Vulkan adapter (lavapipe is enough)");
+    let mut preset = support::preset("oak");
+    preset.growth.iterations = 20;
+    let grown = sylva::model::growth::grow(&preset, Seed(preset.seed)).unwrap();
+    let view = filling_view(&preset, grown.skeleton.stats().extent_m());
+    let full = build_plant_mesh(&grown.skeleton, &preset, Seed(preset.seed), None).lods[0].triangle_count();
+    // Above full detail: nothing to fit.
+    let loose = fit_triangles(&off, &preset, &grown, view, full).unwrap();
+    assert!(loose.view.is_none() && loose.triangles == full && loose.delta_e == 0.0);
+    // A game budget: the finest level as exported for the chosen view keeps it.
+    let budget = full / 8;
+    let fit = fit_triangles(&off, &preset, &grown, view, budget).unwrap();
+    assert!(fit.triangles <= budget, "{}", fit.summary());
+    let exported = build_plant_mesh(&grown.skeleton, &fit.preset, Seed(fit.preset.seed), fit.view);
+    assert_eq!(exported.lods[0].triangle_count(), fit.triangles);
+    assert!(fit.delta_e.is_finite() && fit.delta_e > 0.0, "{}", fit.summary());
+    assert!(fit.tried.iter().any(|t| t.taken));
+    // A budget no setting reaches names itself and the least the plant reaches.
+    let e = fit_triangles(&off, &preset, &grown, view, 10).unwrap_err();
+    assert!(e.contains("--max-triangles 10") && e.contains("the least"), "{e}");
+    assert!(
+        fit_triangles(&off, &preset, &grown, view, 0)
+            .unwrap_err()
+            .contains("expected 1")
+    );
+}

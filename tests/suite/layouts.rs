@@ -169,3 +169,63 @@ fn batch_takes_the_layout_and_a_bad_name_is_refused() {
     let e = String::from_utf8_lossy(&bad.stderr);
     assert!(e.contains("--lod-layout") && e.contains("msft, nodes, files"), "{e}");
 }
+
+#[cfg(feature = "render")]
+#[test]
+fn grow_and_batch_meet_a_triangle_budget() {
+    let dir = fresh_dir("lod-layouts-budget");
+    let out = dir.join("budget.glb");
+    let budget = 6000;
+    let summary = {
+        let o = sylva(&[
+            "grow",
+            "--preset",
+            OAK,
+            "--set",
+            "growth.iterations=16",
+            "--max-triangles",
+            &budget.to_string(),
+            "--out",
+            out.to_str().unwrap(),
+            "--json",
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(String::from_utf8_lossy(&o.stderr).contains("triangle budget 6000"));
+        serde_json::from_slice::<Value>(&o.stdout).unwrap()
+    };
+    let levels = triangles_per_lod(&summary);
+    assert!(levels[0] <= budget && levels[0] > 0, "{levels:?}");
+    assert_clean(&validate(&[out])[0]);
+    let o = sylva(&[
+        "batch",
+        "--presets",
+        "tests/fixtures/presets/shrub.ron",
+        "--seeds",
+        "1..1",
+        "--set",
+        "growth.iterations=10",
+        "--max-triangles",
+        "3000",
+        "--out-dir",
+        dir.join("batch").to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report: Value = serde_json::from_slice(&std::fs::read(dir.join("batch/batch.json")).unwrap()).unwrap();
+    assert!(
+        report["items"][0]["triangles_per_lod"][0].as_u64().unwrap() <= 3000,
+        "{report}"
+    );
+    let never = sylva(&[
+        "grow",
+        "--preset",
+        OAK,
+        "--max-triangles",
+        "5",
+        "--out",
+        dir.join("x.glb").to_str().unwrap(),
+    ]);
+    assert_eq!(never.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&never.stderr);
+    assert!(e.contains("cannot be met") && e.contains("the least"), "{e}");
+    assert!(!dir.join("x.glb").exists());
+}
