@@ -219,6 +219,8 @@ fn grow_and_batch_meet_a_triangle_budget() {
         "grow",
         "--preset",
         OAK,
+        "--set",
+        "growth.iterations=10",
         "--max-triangles",
         "5",
         "--out",
