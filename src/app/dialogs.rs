@@ -26,6 +26,8 @@ pub struct ExportSettings {
     pub quantize: bool,
     /// Where the levels of detail go.
     pub layout: LodLayout,
+    /// At most this many triangles in the finest level, chosen by measuring renders.
+    pub max_triangles: Option<u32>,
 }
 
 impl Default for ExportSettings {
@@ -39,6 +41,7 @@ impl Default for ExportSettings {
             error_budget: None,
             quantize: false,
             layout: LodLayout::default(),
+            max_triangles: None,
         }
     }
 }
@@ -91,6 +94,18 @@ pub(crate) fn export_options(ui: &mut egui::Ui, e: &mut ExportSettings) {
         })
         .response
         .on_hover_text(e.layout.summary());
+    let mut capped = e.max_triangles.is_some();
+    ui.horizontal(|ui| {
+        ui.checkbox(&mut capped, "at most").on_hover_text(
+            "A game budget for the finest level: measure renders at the view (or with the plant filling the \
+             screen) and choose the leaf pruning, twig cut-off and tube tolerance that meet it at the least \
+             error. Uses the grown plant, not a scrubbed iteration.",
+        );
+        let mut n = e.max_triangles.unwrap_or(15_000);
+        ui.add_enabled(capped, egui::DragValue::new(&mut n).range(1..=100_000_000).speed(100.0));
+        ui.label("triangles in LOD0");
+        e.max_triangles = capped.then_some(n);
+    });
     ui.checkbox(&mut e.quantize, "quantise attributes").on_hover_text(
         "KHR_mesh_quantization: 16-bit positions and UVs, 8-bit normals; about 40 % smaller, every position within \
          the chord tolerance. Viewers must support the extension (three.js, Babylon.js and Blender do).",

@@ -427,6 +427,7 @@ impl EditorApp {
                         &p,
                         Some(self.export.levels),
                         self.export.budget(),
+                        self.export.max_triangles,
                         self.export.options(),
                     ) {
                         Ok(()) => self.file_dialog = None,

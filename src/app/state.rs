@@ -402,9 +402,13 @@ impl EditorState {
         path: &Path,
         levels: Option<u32>,
         budget: Option<f32>,
+        max_triangles: Option<u32>,
         options: ExportOptions,
     ) -> Result<(), String> {
         let view = options.view;
+        if budget.is_some() && max_triangles.is_some() {
+            return Err("choose an error budget or a triangle budget, not both".into());
+        }
         if self.export_worker.is_running() {
             return Err("an export is still running".into());
         }
@@ -421,8 +425,8 @@ impl EditorState {
         {
             return Err("the plant on screen is not grown from the current options yet: let growth finish".into());
         }
-        if budget.is_some() && self.scrub_iteration.is_some() {
-            return Err("an error-budget export fits the grown plant: move the scrubber to the end".into());
+        if (budget.is_some() || max_triangles.is_some()) && self.scrub_iteration.is_some() {
+            return Err("a budgeted export fits the grown plant: move the scrubber to the end".into());
         }
         let wanted = self.scrub_iteration.unwrap_or(u32::MAX);
         let (_, skeleton) = grown.snapshots.at(wanted).ok_or("nothing grown yet")?;
@@ -439,6 +443,16 @@ impl EditorState {
         let file = self.path.clone();
         let out = path.to_path_buf();
         self.export_worker.start(move |_| {
+            if let Some(max) = max_triangles {
+                return Some(triangle_budget_export(
+                    &preset,
+                    &on_screen,
+                    max,
+                    options,
+                    file.as_deref(),
+                    &out,
+                ));
+            }
             Some(match (budget, view) {
                 (Some(max_delta_e), Some(view)) => crate::render::offscreen::Offscreen::new()
                     .map_err(|e| e.to_string())
@@ -479,6 +493,29 @@ impl EditorState {
             std::thread::sleep(std::time::Duration::from_millis(5));
         }
     }
+}
+
+/// Fits `grown`'s finest level to `max` triangles at `options.view` (or with the plant filling
+/// the screen) by measuring renders ([`crate::render::triangle_budget`]), then exports it.
+fn triangle_budget_export(
+    preset: &Preset,
+    grown: &crate::model::growth::Grown,
+    max: u32,
+    options: ExportOptions,
+    file: Option<&Path>,
+    out: &Path,
+) -> Result<ExportReport, String> {
+    use crate::render::triangle_budget::{filling_view, fit_triangles};
+    let off = crate::render::offscreen::Offscreen::new().map_err(|e| e.to_string())?;
+    let view = options
+        .view
+        .unwrap_or_else(|| filling_view(preset, grown.skeleton.stats().extent_m()));
+    let fit = fit_triangles(&off, preset, grown, view, max as usize)?;
+    let fitted = ExportOptions {
+        view: fit.view.or(options.view),
+        ..options
+    };
+    export_job(&grown.skeleton, &fit.preset, file, &fitted, out)
 }
 
 #[cfg(test)]
@@ -651,14 +688,14 @@ mod tests {
         // Nothing current to export: refused, with the reason.
         let out = std::env::temp_dir().join(format!("sylva-state-export-{}.glb", std::process::id()));
         assert!(
-            s.export(&out, None, None, ExportOptions::default())
+            s.export(&out, None, None, None, ExportOptions::default())
                 .unwrap_err()
                 .contains("not grown from the current options")
         );
         s.doc.preset.geometry.min_sides = 40;
         s.update();
         assert!(
-            s.export(&out, None, None, ExportOptions::default())
+            s.export(&out, None, None, None, ExportOptions::default())
                 .unwrap_err()
                 .contains("geometry.max_sides")
         );

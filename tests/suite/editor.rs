@@ -373,11 +373,35 @@ fn export_writes_a_valid_glb_and_a_screenshot() {
     let app = h.state_mut();
     (app.export.for_view, app.export.distance_m, app.export.error_budget) = (true, 60.0, Some(5.0));
     let (levels, budget, options) = (Some(app.export.levels), app.export.budget(), app.export.options());
-    app.state.export(&fitted, levels, budget, options).unwrap();
+    app.state.export(&fitted, levels, budget, None, options).unwrap();
     settle(&mut h);
     assert!(fitted.is_file(), "{:?}", h.state().state.notice);
     assert_clean(&validate(std::slice::from_ref(&fitted))[0]);
     assert!(std::fs::metadata(&fitted).unwrap().len() < std::fs::metadata(&glb).unwrap().len());
+    // "at most N triangles in LOD0": a triangle budget, met by the finest level written.
+    let full_lod0 = gltf::Gltf::open(&glb).unwrap().meshes().next().map_or(0, |m| {
+        m.primitives()
+            .map(|p| p.indices().map_or(0, |i| i.count() / 3))
+            .sum::<usize>()
+    });
+    let capped = dir.join("capped.glb");
+    let app = h.state_mut();
+    app.export.error_budget = None;
+    app.export.for_view = false;
+    app.export.max_triangles = Some((full_lod0 / 4) as u32);
+    let (levels, budget, options) = (Some(app.export.levels), app.export.budget(), app.export.options());
+    app.state
+        .export(&capped, levels, budget, app.export.max_triangles, options)
+        .unwrap();
+    settle(&mut h);
+    assert!(capped.is_file(), "{:?}", h.state().state.notice);
+    let lod0 = gltf::Gltf::open(&capped).unwrap().meshes().next().map_or(0, |m| {
+        m.primitives()
+            .map(|p| p.indices().map_or(0, |i| i.count() / 3))
+            .sum::<usize>()
+    });
+    assert!(lod0 > 0 && lod0 <= full_lod0 / 4, "{lod0} of {full_lod0}");
+    h.state_mut().export.max_triangles = None;
     let gltf = gltf::Gltf::from_slice(&std::fs::read(&glb).unwrap()).unwrap();
     assert!(gltf.meshes().count() >= 1);
     assert!(gltf.document.nodes().count() >= 1);
