@@ -13,9 +13,9 @@ use clap::Args;
 use serde::Serialize;
 
 use super::Failure;
-use super::export::{LodArgs, export_failure};
+use super::export::LodArgs;
 use super::preset_input::with_overrides;
-use crate::model::export::{Origin, export_plant};
+use crate::model::export::Origin;
 use crate::model::growth::grow;
 use crate::model::preset::Preset;
 use crate::model::seed::Seed;
@@ -428,9 +428,8 @@ fn run_item(a: &BatchArgs, job: &Item, view: Option<crate::model::lod::ViewSpec>
         };
         // A triangle budget is fitted per item: each plant has its own size and detail.
         let seeded = Preset { seed, ..preset.clone() };
-        let (preset, view) = super::export::fit_triangle_budget(&a.lod, seeded, &grown, view, path)?;
-        let (_, export) = export_plant(&grown.skeleton, &preset, origin, &a.lod.export_options(view), &out)
-            .map_err(export_failure)?;
+        let budgeted = super::export::fit_triangle_budget(&a.lod, seeded, &grown, view, path)?;
+        let (_, export) = super::export::export_budgeted(&grown.skeleton, budgeted, origin, &a.lod, &out)?;
         item.file = export.out;
         item.files = export.files;
         item.triangles_per_lod = export.triangles_per_lod;

@@ -44,6 +44,18 @@ pub struct LodArgs {
     /// reaches.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=1_000_000_000))]
     pub max_triangles: Option<u64>,
+    /// At most a, b, c… triangles in each level, finest first (one level per number): each level
+    /// is fitted like --max-triangles at its own size (the finest level's view, each next level
+    /// the preset's lod.half_leaves_size_ratio smaller).
+    #[arg(
+        long,
+        value_name = "A,B,C",
+        value_delimiter = ',',
+        num_args = 1..=8,
+        conflicts_with_all = ["max_triangles", "lods"],
+        value_parser = clap::value_parser!(u64).range(1..=1_000_000_000)
+    )]
+    pub lod_triangles: Vec<u64>,
 }
 
 /// The field of view when `--fov-deg` is not given (degrees).
@@ -59,6 +71,7 @@ impl LodArgs {
             || self.quantize
             || self.lod_layout.is_some()
             || self.max_triangles.is_some()
+            || !self.lod_triangles.is_empty()
     }
 
     /// The export options for `view` (from [`Self::view`]).
@@ -99,11 +112,14 @@ impl LodArgs {
         }))
     }
 
-    /// `preset` with `--lods` applied.
+    /// `preset` with `--lods` (or as many levels as `--lod-triangles` budgets) applied.
     pub fn apply(&self, preset: &Preset) -> Preset {
         let mut p = preset.clone();
         if let Some(n) = self.lods {
             p.lod.levels = n;
+        }
+        if !self.lod_triangles.is_empty() {
+            p.lod.levels = self.lod_triangles.len() as u32;
         }
         p
     }
@@ -123,9 +139,43 @@ pub(crate) fn export_failure(e: ExportError) -> Failure {
     }
 }
 
-/// With `--max-triangles`: the preset and view that bring `grown`'s finest level within the
-/// budget at the least measured error (printed to stderr), for the view given or the plant
-/// filling the screen; without it, `preset` and `view` as they are.
+/// What a triangle budget chose: the preset and view to mesh with, or (per-level budgets) the
+/// plant already meshed level by level.
+pub(crate) struct Budgeted {
+    /// The preset (fitted for `--max-triangles`).
+    pub preset: Preset,
+    /// The view to mesh for.
+    pub view: Option<ViewSpec>,
+    /// With `--lod-triangles`: every level, each fitted to its budget.
+    pub meshed: Option<crate::model::mesh::plant::PlantMesh>,
+}
+
+/// Exports `skeleton` as `budgeted` says: meshed from its preset and view, or its levels as fitted.
+pub(crate) fn export_budgeted(
+    skeleton: &crate::model::skeleton::Skeleton,
+    budgeted: Budgeted,
+    origin: crate::model::export::Origin<'_>,
+    lod: &LodArgs,
+    out: &Path,
+) -> Result<(crate::model::mesh::plant::PlantMesh, crate::model::export::ExportReport), Failure> {
+    let options = lod.export_options(budgeted.view);
+    match budgeted.meshed {
+        None => crate::model::export::export_plant(skeleton, &budgeted.preset, origin, &options, out),
+        Some(plant) => crate::model::export::export_meshed_plant(
+            plant,
+            &budgeted.preset,
+            origin,
+            &options,
+            std::time::Instant::now(),
+            out,
+        ),
+    }
+    .map_err(export_failure)
+}
+
+/// With `--max-triangles` or `--lod-triangles`: the detail that brings `grown`'s levels within
+/// their budgets at the least measured error (printed to stderr), for the view given or the plant
+/// filling the screen; without them, `preset` and `view` as they are.
 #[cfg(feature = "render")]
 pub(crate) fn fit_triangle_budget(
     lod: &LodArgs,
@@ -133,17 +183,64 @@ pub(crate) fn fit_triangle_budget(
     grown: &crate::model::growth::Grown,
     view: Option<ViewSpec>,
     file: &Path,
-) -> Result<(Preset, Option<ViewSpec>), Failure> {
+) -> Result<Budgeted, Failure> {
+    use crate::model::lod::lod_chain;
+    use crate::model::mesh::plant::{PlantMesh, build_plant_mesh};
+    use crate::model::seed::Seed;
     use crate::render::triangle_budget::{filling_view, fit_triangles};
-    let Some(max) = lod.max_triangles else {
-        return Ok((preset, view));
+    let budgets: Vec<u64> = match lod.max_triangles {
+        Some(max) => vec![max],
+        None => lod.lod_triangles.clone(),
     };
+    if budgets.is_empty() {
+        return Ok(Budgeted {
+            preset,
+            view,
+            meshed: None,
+        });
+    }
+    if let Some(w) = budgets.windows(2).find(|w| w[1] > w[0]) {
+        return Err(Failure::input(format!(
+            "--lod-triangles: {} after {}: expected each level's budget at most the one before",
+            w[1], w[0]
+        )));
+    }
     let off = crate::render::offscreen::Offscreen::new().map_err(super::render_failure)?;
-    let at = view.unwrap_or_else(|| filling_view(&preset, grown.skeleton.stats().extent_m()));
-    let fit = fit_triangles(&off, &preset, grown, at, max as usize)
-        .map_err(|e| Failure::input(format!("{e}: {}", file.display())))?;
-    eprintln!("triangle budget {max}: {}", fit.summary());
-    Ok((fit.preset, fit.view.or(view)))
+    let extent_m = grown.skeleton.stats().extent_m();
+    let base = view.unwrap_or_else(|| filling_view(&preset, extent_m));
+    let fit_at = |at: ViewSpec, max: u64| {
+        let fit = fit_triangles(&off, &preset, grown, at, max as usize)
+            .map_err(|e| Failure::input(format!("{e}: {}", file.display())))?;
+        eprintln!("triangle budget {max}: {}", fit.summary());
+        Ok::<_, Failure>(fit)
+    };
+    if lod.max_triangles.is_some() {
+        let fit = fit_at(base, budgets[0])?;
+        return Ok(Budgeted {
+            preset: fit.preset,
+            view: fit.view.or(view),
+            meshed: None,
+        });
+    }
+    // Level k is for the plant h^k the size of the finest level's view: farther by 1/h^k.
+    let h = preset.lod.half_leaves_size_ratio;
+    let mut parts = Vec::with_capacity(budgets.len());
+    for (k, &max) in budgets.iter().enumerate() {
+        let at = ViewSpec {
+            distance_m: base.distance_m / h.powi(k as i32),
+            ..base
+        };
+        let fit = fit_at(at, max)?;
+        let mut one = fit.preset.clone();
+        one.lod.levels = 1;
+        parts.push(build_plant_mesh(&grown.skeleton, &one, Seed(preset.seed), fit.view));
+    }
+    let coverage: Vec<f32> = lod_chain(extent_m, &preset.geometry, &preset.lod, Some(base))
+        .iter()
+        .map(|l| l.screen_coverage)
+        .collect();
+    let meshed = PlantMesh::from_finest_levels(parts, &coverage);
+    Ok(Budgeted { preset, view, meshed })
 }
 
 /// Without the renderer there is nothing to measure with.
@@ -154,11 +251,15 @@ pub(crate) fn fit_triangle_budget(
     _: &crate::model::growth::Grown,
     view: Option<ViewSpec>,
     _: &Path,
-) -> Result<(Preset, Option<ViewSpec>), Failure> {
-    match lod.max_triangles {
-        None => Ok((preset, view)),
-        Some(_) => Err(Failure::input(
-            "--max-triangles measures renders: this build has no renderer (feature `render`)",
-        )),
+) -> Result<Budgeted, Failure> {
+    if lod.max_triangles.is_none() && lod.lod_triangles.is_empty() {
+        return Ok(Budgeted {
+            preset,
+            view,
+            meshed: None,
+        });
     }
+    Err(Failure::input(
+        "--max-triangles and --lod-triangles measure renders: this build has no renderer (feature `render`)",
+    ))
 }

@@ -119,27 +119,43 @@ pub(crate) fn run(a: &GrowArgs) -> Result<(), Failure> {
         Some(out) => super::export::check_out_path(out)?,
         None if a.lod.is_set() => {
             return Err(Failure::input(
-                "--lods, --view-distance, --screen-height-px, --fov-deg, --quantize, --lod-layout and --max-triangles \
-                 shape the export: add --out FILE",
+                "--lods, --view-distance, --screen-height-px, --fov-deg, --quantize, --lod-layout, --max-triangles \
+                 and --lod-triangles shape the export: add --out FILE",
             ));
         }
         None => {}
     }
-    let (preset, view, grown) = match (a.error_budget, view) {
+    let (budgeted, grown) = match (a.error_budget, view) {
         (Some(max_delta_e), Some(view)) => {
             let seeded = Preset { seed: seed.0, ..preset };
-            with_threads(a.threads, || fit_to_budget(&seeded, view, max_delta_e, &a.preset))??
+            let (preset, view, grown) =
+                with_threads(a.threads, || fit_to_budget(&seeded, view, max_delta_e, &a.preset))??;
+            let budgeted = super::export::Budgeted {
+                preset,
+                view,
+                meshed: None,
+            };
+            (budgeted, grown)
         }
         _ => {
             let grown = with_threads(a.threads, || grow(&preset, seed))?
                 .map_err(|e| Failure::input(format!("{e}: {}", a.preset.display())))?;
             let seeded = Preset { seed: seed.0, ..preset };
-            let (preset, view) = with_threads(a.threads, || {
-                super::export::fit_triangle_budget(&a.lod, seeded, &grown, view, &a.preset)
-            })??;
-            (preset, view, grown)
+            // Only an export is fitted to a triangle budget.
+            let budgeted = match &a.out {
+                Some(_) => with_threads(a.threads, || {
+                    super::export::fit_triangle_budget(&a.lod, seeded, &grown, view, &a.preset)
+                })??,
+                None => super::export::Budgeted {
+                    preset: seeded,
+                    view,
+                    meshed: None,
+                },
+            };
+            (budgeted, grown)
         }
     };
+    let preset = budgeted.preset.clone();
     let grow_secs = t0.elapsed().as_secs_f64();
     let stats = grown.skeleton.stats();
     let mut summary = GrowSummary {
@@ -166,8 +182,7 @@ pub(crate) fn run(a: &GrowArgs) -> Result<(), Failure> {
                 preset_file: Some(&a.preset),
                 seed,
             };
-            crate::model::export::export_plant(&grown.skeleton, &preset, origin, &a.lod.export_options(view), out)
-                .map_err(super::export::export_failure)
+            super::export::export_budgeted(&grown.skeleton, budgeted, origin, &a.lod, out)
         })??;
         if let Some(png) = &a.mesh_sketch {
             let img = crate::model::sketch::draw_mesh(&plant, a.mesh_sketch_size, &preset.leaves);

@@ -195,7 +195,40 @@ fn grow_and_batch_meet_a_triangle_budget() {
     };
     let levels = triangles_per_lod(&summary);
     assert!(levels[0] <= budget && levels[0] > 0, "{levels:?}");
-    assert_clean(&validate(&[out])[0]);
+    // One budget per level: as many levels, each within its own.
+    let per_level = dir.join("per-level.glb");
+    let o = sylva(&[
+        "grow",
+        "--preset",
+        OAK,
+        "--set",
+        "growth.iterations=16",
+        "--lod-triangles",
+        "8000,3000,1000",
+        "--out",
+        per_level.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let per = triangles_per_lod(&serde_json::from_slice(&o.stdout).unwrap());
+    assert_eq!(per.len(), 3, "{per:?}");
+    for (n, max) in per.iter().zip([8000, 3000, 1000]) {
+        assert!(*n > 0 && *n <= max, "{per:?}");
+    }
+    for report in validate(&[out, per_level]) {
+        assert_clean(&report);
+    }
+    let rising = sylva(&[
+        "grow",
+        "--preset",
+        OAK,
+        "--lod-triangles",
+        "1000,2000",
+        "--out",
+        dir.join("r.glb").to_str().unwrap(),
+    ]);
+    assert_eq!(rising.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&rising.stderr).contains("at most the one before"));
     let o = sylva(&[
         "batch",
         "--presets",

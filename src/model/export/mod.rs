@@ -23,7 +23,7 @@ pub use document::{
 };
 pub use glb::{glb_head, to_glb};
 pub use layout::LodLayout;
-pub use plant::{ExportOptions, ExportReport, Origin, export_plant};
+pub use plant::{ExportOptions, ExportReport, Origin, export_meshed_plant, export_plant};
 pub use quantize::{QuantizationReport, VertexEncoding};
 
 use crate::model::atomic_write::{StagedFile, parent_dir};

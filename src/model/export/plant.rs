@@ -80,9 +80,23 @@ pub fn export_plant(
     options: &ExportOptions,
     out: &Path,
 ) -> Result<(PlantMesh, ExportReport), ExportError> {
-    let ExportOptions { view, encoding, layout } = *options;
     let t0 = Instant::now();
-    let plant = build_plant_mesh(skeleton, preset, origin.seed, view);
+    let plant = build_plant_mesh(skeleton, preset, origin.seed, options.view);
+    export_meshed_plant(plant, preset, origin, options, t0, out)
+}
+
+/// [`export_plant`] of a plant already meshed from `preset` (`options.view` is not used again),
+/// its meshing begun at `mesh_start` (for the report's `mesh_secs`).
+pub fn export_meshed_plant(
+    plant: PlantMesh,
+    preset: &Preset,
+    origin: Origin<'_>,
+    options: &ExportOptions,
+    mesh_start: Instant,
+    out: &Path,
+) -> Result<(PlantMesh, ExportReport), ExportError> {
+    let ExportOptions { encoding, layout, .. } = *options;
+    let t0 = mesh_start;
     let triangles_per_lod = plant.triangles_per_lod();
     if triangles_per_lod.iter().all(|&t| t == 0) {
         return Err(ExportError::NothingToDraw {

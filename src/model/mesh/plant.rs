@@ -118,6 +118,31 @@ impl PlantMesh {
         }
     }
 
+    /// The plant whose level k is the finest level of `parts[k]` (each meshed from the same
+    /// skeleton and leaves with its own detail, as a per-level triangle budget chooses), switching
+    /// at `screen_coverage[k]`. `None` for no parts.
+    pub fn from_finest_levels(parts: Vec<PlantMesh>, screen_coverage: &[f32]) -> Option<PlantMesh> {
+        let mut parts = parts.into_iter();
+        let first = parts.next()?;
+        let (leaves, crown_centre_m, extent_m) = (first.leaves.clone(), first.crown_centre_m, first.extent_m);
+        let lods = std::iter::once(first)
+            .chain(parts)
+            .enumerate()
+            .filter_map(|(k, part)| {
+                let mut lod = part.lods.into_iter().next()?;
+                lod.level.index = k;
+                lod.level.screen_coverage = screen_coverage.get(k).copied().unwrap_or(0.0);
+                Some(lod)
+            })
+            .collect();
+        Some(PlantMesh {
+            lods,
+            leaves,
+            crown_centre_m,
+            extent_m,
+        })
+    }
+
     /// Triangles per level, finest first.
     pub fn triangles_per_lod(&self) -> Vec<usize> {
         self.lods.iter().map(LodMesh::triangle_count).collect()
