@@ -38,7 +38,10 @@ pub(crate) const MEASURE_ELEVATION_RAD: f32 = 10.0 * std::f32::consts::PI / 180.
 const VOXEL_FACTORS: [f32; 3] = [1.5, 2.0, 3.0];
 /// `lod.full_detail_height_px` tried, as multiples of the plant's height at the view (1 = full
 /// detail; m keeps λ = (1/m)^(log ½ / log h) of the leaves).
-const FULL_DETAIL_MULTIPLES: [f32; 13] = [1.0, 1.1, 1.25, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0, 32.0, 64.0];
+/// Past 64 the preset's `lod.min_kept_fraction` usually clamps λ; only triangle budgets lower it.
+const FULL_DETAIL_MULTIPLES: [f32; 16] = [
+    1.0, 1.1, 1.25, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0, 32.0, 64.0, 128.0, 256.0, 512.0,
+];
 /// `lod.twig_cut_px` values tried, finest first (0 keeps every twig: sub-pixel twigs still
 /// darken the crown together).
 /// The coarsest values are for triangle budgets ([`super::triangle_budget`]), which may have to
@@ -191,7 +194,7 @@ impl Rules {
     /// `preset` with these rules for a plant `px` tall at the view.
     pub(crate) fn apply(&self, preset: &Preset, px: f32) -> Preset {
         let mut p = preset.clone();
-        p.lod.full_detail_height_px = (FULL_DETAIL_MULTIPLES[self.multiple] * px).clamp(1.0, 100_000.0);
+        p.lod.full_detail_height_px = (FULL_DETAIL_MULTIPLES[self.multiple] * px).clamp(1.0, 1_000_000.0);
         p.lod.twig_cut_px = TWIG_CUT_PX[self.twig];
         p.lod.tolerance_px = TOLERANCE_PX[self.tolerance];
         p
@@ -399,7 +402,7 @@ pub fn fit_grown(
             let Ok(g) = grow(&p, seed) else { break };
             let secs = t.elapsed().as_secs_f64();
             // Another plant has another height: keep the rules relative to it.
-            p.lod.full_detail_height_px = (multiple * plant_px(&g.skeleton, &view)).clamp(1.0, 100_000.0);
+            p.lod.full_detail_height_px = (multiple * plant_px(&g.skeleton, &view)).clamp(1.0, 1_000_000.0);
             let (e, n) = m.eval(&g.skeleton, &p)?;
             // A coarser grid grows another plant: take it only if it stays within budget and
             // draws no more than the best so far (it saves growth time, not triangles).

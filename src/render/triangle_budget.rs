@@ -13,7 +13,7 @@
 use super::budget::{KNOBS, Measure, Rules, Tried, check_view, plant_px};
 use super::offscreen::Offscreen;
 use crate::model::growth::Grown;
-use crate::model::lod::{ViewSpec, lod_chain};
+use crate::model::lod::{ViewSpec, kept_fraction, lod_chain};
 use crate::model::mesh::plant::build_plant_mesh;
 use crate::model::preset::{Preset, validate};
 use crate::model::seed::Seed;
@@ -105,7 +105,7 @@ pub fn fit_triangles(
     let m = Measure::new(off, &full_mesh, preset, view)?;
     let px = plant_px(&full.skeleton, &view);
     let mut rules = Rules::FIRST_STEP;
-    let mut best = rules.apply(preset, px);
+    let mut best = apply(&rules, preset, px);
     if let Some(problem) = validate(&best).first() {
         return Err(format!("the first step down is not a valid preset: {problem}"));
     }
@@ -133,7 +133,7 @@ pub fn fit_triangles(
                 let Some((r, knob, value)) = from.step(k) else {
                     break None;
                 };
-                let p = r.apply(preset, px);
+                let p = apply(&r, preset, px);
                 if !validate(&p).is_empty() {
                     break None;
                 }
@@ -192,6 +192,19 @@ pub fn fit_triangles(
         tried,
     })
 }
+
+/// `preset` with `rules` for a plant `px` tall at the view, its `lod.min_kept_fraction` lowered
+/// to the λ the rules ask for: a game budget may need fewer leaves than the preset's floor (the
+/// survivors grow so the leaf area stays the same).
+fn apply(rules: &Rules, preset: &Preset, px: f32) -> Preset {
+    let mut p = rules.apply(preset, px);
+    let wanted = kept_fraction(1.0 / rules.full_detail_multiple(), p.lod.half_leaves_size_ratio, 0.0);
+    p.lod.min_kept_fraction = p.lod.min_kept_fraction.min(wanted).max(MIN_KEPT_FRACTION);
+    p
+}
+
+/// The least `lod.min_kept_fraction` a preset may have (its declared range).
+const MIN_KEPT_FRACTION: f32 = 0.001;
 
 /// ΔE added per triangle saved (a step that lowers the error counts as free).
 fn cost(added_delta_e: f32, saved: usize) -> f32 {

@@ -89,4 +89,6 @@ fn pinned_export_bytes() {
     assert_eq!(got, PINNED_GLB);
 }
 
-const PINNED_GLB: [&str; 2] = ["2838d328f29ffc45", "d093bfdd58bb30f2"];
+// Re-pinned when coarse levels that keep leaves began to keep the whole trunk (the full-detail
+// levels, and the skeleton pins above, are unchanged).
+const PINNED_GLB: [&str; 2] = ["f14c76aca4d98991", "1d265cbbc86bbbae"];

@@ -408,3 +408,30 @@ fn a_failed_write_leaves_nothing_behind_and_keeps_what_was_there() {
     assert!(err.contains("NAME.glb or NAME.gltf"), "{err}");
     assert!(!dir.join("tree.obj").exists());
 }
+
+#[test]
+fn a_coarse_level_that_keeps_leaves_keeps_its_trunk() {
+    // Far away every twig and limb is under the cut, yet the kept leaves still need something to
+    // hang from: the trunk stays whole, from the ground into the crown.
+    let p = preset("oak");
+    let skeleton = support::grown(&p, 3).skeleton;
+    let far = sylva::model::lod::ViewSpec {
+        distance_m: 5_000.0,
+        screen_height_px: 1080.0,
+        fov_y_rad: 45f32.to_radians(),
+    };
+    let plant = sylva::model::mesh::plant::build_plant_mesh(&skeleton, &p, sylva::model::seed::Seed(3), Some(far));
+    let last = plant.lods.last().unwrap();
+    assert!(last.leaves_kept > 0);
+    let (lo, hi) = last.bark.bounds().expect("the trunk is drawn");
+    let stats = skeleton.stats();
+    assert!(lo[1] < 0.05, "the trunk stands on the ground: {lo:?}");
+    assert!(
+        hi[1] > 0.5 * stats.height_m,
+        "and reaches into the crown: {hi:?} of {}",
+        stats.height_m
+    );
+    // Without leaves, nothing holds the trunk in: a plant too small to show is still nothing.
+    let (_, nothing) = support::nothing_to_draw();
+    assert!(nothing.triangles_per_lod().iter().all(|&t| t == 0));
+}

@@ -49,6 +49,9 @@ pub struct TubeParams {
     /// Radius (m) from which an axis wears `thick_bark_colour` in full (0, or a white tint: no
     /// vertex colours).
     pub thick_bark_radius_m: f32,
+    /// Keep the trunk (the root axis, to the leader's tip) whole whatever the cut: set where the
+    /// level keeps leaves, so a coarse level's crown never floats above the ground.
+    pub keep_trunk: bool,
 }
 
 /// The vertex colour of bark at `radius_m`: `thick` in full from `full_radius_m` up, white at
@@ -74,6 +77,7 @@ impl TubeParams {
             cap_tips: geometry.cap_tips,
             thick_bark_colour: geometry.thick_bark_colour,
             thick_bark_radius_m: geometry.thick_bark_radius_m,
+            keep_trunk: false,
         }
     }
 }
@@ -239,7 +243,7 @@ pub fn build_branches(skeleton: &Skeleton, axes: &[Axis], params: &TubeParams) -
             let attach_sample = (position[first.parent as usize] as usize + 1) * per;
             attach_sample < reach[p as usize]
         });
-        if !attached || !(first.radius_m >= params.cut_radius_m) {
+        if !attached || !(first.radius_m >= axis_cut_radius_m(axis, params)) {
             out.axes_dropped += 1;
             continue;
         }
@@ -293,6 +297,17 @@ fn truncate_at_radius(samples: &mut Vec<Sample>, cut_radius_m: f64) -> usize {
     k
 }
 
+/// The radius below which `axis` is left out: the level's cut, except for the trunk (the root
+/// axis, to the leader's tip) of a level that keeps leaves ([`TubeParams::keep_trunk`]): however
+/// coarse, a tree stands on its trunk rather than a crown floating above the ground.
+fn axis_cut_radius_m(axis: &Axis, params: &TubeParams) -> f32 {
+    if params.keep_trunk && axis.parent_axis.is_none() {
+        0.0
+    } else {
+        params.cut_radius_m
+    }
+}
+
 /// Sweeps axis `id` into `out`; returns its reach (see [`truncate_at_radius`]).
 #[allow(clippy::too_many_arguments)]
 fn sweep_axis(
@@ -314,7 +329,7 @@ fn sweep_axis(
         references,
     } = scratch;
     sample_axis(skeleton, axis, per, samples);
-    let reach = truncate_at_radius(samples, params.cut_radius_m as f64);
+    let reach = truncate_at_radius(samples, axis_cut_radius_m(axis, params) as f64);
     if samples.len() < 2 {
         return 0;
     }

@@ -199,8 +199,11 @@ pub fn build_plant_mesh(skeleton: &Skeleton, preset: &Preset, seed: Seed, view: 
     let lods = chain
         .par_iter()
         .map(|level| {
-            let params = TubeParams::for_level(&preset.geometry, level);
             let kept = kept_count(leaves.len(), level.kept_fraction);
+            let params = TubeParams {
+                keep_trunk: kept > 0,
+                ..TubeParams::for_level(&preset.geometry, level)
+            };
             let kept_area: f64 = leaves[..kept].iter().map(|l| l.area_m2() as f64).sum();
             let side_scale = prefix_side_scale(total_area, kept_area);
             // Tubes are swept in axis order (a lateral's frame starts from its parent's), so

@@ -373,7 +373,7 @@ options! {
         #[range(1, 8)]
         levels: u32 = 4,
         /// On-screen plant height (px) at and above which full detail is shown.
-        #[range(1.0, 100_000.0)]
+        #[range(1.0, 1_000_000.0)]
         full_detail_height_px: f32 = 2000.0,
         /// h: screen size ratio at which half the leaves are kept; also the size ratio between
         /// successive levels (Cook et al. 2007 use 0.4).
