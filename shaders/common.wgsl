@@ -34,6 +34,8 @@ struct Frame {
     // mean leaf shading (1 = off); y: mean max(n·l, 0) of the seen sides; z: mean max(−n·l, 0);
     // w: mean ambient `up` weight of the seen sides.
     leaf_contrast: vec4<f32>,
+    // x: billboards of the impostor drawn (0: none); yzw unused.
+    impostor: vec4<f32>,
 }
 
 @group(0) @binding(0) var<uniform> frame: Frame;

@@ -267,3 +267,123 @@ fn fs_ground(in: GroundOut) -> @location(0) vec4<f32> {
     }
     return display(radiance, 1.0);
 }
+
+// ---- impostor ----
+
+// The bake (render::impostor): one orthographic view per billboard into two targets, the albedo
+// (the glTF base colour the export would multiply: texture × factor × COLOR_0; sRGB target) and
+// the world-space shading normal (0.5 + 0.5·n, linear), alpha 1 where the plant is. Unlit.
+struct BakeOut {
+    @location(0) albedo: vec4<f32>,
+    @location(1) normal: vec4<f32>,
+}
+
+@fragment
+fn fs_bark_bake(in: BarkOut) -> BakeOut {
+    let albedo = textureSample(bark_albedo, bark_sampler, in.uv).rgb * frame.bark_colour.rgb * in.colour;
+    let ts = textureSample(bark_normal, bark_sampler, in.uv).xyz * 2.0 - 1.0;
+    let n_geo = normalize(in.normal);
+    let t = normalize(in.tangent.xyz - n_geo * dot(n_geo, in.tangent.xyz));
+    let b = cross(n_geo, t) * in.tangent.w;
+    let n = normalize(t * ts.x + b * ts.y + n_geo * ts.z);
+    var out: BakeOut;
+    out.albedo = vec4<f32>(albedo, 1.0);
+    out.normal = vec4<f32>(n * 0.5 + 0.5, 1.0);
+    return out;
+}
+
+@fragment
+fn fs_leaf_bake(in: LeafOut, @builtin(front_facing) front: bool) -> BakeOut {
+    let texel = textureSample(leaf_albedo, leaf_sampler, in.uv);
+    if (texel.a < frame.leaf_colour.w) {
+        discard;
+    }
+    // Double-sided: the side the bake's camera sees.
+    let n = select(-1.0, 1.0, front) * normalize(in.normal);
+    var out: BakeOut;
+    out.albedo = vec4<f32>(texel.rgb * frame.leaf_colour.rgb * in.colour, 1.0);
+    out.normal = vec4<f32>(n * 0.5 + 0.5, 1.0);
+    return out;
+}
+
+// Drawing it: the billboards in the bark's vertex layout, group 1 holding the atlas (albedo in
+// bark_albedo, normals in bark_normal, clamped by leaf_sampler). Shaded as the glTF material the
+// export writes: double-sided (a back face flips the whole tangent frame), alpha-tested coverage,
+// the leaves' Lambert reflection and diffuse transmission, the sun's shadow.
+fn impostor_shading(in: BarkOut, front: bool) -> vec4<f32> {
+    let texel = textureSample(bark_albedo, leaf_sampler, in.uv);
+    let ts = textureSample(bark_normal, leaf_sampler, in.uv).xyz * 2.0 - 1.0;
+    let side = select(-1.0, 1.0, front);
+    let n_geo = side * normalize(in.normal);
+    let t = side * normalize(in.tangent.xyz);
+    let b = cross(n_geo, t) * in.tangent.w;
+    let n = normalize(t * ts.x + b * ts.y + n_geo * ts.z);
+    let sun = frame.sun_dir.xyz;
+    let dt = frame.leaf_transmission.w;
+    let sun_lux = frame.sun_lux.rgb * sun_visibility(in.world, n_geo);
+    let reflected = (1.0 - dt) * texel.rgb / PI * (sun_lux * max(dot(n, sun), 0.0) + ambient_lux(n));
+    let transmitted = dt * frame.leaf_transmission.rgb / PI * (sun_lux * max(dot(-n, sun), 0.0) + ambient_lux(-n));
+    return vec4<f32>(reflected + transmitted, texel.a);
+}
+
+// Cross-fading the billboards: seen from a horizontal direction δ away from a billboard's normal
+// (folded to 0–90°), billboard k weighs max(0, 1 − δ·n/π) for n billboards π/n apart, so the two
+// nearest weigh 1 in all and the ones seen edge-on (squeezed into a coarse mip, a solid smear)
+// nothing. Rather than thin both (their coverage would add up), they share the pixels: a pixel
+// keeps billboard k where a per-pixel dither value t (interleaved gradient noise) is below its
+// weight, mirrored (1 − t) for odd k, so neighbours (opposite parity) take complementary pixels.
+fn impostor_kept(in: BarkOut) -> bool {
+    let n = frame.impostor.x;
+    let to_eye = frame.camera_pos_m.xyz - in.world;
+    let h = vec2<f32>(to_eye.x, to_eye.z);
+    let normal = normalize(in.normal.xz);
+    if (n < 1.0 || dot(h, h) < 1e-12) {
+        return true;
+    }
+    let c = clamp(abs(dot(normalize(h), normal)), 0.0, 1.0);
+    let weight = max(0.0, 1.0 - acos(c) * n / PI);
+    // n = (−sin θ, 0, cos θ) for yaw θ = k·π/n.
+    let k = u32(round(atan2(-normal.x, normal.y) * n / PI + 2.0 * n)) % u32(n);
+    let p = floor(in.clip.xy);
+    let t = fract(52.9829189 * fract(0.06711056 * p.x + 0.00583715 * p.y));
+    let mirrored = select(t, 1.0 - t, k % 2u == 1u);
+    return mirrored < weight;
+}
+
+// Several samples: the atlas's coverage (its mips average it) is the alpha to coverage.
+@fragment
+fn fs_impostor(in: BarkOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
+    let shaded = impostor_shading(in, front);
+    let kept = impostor_kept(in);
+    return display(shaded.rgb, select(0.0, shaded.a, kept));
+}
+
+// One sample: alpha-tested at ½, as glTF's MASK mode.
+@fragment
+fn fs_impostor_tested(in: BarkOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
+    let shaded = impostor_shading(in, front);
+    if (shaded.a < 0.5 || !impostor_kept(in)) {
+        discard;
+    }
+    return display(shaded.rgb, 1.0);
+}
+
+struct ImpostorCasterOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) uv: vec2<f32>,
+}
+
+@vertex
+fn vs_impostor_shadow(in: BarkIn) -> ImpostorCasterOut {
+    var out: ImpostorCasterOut;
+    out.clip = frame.light_clip_from_world * vec4<f32>(in.position, 1.0);
+    out.uv = in.uv;
+    return out;
+}
+
+@fragment
+fn fs_impostor_shadow(in: ImpostorCasterOut) {
+    if (textureSampleLevel(bark_albedo, leaf_sampler, in.uv, 0.0).a < 0.5) {
+        discard;
+    }
+}

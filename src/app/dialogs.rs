@@ -59,11 +59,12 @@ impl ExportSettings {
     }
 
     /// The view, encoding and layout the export is for.
-    pub fn options(&self) -> ExportOptions {
+    pub fn options(&self) -> ExportOptions<'static> {
         ExportOptions {
             view: self.view(),
             encoding: self.encoding(),
             layout: self.layout,
+            impostor: None,
         }
     }
 

@@ -12,10 +12,12 @@ use super::snapshots::Snapshots;
 use crate::model::export::{ExportOptions, ExportReport, Origin, export_plant};
 use crate::model::growth::{Grower, GrowthReport};
 use crate::model::lod::ViewSpec;
+use crate::model::lod::impostor::ImpostorBake;
 use crate::model::mesh::plant::{PlantMesh, build_plant_mesh};
-use crate::model::preset::Preset;
+use crate::model::preset::{ImpostorKind, Preset};
 use crate::model::seed::Seed;
 use crate::model::skeleton::{Skeleton, SkeletonStats};
+use crate::render::impostor::ImpostorBaker;
 
 /// A finished growth run.
 #[derive(Debug)]
@@ -184,14 +186,24 @@ pub fn export_job(
     skeleton: &Skeleton,
     preset: &Preset,
     preset_file: Option<&Path>,
-    options: &ExportOptions,
+    options: &ExportOptions<'_>,
     path: &Path,
 ) -> JobResult<ExportReport> {
     let origin = Origin {
         preset_file,
         seed: Seed(preset.seed),
     };
-    export_plant(skeleton, preset, origin, options, path)
+    // An impostor is baked on a device of the export thread's own.
+    let baker = if preset.lod.impostor != ImpostorKind::Off && options.impostor.is_none() {
+        Some(ImpostorBaker::new().map_err(|e| e.to_string())?)
+    } else {
+        None
+    };
+    let options = ExportOptions {
+        impostor: options.impostor.or(baker.as_ref().map(|b| b as &dyn ImpostorBake)),
+        ..*options
+    };
+    export_plant(skeleton, preset, origin, &options, path)
         .map(|(_, report)| report)
         .map_err(|e| e.to_string())
 }

@@ -402,7 +402,7 @@ impl EditorState {
         path: &Path,
         levels: Option<u32>,
         budget: Option<f32>,
-        options: ExportOptions,
+        options: ExportOptions<'static>,
     ) -> Result<(), String> {
         let view = options.view;
         if self.export_worker.is_running() {

@@ -17,6 +17,7 @@ use super::export::{LodArgs, export_failure};
 use super::preset_input::with_overrides;
 use crate::model::export::{Origin, export_plant};
 use crate::model::growth::grow;
+use crate::model::lod::impostor::ImpostorBake;
 use crate::model::preset::Preset;
 use crate::model::seed::Seed;
 
@@ -187,6 +188,13 @@ pub(crate) fn run(a: &BatchArgs) -> Result<(), Failure> {
     let presets = expand_presets(&a.presets)?;
     check_distinct_names(&presets)?;
     let loaded = load_presets(a, &presets)?;
+    // One device bakes every item's impostor (one bake at a time), opened only when asked for.
+    let wants_impostor = loaded.iter().any(|p| {
+        p.as_ref()
+            .is_ok_and(|p| p.lod.impostor != crate::model::preset::ImpostorKind::Off)
+    });
+    let baker = super::export::impostor_baker(wants_impostor)?;
+    let baker = baker.as_deref();
     std::fs::create_dir_all(&a.out_dir)
         .map_err(|e| Failure::input(format!("cannot create the output folder: {e}: {}", a.out_dir.display())))?;
     let all: Vec<Item> = presets
@@ -222,7 +230,7 @@ pub(crate) fn run(a: &BatchArgs) -> Result<(), Failure> {
                     let Some(&job) = mine.get(k) else {
                         break;
                     };
-                    let item = run_item_guarded(a, job, view);
+                    let item = run_item_guarded(a, job, view, baker);
                     progress.report(done.fetch_add(1, Ordering::Relaxed) + 1, job.path, job.seed, &item);
                     if let Ok(mut r) = results.lock() {
                         r[k] = Some(item);
@@ -391,8 +399,13 @@ struct Item<'a> {
 }
 
 /// [`run_item`], with a panic (a bug) reported as that item's failure instead of ending the run.
-fn run_item_guarded(a: &BatchArgs, job: &Item, view: Option<crate::model::lod::ViewSpec>) -> BatchItem {
-    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run_item(a, job, view))).unwrap_or_else(|panic| {
+fn run_item_guarded(
+    a: &BatchArgs,
+    job: &Item,
+    view: Option<crate::model::lod::ViewSpec>,
+    baker: Option<&dyn ImpostorBake>,
+) -> BatchItem {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run_item(a, job, view, baker))).unwrap_or_else(|panic| {
         let what = panic
             .downcast_ref::<String>()
             .cloned()
@@ -405,7 +418,12 @@ fn run_item_guarded(a: &BatchArgs, job: &Item, view: Option<crate::model::lod::V
     })
 }
 
-fn run_item(a: &BatchArgs, job: &Item, view: Option<crate::model::lod::ViewSpec>) -> BatchItem {
+fn run_item(
+    a: &BatchArgs,
+    job: &Item,
+    view: Option<crate::model::lod::ViewSpec>,
+    baker: Option<&dyn ImpostorBake>,
+) -> BatchItem {
     let t0 = Instant::now();
     let (path, seed) = (job.path, job.seed);
     let mut item = BatchItem::empty(job.index, path, seed);
@@ -422,8 +440,14 @@ fn run_item(a: &BatchArgs, job: &Item, view: Option<crate::model::lod::ViewSpec>
             preset_file: Some(path),
             seed: Seed(seed),
         };
-        let (_, export) =
-            export_plant(&grown.skeleton, preset, origin, &a.lod.export_options(view), &out).map_err(export_failure)?;
+        let (_, export) = export_plant(
+            &grown.skeleton,
+            preset,
+            origin,
+            &a.lod.export_options(view, baker),
+            &out,
+        )
+        .map_err(export_failure)?;
         item.file = export.out;
         item.triangles_per_lod = export.triangles_per_lod;
         item.leaves = export.leaves;

@@ -8,7 +8,8 @@ use clap::Args;
 use super::Failure;
 use crate::model::export::{ExportError, ExportOptions, LodLayout, VertexEncoding, check_destination};
 use crate::model::lod::ViewSpec;
-use crate::model::preset::Preset;
+use crate::model::lod::impostor::ImpostorBake;
+use crate::model::preset::{ImpostorKind, Preset};
 
 /// Level-of-detail, "model only what a scene requires" and attribute-encoding flags.
 #[derive(Clone, Debug, Default, Args)]
@@ -37,6 +38,38 @@ pub struct LodArgs {
     /// level beside --out, and NAME_lods.json with each level's switch coverage and distance).
     #[arg(long, value_name = "LAYOUT", value_parser = LodLayout::parse)]
     pub lod_layout: Option<LodLayout>,
+    /// The last level: off, or billboards (crossed quads with an atlas of albedo and normals
+    /// baked by the renderer, drawn below lod.impostor_height_px); default: the preset's
+    /// lod.impostor.
+    #[arg(long, value_name = "KIND", value_parser = parse_impostor)]
+    pub impostor: Option<ImpostorKind>,
+}
+
+/// `--impostor off|billboards`.
+fn parse_impostor(name: &str) -> Result<ImpostorKind, String> {
+    match name {
+        "off" => Ok(ImpostorKind::Off),
+        "billboards" => Ok(ImpostorKind::Billboards),
+        _ => Err(format!("--impostor = {name:?}: expected one of off, billboards")),
+    }
+}
+
+/// The renderer's impostor baker (a headless device of its own) when `wanted`: an export of a
+/// preset whose `lod.impostor` is not none needs one. Without the `render` feature there is
+/// none, and such an export fails with [`crate::model::export::ExportError::NoImpostorBaker`].
+#[cfg(feature = "render")]
+pub(crate) fn impostor_baker(wanted: bool) -> Result<Option<Box<dyn ImpostorBake>>, Failure> {
+    if !wanted {
+        return Ok(None);
+    }
+    let baker = crate::render::impostor::ImpostorBaker::new().map_err(super::render_failure)?;
+    Ok(Some(Box::new(baker)))
+}
+
+/// Without the renderer nothing can bake (the export says so in one line).
+#[cfg(not(feature = "render"))]
+pub(crate) fn impostor_baker(_wanted: bool) -> Result<Option<Box<dyn ImpostorBake>>, Failure> {
+    Ok(None)
 }
 
 /// The field of view when `--fov-deg` is not given (degrees).
@@ -51,14 +84,20 @@ impl LodArgs {
             || self.fov_deg.is_some()
             || self.quantize
             || self.lod_layout.is_some()
+            || self.impostor.is_some()
     }
 
     /// The export options for `view` (from [`Self::view`]).
-    pub fn export_options(&self, view: Option<ViewSpec>) -> ExportOptions {
+    pub fn export_options<'a>(
+        &self,
+        view: Option<ViewSpec>,
+        impostor: Option<&'a dyn ImpostorBake>,
+    ) -> ExportOptions<'a> {
         ExportOptions {
             view,
             encoding: self.encoding(),
             layout: self.lod_layout.unwrap_or_default(),
+            impostor,
         }
     }
 
@@ -91,11 +130,14 @@ impl LodArgs {
         }))
     }
 
-    /// `preset` with `--lods` applied.
+    /// `preset` with `--lods` and `--impostor` applied.
     pub fn apply(&self, preset: &Preset) -> Preset {
         let mut p = preset.clone();
         if let Some(n) = self.lods {
             p.lod.levels = n;
+        }
+        if let Some(kind) = self.impostor {
+            p.lod.impostor = kind;
         }
         p
     }

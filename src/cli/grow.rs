@@ -114,7 +114,7 @@ pub(crate) fn run(a: &GrowArgs) -> Result<(), Failure> {
         Some(out) => super::export::check_out_path(out)?,
         None if a.lod.is_set() => {
             return Err(Failure::input(
-                "--lods, --view-distance, --screen-height-px, --fov-deg and --quantize shape the export: add --out FILE",
+                "--lods, --view-distance, --screen-height-px, --fov-deg, --quantize, --lod-layout and --impostor shape the export: add --out FILE",
             ));
         }
         None => {}
@@ -151,12 +151,14 @@ pub(crate) fn run(a: &GrowArgs) -> Result<(), Failure> {
     // The blade's share of a leaf card, from the texture the export embeds.
     let opaque = crate::model::textures::leaf_opaque_fraction(preset.leaves.shape, preset.leaves.alpha_cutoff);
     if let Some(out) = &a.out {
+        let baker = super::export::impostor_baker(preset.lod.impostor != crate::model::preset::ImpostorKind::Off)?;
+        let options = a.lod.export_options(view, baker.as_deref());
         let (plant, export) = with_threads(a.threads, || {
             let origin = crate::model::export::Origin {
                 preset_file: Some(&a.preset),
                 seed,
             };
-            crate::model::export::export_plant(&grown.skeleton, &preset, origin, &a.lod.export_options(view), out)
+            crate::model::export::export_plant(&grown.skeleton, &preset, origin, &options, out)
                 .map_err(super::export::export_failure)
         })??;
         if let Some(png) = &a.mesh_sketch {

@@ -158,7 +158,9 @@ pub(crate) struct RenderSummary {
     pub leaves: u32,
     /// Bark level drawn (0 = finest).
     pub bark_level: usize,
-    /// Triangles drawn: the bark level's and two per leaf card.
+    /// The impostor was drawn instead (the plant was smaller than `lod.impostor_height_px`).
+    pub impostor: bool,
+    /// Triangles drawn: the bark level's and two per leaf card (the impostor's quads instead).
     pub triangles: u64,
     /// Grow and mesh time (s).
     pub model_secs: f64,
@@ -213,6 +215,10 @@ pub(crate) fn run(a: &RenderArgs) -> Result<(), Failure> {
         grow(&preset, seed).map(|g| build_plant_mesh(&g.skeleton, &preset, seed, None))
     })?
     .map_err(|e| Failure::input(format!("{e}: {}", a.preset.display())))?;
+    let mut plant = plant;
+    // The impostor the preset asks for, baked as the export would bake it (drawn below its size).
+    crate::model::lod::impostor::add_impostor(&mut plant, &preset, None, &offscreen.impostor_baker())
+        .map_err(|e| Failure::other(format!("baking the impostor failed: {e}: {}", a.preset.display())))?;
     let model_secs = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
     let draw = offscreen.upload(&plant, &preset);
@@ -296,11 +302,14 @@ pub(crate) fn run(a: &RenderArgs) -> Result<(), Failure> {
         .map_err(render_failure)?;
     let rgb = image::DynamicImage::ImageRgba8(image).to_rgb8();
     crate::model::sketch::write_png(&rgb, &a.out).map_err(Failure::other)?;
-    let bark_triangles = draw
-        .bark
-        .get(frame.lod.bark_level)
-        .and_then(Option::as_ref)
-        .map_or(0, |b| b.index_count / 3);
+    let bark_triangles = match &draw.impostor {
+        Some(i) if frame.impostor => i.quads.index_count / 3,
+        _ => draw
+            .bark
+            .get(frame.lod.bark_level)
+            .and_then(Option::as_ref)
+            .map_or(0, |b| b.index_count / 3),
+    };
     let summary = RenderSummary {
         out: a.out.display().to_string(),
         preset: a.preset.display().to_string(),
@@ -328,6 +337,7 @@ pub(crate) fn run(a: &RenderArgs) -> Result<(), Failure> {
         leaves_drawn: frame.leaves_drawn,
         leaves: draw.leaf_count,
         bark_level: frame.lod.bark_level,
+        impostor: frame.impostor,
         triangles: bark_triangles as u64 + 2 * frame.leaves_drawn as u64,
         model_secs,
         render_secs: gpu_setup_secs + t1.elapsed().as_secs_f64(),

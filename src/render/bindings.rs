@@ -81,6 +81,32 @@ impl MaterialCache {
         self.groups.push((key, group.clone()));
         group
     }
+
+    /// A material group (the same layout) for an impostor: its albedo in the bark albedo slot
+    /// (and the unused leaf slot), its normals in the bark normal slot, clamped.
+    fn impostor_group(&self, albedo: &wgpu::TextureView, normal: &wgpu::TextureView) -> wgpu::BindGroup {
+        let view = |binding, v| wgpu::BindGroupEntry {
+            binding,
+            resource: wgpu::BindingResource::TextureView(v),
+        };
+        self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("impostor atlas"),
+            layout: &self.layout,
+            entries: &[
+                view(0, albedo),
+                view(1, normal),
+                view(2, albedo),
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: wgpu::BindingResource::Sampler(&self.leaf_sampler),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 4,
+                    resource: wgpu::BindingResource::Sampler(&self.leaf_sampler),
+                },
+            ],
+        })
+    }
 }
 
 /// The bind group layouts the pipelines are built against.
@@ -260,6 +286,13 @@ impl Bindings {
             shadow_view,
             shadow_map_px,
         }
+    }
+
+    /// Uploads an impostor's atlas (decoded PNGs) and makes its material group (group 1).
+    pub(crate) fn impostor_group(&self, albedo: &image::RgbaImage, normal: &image::RgbaImage) -> wgpu::BindGroup {
+        let cache = self.materials.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        let [a, n] = super::textures::upload_impostor(&cache.device, &cache.queue, albedo, normal);
+        cache.impostor_group(&a, &n)
     }
 
     /// The material group (group 1) for a plant's leaf shape, alpha cutoff and bark kind,

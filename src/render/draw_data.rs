@@ -66,6 +66,21 @@ pub struct BarkBuffers {
     pub index_count: u32,
 }
 
+/// An impostor ready to draw: its quads (in the bark's streams: white colours) and its atlas,
+/// uploaded on the first frame that draws it (the renderer holds the queue and the layouts).
+pub struct ImpostorDraw {
+    /// The billboards.
+    pub quads: BarkBuffers,
+    /// Plant height on screen (px) below which it is drawn.
+    pub below_px: f32,
+    /// Billboards (at yaws k·π / views).
+    pub views: usize,
+    /// The atlas, decoded: albedo and normals.
+    pub(crate) atlas: [image::RgbaImage; 2],
+    /// Its material group, made on first use.
+    pub(crate) group: std::sync::OnceLock<wgpu::BindGroup>,
+}
+
 /// Source of [`PlantDrawData::id`]: every upload gets its own.
 static NEXT_DRAW_ID: AtomicU64 = AtomicU64::new(1);
 
@@ -105,6 +120,8 @@ pub struct PlantDrawData {
     pub bark_kind: BarkKind,
     /// The preset's bark tint (linear RGB).
     pub bark_colour: [f32; 3],
+    /// The plant's impostor, when it has one (drawn instead of bark and leaves below its size).
+    pub impostor: Option<ImpostorDraw>,
 }
 
 fn stream<T: Pod>(device: &wgpu::Device, label: &str, data: &[T], usage: wgpu::BufferUsages) -> wgpu::Buffer {
@@ -198,6 +215,23 @@ impl PlantDrawData {
             leaf_material: leaves.clone(),
             bark_kind: preset.geometry.bark,
             bark_colour: preset.geometry.bark_colour,
+            impostor: plant.impostor.as_ref().and_then(|i| {
+                let decode = |png: &[u8]| image::load_from_memory(png).ok().map(|d| d.to_rgba8());
+                Some(ImpostorDraw {
+                    quads: bark_buffers(device, &i.mesh)?,
+                    below_px: i.below_px,
+                    views: i.layout.views.len(),
+                    atlas: [decode(&i.albedo_png)?, decode(&i.normal_png)?],
+                    group: std::sync::OnceLock::new(),
+                })
+            }),
         }
+    }
+
+    /// This plant without its impostor: every size drawn from the mesh levels (comparisons of
+    /// the impostor against the mesh).
+    pub fn without_impostor(mut self) -> Self {
+        self.impostor = None;
+        self
     }
 }

@@ -38,6 +38,8 @@ pub(crate) struct FrameUniform {
     /// off); y, z the plant's mean sun cosine on the seen side and through it; w mean `up`
     /// weight of the seen side's ambient.
     pub leaf_contrast: [f32; 4],
+    /// x billboards of the impostor drawn (0 when none is); yzw unused.
+    pub impostor: [f32; 4],
 }
 
 /// Size of the block on the GPU (bytes).

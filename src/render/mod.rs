@@ -18,6 +18,7 @@ pub mod camera;
 mod draw_data;
 pub(crate) mod frame;
 pub mod gpu;
+pub mod impostor;
 pub mod lighting;
 pub mod offscreen;
 mod pipelines;

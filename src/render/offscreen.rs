@@ -63,6 +63,15 @@ impl Offscreen {
         Ok(Self { gpu, renderer, format })
     }
 
+    /// An impostor baker on this renderer's device.
+    pub fn impostor_baker(&self) -> super::impostor::ImpostorBaker {
+        super::impostor::ImpostorBaker::with_gpu(GpuContext {
+            adapter_info: self.gpu.adapter_info.clone(),
+            device: self.gpu.device.clone(),
+            queue: self.gpu.queue.clone(),
+        })
+    }
+
     /// Uploads a meshed plant grown from `preset`.
     pub fn upload(&self, plant: &PlantMesh, preset: &Preset) -> PlantDrawData {
         PlantDrawData::new(&self.gpu.device, plant, preset)

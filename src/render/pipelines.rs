@@ -1,5 +1,5 @@
-//! The renderer's seven pipelines: sky, sky in xyY (for tests against the CPU sky), ground,
-//! bark, leaves, and the bark and leaf shadow casters. Each is described by what differs from
+//! The renderer's nine pipelines: sky, sky in xyY (for tests against the CPU sky), ground,
+//! bark, leaves, impostor, and the bark, leaf and impostor shadow casters. Each is described by what differs from
 //! the main pass it shares most with.
 
 use super::bindings::BindLayouts;
@@ -17,9 +17,11 @@ pub(crate) struct Pipelines {
     pub(crate) leaves: wgpu::RenderPipeline,
     pub(crate) bark_shadow: wgpu::RenderPipeline,
     pub(crate) leaf_shadow: wgpu::RenderPipeline,
+    pub(crate) impostor: wgpu::RenderPipeline,
+    pub(crate) impostor_shadow: wgpu::RenderPipeline,
 }
 
-const BARK_LAYOUTS: [wgpu::VertexBufferLayout<'static>; 5] = [
+pub(super) const BARK_LAYOUTS: [wgpu::VertexBufferLayout<'static>; 5] = [
     wgpu::VertexBufferLayout {
         array_stride: 12,
         step_mode: wgpu::VertexStepMode::Vertex,
@@ -47,7 +49,7 @@ const BARK_LAYOUTS: [wgpu::VertexBufferLayout<'static>; 5] = [
     },
 ];
 
-const LEAF_LAYOUT: [wgpu::VertexBufferLayout<'static>; 1] = [wgpu::VertexBufferLayout {
+pub(super) const LEAF_LAYOUT: [wgpu::VertexBufferLayout<'static>; 1] = [wgpu::VertexBufferLayout {
     array_stride: std::mem::size_of::<LeafInstance>() as u64,
     step_mode: wgpu::VertexStepMode::Instance,
     attributes: &wgpu::vertex_attr_array![4 => Float32x3, 5 => Float32x3, 6 => Float32x3, 7 => Float32x3, 8 => Unorm8x4],
@@ -231,6 +233,31 @@ impl Pipelines {
                     buffers: &BARK_LAYOUTS,
                     cull: Some(wgpu::Face::Back),
                     ..main.clone()
+                },
+            ),
+            impostor: pipeline(
+                device,
+                PipelineSpec {
+                    label: "impostor",
+                    vertex: "vs_bark",
+                    fragment: Some(if samples > 1 {
+                        "fs_impostor"
+                    } else {
+                        "fs_impostor_tested"
+                    }),
+                    buffers: &BARK_LAYOUTS,
+                    alpha_to_coverage: samples > 1,
+                    ..main.clone()
+                },
+            ),
+            impostor_shadow: pipeline(
+                device,
+                PipelineSpec {
+                    label: "impostor shadow",
+                    vertex: "vs_impostor_shadow",
+                    fragment: Some("fs_impostor_shadow"),
+                    buffers: &BARK_LAYOUTS,
+                    ..caster.clone()
                 },
             ),
             leaves: pipeline(

@@ -78,6 +78,8 @@ pub struct PreparedFrame {
     pub leaf_area_factor: f32,
     /// The shadow map's fit.
     pub light: LightFit,
+    /// The plant is drawn as its impostor (it is smaller on screen than the impostor's size).
+    pub impostor: bool,
 }
 
 /// Texels per shadow-map side unless the caller asks otherwise.
@@ -109,6 +111,15 @@ pub struct PlantRenderer {
 
 /// The settings lighting depends on.
 type LightingKey = (SkyParams, Exposure);
+
+/// Draws a mesh in the bark's streams with the pipeline and groups already set.
+fn draw_bark_streams(pass: &mut wgpu::RenderPass<'_>, mesh: &super::draw_data::BarkBuffers) {
+    for (slot, s) in mesh.streams.iter().enumerate() {
+        pass.set_vertex_buffer(slot as u32, s.slice(..));
+    }
+    pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
+    pass.draw_indexed(0..mesh.index_count, 0, 0..1);
+}
 
 /// A depth attachment cleared to the far plane.
 fn cleared_depth(view: &wgpu::TextureView, store: wgpu::StoreOp) -> wgpu::RenderPassDepthStencilAttachment<'_> {
@@ -205,7 +216,18 @@ impl PlantRenderer {
         } else if settings.moving_leaf_share < 1.0 {
             lod.kept_fraction *= settings.moving_leaf_share.clamp(0.01, 1.0);
         }
-        let leaves_drawn = lod.leaves_drawn(draw.leaf_count as usize) as u32;
+        // Below the impostor's size (a view that chooses a level), it stands in for the plant.
+        let impostor = settings.lod_distance_m.is_some()
+            && draw.impostor.as_ref().is_some_and(|i| lod.plant_height_px < i.below_px);
+        if let Some(i) = draw.impostor.as_ref().filter(|_| impostor) {
+            i.group
+                .get_or_init(|| self.bindings.impostor_group(&i.atlas[0], &i.atlas[1]));
+        }
+        let leaves_drawn = if impostor {
+            0
+        } else {
+            lod.leaves_drawn(draw.leaf_count as usize) as u32
+        };
         let leaf_area_factor = if settings.leaf_area_compensation {
             area_factor(&draw.leaf_areas_m2, lod.kept_fraction, TRANSITION)
         } else {
@@ -266,6 +288,15 @@ impl PlantRenderer {
                     .unwrap_or(0.0),
             ],
             leaf_contrast,
+            impostor: [
+                draw.impostor
+                    .as_ref()
+                    .filter(|_| impostor)
+                    .map_or(0.0, |i| i.views as f32),
+                0.0,
+                0.0,
+                0.0,
+            ],
         };
         queue.write_buffer(&self.bindings.frame_buffer, 0, bytemuck::bytes_of(&uniform));
         Ok(PreparedFrame {
@@ -274,6 +305,7 @@ impl PlantRenderer {
             leaves_drawn,
             leaf_area_factor,
             light,
+            impostor,
         })
     }
 
@@ -297,7 +329,16 @@ impl PlantRenderer {
             target.samples, self.samples,
             "render target sample count differs from the renderer's"
         );
-        let bark = draw.bark.get(frame.lod.bark_level).and_then(Option::as_ref);
+        let impostor = draw
+            .impostor
+            .as_ref()
+            .filter(|_| frame.impostor)
+            .and_then(|i| Some((&i.quads, i.group.get()?)));
+        let bark = draw
+            .bark
+            .get(frame.lod.bark_level)
+            .and_then(Option::as_ref)
+            .filter(|_| !frame.impostor);
         let material = self.bindings.material_group(
             draw.leaf_material.shape,
             draw.leaf_material.alpha_cutoff,
@@ -311,6 +352,7 @@ impl PlantRenderer {
             leaves_drawn,
             kept_fraction: frame.lod.kept_fraction,
             leaf_area_factor: frame.leaf_area_factor,
+            impostor: frame.impostor,
         };
         let shadow_current = {
             let mut held = self.shadow.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
@@ -339,6 +381,11 @@ impl PlantRenderer {
                 pass.set_pipeline(&self.pipelines.leaf_shadow);
                 pass.set_vertex_buffer(0, leaves.slice(..));
                 pass.draw(0..6, 0..leaves_drawn);
+            }
+            if let Some((quads, group)) = impostor {
+                pass.set_pipeline(&self.pipelines.impostor_shadow);
+                pass.set_bind_group(1, group, &[]);
+                draw_bark_streams(&mut pass, quads);
             }
         }
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -379,6 +426,11 @@ impl PlantRenderer {
             pass.set_pipeline(&self.pipelines.leaves);
             pass.set_vertex_buffer(0, leaves.slice(..));
             pass.draw(0..6, 0..leaves_drawn);
+        }
+        if let Some((quads, group)) = impostor {
+            pass.set_pipeline(&self.pipelines.impostor);
+            pass.set_bind_group(1, group, &[]);
+            draw_bark_streams(&mut pass, quads);
         }
         // Last, at the far plane with a less-or-equal test: only pixels nothing else covered
         // pay for the sky model.

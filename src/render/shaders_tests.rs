@@ -72,6 +72,7 @@ fn the_frame_uniform_matches_its_wgsl_struct() {
             ("pruning", offset_of!(FrameUniform, pruning)),
             ("sky", offset_of!(FrameUniform, sky)),
             ("leaf_contrast", offset_of!(FrameUniform, leaf_contrast)),
+            ("impostor", offset_of!(FrameUniform, impostor)),
         ];
         let wgsl: Vec<(&str, usize)> = members
             .iter()

@@ -32,6 +32,8 @@ pub(crate) struct ShadowKey {
     pub kept_fraction: f32,
     /// Factor on the kept cards' area.
     pub leaf_area_factor: f32,
+    /// The impostor is drawn instead of bark and leaves.
+    pub impostor: bool,
 }
 
 /// Radii are rounded up to steps of 2^(1/4) (about 19 %): the texel size then stays the same while

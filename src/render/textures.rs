@@ -55,6 +55,35 @@ pub(super) fn upload_leaf(
     )
 }
 
+/// An impostor's atlas: its albedo (sRGB) and normals (linear), each with box-filtered mips
+/// that weight colour and normal by coverage (so the silhouette blends the plant's own colour,
+/// and the alpha of a mip is the share of it the plant covers: alpha to coverage draws that).
+pub(super) fn upload_impostor(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    albedo: &RgbaImage,
+    normal: &RgbaImage,
+) -> [wgpu::TextureView; 2] {
+    [
+        upload(
+            device,
+            queue,
+            "impostor albedo",
+            albedo,
+            wgpu::TextureFormat::Rgba8UnormSrgb,
+            None,
+        ),
+        upload(
+            device,
+            queue,
+            "impostor normal",
+            normal,
+            wgpu::TextureFormat::Rgba8Unorm,
+            None,
+        ),
+    ]
+}
+
 /// The share of texels whose alpha, scaled by `scale`, reaches `cutoff` (0..1).
 fn coverage(img: &RgbaImage, cutoff: f32, scale: f32) -> f32 {
     let kept = img.pixels().filter(|p| p[3] as f32 / 255.0 * scale >= cutoff).count();

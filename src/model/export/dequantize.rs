@@ -192,6 +192,7 @@ mod tests {
             leaves: Vec::new(),
             crown_centre_m: glam::Vec3::ZERO,
             extent_m: 5.1,
+            impostor: None,
         };
         let grids = PlantGrids::for_export(&plant);
         let report = grids.report();

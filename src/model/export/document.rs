@@ -6,7 +6,9 @@
 //! 4-byte boundary. In the default [`DocumentLevels::Chain`] the top level's node is the only one
 //! in the scene; it names the coarser levels' nodes in `MSFT_lod.ids` and carries switch hints in
 //! `extras.MSFT_screencoverage` (fraction of the screen height; one value per level, the last 0 =
-//! never culled). [`DocumentLevels::Nodes`] puts every level's node in the scene under a parent,
+//! never culled). An impostor ([`crate::model::lod::impostor`]) is the last level: its quads (f32
+//! attributes in every encoding), its atlas PNGs and an alpha-tested, double-sided material.
+//! [`DocumentLevels::Nodes`] puts every level's node in the scene under a parent,
 //! each with its `extras.lod_screen_coverage`; [`DocumentLevels::One`] writes one level alone.
 //!
 //! With [`VertexEncoding::Quantized`] the attributes are integers (`KHR_mesh_quantization`, see
@@ -21,9 +23,10 @@ use super::quantize::{
     NORMAL_STRIDE_BYTES, POSITION_STRIDE_BYTES, PlantGrids, PositionGrid, QuantizationReport, UvGrid, VertexEncoding,
     encode_normals, encode_tangents,
 };
+use crate::model::lod::impostor::Impostor;
 use crate::model::mesh::CpuMesh;
 use crate::model::mesh::plant::PlantMesh;
-use crate::model::preset::Preset;
+use crate::model::preset::{LeafOptions, Preset};
 use crate::model::textures::{bark_file_names, bark_pngs, leaf_albedo_png, leaf_file_name};
 
 /// glTF `ARRAY_BUFFER` and `ELEMENT_ARRAY_BUFFER` buffer-view targets.
@@ -303,9 +306,11 @@ pub fn build_levels_document<'a>(
     encoding: VertexEncoding,
     levels: DocumentLevels,
 ) -> Document<'a> {
-    let lods = match levels {
-        DocumentLevels::One(k) => &plant.lods[k..=k],
-        DocumentLevels::Chain | DocumentLevels::Nodes => &plant.lods[..],
+    // Level `lods.len()` is the impostor, when the plant has one.
+    let (lods, impostor) = match levels {
+        DocumentLevels::One(k) if k >= plant.lods.len() => (&plant.lods[..0], plant.impostor.as_ref()),
+        DocumentLevels::One(k) => (&plant.lods[k..=k], None),
+        DocumentLevels::Chain | DocumentLevels::Nodes => (&plant.lods[..], plant.impostor.as_ref()),
     };
     let (leaves, geometry) = (&preset.leaves, &preset.geometry);
     let mut b = Builder {
@@ -357,8 +362,13 @@ pub fn build_levels_document<'a>(
         }
         nodes.push(node);
     }
+    let impostor_index = has_bark as usize + has_leaves as usize;
+    if let Some(imp) = impostor {
+        let name = format!("{}_LOD{}", provenance.preset_name, plant.lods.len());
+        nodes.push(impostor_node(&mut b, &mut meshes, imp, impostor_index, name));
+    }
     let (mut materials, mut textures, mut images, mut samplers) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    let mut texture = |b: &mut Builder<'a>, name: &str, png: &'static [u8], sampler: usize| {
+    let mut texture = |b: &mut Builder<'a>, name: &str, png: &'a [u8], sampler: usize| {
         let view = b.view(Cow::Borrowed(png), None);
         images.push(json!({ "name": name, "bufferView": view, "mimeType": "image/png" }));
         textures.push(json!({ "name": name, "source": images.len() - 1, "sampler": sampler }));
@@ -419,8 +429,25 @@ pub fn build_levels_document<'a>(
         }));
         used.push("KHR_materials_diffuse_transmission");
     }
+    if let Some(imp) = impostor {
+        samplers.push(json!({
+            "magFilter": LINEAR, "minFilter": LINEAR_MIPMAP_LINEAR, "wrapS": CLAMP_TO_EDGE, "wrapT": CLAMP_TO_EDGE
+        }));
+        let sampler = samplers.len() - 1;
+        let albedo = texture(&mut b, "impostor_albedo", &imp.albedo_png, sampler);
+        let normal = texture(&mut b, "impostor_normal", &imp.normal_png, sampler);
+        let leafy = !plant.leaves.is_empty();
+        materials.push(impostor_material(albedo, normal, leafy.then_some(leaves)));
+        if leafy && !used.contains(&"KHR_materials_diffuse_transmission") {
+            used.push("KHR_materials_diffuse_transmission");
+        }
+    }
     b.align();
-    let coverage: Vec<f32> = lods.iter().map(|l| l.level.screen_coverage).collect();
+    let coverage: Vec<f32> = lods
+        .iter()
+        .map(|l| l.level.screen_coverage)
+        .chain(impostor.map(|_| 0.0))
+        .collect();
     let scene_nodes = match levels {
         DocumentLevels::Chain => {
             if nodes.len() > 1 {
@@ -501,4 +528,48 @@ pub fn build_levels_document<'a>(
         chunks: b.chunks,
         quantization: grids.map(|g| g.report()),
     }
+}
+
+/// The impostor level's node, its mesh (f32 attributes whatever the encoding: four quads) added
+/// to `meshes`, drawn with material `material`.
+fn impostor_node<'a>(
+    b: &mut Builder<'a>,
+    meshes: &mut Vec<Value>,
+    impostor: &'a Impostor,
+    material: usize,
+    name: String,
+) -> Value {
+    let mut node = json!({ "name": name });
+    if let Some(primitive) = b.primitive(&impostor.mesh, material, Layout::Float) {
+        meshes.push(json!({ "name": name, "primitives": [primitive] }));
+        node["mesh"] = json!(meshes.len() - 1);
+    }
+    node
+}
+
+/// The impostor's material: the atlas's albedo and normals, alpha-tested coverage, both sides
+/// drawn, and the leaves' diffuse transmission when the plant has leaves (the atlas is mostly
+/// leaves at the sizes it is drawn).
+fn impostor_material(albedo: usize, normal: usize, leaves: Option<&LeafOptions>) -> Value {
+    let mut material = json!({
+        "name": "impostor",
+        "pbrMetallicRoughness": {
+            "baseColorTexture": { "index": albedo },
+            "metallicFactor": 0.0,
+            "roughnessFactor": 0.7
+        },
+        "normalTexture": { "index": normal },
+        "alphaMode": "MASK",
+        "alphaCutoff": 0.5,
+        "doubleSided": true
+    });
+    if let Some(leaves) = leaves {
+        material["extensions"] = json!({
+            "KHR_materials_diffuse_transmission": {
+                "diffuseTransmissionFactor": leaves.transmission,
+                "diffuseTransmissionColorFactor": leaves.transmission_colour
+            }
+        });
+    }
+    material
 }

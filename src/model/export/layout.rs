@@ -116,18 +116,20 @@ impl LodManifest {
     /// The manifest for `plant` written as `files` (one per level).
     pub fn new(plant: &PlantMesh, preset_name: &str, seed: u64, files: &[PathBuf]) -> Self {
         let half_fov_tan = (0.5 * MANIFEST_FOV_DEG.to_radians()).tan();
+        let impostor = plant.impostor.iter().map(|i| (i.mesh.triangle_count(), 0.0));
         let levels = plant
             .lods
             .iter()
+            .map(|lod| (lod.triangle_count(), lod.level.screen_coverage))
+            .chain(impostor)
             .zip(files)
-            .map(|(lod, file)| {
-                let coverage = lod.level.screen_coverage;
+            .map(|((triangles, coverage), file)| {
                 ManifestLevel {
                     file: file
                         .file_name()
                         .map(|n| n.to_string_lossy().into_owned())
                         .unwrap_or_default(),
-                    triangles: lod.triangle_count(),
+                    triangles,
                     screen_coverage: coverage,
                     // The plant fills `coverage` of the screen height where extent / (2 d tan(fov/2))
                     // equals it.

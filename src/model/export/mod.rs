@@ -53,6 +53,25 @@ pub enum ExportError {
         /// The export file.
         path: PathBuf,
     },
+    /// The preset asks for an impostor and no renderer was given to bake it.
+    #[error(
+        "lod.impostor = {kind:?} needs the renderer to bake it, and this export has none (a build without \
+         the `render` feature, or a library caller that passed no baker): {path}"
+    )]
+    NoImpostorBaker {
+        /// The kind asked for.
+        kind: crate::model::preset::ImpostorKind,
+        /// The export file.
+        path: PathBuf,
+    },
+    /// Baking the impostor failed (the renderer's reason).
+    #[error("baking the impostor failed: {message}: {path}")]
+    ImpostorBake {
+        /// What went wrong.
+        message: String,
+        /// The export file.
+        path: PathBuf,
+    },
     /// The extension is neither `.glb` nor `.gltf`.
     #[error("export file name must be NAME.glb or NAME.gltf: {0}")]
     UnknownFormat(PathBuf),
@@ -97,6 +116,7 @@ impl ExportError {
                 | ExportError::MissingFolder { .. }
                 | ExportError::IsFolder(_)
                 | ExportError::NothingToDraw { .. }
+                | ExportError::NoImpostorBaker { .. }
         )
     }
 }

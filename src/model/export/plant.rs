@@ -14,8 +14,9 @@ use super::{
 };
 use crate::model::atomic_write::StagedFile;
 use crate::model::lod::ViewSpec;
+use crate::model::lod::impostor::{ImpostorBake, add_impostor};
 use crate::model::mesh::plant::{PlantMesh, build_plant_mesh};
-use crate::model::preset::Preset;
+use crate::model::preset::{ImpostorKind, Preset};
 use crate::model::seed::Seed;
 use crate::model::skeleton::Skeleton;
 
@@ -45,6 +46,9 @@ pub struct ExportReport {
     /// With `--quantize`: the grids chosen and their error bounds.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub quantization: Option<QuantizationReport>,
+    /// With an impostor: the time its bake took (s; the renderer's atlas and its PNGs).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub impostor_bake_secs: Option<f64>,
 }
 
 /// Where the plant to export comes from: its preset file (only the file name is recorded, so
@@ -58,14 +62,30 @@ pub struct Origin<'a> {
 }
 
 /// How an export is meshed and written.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct ExportOptions {
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ExportOptions<'a> {
     /// The closest view: detail that would not show there is left out (`None`: every size).
     pub view: Option<ViewSpec>,
     /// f32 or quantised attributes.
     pub encoding: VertexEncoding,
     /// Where the levels of detail go.
     pub layout: LodLayout,
+    /// What bakes the impostor when the preset asks for one (`lod.impostor`): the renderer's
+    /// `render::impostor::ImpostorBaker`, which the model cannot name; `None` refuses such a
+    /// preset ([`ExportError::NoImpostorBaker`]).
+    pub impostor: Option<&'a dyn ImpostorBake>,
+}
+
+impl PartialEq for ExportOptions<'_> {
+    /// Same view, encoding and layout, and the same baker (by address) or none.
+    fn eq(&self, other: &Self) -> bool {
+        let same_baker = match (self.impostor, other.impostor) {
+            (None, None) => true,
+            (Some(a), Some(b)) => std::ptr::addr_eq(a, b),
+            _ => false,
+        };
+        (self.view, self.encoding, self.layout) == (other.view, other.encoding, other.layout) && same_baker
+    }
 }
 
 /// Meshes `skeleton` as `preset` says for `options.view` and writes it to `out` (`.glb` or
@@ -77,20 +97,46 @@ pub fn export_plant(
     skeleton: &Skeleton,
     preset: &Preset,
     origin: Origin<'_>,
-    options: &ExportOptions,
+    options: &ExportOptions<'_>,
     out: &Path,
 ) -> Result<(PlantMesh, ExportReport), ExportError> {
-    let ExportOptions { view, encoding, layout } = *options;
+    let ExportOptions {
+        view,
+        encoding,
+        layout,
+        impostor,
+    } = *options;
+    let baker = match (preset.lod.impostor, impostor) {
+        (ImpostorKind::Off, _) => None,
+        (_, Some(baker)) => Some(baker),
+        (kind, None) => {
+            return Err(ExportError::NoImpostorBaker {
+                kind,
+                path: out.to_path_buf(),
+            });
+        }
+    };
     let t0 = Instant::now();
-    let plant = build_plant_mesh(skeleton, preset, origin.seed, view);
-    let triangles_per_lod = plant.triangles_per_lod();
-    if triangles_per_lod.iter().all(|&t| t == 0) {
+    let mut plant = build_plant_mesh(skeleton, preset, origin.seed, view);
+    if plant.triangles_per_lod().iter().all(|&t| t == 0) {
         return Err(ExportError::NothingToDraw {
             height_px: plant.lods.first().map_or(0.0, |l| l.level.plant_height_px),
             path: out.to_path_buf(),
         });
     }
     let mesh_secs = t0.elapsed().as_secs_f64();
+    let impostor_bake_secs = match baker {
+        Some(baker) => {
+            let t = Instant::now();
+            add_impostor(&mut plant, preset, view, baker).map_err(|message| ExportError::ImpostorBake {
+                message,
+                path: out.to_path_buf(),
+            })?;
+            Some(t.elapsed().as_secs_f64())
+        }
+        None => None,
+    };
+    let triangles_per_lod = plant.triangles_per_lod();
     let t1 = Instant::now();
     let provenance = Provenance {
         preset_name: preset.name.clone(),
@@ -130,6 +176,7 @@ pub fn export_plant(
         export_secs: t1.elapsed().as_secs_f64(),
         bytes,
         quantization,
+        impostor_bake_secs,
     };
     Ok((plant, report))
 }
@@ -167,7 +214,7 @@ fn stage_layout(
         LodLayout::Nodes => one_file(DocumentLevels::Nodes),
         LodLayout::Files => {
             check_destination(out)?;
-            let (level_paths, manifest_path) = level_files(out, plant.lods.len());
+            let (level_paths, manifest_path) = level_files(out, plant.level_count());
             let mut documents = StagedDocument::default();
             let mut quantization = None;
             for (k, path) in level_paths.iter().enumerate() {

@@ -7,6 +7,7 @@ use super::CpuMesh;
 use super::axes::{Axis, decompose, internode_offsets_m};
 use super::branches::{TubeParams, build_branches};
 use super::leaves::{Leaf, crown_centre, leaf_cards, place_leaves};
+use crate::model::lod::impostor::Impostor;
 use crate::model::lod::pruning::prefix_side_scale;
 use crate::model::lod::{LodLevel, ViewSpec, kept_count, lod_chain};
 use crate::model::preset::{LeafOptions, Preset};
@@ -51,6 +52,9 @@ pub struct PlantMesh {
     pub crown_centre_m: Vec3,
     /// The plant's larger on-screen extent (m) that level sizes refer to.
     pub extent_m: f32,
+    /// The last level, after `lods`, when the preset asks for one and a renderer baked it
+    /// ([`crate::model::lod::impostor::add_impostor`]).
+    pub impostor: Option<Impostor>,
 }
 
 impl PlantMesh {
@@ -66,7 +70,19 @@ impl PlantMesh {
                 })
             })
             .collect();
-        checks.into_iter().collect()
+        checks.into_iter().collect::<Result<(), String>>()?;
+        match &self.impostor {
+            Some(i) => i
+                .mesh
+                .sanity_check()
+                .map_err(|e| format!("LOD{} impostor: {e}", self.lods.len())),
+            None => Ok(()),
+        }
+    }
+
+    /// Levels in the chain: the mesh levels and the impostor, if any.
+    pub fn level_count(&self) -> usize {
+        self.lods.len() + self.impostor.is_some() as usize
     }
 
     /// The same levels with no bark and no leaves: the view without the plant (backgrounds for
@@ -85,6 +101,7 @@ impl PlantMesh {
             leaves: Vec::new(),
             crown_centre_m: self.crown_centre_m,
             extent_m: self.extent_m,
+            impostor: None,
         }
     }
 
@@ -115,12 +132,14 @@ impl PlantMesh {
                 .collect(),
             crown_centre_m: self.crown_centre_m,
             extent_m: self.extent_m,
+            impostor: None,
         }
     }
 
-    /// Triangles per level, finest first.
+    /// Triangles per level, finest first (the impostor last).
     pub fn triangles_per_lod(&self) -> Vec<usize> {
-        self.lods.iter().map(LodMesh::triangle_count).collect()
+        let impostor = self.impostor.iter().map(|i| i.mesh.triangle_count());
+        self.lods.iter().map(LodMesh::triangle_count).chain(impostor).collect()
     }
 
     /// One line per level: what it leaves out against full detail.
@@ -146,6 +165,17 @@ impl PlantMesh {
                     1000.0 * l.level.chord_tolerance_m
                 )
             })
+            .chain(self.impostor.iter().map(|i| {
+                format!(
+                    "LOD{}: impostor below {:.0} px, {} billboards baked from LOD{} into a {} px atlas ({} bytes of PNG)",
+                    self.lods.len(),
+                    i.below_px,
+                    i.layout.views.len(),
+                    i.baked_from_level,
+                    i.layout.atlas_px,
+                    i.texture_bytes()
+                )
+            }))
             .collect()
     }
 }
@@ -200,6 +230,7 @@ pub fn build_plant_mesh(skeleton: &Skeleton, preset: &Preset, seed: Seed, view: 
         leaves,
         crown_centre_m: centre,
         extent_m,
+        impostor: None,
     }
 }
 

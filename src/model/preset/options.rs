@@ -393,5 +393,30 @@ options! {
         /// given.
         #[range(1.0, 100_000.0)]
         reference_screen_height_px: f32 = 1080.0,
+        /// The coarsest level: `Off`, or an impostor the renderer bakes from the plant (crossed
+        /// billboards carrying an atlas of albedo and normals), drawn below
+        /// `impostor_height_px`. Baking needs the `render` feature.
+        impostor: ImpostorKind = ImpostorKind::Off,
+        /// Plant height on screen (px) below which the impostor replaces the mesh levels; mesh
+        /// levels built for this size or smaller are left out (the first is always kept).
+        #[range(1.0, 100_000.0)]
+        impostor_height_px: f32 = 64.0,
+        /// Side of the impostor's square atlas (px): one PNG of albedo with alpha, one of normals.
+        #[range(64, 4096)]
+        impostor_atlas_px: u32 = 1024,
+        /// Billboards: vertical quads through the trunk axis at evenly spaced yaws (an odd count
+        /// is rounded up to even).
+        #[range(2, 8)]
+        impostor_views: u32 = 4,
+    }
+}
+
+choice! {
+    /// What stands in for the plant below `impostor_height_px`.
+    pub enum ImpostorKind {
+        /// No impostor: the coarsest mesh level is drawn at every smaller size.
+        Off,
+        /// Crossed vertical billboards, one atlas cell each, baked orthographically.
+        Billboards,
     }
 }
