@@ -10,6 +10,7 @@ mod determinism;
 mod editor;
 mod export;
 mod extremes;
+mod impostor;
 mod invariants;
 mod layers;
 mod mesh;
