@@ -6,9 +6,8 @@
 use std::path::{Path, PathBuf};
 
 use crate::support;
-use serde_json::Value;
-use support::{assert_clean, fresh_dir, grown, preset, validate};
-use sylva::model::export::{ExportError, ExportOptions, LodLayout, Origin, export_plant};
+use support::{fresh_dir, grown, preset};
+use sylva::model::export::{ExportError, ExportOptions, Origin, export_plant};
 use sylva::model::preset::{ImpostorKind, Preset};
 use sylva::model::seed::Seed;
 
@@ -48,6 +47,9 @@ fn an_impostor_without_a_baker_is_refused_in_one_line() {
 mod baked {
     use super::*;
     use image::RgbaImage;
+    use serde_json::Value;
+    use support::{assert_clean, validate};
+    use sylva::model::export::LodLayout;
     use sylva::model::image_diff::compare;
     use sylva::model::lod::impostor::add_impostor;
     use sylva::model::mesh::plant::{PlantMesh, build_plant_mesh};
