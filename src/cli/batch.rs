@@ -13,9 +13,9 @@ use clap::Args;
 use serde::Serialize;
 
 use super::Failure;
-use super::export::{LodArgs, export_failure};
+use super::export::LodArgs;
 use super::preset_input::with_overrides;
-use crate::model::export::{Origin, export_plant};
+use crate::model::export::Origin;
 use crate::model::growth::grow;
 use crate::model::lod::impostor::ImpostorBake;
 use crate::model::preset::Preset;
@@ -60,8 +60,11 @@ pub(crate) struct BatchItem {
     pub preset: String,
     /// The seed it was grown with.
     pub seed: u64,
-    /// Output file (empty when the item failed before writing).
+    /// Output file (empty when the item failed before writing; the manifest for
+    /// `--lod-layout files`).
     pub file: String,
+    /// Every file written (one, or one per level and the manifest).
+    pub files: Vec<String>,
     /// Triangles per level of detail.
     pub triangles_per_lod: Vec<usize>,
     /// Leaves on the plant.
@@ -70,7 +73,7 @@ pub(crate) struct BatchItem {
     pub secs: f64,
     /// Skeleton hash (16 hex digits).
     pub hash: String,
-    /// Bytes written.
+    /// Bytes written (all files together).
     pub bytes: u64,
     /// What each level leaves out against full detail.
     pub left_out: Vec<String>,
@@ -86,6 +89,7 @@ impl BatchItem {
             preset: path.display().to_string(),
             seed,
             file: String::new(),
+            files: Vec::new(),
             triangles_per_lod: Vec::new(),
             leaves: 0,
             secs: 0.0,
@@ -440,15 +444,12 @@ fn run_item(
             preset_file: Some(path),
             seed: Seed(seed),
         };
-        let (_, export) = export_plant(
-            &grown.skeleton,
-            preset,
-            origin,
-            &a.lod.export_options(view, baker),
-            &out,
-        )
-        .map_err(export_failure)?;
+        // A triangle budget is fitted per item: each plant has its own size and detail.
+        let seeded = Preset { seed, ..preset.clone() };
+        let budgeted = super::export::fit_triangle_budget(&a.lod, seeded, &grown, view, path)?;
+        let (_, export) = super::export::export_budgeted(&grown.skeleton, budgeted, origin, &a.lod, baker, &out)?;
         item.file = export.out;
+        item.files = export.files;
         item.triangles_per_lod = export.triangles_per_lod;
         item.leaves = export.leaves;
         item.bytes = export.bytes;

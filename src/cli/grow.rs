@@ -50,7 +50,12 @@ pub struct GrowArgs {
     /// Error budget (mean ΔE of 4×4-pixel blocks against full detail, 0.1–100) for the view of
     /// --view-distance: Sylva measures renders (GPU) of the exported level to choose the cheapest
     /// voxel size, tube tolerance, twig cut-off and leaf pruning that stay within it.
-    #[arg(long, value_name = "DELTA_E", requires = "view_distance")]
+    #[arg(
+        long,
+        value_name = "DELTA_E",
+        requires = "view_distance",
+        conflicts_with = "max_triangles"
+    )]
     pub error_budget: Option<f32>,
     /// Draw the meshed plant's levels of detail (front views, CPU) to this PNG (needs --out).
     #[arg(long, value_name = "PNG", requires = "out")]
@@ -114,22 +119,43 @@ pub(crate) fn run(a: &GrowArgs) -> Result<(), Failure> {
         Some(out) => super::export::check_out_path(out)?,
         None if a.lod.is_set() => {
             return Err(Failure::input(
-                "--lods, --view-distance, --screen-height-px, --fov-deg, --quantize, --lod-layout and --impostor shape the export: add --out FILE",
+                "--lods, --view-distance, --screen-height-px, --fov-deg, --quantize, --lod-layout, --max-triangles, \
+                 --lod-triangles and --impostor shape the export: add --out FILE",
             ));
         }
         None => {}
     }
-    let (preset, view, grown) = match (a.error_budget, view) {
+    let (budgeted, grown) = match (a.error_budget, view) {
         (Some(max_delta_e), Some(view)) => {
             let seeded = Preset { seed: seed.0, ..preset };
-            with_threads(a.threads, || fit_to_budget(&seeded, view, max_delta_e, &a.preset))??
+            let (preset, view, grown) =
+                with_threads(a.threads, || fit_to_budget(&seeded, view, max_delta_e, &a.preset))??;
+            let budgeted = super::export::Budgeted {
+                preset,
+                view,
+                meshed: None,
+            };
+            (budgeted, grown)
         }
         _ => {
             let grown = with_threads(a.threads, || grow(&preset, seed))?
                 .map_err(|e| Failure::input(format!("{e}: {}", a.preset.display())))?;
-            (preset, view, grown)
+            let seeded = Preset { seed: seed.0, ..preset };
+            // Only an export is fitted to a triangle budget.
+            let budgeted = match &a.out {
+                Some(_) => with_threads(a.threads, || {
+                    super::export::fit_triangle_budget(&a.lod, seeded, &grown, view, &a.preset)
+                })??,
+                None => super::export::Budgeted {
+                    preset: seeded,
+                    view,
+                    meshed: None,
+                },
+            };
+            (budgeted, grown)
         }
     };
+    let preset = budgeted.preset.clone();
     let grow_secs = t0.elapsed().as_secs_f64();
     let stats = grown.skeleton.stats();
     let mut summary = GrowSummary {
@@ -152,14 +178,12 @@ pub(crate) fn run(a: &GrowArgs) -> Result<(), Failure> {
     let opaque = crate::model::textures::leaf_opaque_fraction(preset.leaves.shape, preset.leaves.alpha_cutoff);
     if let Some(out) = &a.out {
         let baker = super::export::impostor_baker(preset.lod.impostor != crate::model::preset::ImpostorKind::Off)?;
-        let options = a.lod.export_options(view, baker.as_deref());
         let (plant, export) = with_threads(a.threads, || {
             let origin = crate::model::export::Origin {
                 preset_file: Some(&a.preset),
                 seed,
             };
-            crate::model::export::export_plant(&grown.skeleton, &preset, origin, &options, out)
-                .map_err(super::export::export_failure)
+            super::export::export_budgeted(&grown.skeleton, budgeted, origin, &a.lod, baker.as_deref(), out)
         })??;
         if let Some(png) = &a.mesh_sketch {
             let img = crate::model::sketch::draw_mesh(&plant, a.mesh_sketch_size, &preset.leaves);

@@ -13,6 +13,7 @@ mod extremes;
 mod impostor;
 mod invariants;
 mod layers;
+mod layouts;
 mod mesh;
 mod preset_docs;
 mod preset_schema;

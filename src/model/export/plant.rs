@@ -100,6 +100,21 @@ pub fn export_plant(
     options: &ExportOptions<'_>,
     out: &Path,
 ) -> Result<(PlantMesh, ExportReport), ExportError> {
+    let t0 = Instant::now();
+    let plant = build_plant_mesh(skeleton, preset, origin.seed, options.view);
+    export_meshed_plant(plant, preset, origin, options, t0, out)
+}
+
+/// [`export_plant`] of a plant already meshed from `preset` (`options.view` sets only the
+/// impostor's coverage), its meshing begun at `mesh_start` (for the report's `mesh_secs`).
+pub fn export_meshed_plant(
+    plant: PlantMesh,
+    preset: &Preset,
+    origin: Origin<'_>,
+    options: &ExportOptions<'_>,
+    mesh_start: Instant,
+    out: &Path,
+) -> Result<(PlantMesh, ExportReport), ExportError> {
     let ExportOptions {
         view,
         encoding,
@@ -116,8 +131,8 @@ pub fn export_plant(
             });
         }
     };
-    let t0 = Instant::now();
-    let mut plant = build_plant_mesh(skeleton, preset, origin.seed, view);
+    let t0 = mesh_start;
+    let mut plant = plant;
     if plant.triangles_per_lod().iter().all(|&t| t == 0) {
         return Err(ExportError::NothingToDraw {
             height_px: plant.lods.first().map_or(0.0, |l| l.level.plant_height_px),
