@@ -17,7 +17,7 @@ use super::export::LodArgs;
 use super::preset_input::with_overrides;
 use crate::model::export::Origin;
 use crate::model::growth::grow;
-use crate::model::lod::impostor::ImpostorBake;
+use crate::model::mesh::plant::ImpostorBake;
 use crate::model::preset::Preset;
 use crate::model::seed::Seed;
 

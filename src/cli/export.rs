@@ -8,7 +8,7 @@ use clap::Args;
 use super::Failure;
 use crate::model::export::{ExportError, ExportOptions, LodLayout, VertexEncoding, check_destination};
 use crate::model::lod::ViewSpec;
-use crate::model::lod::impostor::ImpostorBake;
+use crate::model::mesh::plant::ImpostorBake;
 use crate::model::preset::{ImpostorKind, Preset};
 
 /// Level-of-detail, "model only what a scene requires" and attribute-encoding flags.

@@ -217,7 +217,7 @@ pub(crate) fn run(a: &RenderArgs) -> Result<(), Failure> {
     .map_err(|e| Failure::input(format!("{e}: {}", a.preset.display())))?;
     let mut plant = plant;
     // The impostor the preset asks for, baked as the export would bake it (drawn below its size).
-    crate::model::lod::impostor::add_impostor(&mut plant, &preset, None, &offscreen.impostor_baker())
+    crate::model::mesh::plant::add_impostor(&mut plant, &preset, None, &offscreen.impostor_baker())
         .map_err(|e| Failure::other(format!("baking the impostor failed: {e}: {}", a.preset.display())))?;
     let model_secs = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();

@@ -23,8 +23,9 @@ use super::pipelines::{BARK_LAYOUTS, LEAF_LAYOUT};
 use super::shaders;
 use super::target::{DEPTH_FORMAT, check_size, read_texture};
 use super::{GpuContext, RenderError};
-use crate::model::lod::impostor::{BillboardView, ImpostorBake, ImpostorLayout};
 use crate::model::lod::pruning::TRANSITION;
+use crate::model::mesh::impostor::{BillboardView, ImpostorLayout};
+use crate::model::mesh::plant::ImpostorBake;
 use crate::model::mesh::plant::PlantMesh;
 use crate::model::preset::Preset;
 

@@ -51,7 +51,7 @@ mod baked {
     use support::{assert_clean, validate};
     use sylva::model::export::LodLayout;
     use sylva::model::image_diff::compare;
-    use sylva::model::lod::impostor::add_impostor;
+    use sylva::model::mesh::plant::add_impostor;
     use sylva::model::mesh::plant::{PlantMesh, build_plant_mesh};
     use sylva::render::impostor::ImpostorBaker;
     use sylva::render::offscreen::Offscreen;

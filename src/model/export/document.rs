@@ -6,7 +6,7 @@
 //! 4-byte boundary. In the default [`DocumentLevels::Chain`] the top level's node is the only one
 //! in the scene; it names the coarser levels' nodes in `MSFT_lod.ids` and carries switch hints in
 //! `extras.MSFT_screencoverage` (fraction of the screen height; one value per level, the last 0 =
-//! never culled). An impostor ([`crate::model::lod::impostor`]) is the last level: its quads (f32
+//! never culled). An impostor ([`crate::model::mesh::impostor`]) is the last level: its quads (f32
 //! attributes in every encoding), its atlas PNGs and an alpha-tested, double-sided material.
 //! [`DocumentLevels::Nodes`] puts every level's node in the scene under a parent,
 //! each with its `extras.lod_screen_coverage`; [`DocumentLevels::One`] writes one level alone.
@@ -23,8 +23,8 @@ use super::quantize::{
     NORMAL_STRIDE_BYTES, POSITION_STRIDE_BYTES, PlantGrids, PositionGrid, QuantizationReport, UvGrid, VertexEncoding,
     encode_normals, encode_tangents,
 };
-use crate::model::lod::impostor::Impostor;
 use crate::model::mesh::CpuMesh;
+use crate::model::mesh::impostor::Impostor;
 use crate::model::mesh::plant::PlantMesh;
 use crate::model::preset::{LeafOptions, Preset};
 use crate::model::textures::{bark_file_names, bark_pngs, leaf_albedo_png, leaf_file_name};

@@ -14,8 +14,7 @@ use super::{
 };
 use crate::model::atomic_write::StagedFile;
 use crate::model::lod::ViewSpec;
-use crate::model::lod::impostor::{ImpostorBake, add_impostor};
-use crate::model::mesh::plant::{PlantMesh, build_plant_mesh};
+use crate::model::mesh::plant::{ImpostorBake, PlantMesh, add_impostor, build_plant_mesh};
 use crate::model::preset::{ImpostorKind, Preset};
 use crate::model::seed::Seed;
 use crate::model::skeleton::Skeleton;

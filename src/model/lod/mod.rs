@@ -7,12 +7,10 @@
 //! the shuffled order, and they grow so the total leaf area stays the same.
 //!
 //! - [`chain`]: the export's levels (what each level keeps, its coverage hint);
-//! - [`impostor`]: the optional last level, crossed billboards baked by the renderer;
 //! - [`pruning`]: λ, the kept prefix and its area factor, the shrink window around the cut, the
 //!   level a view draws, contrast correction.
 
 pub mod chain;
-pub mod impostor;
 pub mod pruning;
 
 pub use chain::{LodLevel, lod_chain};

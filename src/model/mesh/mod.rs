@@ -7,6 +7,7 @@ mod centre_line;
 pub mod distance;
 mod forks;
 pub(crate) mod frames;
+pub mod impostor;
 pub mod leaves;
 pub mod plant;
 mod sanity;

@@ -6,13 +6,15 @@ use rayon::prelude::*;
 use super::CpuMesh;
 use super::axes::{Axis, decompose, internode_offsets_m};
 use super::branches::{TubeParams, build_branches};
+use super::impostor::{Impostor, ImpostorLayout, billboard_count, billboard_layout, bleed_into_cut_away, encode_png};
 use super::leaves::{Leaf, crown_centre, leaf_cards, place_leaves};
-use crate::model::lod::impostor::Impostor;
 use crate::model::lod::pruning::prefix_side_scale;
 use crate::model::lod::{LodLevel, ViewSpec, kept_count, lod_chain};
+use crate::model::preset::ImpostorKind;
 use crate::model::preset::{LeafOptions, Preset};
 use crate::model::seed::Seed;
 use crate::model::skeleton::Skeleton;
+use image::RgbaImage;
 
 /// One level of detail, ready to draw or export.
 #[derive(Clone, Debug, PartialEq)]
@@ -53,7 +55,7 @@ pub struct PlantMesh {
     /// The plant's larger on-screen extent (m) that level sizes refer to.
     pub extent_m: f32,
     /// The last level, after `lods`, when the preset asks for one and a renderer baked it
-    /// ([`crate::model::lod::impostor::add_impostor`]).
+    /// ([`crate::model::mesh::plant::add_impostor`]).
     pub impostor: Option<Impostor>,
 }
 
@@ -279,4 +281,76 @@ fn merge_repeats(lods: Vec<LodMesh>) -> Vec<LodMesh> {
         lod.level.index = k;
     }
     out
+}
+
+/// What draws an impostor's atlas: the renderer (`render::impostor::ImpostorBaker`), handed to
+/// the model by whoever owns a GPU.
+pub trait ImpostorBake: Sync + std::fmt::Debug {
+    /// Draws `level` (one level alone, as [`PlantMesh::level_as_exported`] gives it, meshed
+    /// from `preset`) into the views of `layout`: the albedo (sRGB bytes, straight alpha =
+    /// coverage) and the normals in each view's tangent frame (`right`, +Y, `normal`;
+    /// `0.5 + 0.5·n` in RGB, alpha = coverage), both `atlas_px` square. Fails with one line.
+    fn bake_atlas(
+        &self,
+        level: &PlantMesh,
+        preset: &Preset,
+        layout: &ImpostorLayout,
+    ) -> Result<(RgbaImage, RgbaImage), String>;
+}
+
+/// Gives `plant` the impostor `preset.lod` asks for (nothing for [`ImpostorKind::Off`]),
+/// baked by `baker` from the coarsest mesh level built at least as large as the atlas views:
+/// mesh levels for sizes at or below `impostor_height_px` are left out (the first is kept), the
+/// last mesh level's coverage becomes the impostor's switch, and the impostor becomes the last
+/// level (coverage 0). `view` is the export's view (its screen height sets the coverage).
+pub fn add_impostor(
+    plant: &mut PlantMesh,
+    preset: &Preset,
+    view: Option<ViewSpec>,
+    baker: &dyn ImpostorBake,
+) -> Result<(), String> {
+    let lod = &preset.lod;
+    if lod.impostor == ImpostorKind::Off || plant.lods.is_empty() {
+        return Ok(());
+    }
+    let columns = (billboard_count(lod.impostor_views) as f32).sqrt().ceil() as u32;
+    let cell_px = (lod.impostor_atlas_px / columns) as f32;
+    let level = plant
+        .lods
+        .iter()
+        .rposition(|l| l.level.plant_height_px >= cell_px)
+        .unwrap_or(0);
+    let alone = plant.level_as_exported(level);
+    let meshes = [&alone.lods[0].bark, &alone.lods[0].leaves];
+    let layout = billboard_layout(&meshes, lod.impostor_atlas_px, lod.impostor_views);
+    let (albedo, normal) = baker.bake_atlas(&alone, preset, &layout)?;
+    let size = (layout.atlas_px, layout.atlas_px);
+    if albedo.dimensions() != size || normal.dimensions() != size {
+        return Err(format!(
+            "the impostor bake returned {:?} and {:?} px images, expected {size:?}",
+            albedo.dimensions(),
+            normal.dimensions()
+        ));
+    }
+    let (albedo, normal) = bleed_into_cut_away(albedo, normal);
+    let below_px = lod.impostor_height_px;
+    let screen_px = view.map_or(lod.reference_screen_height_px, |v| v.screen_height_px);
+    let keep = 1 + plant.lods[1..]
+        .iter()
+        .take_while(|l| l.level.plant_height_px > below_px)
+        .count();
+    plant.lods.truncate(keep);
+    if let Some(last) = plant.lods.last_mut() {
+        last.level.screen_coverage = (below_px / screen_px).min(1.0);
+    }
+    plant.impostor = Some(Impostor {
+        kind: lod.impostor,
+        mesh: layout.quads(),
+        layout,
+        albedo_png: encode_png(&albedo)?,
+        normal_png: encode_png(&normal)?,
+        below_px,
+        baked_from_level: level,
+    });
+    Ok(())
 }

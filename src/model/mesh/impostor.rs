@@ -5,18 +5,16 @@
 //! (albedo with alpha, and tangent-space normals) by the renderer.
 //!
 //! The model owns the geometry and the data: [`billboard_layout`] places each view's quad and
-//! atlas rectangle, [`add_impostor`] picks the mesh level to bake from, has an [`ImpostorBake`]
-//! (the renderer's, passed in by the caller: the model never names the renderer) draw the atlas,
+//! atlas rectangle, [`super::plant::add_impostor`] picks the mesh level to bake from, has an [`ImpostorBake`]
+//! (`super::plant::ImpostorBake`, the renderer's, passed in by the caller: the model never names the renderer) draw the atlas,
 //! bleeds colour into the cut-away texels, encodes the PNGs and attaches the [`Impostor`] to
 //! the plant as its last level. The export writes it as the last level in every layout.
 
 use glam::Vec3;
 use image::RgbaImage;
 
-use super::ViewSpec;
 use crate::model::mesh::CpuMesh;
-use crate::model::mesh::plant::PlantMesh;
-use crate::model::preset::{ImpostorKind, Preset};
+use crate::model::preset::ImpostorKind;
 
 /// Texels kept clear around each view in its atlas cell, so neither bilinear taps nor the first
 /// few mips of one view reach its neighbour.
@@ -169,78 +167,6 @@ impl Impostor {
     }
 }
 
-/// What draws an impostor's atlas: the renderer (`render::impostor::ImpostorBaker`), handed to
-/// the model by whoever owns a GPU.
-pub trait ImpostorBake: Sync + std::fmt::Debug {
-    /// Draws `level` (one level alone, as [`PlantMesh::level_as_exported`] gives it, meshed
-    /// from `preset`) into the views of `layout`: the albedo (sRGB bytes, straight alpha =
-    /// coverage) and the normals in each view's tangent frame (`right`, +Y, `normal`;
-    /// `0.5 + 0.5·n` in RGB, alpha = coverage), both `atlas_px` square. Fails with one line.
-    fn bake_atlas(
-        &self,
-        level: &PlantMesh,
-        preset: &Preset,
-        layout: &ImpostorLayout,
-    ) -> Result<(RgbaImage, RgbaImage), String>;
-}
-
-/// Gives `plant` the impostor `preset.lod` asks for (nothing for [`ImpostorKind::Off`]),
-/// baked by `baker` from the coarsest mesh level built at least as large as the atlas views:
-/// mesh levels for sizes at or below `impostor_height_px` are left out (the first is kept), the
-/// last mesh level's coverage becomes the impostor's switch, and the impostor becomes the last
-/// level (coverage 0). `view` is the export's view (its screen height sets the coverage).
-pub fn add_impostor(
-    plant: &mut PlantMesh,
-    preset: &Preset,
-    view: Option<ViewSpec>,
-    baker: &dyn ImpostorBake,
-) -> Result<(), String> {
-    let lod = &preset.lod;
-    if lod.impostor == ImpostorKind::Off || plant.lods.is_empty() {
-        return Ok(());
-    }
-    let columns = (billboard_count(lod.impostor_views) as f32).sqrt().ceil() as u32;
-    let cell_px = (lod.impostor_atlas_px / columns) as f32;
-    let level = plant
-        .lods
-        .iter()
-        .rposition(|l| l.level.plant_height_px >= cell_px)
-        .unwrap_or(0);
-    let alone = plant.level_as_exported(level);
-    let meshes = [&alone.lods[0].bark, &alone.lods[0].leaves];
-    let layout = billboard_layout(&meshes, lod.impostor_atlas_px, lod.impostor_views);
-    let (albedo, normal) = baker.bake_atlas(&alone, preset, &layout)?;
-    let size = (layout.atlas_px, layout.atlas_px);
-    if albedo.dimensions() != size || normal.dimensions() != size {
-        return Err(format!(
-            "the impostor bake returned {:?} and {:?} px images, expected {size:?}",
-            albedo.dimensions(),
-            normal.dimensions()
-        ));
-    }
-    let (albedo, normal) = bleed_into_cut_away(albedo, normal);
-    let below_px = lod.impostor_height_px;
-    let screen_px = view.map_or(lod.reference_screen_height_px, |v| v.screen_height_px);
-    let keep = 1 + plant.lods[1..]
-        .iter()
-        .take_while(|l| l.level.plant_height_px > below_px)
-        .count();
-    plant.lods.truncate(keep);
-    if let Some(last) = plant.lods.last_mut() {
-        last.level.screen_coverage = (below_px / screen_px).min(1.0);
-    }
-    plant.impostor = Some(Impostor {
-        kind: lod.impostor,
-        mesh: layout.quads(),
-        layout,
-        albedo_png: encode_png(&albedo)?,
-        normal_png: encode_png(&normal)?,
-        below_px,
-        baked_from_level: level,
-    });
-    Ok(())
-}
-
 /// Gives every cut-away texel (alpha 0) the colour and normal of the covered texels nearest it
 /// (rings of 4-neighbour averages, then the mean of everything covered): bilinear taps and a
 /// viewer's mips at the silhouette then blend the plant's own colour, not black (no dark halo).
@@ -323,7 +249,7 @@ pub fn bleed_into_cut_away(mut albedo: RgbaImage, mut normal: RgbaImage) -> (Rgb
 }
 
 /// `img` as PNG bytes (the same bytes for the same pixels).
-fn encode_png(img: &RgbaImage) -> Result<Vec<u8>, String> {
+pub(crate) fn encode_png(img: &RgbaImage) -> Result<Vec<u8>, String> {
     let mut out = Vec::new();
     img.write_with_encoder(image::codecs::png::PngEncoder::new(&mut out))
         .map_err(|e| format!("encoding the impostor atlas as PNG failed: {e}"))?;
