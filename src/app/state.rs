@@ -403,7 +403,7 @@ impl EditorState {
         levels: Option<u32>,
         budget: Option<f32>,
         max_triangles: Option<u32>,
-        options: ExportOptions,
+        options: ExportOptions<'static>,
     ) -> Result<(), String> {
         let view = options.view;
         if budget.is_some() && max_triangles.is_some() {

@@ -8,7 +8,8 @@ use clap::Args;
 use super::Failure;
 use crate::model::export::{ExportError, ExportOptions, LodLayout, VertexEncoding, check_destination};
 use crate::model::lod::ViewSpec;
-use crate::model::preset::Preset;
+use crate::model::mesh::plant::ImpostorBake;
+use crate::model::preset::{ImpostorKind, Preset};
 
 /// Level-of-detail, "model only what a scene requires" and attribute-encoding flags.
 #[derive(Clone, Debug, Default, Args)]
@@ -37,6 +38,11 @@ pub struct LodArgs {
     /// level beside --out, and NAME_lods.json with each level's switch coverage and distance).
     #[arg(long, value_name = "LAYOUT", value_parser = LodLayout::parse)]
     pub lod_layout: Option<LodLayout>,
+    /// The last level: off, or billboards (crossed quads with an atlas of albedo and normals
+    /// baked by the renderer, drawn below lod.impostor_height_px); default: the preset's
+    /// lod.impostor.
+    #[arg(long, value_name = "KIND", value_parser = parse_impostor)]
+    pub impostor: Option<ImpostorKind>,
     /// At most N triangles in the finest level (a game budget, e.g. 15000): Sylva measures renders
     /// (GPU) of that level at the view (--view-distance, or the plant filling the screen) and
     /// picks the leaf pruning, twig cut-off and tube tolerance that meet it at the least error;
@@ -58,6 +64,33 @@ pub struct LodArgs {
     pub lod_triangles: Vec<u64>,
 }
 
+/// `--impostor off|billboards`.
+fn parse_impostor(name: &str) -> Result<ImpostorKind, String> {
+    match name {
+        "off" => Ok(ImpostorKind::Off),
+        "billboards" => Ok(ImpostorKind::Billboards),
+        _ => Err(format!("--impostor = {name:?}: expected one of off, billboards")),
+    }
+}
+
+/// The renderer's impostor baker (a headless device of its own) when `wanted`: an export of a
+/// preset whose `lod.impostor` is not none needs one. Without the `render` feature there is
+/// none, and such an export fails with [`crate::model::export::ExportError::NoImpostorBaker`].
+#[cfg(feature = "render")]
+pub(crate) fn impostor_baker(wanted: bool) -> Result<Option<Box<dyn ImpostorBake>>, Failure> {
+    if !wanted {
+        return Ok(None);
+    }
+    let baker = crate::render::impostor::ImpostorBaker::new().map_err(super::render_failure)?;
+    Ok(Some(Box::new(baker)))
+}
+
+/// Without the renderer nothing can bake (the export says so in one line).
+#[cfg(not(feature = "render"))]
+pub(crate) fn impostor_baker(_wanted: bool) -> Result<Option<Box<dyn ImpostorBake>>, Failure> {
+    Ok(None)
+}
+
 /// The field of view when `--fov-deg` is not given (degrees).
 pub(crate) const DEFAULT_FOV_DEG: f32 = 45.0;
 
@@ -70,16 +103,22 @@ impl LodArgs {
             || self.fov_deg.is_some()
             || self.quantize
             || self.lod_layout.is_some()
+            || self.impostor.is_some()
             || self.max_triangles.is_some()
             || !self.lod_triangles.is_empty()
     }
 
     /// The export options for `view` (from [`Self::view`]).
-    pub fn export_options(&self, view: Option<ViewSpec>) -> ExportOptions {
+    pub fn export_options<'a>(
+        &self,
+        view: Option<ViewSpec>,
+        impostor: Option<&'a dyn ImpostorBake>,
+    ) -> ExportOptions<'a> {
         ExportOptions {
             view,
             encoding: self.encoding(),
             layout: self.lod_layout.unwrap_or_default(),
+            impostor,
         }
     }
 
@@ -112,7 +151,8 @@ impl LodArgs {
         }))
     }
 
-    /// `preset` with `--lods` (or as many levels as `--lod-triangles` budgets) applied.
+    /// `preset` with `--lods` (or as many levels as `--lod-triangles` budgets) and `--impostor`
+    /// applied.
     pub fn apply(&self, preset: &Preset) -> Preset {
         let mut p = preset.clone();
         if let Some(n) = self.lods {
@@ -120,6 +160,9 @@ impl LodArgs {
         }
         if !self.lod_triangles.is_empty() {
             p.lod.levels = self.lod_triangles.len() as u32;
+        }
+        if let Some(kind) = self.impostor {
+            p.lod.impostor = kind;
         }
         p
     }
@@ -156,9 +199,10 @@ pub(crate) fn export_budgeted(
     budgeted: Budgeted,
     origin: crate::model::export::Origin<'_>,
     lod: &LodArgs,
+    impostor: Option<&dyn ImpostorBake>,
     out: &Path,
 ) -> Result<(crate::model::mesh::plant::PlantMesh, crate::model::export::ExportReport), Failure> {
-    let options = lod.export_options(budgeted.view);
+    let options = lod.export_options(budgeted.view, impostor);
     match budgeted.meshed {
         None => crate::model::export::export_plant(skeleton, &budgeted.preset, origin, &options, out),
         Some(plant) => crate::model::export::export_meshed_plant(

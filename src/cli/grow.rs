@@ -119,8 +119,8 @@ pub(crate) fn run(a: &GrowArgs) -> Result<(), Failure> {
         Some(out) => super::export::check_out_path(out)?,
         None if a.lod.is_set() => {
             return Err(Failure::input(
-                "--lods, --view-distance, --screen-height-px, --fov-deg, --quantize, --lod-layout, --max-triangles \
-                 and --lod-triangles shape the export: add --out FILE",
+                "--lods, --view-distance, --screen-height-px, --fov-deg, --quantize, --lod-layout, --max-triangles, \
+                 --lod-triangles and --impostor shape the export: add --out FILE",
             ));
         }
         None => {}
@@ -177,12 +177,13 @@ pub(crate) fn run(a: &GrowArgs) -> Result<(), Failure> {
     // The blade's share of a leaf card, from the texture the export embeds.
     let opaque = crate::model::textures::leaf_opaque_fraction(preset.leaves.shape, preset.leaves.alpha_cutoff);
     if let Some(out) = &a.out {
+        let baker = super::export::impostor_baker(preset.lod.impostor != crate::model::preset::ImpostorKind::Off)?;
         let (plant, export) = with_threads(a.threads, || {
             let origin = crate::model::export::Origin {
                 preset_file: Some(&a.preset),
                 seed,
             };
-            super::export::export_budgeted(&grown.skeleton, budgeted, origin, &a.lod, out)
+            super::export::export_budgeted(&grown.skeleton, budgeted, origin, &a.lod, baker.as_deref(), out)
         })??;
         if let Some(png) = &a.mesh_sketch {
             let img = crate::model::sketch::draw_mesh(&plant, a.mesh_sketch_size, &preset.leaves);
