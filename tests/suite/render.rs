@@ -378,17 +378,32 @@ fn a_plain_unorm_target_looks_the_same_as_an_srgb_one() {
 #[test]
 fn the_pruned_render_at_distance_stays_close_to_the_full_one() {
     let gpu = offscreen();
-    let draw = plant(&gpu, "oak", 3);
+    let p = preset("oak");
+    let skeleton = grown(&p, 3).skeleton;
+    let draw = gpu.upload(&build_plant_mesh(&skeleton, &p, Seed(3), None), &p);
+    let mut plain = p.clone();
+    plain.lod.twig_area_compensation = false;
+    let draw_plain = gpu.upload(&build_plant_mesh(&skeleton, &plain, Seed(3), None), &plain);
     for distance_factor in [2.0, 4.0] {
-        pruned_against_full(&gpu, &draw, distance_factor);
+        let (compensated, _) = pruned_against_full(&gpu, &draw, distance_factor, 0.02);
+        let (uncompensated, _) = pruned_against_full(&gpu, &draw_plain, distance_factor, 0.1);
+        // Without compensation the sub-pixel twigs the bark level leaves out no longer darken
+        // the crown: the tree is brighter, by far more than with it.
+        assert!(
+            uncompensated > 2.0 * compensated.abs() && uncompensated > 0.03,
+            "{distance_factor}×: {uncompensated} without compensation, {compensated} with it"
+        );
     }
 }
 
-/// Measured on lavapipe (oak seed 3, 480×270): block difference 0.010 on a mean of 0.120 at 2×
-/// and 4×, the pruned tree 7 % brighter. Nearly all of that is the bark level dropping sub-pixel
-/// twigs (with the finest bark kept the pruned leaves alone differ by 0.004 and 0.5 % in mean),
-/// so the bound on the mean is 10 %.
-fn pruned_against_full(gpu: &Offscreen, draw: &PlantDrawData, distance_factor: f32) {
+/// Measured on lavapipe (oak seed 3, 480×270): at 2× and 4× the framing distance, the pruned
+/// tree's mean luminance over its box is 0.7 % and 0.5 % above the full render's, and the mean
+/// 4×4 block difference 0.007 and 0.005 on a mean of 0.12 (twig area compensation on, the
+/// default). Without it the bark level drops sub-pixel twigs whose area nothing carries, and the
+/// tree is 7–8 % brighter (block difference 0.010); with the finest bark kept the pruned leaves
+/// alone differ by 0.5 %. Returns the relative difference in mean (pruned over full, minus 1) and
+/// the block difference over the mean; fails past `max_mean` and 0.15.
+fn pruned_against_full(gpu: &Offscreen, draw: &PlantDrawData, distance_factor: f32, max_mean: f64) -> (f64, f64) {
     let (w, h) = (480u32, 270u32);
     let mut cam = camera(draw, 200.0, 8.0, w as f32 / h as f32);
     cam.distance_m *= distance_factor;
@@ -433,18 +448,18 @@ fn pruned_against_full(gpu: &Offscreen, draw: &PlantDrawData, distance_factor: f
     }
     let (diff, mean_full, mean_pruned) = (diff / blocks, mean_full / blocks, mean_pruned / blocks);
     eprintln!(
-        "{distance_factor}× the framing distance, λ {:.3}: {} of {} leaves; tree box {}×{} px; mean block difference {diff:.4} on mean {mean_full:.4} (pruned {mean_pruned:.4})",
+        "{distance_factor}× the framing distance, λ {:.3}, bark level {}: {} of {} leaves; tree box {}×{} px; mean block difference {diff:.4} on mean {mean_full:.4} (pruned {mean_pruned:.4})",
         frame.lod.kept_fraction,
+        frame.lod.bark_level,
         frame.leaves_drawn,
         draw.leaf_count,
         x1 - x0,
         y1 - y0
     );
     assert!(diff < 0.15 * mean_full, "{diff} vs {mean_full}");
-    assert!(
-        (mean_full - mean_pruned).abs() < 0.1 * mean_full,
-        "{mean_full} vs {mean_pruned}"
-    );
+    let mean = mean_pruned / mean_full - 1.0;
+    assert!(mean.abs() < max_mean, "{mean_full} vs {mean_pruned}");
+    (mean, diff / mean_full)
 }
 
 /// The shader applies the CPU's area factor k: make the undrawn leaves ten times larger on paper

@@ -188,6 +188,7 @@ mod tests {
                 leaves_kept: 0,
                 leaf_side_scale: 1.0,
                 axes_dropped: 0,
+                twig_areas: None,
             }],
             leaves: Vec::new(),
             crown_centre_m: glam::Vec3::ZERO,

@@ -8,10 +8,13 @@
 //!
 //! - [`chain`]: the export's levels (what each level keeps, its coverage hint);
 //! - [`pruning`]: λ, the kept prefix and its area factor, the shrink window around the cut, the
-//!   level a view draws, contrast correction.
+//!   level a view draws, contrast correction;
+//! - [`twigs`]: the tubes a level keeps thickened to carry the bark area of the twigs it leaves
+//!   out.
 
 pub mod chain;
 pub mod pruning;
+pub mod twigs;
 
 pub use chain::{LodLevel, lod_chain};
 pub use pruning::{ViewLod, kept_count, kept_fraction, view_lod};

@@ -110,6 +110,34 @@ fn add_fork_offsets(skeleton: &Skeleton, axes: &mut [Axis]) {
     }
 }
 
+/// The part of every axis that a level keeps (`kept`, per internode: an ancestor-closed set, so
+/// each axis keeps a prefix), parents before children as in `axes`, with the fork offsets
+/// computed again for `skeleton`'s radii (the level's, which may be thicker than the ones `axes`
+/// were placed with), so every kept lateral still starts on its parent's wall. Also returns how
+/// many axes keep nothing.
+pub fn kept_axes(skeleton: &Skeleton, axes: &[Axis], kept: &[bool]) -> (Vec<Axis>, usize) {
+    let mut new_index = vec![u32::MAX; axes.len()];
+    let mut out = Vec::with_capacity(axes.len());
+    for (id, axis) in axes.iter().enumerate() {
+        let len = axis.internodes.iter().take_while(|&&i| kept[i as usize]).count();
+        if len == 0 {
+            continue;
+        }
+        // An ancestor-closed set keeps the node a kept lateral grows from, so its parent axis.
+        let parent_axis = axis.parent_axis.map(|p| new_index[p as usize]);
+        debug_assert!(parent_axis.is_none_or(|p| p != u32::MAX));
+        new_index[id] = out.len() as u32;
+        out.push(Axis {
+            internodes: axis.internodes[..len].to_vec(),
+            parent_axis,
+            offset_m: Vec3::ZERO,
+        });
+    }
+    add_fork_offsets(skeleton, &mut out);
+    let dropped = axes.len() - out.len();
+    (out, dropped)
+}
+
 /// Each internode's offset (m): its axis's (see [`Axis::offset_m`]); `internode_count` is the
 /// skeleton's length. Leaves use it to stay on the tubes the mesher moved.
 pub fn internode_offsets_m(axes: &[Axis], internode_count: usize) -> Vec<Vec3> {

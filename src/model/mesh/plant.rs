@@ -4,10 +4,11 @@ use glam::Vec3;
 use rayon::prelude::*;
 
 use super::CpuMesh;
-use super::axes::{Axis, decompose, internode_offsets_m};
+use super::axes::{Axis, decompose, internode_offsets_m, kept_axes};
 use super::branches::{TubeParams, build_branches};
 use super::leaves::{Leaf, crown_centre, leaf_cards, place_leaves};
 use crate::model::lod::pruning::prefix_side_scale;
+use crate::model::lod::twigs::{TwigAreas, compensate_twigs};
 use crate::model::lod::{LodLevel, ViewSpec, kept_count, lod_chain};
 use crate::model::preset::{LeafOptions, Preset};
 use crate::model::seed::Seed;
@@ -30,6 +31,9 @@ pub struct LodMesh {
 
     /// Axes left out as thinner than the level's cut radius.
     pub axes_dropped: usize,
+    /// With `lod.twig_area_compensation`, on a level that leaves out twigs full detail keeps: the
+    /// projected bark areas the kept tubes were thickened to carry (`None` otherwise).
+    pub twig_areas: Option<TwigAreas>,
 }
 
 impl LodMesh {
@@ -132,9 +136,16 @@ impl PlantMesh {
                 if l.level.full_detail {
                     return format!("LOD{}: full detail", l.level.index);
                 }
+                let twigs = l.twig_areas.map_or(String::new(), |a| {
+                    format!(
+                        ", their bark area ({:.2} m² of {:.2}) carried by thicker tubes but {:.2} m² the lateral cap \
+                         cut off",
+                        a.removed_m2, a.full_m2, a.capped_m2
+                    )
+                });
                 format!(
                     "LOD{} (for {:.0} px): {} of {} leaves kept (λ = {:.3}, each {:.2}× larger), {} axes thinner than \
-                     {:.1} mm left out, tolerance {:.1} mm",
+                     {:.1} mm left out{twigs}, tolerance {:.1} mm",
                     l.level.index,
                     l.level.plant_height_px,
                     l.leaves_kept,
@@ -174,24 +185,24 @@ pub fn build_plant_mesh(skeleton: &Skeleton, preset: &Preset, seed: Seed, view: 
     let lods = chain
         .par_iter()
         .map(|level| {
-            let params = TubeParams::for_level(&preset.geometry, level);
             let kept = kept_count(leaves.len(), level.kept_fraction);
             let kept_area: f64 = leaves[..kept].iter().map(|l| l.area_m2() as f64).sum();
             let side_scale = prefix_side_scale(total_area, kept_area);
             // Tubes are swept in axis order (a lateral's frame starts from its parent's), so
             // the leaf cards are built beside them rather than after.
-            let (branches, cards) = rayon::join(
-                || build_branches(skeleton, &axes, &params),
+            let (bark, cards) = rayon::join(
+                || level_bark(skeleton, &axes, preset, level),
                 || leaf_cards(&leaves, kept, side_scale, preset.leaves.outward_normals, centre),
             );
             LodMesh {
                 level: *level,
-                bark: branches.mesh,
+                bark: bark.mesh,
                 leaves: cards,
                 leaves_kept: kept,
                 leaf_side_scale: side_scale,
 
-                axes_dropped: branches.axes_dropped,
+                axes_dropped: bark.axes_dropped,
+                twig_areas: bark.twig_areas,
             }
         })
         .collect();
@@ -200,6 +211,55 @@ pub fn build_plant_mesh(skeleton: &Skeleton, preset: &Preset, seed: Seed, view: 
         leaves,
         crown_centre_m: centre,
         extent_m,
+    }
+}
+
+/// One level's bark, and what it dropped.
+struct LevelBark {
+    mesh: CpuMesh,
+    axes_dropped: usize,
+    twig_areas: Option<TwigAreas>,
+}
+
+/// The tubes of `level`. A coarser level that leaves out twigs full detail keeps, with
+/// `lod.twig_area_compensation`, sweeps whole internodes only (those whose radius, and every
+/// ancestor's, reaches the cut) at the radii that carry the left-out twigs' bark area
+/// ([`compensate_twigs`]); full detail, and every level with the option off, is swept from the
+/// skeleton as it is, each tube ending where its radius falls below the cut.
+fn level_bark(skeleton: &Skeleton, axes: &[Axis], preset: &Preset, level: &LodLevel) -> LevelBark {
+    let params = TubeParams::for_level(&preset.geometry, level);
+    let plain = || {
+        let b = build_branches(skeleton, axes, &params);
+        LevelBark {
+            mesh: b.mesh,
+            axes_dropped: b.axes_dropped,
+            twig_areas: None,
+        }
+    };
+    let reference_cut_m = preset.geometry.min_radius_m;
+    if level.full_detail || !preset.lod.twig_area_compensation || !(level.cut_radius_m > reference_cut_m) {
+        return plain();
+    }
+    let chains: Vec<&[u32]> = axes.iter().map(|a| a.internodes.as_slice()).collect();
+    let c = compensate_twigs(skeleton, &chains, reference_cut_m, level.cut_radius_m);
+    if c.left_out == 0 {
+        return plain();
+    }
+    let mut thick = skeleton.clone();
+    for (n, &r) in thick.internodes.iter_mut().zip(&c.radius_m) {
+        n.radius_m = r;
+    }
+    let (kept, dropped) = kept_axes(&thick, axes, &c.kept);
+    // The kept set is the cut already: sweep every kept internode whole.
+    let whole = TubeParams {
+        cut_radius_m: 0.0,
+        ..params
+    };
+    let b = build_branches(&thick, &kept, &whole);
+    LevelBark {
+        mesh: b.mesh,
+        axes_dropped: dropped + b.axes_dropped,
+        twig_areas: Some(c.areas),
     }
 }
 

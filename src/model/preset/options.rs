@@ -385,6 +385,12 @@ options! {
         /// Twigs thinner (in diameter) than this many pixels of the level are left out.
         #[range(0.0, 100.0)]
         twig_cut_px: f32 = 0.5,
+        /// Thicken the tubes a coarser level keeps so every kept branch carries the projected
+        /// bark area (2·radius·length) of the twigs it leaves out, as the kept leaves grow to
+        /// carry the pruned ones' area: sub-pixel twigs darken a crown together. Radii never
+        /// shrink, never grow toward an axis's tip, and a lateral stops at the radius of the
+        /// internode it grows from (the area that cap cuts off is lost).
+        twig_area_compensation: bool = true,
         /// Fewest leaves a level keeps, as a fraction of all (clamps λ; survivors grow so the
         /// kept leaf area equals the whole plant's).
         #[range(0.001, 1.0)]
