@@ -62,31 +62,48 @@ fn fnv(bytes: &[u8]) -> u64 {
 fn pinned_export_bytes() {
     // Pins the whole GLB (mesh, leaf order, LOD chain, JSON) for two presets, on one and two
     // threads; an intended change to meshing or export (or the crate version, which the file
-    // names) updates these values in the same commit.
+    // names) updates these values in the same commit. Also pinned without twig area
+    // compensation (`lod.twig_area_compensation`), whose bytes are the ones from before it
+    // existed; it changes the coarser levels only, so full detail is the same bytes either way.
     use sylva::model::export::{Provenance, build_document, to_glb};
     use sylva::model::mesh::plant::build_plant_mesh;
-    let got: Vec<String> = [("birch", 9), ("weeping", 2)]
+    let got: Vec<[String; 2]> = [("birch", 9), ("weeping", 2)]
         .iter()
         .map(|&(stem, seed)| {
             let p = support::preset(stem);
-            let glb = |threads: usize| {
+            let skeleton = grow(&p, Seed(seed)).unwrap().skeleton;
+            let glb = |p: &sylva::model::preset::Preset, threads: usize| {
                 let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
                 pool.install(|| {
-                    let skeleton = grow(&p, Seed(seed)).unwrap().skeleton;
-                    let plant = build_plant_mesh(&skeleton, &p, Seed(seed), None);
+                    let skeleton = grow(p, Seed(seed)).unwrap().skeleton;
+                    let plant = build_plant_mesh(&skeleton, p, Seed(seed), None);
                     let provenance = Provenance {
                         preset_name: p.name.clone(),
                         preset_file: format!("tests/fixtures/presets/{stem}.ron"),
                         seed,
                     };
-                    fnv(&to_glb(&build_document(&plant, &p, &provenance)))
+                    fnv(&to_glb(&build_document(&plant, p, &provenance)))
                 })
             };
-            assert_eq!(glb(1), glb(2), "{stem}: thread count changed the bytes");
-            format!("{:016x}", glb(2))
+            let mut plain = p.clone();
+            plain.lod.twig_area_compensation = false;
+            let (on, off) = (
+                build_plant_mesh(&skeleton, &p, Seed(seed), None),
+                build_plant_mesh(&skeleton, &plain, Seed(seed), None),
+            );
+            assert_eq!(on.lods[0], off.lods[0], "{stem}: compensation changed full detail");
+            assert!(on.lods[0].level.full_detail);
+            assert_eq!(glb(&p, 1), glb(&p, 2), "{stem}: thread count changed the bytes");
+            [format!("{:016x}", glb(&p, 2)), format!("{:016x}", glb(&plain, 2))]
         })
         .collect();
     assert_eq!(got, PINNED_GLB);
 }
 
-const PINNED_GLB: [&str; 2] = ["2838d328f29ffc45", "d093bfdd58bb30f2"];
+/// Per preset: the default, then without twig area compensation. The defaults changed when
+/// compensation came (it thickens the coarser levels' tubes); the second values are the pins
+/// from before it.
+const PINNED_GLB: [[&str; 2]; 2] = [
+    ["0cf8423ca5564353", "2838d328f29ffc45"],
+    ["9ee4676d1ef19f81", "d093bfdd58bb30f2"],
+];
