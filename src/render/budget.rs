@@ -40,8 +40,10 @@ const VOXEL_FACTORS: [f32; 3] = [1.5, 2.0, 3.0];
 /// detail; m keeps λ = (1/m)^(log ½ / log h) of the leaves).
 const FULL_DETAIL_MULTIPLES: [f32; 13] = [1.0, 1.1, 1.25, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0, 32.0, 64.0];
 /// `lod.twig_cut_px` values tried, finest first (0 keeps every twig: sub-pixel twigs still
-/// darken the crown together).
-const TWIG_CUT_PX: [f32; 7] = [0.0, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0];
+/// darken the crown together). The steps below a quarter pixel are where twig area
+/// compensation pays: the fixture oak 30 px tall keeps 8,550 bark triangles at 0.05 px,
+/// 2,202 at 0.1 px and 390 at 0.25 px, and the thicker tubes carry the cut twigs' area.
+const TWIG_CUT_PX: [f32; 9] = [0.0, 0.05, 0.1, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0];
 /// `lod.tolerance_px` values tried, finest first.
 const TOLERANCE_PX: [f32; 6] = [0.25, 0.5, 1.0, 2.0, 4.0, 8.0];
 

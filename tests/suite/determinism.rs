@@ -104,6 +104,6 @@ fn pinned_export_bytes() {
 /// compensation came (it thickens the coarser levels' tubes); the second values are the pins
 /// from before it.
 const PINNED_GLB: [[&str; 2]; 2] = [
-    ["0cf8423ca5564353", "2838d328f29ffc45"],
-    ["9ee4676d1ef19f81", "d093bfdd58bb30f2"],
+    ["2ef092d9d7936dac", "2838d328f29ffc45"],
+    ["6941c7fe9a5ef239", "d093bfdd58bb30f2"],
 ];

@@ -8,10 +8,11 @@ use std::collections::HashMap;
 use glam::Vec3;
 use support::{all_presets, grown, preset, small_preset};
 use sylva::model::lod::ViewSpec;
+use sylva::model::lod::twigs::{compensate_twigs, subtree_areas_m2};
 use sylva::model::mesh::CpuMesh;
 use sylva::model::mesh::axes::decompose;
 use sylva::model::mesh::branches::{TubeParams, build_branches};
-use sylva::model::mesh::plant::{PlantMesh, build_plant_mesh};
+use sylva::model::mesh::plant::{PlantMesh, build_plant_mesh, level_branches};
 use sylva::model::preset::Preset;
 use sylva::model::seed::Seed;
 
@@ -489,8 +490,9 @@ fn laterals_leave_their_parents_surface_at_every_level() {
             .collect();
         assert_eq!(levels.len(), 4);
         for level in levels {
-            let params = TubeParams::for_level(&p.geometry, &level);
-            let b = build_branches(&skel, &axes, &params);
+            // The tubes as the level sweeps them (thickened, with twig area compensation).
+            let swept = level_branches(&skel, &axes, &p, &level);
+            let (b, axes) = (&swept.branches, &swept.axes);
             let m = &b.mesh;
             // Each axis's rings as (centre, radius, sides), in order.
             let mut rings_of_axis: HashMap<u32, Vec<(Vec3, f32, u32)>> = HashMap::new();
@@ -592,4 +594,113 @@ fn tubes_do_not_twist() {
             "{stem}: tubes roll by {any} rad, the trunk by {trunk}"
         );
     }
+}
+
+/// Twig area compensation on the fixture oak, every coarser level of the chain and of a far
+/// view: no radius shrinks or grows past its parent's (unless it already was thicker), every kept
+/// subtree holds at most its full-detail projected bark area, exactly that (to f32 precision)
+/// where no pooling or cap changed a radius inside it, and the whole plant exactly that less what
+/// the caps cut off (which the level reports). The caps bind somewhere below nearly every kept
+/// internode here (a kept tip carrying its cut continuation wants far more than twice its
+/// radius), so the exact cases are few: the check values are in `lod::twigs`' unit tests.
+#[test]
+fn coarser_levels_keep_the_bark_area_of_the_twigs_they_cut() {
+    let p = preset("oak");
+    let skel = grown(&p, p.seed).skeleton;
+    let nodes = &skel.internodes;
+    let axes = decompose(&skel);
+    let chains: Vec<&[u32]> = axes.iter().map(|a| a.internodes.as_slice()).collect();
+    let radii: Vec<f32> = nodes.iter().map(|n| n.radius_m).collect();
+    let full = subtree_areas_m2(&skel, &vec![true; nodes.len()], &radii);
+    let far = ViewSpec {
+        distance_m: 260.0,
+        screen_height_px: 720.0,
+        fov_y_rad: 45f32.to_radians(),
+    };
+    let mut levels = 0;
+    // The preset's thickening limit, then none (only pooling and the lateral cap bind).
+    for (view, limit) in [
+        (None, p.lod.twig_max_thickening),
+        (Some(far), p.lod.twig_max_thickening),
+        (None, f32::INFINITY),
+    ] {
+        let plant = build_plant_mesh(&skel, &p, Seed(p.seed), view);
+        for lod in plant.lods.iter().filter(|l| !l.level.full_detail) {
+            let cut = lod.level.cut_radius_m;
+            let c = compensate_twigs(&skel, &chains, 0.0, cut, limit);
+            if c.left_out == 0 {
+                assert_eq!(lod.twig_areas, None);
+                continue;
+            }
+            levels += 1;
+            if limit == p.lod.twig_max_thickening {
+                assert_eq!(lod.twig_areas, Some(c.areas), "the level reports what it swept");
+            }
+            let level = subtree_areas_m2(&skel, &c.kept, &c.radius_m);
+            // Each internode's own share: its area and its cut children's, in its own length.
+            let local = |i: usize| {
+                let n = &nodes[i];
+                let cut_children: f64 = [n.main_child, n.lateral_child]
+                    .into_iter()
+                    .filter(|&k| k != u32::MAX && !c.kept[k as usize])
+                    .map(|k| full[k as usize])
+                    .sum();
+                n.radius_m as f64 + cut_children / (2.0 * n.length_m as f64)
+            };
+            let mut exact = vec![true; nodes.len()];
+            let (mut kept, mut exact_kept) = (0usize, 0usize);
+            for i in (0..nodes.len()).rev() {
+                if !c.kept[i] {
+                    continue;
+                }
+                let (r, r2) = (nodes[i].radius_m, c.radius_m[i]);
+                assert!(r2 >= r, "LOD{} internode {i} thinner: {r2} < {r}", lod.level.index);
+                let parent = nodes[i].parent;
+                if parent != u32::MAX {
+                    assert!(
+                        r2 <= c.radius_m[parent as usize].max(r),
+                        "LOD{} internode {i} thicker than its parent",
+                        lod.level.index
+                    );
+                }
+                assert!(r2 as f64 <= limit as f64 * r as f64 * (1.0 + 1e-6));
+                exact[i] &= ((r2 as f64) - local(i)).abs() <= 1e-6 * local(i);
+                if parent != u32::MAX && !exact[i] {
+                    exact[parent as usize] = false;
+                }
+                assert!(
+                    level[i] <= full[i] * (1.0 + 1e-5),
+                    "LOD{} internode {i}",
+                    lod.level.index
+                );
+                if exact[i] {
+                    assert!(
+                        (level[i] - full[i]).abs() <= 1e-5 * full[i],
+                        "LOD{} internode {i}: {} against {}",
+                        lod.level.index,
+                        level[i],
+                        full[i]
+                    );
+                    exact_kept += 1;
+                }
+                kept += 1;
+            }
+            let a = c.areas;
+            // (With the root itself cut nothing is kept, and nothing carries anything.)
+            let carried = if c.kept[0] { full[0] - a.capped_m2 } else { 0.0 };
+            assert!((level[0] - carried).abs() <= 1e-5 * full[0]);
+            assert!((a.full_m2 - full[0]).abs() <= 1e-9 * full[0]);
+            eprintln!(
+                "{} LOD{} (cut {:.1} mm, at most {limit}×): {kept} internodes kept, {exact_kept} with their subtree's area exact; {:.2} of {:.2} m² cut, {:.2} m² ({:.0} %) lost to the caps",
+                if view.is_some() { "far view" } else { "chain" },
+                lod.level.index,
+                2e3 * cut,
+                a.removed_m2,
+                a.full_m2,
+                a.capped_m2,
+                100.0 * a.capped_m2 / a.full_m2
+            );
+        }
+    }
+    assert!(levels >= 6, "{levels} levels cut twigs");
 }

@@ -397,11 +397,12 @@ fn the_pruned_render_at_distance_stays_close_to_the_full_one() {
 }
 
 /// Measured on lavapipe (oak seed 3, 480×270): at 2× and 4× the framing distance, the pruned
-/// tree's mean luminance over its box is 0.7 % and 0.5 % above the full render's, and the mean
+/// tree's mean luminance over its box is 1.4 % and 1.3 % above the full render's, and the mean
 /// 4×4 block difference 0.007 and 0.005 on a mean of 0.12 (twig area compensation on, the
-/// default). Without it the bark level drops sub-pixel twigs whose area nothing carries, and the
-/// tree is 7–8 % brighter (block difference 0.010); with the finest bark kept the pruned leaves
-/// alone differ by 0.5 %. Returns the relative difference in mean (pruned over full, minus 1) and
+/// default, tubes at most 3× thicker; with no limit 0.6 % and 0.5 %, at most 2× 3.3 %). Without
+/// it the bark level drops sub-pixel twigs whose area nothing carries, and the tree is 7 %
+/// brighter (block difference 0.009); with the finest bark kept the pruned leaves alone differ
+/// by 0.5 %. Returns the relative difference in mean (pruned over full, minus 1) and
 /// the block difference over the mean; fails past `max_mean` and 0.15.
 fn pruned_against_full(gpu: &Offscreen, draw: &PlantDrawData, distance_factor: f32, max_mean: f64) -> (f64, f64) {
     let (w, h) = (480u32, 270u32);

@@ -1,7 +1,7 @@
 //! `sylva tradeoff`: sweeps every knob that trades cost for accuracy — growth (voxel size,
 //! shade depth, iterations, marker density, perception radius), geometry (chord tolerance, curve
 //! samples, twig cut-off), leaves (kept fraction λ with and without area compensation, at four
-//! distances), rendering (shadow-map size) and the export's vertex encoding (f32 or
+//! distances), twig area compensation (off and on, at three sizes), rendering (shadow-map size) and the export's vertex encoding (f32 or
 //! `--quantize`) — measures both sides against the finest setting, shows what the error-budget
 //! fit chooses for a few views, and writes a markdown report with one cost-against-error plot
 //! per knob.
@@ -71,10 +71,11 @@ pub(crate) fn run(a: &TradeoffArgs) -> Result<(), Failure> {
     let mut all = Vec::new();
     type Step<'a> = Box<dyn Fn() -> Result<Vec<sweeps::Sweep>, String> + 'a>;
     let fit_presets = [preset.clone(), markers.clone()];
-    let steps: [(&str, Step); 6] = [
+    let steps: [(&str, Step); 7] = [
         ("growth", Box::new(|| sweeps::growth(&scene, &preset, &markers, plan))),
         ("geometry", Box::new(|| sweeps::geometry(&scene, &preset, plan))),
         ("leaves", Box::new(|| sweeps::leaves(&scene, &preset, plan))),
+        ("twigs", Box::new(|| sweeps::twig_compensation(&scene, &preset, plan))),
         ("rendering", Box::new(|| sweeps::rendering(a.size, &preset, plan))),
         ("export", Box::new(|| sweeps::vertex_encoding(&scene, &preset, plan))),
         (

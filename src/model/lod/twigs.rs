@@ -16,6 +16,10 @@
 //!   pool's first internode, and everything below, still holds exactly its own.
 //! - **A lateral** may not become thicker than the internode it grows from: its axis is capped at
 //!   that radius, and the area the cap cuts off is lost ([`TwigAreas::capped_m2`]).
+//! - **No club**: no tube grows past `max_thickening` times its own radius (so a pooled axis
+//!   keeps its taper); the area past that is lost too. A branch kept only to carry a whole crown
+//!   cut away (a far level keeping the trunk and a few limbs) would otherwise turn into a stump
+//!   several times its width, which shows the cut crown's darkness in the wrong place.
 //!
 //! No radius ever shrinks (a tube already thicker than the cap keeps its own radius). Every
 //! figure is summed in f64 in index order, so the result is the same for any thread count.
@@ -31,7 +35,8 @@ pub struct TwigAreas {
     pub level_m2: f64,
     /// The part of `full_m2` the level leaves out (the area the kept tubes are asked to carry).
     pub removed_m2: f64,
-    /// The part of `removed_m2` lost to the lateral cap (`full_m2 − level_m2`, up to rounding).
+    /// The part of `removed_m2` lost to the caps, lateral and thickening (`full_m2 − level_m2`,
+    /// up to rounding).
     pub capped_m2: f64,
 }
 
@@ -98,9 +103,17 @@ impl Pool {
 }
 
 /// Compensation for a level cutting at `cut_m` against full detail cutting at `reference_cut_m`
-/// (`geometry.min_radius_m`). `axes` are the skeleton's axes as internode chains, base first,
+/// (`geometry.min_radius_m`), no tube thickening past `max_thickening` (≥ 1; `f32::INFINITY`
+/// for none) times its radius. `axes` are the skeleton's axes as internode chains, base first,
 /// parents before children (`mesh::axes::decompose`); every internode is in exactly one.
-pub fn compensate_twigs(skeleton: &Skeleton, axes: &[&[u32]], reference_cut_m: f32, cut_m: f32) -> TwigCompensation {
+pub fn compensate_twigs(
+    skeleton: &Skeleton,
+    axes: &[&[u32]],
+    reference_cut_m: f32,
+    cut_m: f32,
+    max_thickening: f32,
+) -> TwigCompensation {
+    let max_thickening = (max_thickening as f64).max(1.0);
     let nodes = &skeleton.internodes;
     let original: Vec<f32> = nodes.iter().map(|n| n.radius_m).collect();
     let reference = kept_internodes(skeleton, reference_cut_m.min(cut_m));
@@ -169,7 +182,7 @@ pub fn compensate_twigs(skeleton: &Skeleton, axes: &[&[u32]], reference_cut_m: f
                 } else {
                     r
                 };
-                let capped = pooled.min(cap).max(r);
+                let capped = pooled.min(cap).min(r * max_thickening).max(r);
                 areas.capped_m2 += w * (pooled - capped).max(0.0);
                 radius_m[i] = capped as f32;
             }
@@ -227,7 +240,7 @@ mod tests {
 
     fn compensate(s: &Skeleton, axes: &[Vec<u32>], cut: f32) -> TwigCompensation {
         let chains: Vec<&[u32]> = axes.iter().map(Vec::as_slice).collect();
-        compensate_twigs(s, &chains, 0.0, cut)
+        compensate_twigs(s, &chains, 0.0, cut, f32::INFINITY)
     }
 
     /// Level area of every internode's subtree.
@@ -361,5 +374,27 @@ mod tests {
         let s = tree(&[(NONE, 1.0, 0.03, false), (0, 0.1, 0.04, true), (1, 2.0, 0.005, false)]);
         let c = compensate(&s, &[vec![0], vec![1, 2]], 0.01);
         assert_eq!(c.radius_m[1], 0.04);
+    }
+
+    #[test]
+    fn no_tube_thickens_past_the_limit() {
+        // The pooled branch above, allowed 1.2× its radius: each internode tapers as before,
+        // 1.2 r, and the rest of the tip's area is lost.
+        let s = tree(&[
+            (NONE, 1.0, 0.02, false),
+            (0, 1.0, 0.019, false),
+            (1, 1.0, 0.018, false),
+            (2, 4.0, 0.005, false),
+        ]);
+        let c = compensate_twigs(&s, &[&[0, 1, 2, 3]], 0.0, 0.01, 1.2);
+        for k in 0..3 {
+            assert!((c.radius_m[k] - 1.2 * s.internodes[k].radius_m).abs() < 1e-7, "{k}");
+        }
+        let kept = 2.0 * 1.2 * (0.02 + 0.019 + 0.018);
+        assert!((c.areas.level_m2 - kept).abs() < 1e-6);
+        assert!((c.areas.capped_m2 - (c.areas.full_m2 - kept)).abs() < 1e-6);
+        // A limit of 1 is no compensation; the limit never shrinks a tube.
+        let c = compensate_twigs(&s, &[&[0, 1, 2, 3]], 0.0, 0.01, 1.0);
+        assert!((0..3).all(|k| c.radius_m[k] == s.internodes[k].radius_m));
     }
 }

@@ -1,11 +1,13 @@
 //! The whole plant as a level-of-detail chain: per level, bark tubes and pruned leaf cards.
 
+use std::borrow::Cow;
+
 use glam::Vec3;
 use rayon::prelude::*;
 
 use super::CpuMesh;
 use super::axes::{Axis, decompose, internode_offsets_m, kept_axes};
-use super::branches::{TubeParams, build_branches};
+use super::branches::{BranchMesh, TubeParams, build_branches};
 use super::leaves::{Leaf, crown_centre, leaf_cards, place_leaves};
 use crate::model::lod::pruning::prefix_side_scale;
 use crate::model::lod::twigs::{TwigAreas, compensate_twigs};
@@ -191,12 +193,12 @@ pub fn build_plant_mesh(skeleton: &Skeleton, preset: &Preset, seed: Seed, view: 
             // Tubes are swept in axis order (a lateral's frame starts from its parent's), so
             // the leaf cards are built beside them rather than after.
             let (bark, cards) = rayon::join(
-                || level_bark(skeleton, &axes, preset, level),
+                || level_branches(skeleton, &axes, preset, level),
                 || leaf_cards(&leaves, kept, side_scale, preset.leaves.outward_normals, centre),
             );
             LodMesh {
                 level: *level,
-                bark: bark.mesh,
+                bark: bark.branches.mesh,
                 leaves: cards,
                 leaves_kept: kept,
                 leaf_side_scale: side_scale,
@@ -214,25 +216,42 @@ pub fn build_plant_mesh(skeleton: &Skeleton, preset: &Preset, seed: Seed, view: 
     }
 }
 
-/// One level's bark, and what it dropped.
-struct LevelBark {
-    mesh: CpuMesh,
-    axes_dropped: usize,
-    twig_areas: Option<TwigAreas>,
+/// One level's tubes and what they were swept along.
+#[derive(Clone, Debug)]
+pub struct LevelBranches<'a> {
+    /// The axes swept: the skeleton's, or with compensation the part of each the level keeps
+    /// (fork offsets placed for the thicker radii); the tubes' `RingSpan::axis` indexes these.
+    pub axes: Cow<'a, [Axis]>,
+    /// The skeleton swept: the grown one, or with compensation the same with the level's radii.
+    pub skeleton: Cow<'a, Skeleton>,
+    /// The tubes.
+    pub branches: BranchMesh,
+    /// Axes left out, kept ones that drew nothing included.
+    pub axes_dropped: usize,
+    /// With compensation, the bark areas (see [`LodMesh::twig_areas`]).
+    pub twig_areas: Option<TwigAreas>,
 }
 
-/// The tubes of `level`. A coarser level that leaves out twigs full detail keeps, with
-/// `lod.twig_area_compensation`, sweeps whole internodes only (those whose radius, and every
-/// ancestor's, reaches the cut) at the radii that carry the left-out twigs' bark area
-/// ([`compensate_twigs`]); full detail, and every level with the option off, is swept from the
-/// skeleton as it is, each tube ending where its radius falls below the cut.
-fn level_bark(skeleton: &Skeleton, axes: &[Axis], preset: &Preset, level: &LodLevel) -> LevelBark {
+/// The tubes of `level` (`axes` from [`decompose`] on `skeleton`). A coarser level that leaves
+/// out twigs full detail keeps, with `lod.twig_area_compensation`, sweeps whole internodes only
+/// (those whose radius, and every ancestor's, reaches the cut) at the radii that carry the
+/// left-out twigs' bark area ([`compensate_twigs`]); full detail, and every level with the option
+/// off, is swept from the skeleton as it is, each tube ending where its radius falls below the
+/// cut.
+pub fn level_branches<'a>(
+    skeleton: &'a Skeleton,
+    axes: &'a [Axis],
+    preset: &Preset,
+    level: &LodLevel,
+) -> LevelBranches<'a> {
     let params = TubeParams::for_level(&preset.geometry, level);
     let plain = || {
         let b = build_branches(skeleton, axes, &params);
-        LevelBark {
-            mesh: b.mesh,
+        LevelBranches {
+            axes: Cow::Borrowed(axes),
+            skeleton: Cow::Borrowed(skeleton),
             axes_dropped: b.axes_dropped,
+            branches: b,
             twig_areas: None,
         }
     };
@@ -241,7 +260,13 @@ fn level_bark(skeleton: &Skeleton, axes: &[Axis], preset: &Preset, level: &LodLe
         return plain();
     }
     let chains: Vec<&[u32]> = axes.iter().map(|a| a.internodes.as_slice()).collect();
-    let c = compensate_twigs(skeleton, &chains, reference_cut_m, level.cut_radius_m);
+    let c = compensate_twigs(
+        skeleton,
+        &chains,
+        reference_cut_m,
+        level.cut_radius_m,
+        preset.lod.twig_max_thickening,
+    );
     if c.left_out == 0 {
         return plain();
     }
@@ -256,9 +281,11 @@ fn level_bark(skeleton: &Skeleton, axes: &[Axis], preset: &Preset, level: &LodLe
         ..params
     };
     let b = build_branches(&thick, &kept, &whole);
-    LevelBark {
-        mesh: b.mesh,
+    LevelBranches {
+        axes: Cow::Owned(kept),
+        skeleton: Cow::Owned(thick),
         axes_dropped: dropped + b.axes_dropped,
+        branches: b,
         twig_areas: Some(c.areas),
     }
 }

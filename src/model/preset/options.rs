@@ -389,8 +389,13 @@ options! {
         /// bark area (2·radius·length) of the twigs it leaves out, as the kept leaves grow to
         /// carry the pruned ones' area: sub-pixel twigs darken a crown together. Radii never
         /// shrink, never grow toward an axis's tip, and a lateral stops at the radius of the
-        /// internode it grows from (the area that cap cuts off is lost).
+        /// internode it grows from (the area these caps cut off is lost).
         twig_area_compensation: bool = true,
+        /// Most a compensated tube may thicken, as a multiple of its own radius (the area past
+        /// it is lost): a branch kept to carry a whole cut crown would otherwise turn into a
+        /// club.
+        #[range(1.0, 100.0)]
+        twig_max_thickening: f32 = 3.0,
         /// Fewest leaves a level keeps, as a fraction of all (clamps λ; survivors grow so the
         /// kept leaf area equals the whole plant's).
         #[range(0.001, 1.0)]

@@ -1,6 +1,6 @@
 //! The knobs, each swept from fine to coarse and measured against its finest setting: one file
-//! per family (growth, geometry, leaves, rendering, the export's vertex encoding, the error-budget
-//! fits), sharing the row and
+//! per family (growth, geometry, leaves, twig area compensation, rendering, the export's vertex
+//! encoding, the error-budget fits), sharing the row and
 //! sweep types and the helpers here.
 
 mod encoding;
@@ -9,6 +9,7 @@ mod geometry;
 mod growth;
 mod leaves;
 mod rendering;
+mod twigs;
 
 pub(crate) use encoding::vertex_encoding;
 pub(crate) use fits::scene_fits;
@@ -16,6 +17,7 @@ pub(crate) use geometry::geometry;
 pub(crate) use growth::growth;
 pub(crate) use leaves::leaves;
 pub(crate) use rendering::rendering;
+pub(crate) use twigs::twig_compensation;
 
 use super::plot::Series;
 use crate::model::preset::Preset;
