@@ -140,8 +140,8 @@ impl PlantMesh {
                 }
                 let twigs = l.twig_areas.map_or(String::new(), |a| {
                     format!(
-                        ", their bark area ({:.2} m² of {:.2}) carried by thicker tubes but {:.2} m² the lateral cap \
-                         cut off",
+                        ", their bark area ({:.2} m² of {:.2}) carried by thicker tubes but {:.2} m² the caps (parent \
+                         radius, thickening limit) cut off",
                         a.removed_m2, a.full_m2, a.capped_m2
                     )
                 });

@@ -7,6 +7,8 @@ use super::super::plot::Series;
 use super::{Plan, Row, Sweep, pick};
 use crate::model::growth::grow;
 use crate::model::lod::ViewSpec;
+use crate::model::lod::twigs::compensate_twigs;
+use crate::model::mesh::axes::decompose;
 use crate::model::mesh::plant::build_plant_mesh;
 use crate::model::preset::Preset;
 use crate::model::seed::Seed;
@@ -31,6 +33,10 @@ pub(crate) fn twig_compensation(scene: &Scene, preset: &Preset, plan: Plan) -> R
     let grown = grow(preset, seed).map_err(|e| e.to_string())?;
     let full = build_plant_mesh(&grown.skeleton, preset, seed, None);
     let reference_draw = off.upload(&full, preset);
+    let axes = decompose(&grown.skeleton);
+    let chains: Vec<&[u32]> = axes.iter().map(|a| a.internodes.as_slice()).collect();
+    let full_bark = full.lods.first().map_or(0, |l| l.bark.triangle_count()) as f64;
+    let full_triangles = full.lods.first().map_or(0, |l| l.triangle_count()) as f64;
     let extent_m = grown.skeleton.stats().extent_m();
     let fov = 45f32.to_radians();
     let screen_px = 720.0;
@@ -58,6 +64,11 @@ pub(crate) fn twig_compensation(scene: &Scene, preset: &Preset, plan: Plan) -> R
         let background = off
             .render_without_plant(&full, preset, &reference_draw, &camera, size, size)
             .map_err(|e| e.to_string())?;
+        rows.push(Row {
+            setting: format!("{px:.0} px ({:.0} m): full detail, the reference", view.distance_m),
+            costs: vec![full_bark, full_triangles],
+            errors: vec![0.0; 4],
+        });
         for &cut in &cuts {
             for (k, &(on, limit)) in variants.iter().enumerate() {
                 let mut p = preset.clone();
@@ -73,9 +84,13 @@ pub(crate) fn twig_compensation(scene: &Scene, preset: &Preset, plan: Plan) -> R
                     .map_err(|e| e.to_string())?;
                 let d = diff(&img, &reference, &background);
                 let lod = &level.lods[0];
-                let lost = lod
-                    .twig_areas
-                    .map_or(f64::NAN, |a| 100.0 * (a.full_m2 - a.level_m2) / a.full_m2.max(1e-12));
+                // Without compensation all the cut twigs' area is lost (a limit of 1 keeps radii).
+                let areas = lod.twig_areas.unwrap_or_else(|| {
+                    let limit = if on { limit } else { 1.0 };
+                    let cut_m = lod.level.cut_radius_m;
+                    compensate_twigs(&grown.skeleton, &chains, p.geometry.min_radius_m, cut_m, limit).areas
+                });
+                let lost = 100.0 * (areas.full_m2 - areas.level_m2) / areas.full_m2.max(1e-12);
                 rows.push(Row {
                     setting: format!(
                         "{px:.0} px ({:.0} m), twig cut {cut} px: {}",
@@ -99,7 +114,7 @@ pub(crate) fn twig_compensation(scene: &Scene, preset: &Preset, plan: Plan) -> R
     Ok(vec![Sweep {
         title: "Twig area compensation".into(),
         about: format!(
-            "A level that leaves out the twigs thinner than `lod.twig_cut_px` pixels, with `lod.twig_area_compensation` off or on: on, each kept internode thickens to carry the projected bark area (2·r·length) of the twigs it lost, radii pooled so they never grow toward a tip, a lateral no thicker than its parent and no tube past `lod.twig_max_thickening` times its own radius (the area those caps cut off is *bark area lost*, against full detail's; off, all of the cut twigs' area is lost). The plant 150, 60 and 30 px tall on a 720 px screen, leaves pruned as for {LEAF_MULTIPLE}× that size (λ 0.85); the level is rendered exactly as the export writes it against every leaf and twig, with the error-budget fit's camera and measure."
+            "A level that leaves out the twigs thinner than `lod.twig_cut_px` pixels, with `lod.twig_area_compensation` off or on: on, each kept internode thickens to carry the projected bark area (2·r·length) of the twigs it lost, radii pooled so they never grow toward a tip, a lateral no thicker than its parent and no tube past `lod.twig_max_thickening` times its own radius (the area those caps cut off is *bark area lost*, against full detail's; off, all of the cut twigs' area is lost; the first row of each size is full detail, the reference). The plant 150, 60 and 30 px tall on a 720 px screen, leaves pruned as for {LEAF_MULTIPLE}× that size (λ 0.85); the level is rendered exactly as the export writes it against every leaf and twig, with the error-budget fit's camera and measure."
         ),
         cost_names: vec!["bark triangles", "triangles"],
         error_names: vec!["ΔE 4×4 blocks", "ΔE per pixel", "coverage change", "bark area lost %"],
