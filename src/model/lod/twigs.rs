@@ -6,20 +6,25 @@
 //! left out and what is kept. With `F(i)` the area of internode `i`'s subtree at full detail and
 //! `G(i)` the same at the level, `G(i) = F(i)` for every kept `i` has one solution: each kept
 //! internode takes on, in its own length, the full-detail area of its children that are left out,
-//! `r'ᵢ = rᵢ + Σ F(c) / (2·Lᵢ)`. Two rules then keep the tubes looking like branches:
+//! `r'ᵢ = rᵢ + Σ F(c) / (2·Lᵢ)`. Three rules then keep the tubes looking like branches:
 //!
 //! - **Along an axis** the radius must not grow toward the tip (an axis's last kept internode
 //!   often carries the whole tip it lost, a club): where it would, the internodes are pooled
 //!   into one radius holding their summed area (pool-adjacent-violators with lengths as weights),
 //!   so the area moves toward the base of the same axis, no further. The subtree of an internode
 //!   inside a pool then holds less than its full-detail area, its ancestors in the pool more; the
-//!   pool's first internode, and everything below, still holds exactly its own.
+//!   pool's first internode (and each ancestor, where no cap below it binds) still holds exactly
+//!   its own.
 //! - **A lateral** may not become thicker than the internode it grows from: its axis is capped at
 //!   that radius, and the area the cap cuts off is lost ([`TwigAreas::capped_m2`]).
 //! - **No club**: no tube grows past `max_thickening` times its own radius (so a pooled axis
 //!   keeps its taper); the area past that is lost too. A branch kept only to carry a whole crown
 //!   cut away (a far level keeping the trunk and a few limbs) would otherwise turn into a stump
 //!   several times its width, which shows the cut crown's darkness in the wrong place.
+//!
+//! The caps bind often: on the fixture oak at 3× they lose 10 % of the full-detail bark area at
+//! its 320 px level (37 % is cut) and 22 % at 128 px (65 % cut); without the thickening limit 10 %
+//! and 15 % (`tests/suite/mesh.rs` prints these).
 //!
 //! No radius ever shrinks (a tube already thicker than the cap keeps its own radius). Every
 //! figure is summed in f64 in index order, so the result is the same for any thread count.
