@@ -1,14 +1,17 @@
 //! The whole plant as a level-of-detail chain: per level, bark tubes and pruned leaf cards.
 
+use std::borrow::Cow;
+
 use glam::Vec3;
 use rayon::prelude::*;
 
 use super::CpuMesh;
-use super::axes::{Axis, decompose, internode_offsets_m};
-use super::branches::{TubeParams, build_branches};
+use super::axes::{Axis, decompose, internode_offsets_m, kept_axes};
+use super::branches::{BranchMesh, TubeParams, build_branches};
 use super::impostor::{Impostor, ImpostorLayout, billboard_count, billboard_layout, bleed_into_cut_away, encode_png};
 use super::leaves::{Leaf, crown_centre, leaf_cards, place_leaves};
 use crate::model::lod::pruning::prefix_side_scale;
+use crate::model::lod::twigs::{TwigAreas, compensate_twigs};
 use crate::model::lod::{LodLevel, ViewSpec, kept_count, lod_chain};
 use crate::model::preset::ImpostorKind;
 use crate::model::preset::{LeafOptions, Preset};
@@ -33,6 +36,9 @@ pub struct LodMesh {
 
     /// Axes left out as thinner than the level's cut radius.
     pub axes_dropped: usize,
+    /// With `lod.twig_area_compensation`, on a level that leaves out twigs full detail keeps: the
+    /// projected bark areas the kept tubes were thickened to carry (`None` otherwise).
+    pub twig_areas: Option<TwigAreas>,
 }
 
 impl LodMesh {
@@ -179,9 +185,16 @@ impl PlantMesh {
                 if l.level.full_detail {
                     return format!("LOD{}: full detail", l.level.index);
                 }
+                let twigs = l.twig_areas.map_or(String::new(), |a| {
+                    format!(
+                        ", their bark area ({:.2} m² of {:.2}) carried by thicker tubes but {:.2} m² the caps (parent \
+                         radius, thickening limit) cut off",
+                        a.removed_m2, a.full_m2, a.capped_m2
+                    )
+                });
                 format!(
                     "LOD{} (for {:.0} px): {} of {} leaves kept (λ = {:.3}, each {:.2}× larger), {} axes thinner than \
-                     {:.1} mm left out, tolerance {:.1} mm",
+                     {:.1} mm left out{twigs}, tolerance {:.1} mm",
                     l.level.index,
                     l.level.plant_height_px,
                     l.leaves_kept,
@@ -233,26 +246,24 @@ pub fn build_plant_mesh(skeleton: &Skeleton, preset: &Preset, seed: Seed, view: 
         .par_iter()
         .map(|level| {
             let kept = kept_count(leaves.len(), level.kept_fraction);
-            let params = TubeParams {
-                keep_trunk: kept > 0,
-                ..TubeParams::for_level(&preset.geometry, level)
-            };
             let kept_area: f64 = leaves[..kept].iter().map(|l| l.area_m2() as f64).sum();
             let side_scale = prefix_side_scale(total_area, kept_area);
             // Tubes are swept in axis order (a lateral's frame starts from its parent's), so
             // the leaf cards are built beside them rather than after.
-            let (branches, cards) = rayon::join(
-                || build_branches(skeleton, &axes, &params),
+            let (bark, cards) = rayon::join(
+                // The kept leaves hang from the trunk: a level with leaves keeps it whole.
+                || level_branches(skeleton, &axes, preset, level, kept > 0),
                 || leaf_cards(&leaves, kept, side_scale, preset.leaves.outward_normals, centre),
             );
             LodMesh {
                 level: *level,
-                bark: branches.mesh,
+                bark: bark.branches.mesh,
                 leaves: cards,
                 leaves_kept: kept,
                 leaf_side_scale: side_scale,
 
-                axes_dropped: branches.axes_dropped,
+                axes_dropped: bark.axes_dropped,
+                twig_areas: bark.twig_areas,
             }
         })
         .collect();
@@ -262,6 +273,93 @@ pub fn build_plant_mesh(skeleton: &Skeleton, preset: &Preset, seed: Seed, view: 
         crown_centre_m: centre,
         extent_m,
         impostor: None,
+    }
+}
+
+/// One level's tubes and what they were swept along.
+#[derive(Clone, Debug)]
+pub struct LevelBranches<'a> {
+    /// The axes swept: the skeleton's, or with compensation the part of each the level keeps
+    /// (fork offsets placed for the thicker radii); the tubes' `RingSpan::axis` indexes these.
+    pub axes: Cow<'a, [Axis]>,
+    /// The skeleton swept: the grown one, or with compensation the same with the level's radii.
+    pub skeleton: Cow<'a, Skeleton>,
+    /// The tubes.
+    pub branches: BranchMesh,
+    /// Axes left out, kept ones that drew nothing included.
+    pub axes_dropped: usize,
+    /// With compensation, the bark areas (see [`LodMesh::twig_areas`]).
+    pub twig_areas: Option<TwigAreas>,
+}
+
+/// The tubes of `level` (`axes` from [`decompose`] on `skeleton`). A coarser level that leaves
+/// out twigs full detail keeps, with `lod.twig_area_compensation`, sweeps whole internodes only
+/// (those whose radius, and every ancestor's, reaches the cut) at the radii that carry the
+/// left-out twigs' bark area ([`compensate_twigs`]); full detail, and every level with the option
+/// off, is swept from the skeleton as it is, each tube ending where its radius falls below the
+/// cut. With `keep_trunk` the root axis is kept whole whatever the cut
+/// ([`TubeParams::keep_trunk`]).
+pub fn level_branches<'a>(
+    skeleton: &'a Skeleton,
+    axes: &'a [Axis],
+    preset: &Preset,
+    level: &LodLevel,
+    keep_trunk: bool,
+) -> LevelBranches<'a> {
+    let params = TubeParams {
+        keep_trunk,
+        ..TubeParams::for_level(&preset.geometry, level)
+    };
+    let plain = || {
+        let b = build_branches(skeleton, axes, &params);
+        LevelBranches {
+            axes: Cow::Borrowed(axes),
+            skeleton: Cow::Borrowed(skeleton),
+            axes_dropped: b.axes_dropped,
+            branches: b,
+            twig_areas: None,
+        }
+    };
+    let reference_cut_m = preset.geometry.min_radius_m;
+    if level.full_detail || !preset.lod.twig_area_compensation || !(level.cut_radius_m > reference_cut_m) {
+        return plain();
+    }
+    let chains: Vec<&[u32]> = axes.iter().map(|a| a.internodes.as_slice()).collect();
+    let mut c = compensate_twigs(
+        skeleton,
+        &chains,
+        reference_cut_m,
+        level.cut_radius_m,
+        preset.lod.twig_max_thickening,
+    );
+    if keep_trunk {
+        // The trunk is every internode's ancestor, so keeping it keeps the kept set connected.
+        for axis in axes.iter().filter(|a| a.parent_axis.is_none()) {
+            for &i in &axis.internodes {
+                c.kept[i as usize] = true;
+            }
+        }
+    }
+    if c.left_out == 0 {
+        return plain();
+    }
+    let mut thick = skeleton.clone();
+    for (n, &r) in thick.internodes.iter_mut().zip(&c.radius_m) {
+        n.radius_m = r;
+    }
+    let (kept, dropped) = kept_axes(&thick, axes, &c.kept);
+    // The kept set is the cut already: sweep every kept internode whole.
+    let whole = TubeParams {
+        cut_radius_m: 0.0,
+        ..params
+    };
+    let b = build_branches(&thick, &kept, &whole);
+    LevelBranches {
+        axes: Cow::Owned(kept),
+        skeleton: Cow::Owned(thick),
+        axes_dropped: dropped + b.axes_dropped,
+        branches: b,
+        twig_areas: Some(c.areas),
     }
 }
 
