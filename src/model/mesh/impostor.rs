@@ -5,7 +5,7 @@
 //! (albedo with alpha, and tangent-space normals) by the renderer.
 //!
 //! The model owns the geometry and the data: [`billboard_layout`] places each view's quad and
-//! atlas rectangle, [`super::plant::add_impostor`] picks the mesh level to bake from, has an [`ImpostorBake`]
+//! atlas rectangle, [`super::plant::add_impostor`] picks the mesh level to bake from, has an [`ImpostorBake`](super::plant::ImpostorBake)
 //! (`super::plant::ImpostorBake`, the renderer's, passed in by the caller: the model never names the renderer) draw the atlas,
 //! bleeds colour into the cut-away texels, encodes the PNGs and attaches the [`Impostor`] to
 //! the plant as its last level. The export writes it as the last level in every layout.
