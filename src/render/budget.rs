@@ -153,6 +153,13 @@ pub fn as_exported() -> RenderSettings {
     }
 }
 
+/// Kept leaf fraction λ of the finest level `preset` exports for `skeleton` at `view`.
+pub(crate) fn finest_kept_fraction(skeleton: &Skeleton, preset: &Preset, view: ViewSpec) -> f32 {
+    crate::model::lod::lod_chain(skeleton.stats().extent_m(), &preset.geometry, &preset.lod, Some(view))
+        .first()
+        .map_or(1.0, |l| l.kept_fraction)
+}
+
 /// The plant's height on screen at `view` (px), as the LOD chain computes it.
 pub(crate) fn plant_px(skeleton: &Skeleton, view: &ViewSpec) -> f32 {
     view.height_px(skeleton.stats().extent_m())
@@ -241,6 +248,25 @@ impl<'a> Measure<'a> {
             reference,
             background,
         })
+    }
+
+    /// [`Self::eval`], recorded in `tried` as a try of `knob` at `value` (not taken).
+    pub(crate) fn try_knob(
+        &self,
+        tried: &mut Vec<Tried>,
+        skeleton: &Skeleton,
+        preset: &Preset,
+        (knob, value): (&'static str, f32),
+    ) -> Result<(f32, usize), String> {
+        let (delta_e, triangles) = self.eval(skeleton, preset)?;
+        tried.push(Tried {
+            knob,
+            value,
+            delta_e,
+            triangles,
+            taken: false,
+        });
+        Ok((delta_e, triangles))
     }
 
     /// Block ΔE and triangles of `preset`'s exported level for the view, grown as `skeleton`.
@@ -371,15 +397,8 @@ pub fn fit_grown(
                 *is_open = false;
                 continue;
             }
-            let (e, n) = m.eval(&full.skeleton, &p)?;
+            let (e, n) = m.try_knob(&mut tried, &full.skeleton, &p, (knob, value))?;
             let within = e <= budget.max_delta_e && n <= tris;
-            tried.push(Tried {
-                knob,
-                value,
-                delta_e: e,
-                triangles: n,
-                taken: false,
-            });
             if !within {
                 *is_open = false;
             } else if round.as_ref().is_none_or(|c| n < c.3) {
@@ -422,12 +441,8 @@ pub fn fit_grown(
             (best, grown, grow_secs, voxel_factor, delta_e, tris) = (p, g, secs, f, e, n);
         }
     }
-    let extent_m = grown.skeleton.stats().extent_m();
-    let kept_fraction = crate::model::lod::lod_chain(extent_m, &best.geometry, &best.lod, Some(view))
-        .first()
-        .map_or(1.0, |l| l.kept_fraction);
     Ok(Fitted {
-        kept_fraction,
+        kept_fraction: finest_kept_fraction(&grown.skeleton, &best, view),
         preset: best,
         view: Some(view),
         grown,

@@ -21,7 +21,7 @@ use super::draw_data::PlantDrawData;
 use super::frame::FrameUniform;
 use super::pipelines::{BARK_LAYOUTS, LEAF_LAYOUT};
 use super::shaders;
-use super::target::{DEPTH_FORMAT, check_size, read_texture};
+use super::target::{DEPTH_FORMAT, check_size, read_texture, readback_target};
 use super::{GpuContext, RenderError};
 use crate::model::lod::pruning::TRANSITION;
 use crate::model::mesh::impostor::{BillboardView, ImpostorLayout};
@@ -206,22 +206,7 @@ impl ImpostorBaker {
         height: u32,
     ) -> Result<[RgbaImage; 2], RenderError> {
         let device = &self.gpu.device;
-        let texture = |label: &str, format: wgpu::TextureFormat| {
-            device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(label),
-                size: wgpu::Extent3d {
-                    width,
-                    height,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-                view_formats: &[],
-            })
-        };
+        let texture = |label: &str, format| readback_target(device, label, width, height, format);
         let targets = [ALBEDO_FORMAT, NORMAL_FORMAT].map(|f| texture("impostor view", f));
         let depth = texture("impostor depth", DEPTH_FORMAT);
         let views = targets.each_ref().map(|t| t.create_view(&Default::default()));

@@ -3,7 +3,7 @@
 use super::camera::OrbitCamera;
 use super::draw_data::PlantDrawData;
 use super::renderer::{DEFAULT_SHADOW_MAP_PX, PlantRenderer, PreparedFrame, RenderSettings};
-use super::target::{MSAA_SAMPLES, RenderTarget, check_size, read_texture};
+use super::target::{MSAA_SAMPLES, RenderTarget, check_size, read_texture, readback_target};
 use super::{GpuContext, RenderError};
 use crate::model::mesh::plant::PlantMesh;
 use crate::model::preset::Preset;
@@ -132,20 +132,7 @@ impl Offscreen {
         checked(&self.gpu, |gpu| {
             check_size(&gpu.device, width, height, 16)?;
             self.prepare(draw, camera, width, height, settings)?;
-            let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("sky xyY"),
-                size: wgpu::Extent3d {
-                    width,
-                    height,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: wgpu::TextureFormat::Rgba32Float,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-                view_formats: &[],
-            });
+            let texture = readback_target(&gpu.device, "sky xyY", width, height, wgpu::TextureFormat::Rgba32Float);
             let mut encoder = gpu.device.create_command_encoder(&Default::default());
             self.renderer
                 .encode_sky_xyy(&mut encoder, &texture.create_view(&Default::default()));

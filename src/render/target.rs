@@ -118,6 +118,31 @@ pub(crate) fn check_size(
     Ok(())
 }
 
+/// A single-sampled `width × height` texture of `format` to draw into and read back
+/// ([`read_texture`]).
+pub(crate) fn readback_target(
+    device: &wgpu::Device,
+    label: &str,
+    width: u32,
+    height: u32,
+    format: wgpu::TextureFormat,
+) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    })
+}
+
 /// Copies a single-sampled texture's first mip back to memory, rows tightly packed.
 pub(crate) fn read_texture(
     gpu: &GpuContext,

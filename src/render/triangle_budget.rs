@@ -10,10 +10,10 @@
 //! triangle saved is taken. A knob closes at the end of its table. When every knob is closed
 //! and the level is still over budget, the fit says the least it could reach.
 
-use super::budget::{KNOBS, Measure, Rules, Tried, check_view, plant_px};
+use super::budget::{KNOBS, Measure, Rules, Tried, check_view, finest_kept_fraction, plant_px};
 use super::offscreen::Offscreen;
 use crate::model::growth::Grown;
-use crate::model::lod::{ViewSpec, kept_fraction, lod_chain};
+use crate::model::lod::{ViewSpec, kept_fraction};
 use crate::model::mesh::plant::build_plant_mesh;
 use crate::model::preset::{Preset, validate};
 use crate::model::seed::Seed;
@@ -137,14 +137,7 @@ pub fn fit_triangles(
                 if !validate(&p).is_empty() {
                     break None;
                 }
-                let (e, n) = m.eval(&full.skeleton, &p)?;
-                tried.push(Tried {
-                    knob,
-                    value,
-                    delta_e: e,
-                    triangles: n,
-                    taken: false,
-                });
+                let (e, n) = m.try_knob(&mut tried, &full.skeleton, &p, (knob, value))?;
                 if n < tris || r.step(k).is_none() {
                     break Some((r, p, e, n));
                 }
@@ -178,14 +171,10 @@ pub fn fit_triangles(
         tried[at].taken = true;
         (rules, best, delta_e, tris) = (r, p, e, n);
     }
-    let extent_m = full.skeleton.stats().extent_m();
-    let kept_fraction = lod_chain(extent_m, &best.geometry, &best.lod, Some(view))
-        .first()
-        .map_or(1.0, |l| l.kept_fraction);
     Ok(TriangleFit {
+        kept_fraction: finest_kept_fraction(&full.skeleton, &best, view),
         preset: best,
         view: Some(view),
-        kept_fraction,
         delta_e,
         triangles: tris,
         triangles_full,

@@ -19,23 +19,49 @@ fn sylva(args: &[&str]) -> Output {
         .unwrap()
 }
 
-/// `sylva grow` of the fixture oak (fewer iterations, so it is quick) to `out` in `layout`;
-/// returns the JSON summary.
-fn grow(out: &Path, layout: &str) -> Value {
-    let o = sylva(&[
+/// `sylva grow` of the fixture oak (fewer iterations, so it is quick) to `out` with `extra`
+/// flags; returns the JSON summary and what it printed on stderr.
+fn grow_oak(out: &Path, extra: &[&str]) -> (Value, String) {
+    let mut args = vec![
         "grow",
         "--preset",
         OAK,
         "--set",
         "growth.iterations=16",
-        "--lod-layout",
-        layout,
         "--out",
         out.to_str().unwrap(),
         "--json",
-    ]);
-    assert!(o.status.success(), "{layout}: {}", String::from_utf8_lossy(&o.stderr));
-    serde_json::from_slice(&o.stdout).unwrap()
+    ];
+    args.extend_from_slice(extra);
+    let o = sylva(&args);
+    let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(o.status.success(), "{extra:?}: {stderr}");
+    (serde_json::from_slice(&o.stdout).unwrap(), stderr)
+}
+
+/// [`grow_oak`] in `layout`.
+fn grow(out: &Path, layout: &str) -> Value {
+    grow_oak(out, &["--lod-layout", layout]).0
+}
+
+/// `sylva batch` of one young fixture shrub (seed 1) into `out_dir` with `extra` flags; returns
+/// its `batch.json`.
+fn batch_shrub(out_dir: &Path, extra: &[&str]) -> Value {
+    let mut args = vec![
+        "batch",
+        "--presets",
+        "tests/fixtures/presets/shrub.ron",
+        "--seeds",
+        "1..1",
+        "--set",
+        "growth.iterations=10",
+        "--out-dir",
+        out_dir.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let o = sylva(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_slice(&std::fs::read(out_dir.join("batch.json")).unwrap()).unwrap()
 }
 
 fn triangles_per_lod(summary: &Value) -> Vec<u64> {
@@ -127,22 +153,7 @@ fn each_layout_is_valid_and_three_js_draws_what_it_promises() {
 #[test]
 fn batch_takes_the_layout_and_a_bad_name_is_refused() {
     let dir = fresh_dir("lod-layouts-batch");
-    let out = dir.join("out");
-    let o = sylva(&[
-        "batch",
-        "--presets",
-        "tests/fixtures/presets/shrub.ron",
-        "--seeds",
-        "1..1",
-        "--set",
-        "growth.iterations=10",
-        "--lod-layout",
-        "files",
-        "--out-dir",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let report: Value = serde_json::from_slice(&std::fs::read(out.join("batch.json")).unwrap()).unwrap();
+    let report = batch_shrub(&dir.join("out"), &["--lod-layout", "files"]);
     let item = &report["items"][0];
     assert!(
         item["file"].as_str().unwrap().ends_with("shrub_seed1_lods.json"),
@@ -176,41 +187,13 @@ fn grow_and_batch_meet_a_triangle_budget() {
     let dir = fresh_dir("lod-layouts-budget");
     let out = dir.join("budget.glb");
     let budget = 6000;
-    let summary = {
-        let o = sylva(&[
-            "grow",
-            "--preset",
-            OAK,
-            "--set",
-            "growth.iterations=16",
-            "--max-triangles",
-            &budget.to_string(),
-            "--out",
-            out.to_str().unwrap(),
-            "--json",
-        ]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        assert!(String::from_utf8_lossy(&o.stderr).contains("triangle budget 6000"));
-        serde_json::from_slice::<Value>(&o.stdout).unwrap()
-    };
+    let (summary, stderr) = grow_oak(&out, &["--max-triangles", &budget.to_string()]);
+    assert!(stderr.contains("triangle budget 6000"), "{stderr}");
     let levels = triangles_per_lod(&summary);
     assert!(levels[0] <= budget && levels[0] > 0, "{levels:?}");
     // One budget per level: as many levels, each within its own.
     let per_level = dir.join("per-level.glb");
-    let o = sylva(&[
-        "grow",
-        "--preset",
-        OAK,
-        "--set",
-        "growth.iterations=16",
-        "--lod-triangles",
-        "8000,3000,1000",
-        "--out",
-        per_level.to_str().unwrap(),
-        "--json",
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let per = triangles_per_lod(&serde_json::from_slice(&o.stdout).unwrap());
+    let per = triangles_per_lod(&grow_oak(&per_level, &["--lod-triangles", "8000,3000,1000"]).0);
     assert_eq!(per.len(), 3, "{per:?}");
     for (n, max) in per.iter().zip([8000, 3000, 1000]) {
         assert!(*n > 0 && *n <= max, "{per:?}");
@@ -229,21 +212,7 @@ fn grow_and_batch_meet_a_triangle_budget() {
     ]);
     assert_eq!(rising.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&rising.stderr).contains("at most the one before"));
-    let o = sylva(&[
-        "batch",
-        "--presets",
-        "tests/fixtures/presets/shrub.ron",
-        "--seeds",
-        "1..1",
-        "--set",
-        "growth.iterations=10",
-        "--max-triangles",
-        "3000",
-        "--out-dir",
-        dir.join("batch").to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let report: Value = serde_json::from_slice(&std::fs::read(dir.join("batch/batch.json")).unwrap()).unwrap();
+    let report = batch_shrub(&dir.join("batch"), &["--max-triangles", "3000"]);
     assert!(
         report["items"][0]["triangles_per_lod"][0].as_u64().unwrap() <= 3000,
         "{report}"
