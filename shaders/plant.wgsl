@@ -272,7 +272,9 @@ fn fs_ground(in: GroundOut) -> @location(0) vec4<f32> {
 
 // The bake (render::impostor): one orthographic view per billboard into two targets, the albedo
 // (the glTF base colour the export would multiply: texture × factor × COLOR_0; sRGB target) and
-// the world-space shading normal (0.5 + 0.5·n, linear), alpha 1 where the plant is. Unlit.
+// the world-space shading normal (0.5 + 0.5·n, linear). The albedo's alpha is 1 where the plant
+// is; the normal's alpha is 1 on leaves and 0 on bark, so once filtered it is the leaf share of
+// the texel: the weight of the leaves' diffuse transmission there. Unlit.
 struct BakeOut {
     @location(0) albedo: vec4<f32>,
     @location(1) normal: vec4<f32>,
@@ -288,7 +290,7 @@ fn fs_bark_bake(in: BarkOut) -> BakeOut {
     let n = normalize(t * ts.x + b * ts.y + n_geo * ts.z);
     var out: BakeOut;
     out.albedo = vec4<f32>(albedo, 1.0);
-    out.normal = vec4<f32>(n * 0.5 + 0.5, 1.0);
+    out.normal = vec4<f32>(n * 0.5 + 0.5, 0.0);
     return out;
 }
 
@@ -309,17 +311,19 @@ fn fs_leaf_bake(in: LeafOut, @builtin(front_facing) front: bool) -> BakeOut {
 // Drawing it: the billboards in the bark's vertex layout, group 1 holding the atlas (albedo in
 // bark_albedo, normals in bark_normal, clamped by leaf_sampler). Shaded as the glTF material the
 // export writes: double-sided (a back face flips the whole tangent frame), alpha-tested coverage,
-// the leaves' Lambert reflection and diffuse transmission, the sun's shadow.
+// Lambert reflection and the leaves' diffuse transmission weighted by the texel's leaf share
+// (the normal texture's alpha, the export's diffuseTransmissionTexture), the sun's shadow.
 fn impostor_shading(in: BarkOut, front: bool) -> vec4<f32> {
     let texel = textureSample(bark_albedo, leaf_sampler, in.uv);
-    let ts = textureSample(bark_normal, leaf_sampler, in.uv).xyz * 2.0 - 1.0;
+    let normal_texel = textureSample(bark_normal, leaf_sampler, in.uv);
+    let ts = normal_texel.xyz * 2.0 - 1.0;
     let side = select(-1.0, 1.0, front);
     let n_geo = side * normalize(in.normal);
     let t = side * normalize(in.tangent.xyz);
     let b = cross(n_geo, t) * in.tangent.w;
     let n = normalize(t * ts.x + b * ts.y + n_geo * ts.z);
     let sun = frame.sun_dir.xyz;
-    let dt = frame.leaf_transmission.w;
+    let dt = frame.leaf_transmission.w * normal_texel.a;
     let sun_lux = frame.sun_lux.rgb * sun_visibility(in.world, n_geo);
     let reflected = (1.0 - dt) * texel.rgb / PI * (sun_lux * max(dot(n, sun), 0.0) + ambient_lux(n));
     let transmitted = dt * frame.leaf_transmission.rgb / PI * (sun_lux * max(dot(-n, sun), 0.0) + ambient_lux(-n));
@@ -350,12 +354,15 @@ fn impostor_kept(in: BarkOut) -> bool {
     return mirrored < weight;
 }
 
-// Several samples: the atlas's coverage (its mips average it) is the alpha to coverage.
+// Several samples: alpha to coverage with the edge kept sharp at the MASK cutoff (½), as the
+// leaves do (leaf_coverage): a raw alpha would draw the silhouette's soft margin as a
+// see-through halo that glTF's alpha test never shows.
 @fragment
 fn fs_impostor(in: BarkOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
     let shaded = impostor_shading(in, front);
     let kept = impostor_kept(in);
-    return display(shaded.rgb, select(0.0, shaded.a, kept));
+    let coverage = clamp((shaded.a - 0.5) / max(fwidth(shaded.a), 1e-4) + 0.5, 0.0, 1.0);
+    return display(shaded.rgb, select(0.0, coverage, kept));
 }
 
 // One sample: alpha-tested at ½, as glTF's MASK mode.

@@ -144,6 +144,7 @@ pub(crate) fn leaf_opaque_fraction(shape: LeafShape, cutoff: f32) -> f32 {
     kept as f32 / total as f32
 }
 
+pub(crate) mod alpha_coverage;
 #[cfg(test)]
 mod generator;
 #[cfg(test)]

@@ -333,7 +333,8 @@ fn srgb_encode(c: f32) -> u8 {
 /// A filtered view as atlas texels: the filter averaged every sample, the cleared ones
 /// (transparent, zero) included, so colour and normal are premultiplied by the coverage (alpha).
 /// Divides it out (the albedo in linear light), renormalises the normals and writes them in
-/// `view`'s tangent frame; both get the coverage as alpha.
+/// `view`'s tangent frame. The albedo keeps the coverage as alpha; the normal's alpha becomes the
+/// leaf share of the covered part (the leaves' diffuse transmission weight).
 fn unpremultiply(mut albedo: RgbaImage, mut normal: RgbaImage, view: &BillboardView) -> (RgbaImage, RgbaImage) {
     let unit = |c: f32| ((c * 0.5 + 0.5).clamp(0.0, 1.0) * 255.0).round() as u8;
     for (a, n) in albedo.pixels_mut().zip(normal.pixels_mut()) {
@@ -349,7 +350,8 @@ fn unpremultiply(mut albedo: RgbaImage, mut normal: RgbaImage, view: &BillboardV
         let mean = Vec3::new(n[0] as f32, n[1] as f32, n[2] as f32) / (255.0 * coverage);
         let world = (mean * 2.0 - Vec3::ONE).try_normalize().unwrap_or(view.normal);
         let ts = Vec3::new(world.dot(view.right), world.y, world.dot(view.normal));
-        *n = image::Rgba([unit(ts.x), unit(ts.y), unit(ts.z), a[3]]);
+        let leaf_share = ((n[3] as f32 / (255.0 * coverage)).clamp(0.0, 1.0) * 255.0).round() as u8;
+        *n = image::Rgba([unit(ts.x), unit(ts.y), unit(ts.z), leaf_share]);
     }
     (albedo, normal)
 }

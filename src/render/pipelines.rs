@@ -76,7 +76,14 @@ fn pipeline(device: &wgpu::Device, s: PipelineSpec) -> wgpu::RenderPipeline {
     let targets = [s.colour.map(|(format, _)| wgpu::ColorTargetState {
         format,
         blend: None,
-        write_mask: wgpu::ColorWrites::ALL,
+        // With alpha to coverage the alpha says which samples are drawn, not how opaque they
+        // are: the samples drawn keep the opaque alpha they were cleared to, so the resolved
+        // image is opaque (a PNG would otherwise show the partly covered edge see-through).
+        write_mask: if s.alpha_to_coverage {
+            wgpu::ColorWrites::COLOR
+        } else {
+            wgpu::ColorWrites::ALL
+        },
     })];
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some(s.label),

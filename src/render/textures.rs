@@ -3,6 +3,7 @@
 //! leaf mips rescale alpha to keep their alpha-tested coverage).
 
 use crate::model::preset::{BarkKind, LeafShape};
+use crate::model::textures::alpha_coverage::{coverage, keep_coverage};
 use crate::model::textures::{bark_pngs, leaf_albedo_png};
 use image::RgbaImage;
 
@@ -23,7 +24,7 @@ pub(super) fn upload_bark(device: &wgpu::Device, queue: &wgpu::Queue, kind: Bark
             "bark albedo",
             &decode(albedo),
             wgpu::TextureFormat::Rgba8UnormSrgb,
-            None,
+            Alpha::Coverage(None),
         ),
         upload(
             device,
@@ -31,7 +32,7 @@ pub(super) fn upload_bark(device: &wgpu::Device, queue: &wgpu::Queue, kind: Bark
             "bark normal",
             &decode(normal),
             wgpu::TextureFormat::Rgba8Unorm,
-            None,
+            Alpha::Coverage(None),
         ),
     ]
 }
@@ -51,13 +52,14 @@ pub(super) fn upload_leaf(
         "leaf albedo",
         &image,
         wgpu::TextureFormat::Rgba8UnormSrgb,
-        Some(alpha_cutoff),
+        Alpha::Coverage(Some(alpha_cutoff)),
     )
 }
 
-/// An impostor's atlas: its albedo (sRGB) and normals (linear), each with box-filtered mips
-/// that weight colour and normal by coverage (so the silhouette blends the plant's own colour,
-/// and the alpha of a mip is the share of it the plant covers: alpha to coverage draws that).
+/// An impostor's atlas: its albedo (sRGB; colour weighted by coverage in the mips, which keep
+/// the alpha-tested coverage at the MASK cutoff ½ as leaf mips do) and its normals (linear; the
+/// alpha is the leaf share, data like the normal, so all four channels are averaged alike: the
+/// cut-away texels already hold their neighbours' values).
 pub(super) fn upload_impostor(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
@@ -71,7 +73,7 @@ pub(super) fn upload_impostor(
             "impostor albedo",
             albedo,
             wgpu::TextureFormat::Rgba8UnormSrgb,
-            None,
+            Alpha::Coverage(Some(0.5)),
         ),
         upload(
             device,
@@ -79,42 +81,24 @@ pub(super) fn upload_impostor(
             "impostor normal",
             normal,
             wgpu::TextureFormat::Rgba8Unorm,
-            None,
+            Alpha::Data,
         ),
     ]
 }
 
-/// The share of texels whose alpha, scaled by `scale`, reaches `cutoff` (0..1).
-fn coverage(img: &RgbaImage, cutoff: f32, scale: f32) -> f32 {
-    let kept = img.pixels().filter(|p| p[3] as f32 / 255.0 * scale >= cutoff).count();
-    kept as f32 / (img.width() * img.height()).max(1) as f32
+/// What a texture's alpha holds, which decides how its mips are filtered.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Alpha {
+    /// Coverage: colour is weighted by it; with a cutoff, each mip keeps the base level's
+    /// alpha-tested coverage at that cutoff.
+    Coverage(Option<f32>),
+    /// Data of its own: all four channels are averaged alike.
+    Data,
 }
 
-/// `img` with alpha scaled so that `coverage` at `cutoff` is as near `target` as a scale can
-/// make it (Castaño 2010, "Computing alpha mipmaps"): box filtering thins alpha-tested detail
-/// (each mip keeps less above the cutoff), this gives it back.
-fn keep_coverage(img: &RgbaImage, cutoff: f32, target: f32) -> RgbaImage {
-    // Coverage grows with the scale: bisect it (a coarse level may need a large scale).
-    let (mut lo, mut hi) = (0.0f32, 16.0f32);
-    for _ in 0..24 {
-        let mid = 0.5 * (lo + hi);
-        if coverage(img, cutoff, mid) < target {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    let scale = hi;
-    let mut out = img.clone();
-    for p in out.pixels_mut() {
-        p[3] = (p[3] as f32 * scale).round().clamp(0.0, 255.0) as u8;
-    }
-    out
-}
-
-/// Halves an image with a 2×2 box filter, weighting colour by alpha (so cut-away texels lend the
-/// edge no colour) and, for sRGB images, averaging in linear light.
-fn half(img: &RgbaImage, srgb: bool) -> RgbaImage {
+/// Halves an image with a 2×2 box filter, weighting colour by alpha when it is coverage (so
+/// cut-away texels lend the edge no colour) and, for sRGB images, averaging in linear light.
+fn half(img: &RgbaImage, srgb: bool, alpha: Alpha) -> RgbaImage {
     let decode = |c: u8| {
         let c = c as f32 / 255.0;
         if !srgb {
@@ -138,31 +122,42 @@ fn half(img: &RgbaImage, srgb: bool) -> RgbaImage {
     };
     let (w, h) = ((img.width() / 2).max(1), (img.height() / 2).max(1));
     RgbaImage::from_fn(w, h, |x, y| {
-        let mut sum = [0.0f32; 4];
+        let (mut sum, mut sum_weight) = ([0.0f32; 4], 0.0f32);
         for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
             let p = img.get_pixel((2 * x + dx).min(img.width() - 1), (2 * y + dy).min(img.height() - 1));
             let a = p[3] as f32 / 255.0;
+            let a_weight = if alpha == Alpha::Data { 1.0 } else { a };
             for c in 0..3 {
-                sum[c] += decode(p[c]) * a;
+                sum[c] += decode(p[c]) * a_weight;
             }
             sum[3] += a;
+            sum_weight += a_weight;
         }
-        let colour = |c: usize| if sum[3] > 0.0 { encode(sum[c] / sum[3]) } else { 0 };
+        let colour = |c: usize| {
+            if sum_weight > 0.0 {
+                encode(sum[c] / sum_weight)
+            } else {
+                0
+            }
+        };
         image::Rgba([colour(0), colour(1), colour(2), (sum[3] / 4.0 * 255.0).round() as u8])
     })
 }
 
-/// Uploads `img` with a full mip chain; with an alpha cutoff, each mip keeps the base level's
-/// alpha-tested coverage.
+/// Uploads `img` with a full mip chain filtered as its `alpha` says.
 fn upload(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
     label: &str,
     img: &RgbaImage,
     format: wgpu::TextureFormat,
-    alpha_cutoff: Option<f32>,
+    alpha: Alpha,
 ) -> wgpu::TextureView {
-    let target = alpha_cutoff.map(|c| (c, coverage(img, c, 1.0)));
+    let cutoff = match alpha {
+        Alpha::Coverage(cutoff) => cutoff,
+        Alpha::Data => None,
+    };
+    let target = cutoff.map(|c| (c, coverage(img, c, 1.0)));
     let levels = 32 - img.width().max(img.height()).leading_zeros();
     let texture = device.create_texture(&wgpu::TextureDescriptor {
         label: Some(label),
@@ -205,7 +200,7 @@ fn upload(
                 depth_or_array_layers: 1,
             },
         );
-        level_img = half(&level_img, format.is_srgb());
+        level_img = half(&level_img, format.is_srgb(), alpha);
     }
     texture.create_view(&wgpu::TextureViewDescriptor::default())
 }
@@ -223,7 +218,7 @@ mod tests {
             let target = coverage(&full, 0.5, 1.0);
             let mut level = full.clone();
             for _ in 0..4 {
-                level = half(&level, true);
+                level = half(&level, true, Alpha::Coverage(None));
             }
             assert_eq!(level.dimensions(), (16, 16));
             let plain = coverage(&level, 0.5, 1.0);
@@ -244,8 +239,8 @@ mod tests {
             image::Rgba([v, v, v, 255])
         });
         // Half black, half white in linear light is 0.5, which sRGB encodes as 188.
-        assert_eq!(half(&checker, true).get_pixel(0, 0)[0], 188);
-        assert_eq!(half(&checker, false).get_pixel(0, 0)[0], 128);
+        assert_eq!(half(&checker, true, Alpha::Coverage(None)).get_pixel(0, 0)[0], 188);
+        assert_eq!(half(&checker, false, Alpha::Coverage(None)).get_pixel(0, 0)[0], 128);
         // A cut-away (alpha 0) texel lends no colour, only coverage.
         let edge = RgbaImage::from_fn(2, 2, |x, _| {
             if x == 0 {
@@ -254,7 +249,7 @@ mod tests {
                 image::Rgba([255, 0, 255, 0])
             }
         });
-        let p = *half(&edge, true).get_pixel(0, 0);
+        let p = *half(&edge, true, Alpha::Coverage(None)).get_pixel(0, 0);
         assert_eq!((p[0], p[1], p[2], p[3]), (0, 200, 0, 128));
     }
 }

@@ -257,12 +257,22 @@ mod baked {
         p: &Preset,
         height_px: f32,
     ) -> (RgbaImage, RgbaImage, RgbaImage, bool) {
+        far_renders_at(off, plant, p, height_px, 200.0)
+    }
+
+    pub(crate) fn far_renders_at(
+        off: &Offscreen,
+        plant: &PlantMesh,
+        p: &Preset,
+        height_px: f32,
+        yaw_deg: f32,
+    ) -> (RgbaImage, RgbaImage, RgbaImage, bool) {
         let (w, h) = ((height_px * 8.0 / 3.0) as u32, (2.0 * height_px) as u32);
         let draw = off.upload(plant, p);
         let mut camera = OrbitCamera::framing_box(
             draw.lo_m,
             draw.hi_m,
-            200f32.to_radians(),
+            yaw_deg.to_radians(),
             6f32.to_radians(),
             40f32.to_radians(),
             w as f32 / h as f32,
@@ -290,14 +300,26 @@ mod baked {
         let diff = compare(&imp, &mesh, &background).unwrap();
         eprintln!("impostor against mesh at 60 px: {diff:?}");
         if std::env::var_os("SYLVA_SAVE_IMPOSTOR").is_some() {
-            imp.save("/tmp/impostor-60px.png").unwrap();
-            mesh.save("/tmp/mesh-60px.png").unwrap();
+            let dir = fresh_dir("impostor-60px");
+            imp.save(dir.join("impostor.png")).unwrap();
+            mesh.save(dir.join("mesh.png")).unwrap();
+            let imp = plant.impostor.as_ref().unwrap();
+            std::fs::write(dir.join("atlas-albedo.png"), &imp.albedo_png).unwrap();
+            std::fs::write(dir.join("atlas-normal.png"), &imp.normal_png).unwrap();
+            eprintln!("saved in {}", dir.display());
         }
-        // Measured on lavapipe: block ΔE 7.8, silhouette difference 0.22 (6.4–6.5 and 0.26–0.28
-        // before twig area compensation thickened the mesh levels' twigs; the billboards'
-        // silhouettes are the plant's squeezed by the angle to the view, and the mesh's twigs show
-        // dark through the crown). Not yet the ΔE 3 the trade-off target asks for.
-        assert!(diff.block_delta_e < 8.5, "{diff:?}");
+        // The metric's floor: the mesh itself turned by 3° about its trunk differs by about
+        // block ΔE 2.9 (1°: 2.2, 10°: 5.2), so ΔE 3 at 60 px asks for nearly the same view.
+        let (_, turned, _, _) = far_renders_at(&off, &plant, &p, 60.0, 203.0);
+        let floor = compare(&turned, &mesh, &background).unwrap();
+        eprintln!("mesh turned 3° against mesh at 60 px: {floor:?}");
+        assert!(floor.block_delta_e < 3.5, "{floor:?}");
+        // Measured on lavapipe: block ΔE 6.6, silhouette difference 0.22 (7.8 before the atlas
+        // kept the leaves' transmission off the bark and the alpha test's coverage; the
+        // billboards show the plant squeezed by the angle to the view, their normals are a
+        // texel's mean and their shadows fall from four planes, not from each leaf). Not yet
+        // the ΔE 3 the trade-off target asks for.
+        assert!(diff.block_delta_e < 7.5, "{diff:?}");
         assert!(diff.silhouette_difference < 0.5, "{diff:?}");
         // At 120 px the mesh is drawn.
         let (_, _, _, drawn) = far_renders(&off, &plant, &p, 120.0);

@@ -548,8 +548,8 @@ fn impostor_node<'a>(
 }
 
 /// The impostor's material: the atlas's albedo and normals, alpha-tested coverage, both sides
-/// drawn, and the leaves' diffuse transmission when the plant has leaves (the atlas is mostly
-/// leaves at the sizes it is drawn).
+/// drawn, and the leaves' diffuse transmission when the plant has leaves, weighted per texel by
+/// the normal texture's alpha (the texel's leaf share: bark transmits nothing).
 fn impostor_material(albedo: usize, normal: usize, leaves: Option<&LeafOptions>) -> Value {
     let mut material = json!({
         "name": "impostor",
@@ -567,6 +567,7 @@ fn impostor_material(albedo: usize, normal: usize, leaves: Option<&LeafOptions>)
         material["extensions"] = json!({
             "KHR_materials_diffuse_transmission": {
                 "diffuseTransmissionFactor": leaves.transmission,
+                "diffuseTransmissionTexture": { "index": normal },
                 "diffuseTransmissionColorFactor": leaves.transmission_colour
             }
         });

@@ -15,6 +15,7 @@ use image::RgbaImage;
 
 use crate::model::mesh::CpuMesh;
 use crate::model::preset::ImpostorKind;
+use crate::model::textures::alpha_coverage::keep_coverage;
 
 /// Texels kept clear around each view in its atlas cell, so neither bilinear taps nor the first
 /// few mips of one view reach its neighbour.
@@ -167,10 +168,10 @@ impl Impostor {
     }
 }
 
-/// Gives every cut-away texel (alpha 0) the colour and normal of the covered texels nearest it
-/// (rings of 4-neighbour averages, then the mean of everything covered): bilinear taps and a
-/// viewer's mips at the silhouette then blend the plant's own colour, not black (no dark halo).
-/// Alpha is left as it is.
+/// Gives every cut-away texel (albedo alpha 0) the colour and normal (with the normal's alpha,
+/// the leaf share) of the covered texels nearest it (rings of 4-neighbour averages, then the
+/// mean of everything covered): bilinear taps and a viewer's mips at the silhouette then blend
+/// the plant's own colour, not black (no dark halo). The albedo's alpha is left as it is.
 pub fn bleed_into_cut_away(mut albedo: RgbaImage, mut normal: RgbaImage) -> (RgbaImage, RgbaImage) {
     let (w, h) = albedo.dimensions();
     let idx = |x: u32, y: u32| (y * w + x) as usize;
@@ -197,7 +198,7 @@ pub fn bleed_into_cut_away(mut albedo: RgbaImage, mut normal: RgbaImage) -> (Rgb
         }
         let mut updates = Vec::with_capacity(frontier.len());
         for &(x, y) in &frontier {
-            let (mut a, mut n, mut count) = ([0u32; 3], [0u32; 3], 0u32);
+            let (mut a, mut n, mut count) = ([0u32; 3], [0u32; 4], 0u32);
             for (dx, dy) in [(-1i32, 0i32), (1, 0), (0, -1), (0, 1)] {
                 let (nx, ny) = (x as i32 + dx, y as i32 + dy);
                 if nx < 0 || ny < 0 || nx as u32 >= w || ny as u32 >= h || !filled[idx(nx as u32, ny as u32)] {
@@ -209,6 +210,8 @@ pub fn bleed_into_cut_away(mut albedo: RgbaImage, mut normal: RgbaImage) -> (Rgb
                 );
                 for c in 0..3 {
                     a[c] += pa[c] as u32;
+                }
+                for c in 0..4 {
                     n[c] += pn[c] as u32;
                 }
                 count += 1;
@@ -218,34 +221,48 @@ pub fn bleed_into_cut_away(mut albedo: RgbaImage, mut normal: RgbaImage) -> (Rgb
         for (x, y, a, n) in updates {
             let (pa, pn) = (albedo.get_pixel_mut(x, y), normal.get_pixel_mut(x, y));
             pa.0[..3].copy_from_slice(&a);
-            pn.0[..3].copy_from_slice(&n);
+            pn.0.copy_from_slice(&n);
             filled[idx(x, y)] = true;
         }
     }
     // Farther texels take the mean of what is covered (and a flat normal when nothing is).
-    let (mut a, mut n, mut count) = ([0u64; 3], [0u64; 3], 0u64);
+    let (mut a, mut n, mut count) = ([0u64; 3], [0u64; 4], 0u64);
     for (pa, pn) in albedo.pixels().zip(normal.pixels()).filter(|(p, _)| p[3] > 0) {
         for c in 0..3 {
             a[c] += pa[c] as u64;
+        }
+        for c in 0..4 {
             n[c] += pn[c] as u64;
         }
         count += 1;
     }
-    let mean = |s: [u64; 3], empty: [u8; 3]| {
-        if count == 0 {
-            empty
-        } else {
-            s.map(|v| (v / count) as u8)
-        }
+    let (ma, mn) = if count == 0 {
+        ([0, 0, 0], [128, 128, 255, 0])
+    } else {
+        (a.map(|v| (v / count) as u8), n.map(|v| (v / count) as u8))
     };
-    let (ma, mn) = (mean(a, [0, 0, 0]), mean(n, [128, 128, 255]));
     for (i, (pa, pn)) in albedo.pixels_mut().zip(normal.pixels_mut()).enumerate() {
         if !filled[i] {
             pa.0[..3].copy_from_slice(&ma);
-            pn.0[..3].copy_from_slice(&mn);
+            pn.0.copy_from_slice(&mn);
         }
     }
     (albedo, normal)
+}
+
+/// `albedo` with each view's alpha rescaled so the share of its rectangle an alpha test at ½
+/// keeps (glTF MASK, the material's cutoff) is the plant's true coverage there (the mean alpha
+/// of the filtered bake): thin twigs a texel covers a quarter of would otherwise all vanish,
+/// and the far silhouette would be thinner than the plant's.
+pub fn keep_true_coverage(mut albedo: RgbaImage, layout: &ImpostorLayout) -> RgbaImage {
+    for v in &layout.views {
+        let [x, y, w, h] = v.rect_px;
+        let rect = image::imageops::crop_imm(&albedo, x, y, w, h).to_image();
+        let mean = rect.pixels().map(|p| p[3] as f32 / 255.0).sum::<f32>() / (w * h).max(1) as f32;
+        let kept = keep_coverage(&rect, 0.5, mean);
+        image::imageops::replace(&mut albedo, &kept, x as i64, y as i64);
+    }
+    albedo
 }
 
 /// `img` as PNG bytes (the same bytes for the same pixels).

@@ -8,7 +8,9 @@ use rayon::prelude::*;
 use super::CpuMesh;
 use super::axes::{Axis, decompose, internode_offsets_m, kept_axes};
 use super::branches::{BranchMesh, TubeParams, build_branches};
-use super::impostor::{Impostor, ImpostorLayout, billboard_count, billboard_layout, bleed_into_cut_away, encode_png};
+use super::impostor::{
+    Impostor, ImpostorLayout, billboard_count, billboard_layout, bleed_into_cut_away, encode_png, keep_true_coverage,
+};
 use super::leaves::{Leaf, crown_centre, leaf_cards, place_leaves};
 use crate::model::lod::pruning::prefix_side_scale;
 use crate::model::lod::twigs::{TwigAreas, compensate_twigs};
@@ -433,7 +435,7 @@ pub fn add_impostor(
             normal.dimensions()
         ));
     }
-    let (albedo, normal) = bleed_into_cut_away(albedo, normal);
+    let (albedo, normal) = bleed_into_cut_away(keep_true_coverage(albedo, &layout), normal);
     let below_px = lod.impostor_height_px;
     let screen_px = view.map_or(lod.reference_screen_height_px, |v| v.screen_height_px);
     let keep = 1 + plant.lods[1..]

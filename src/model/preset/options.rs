@@ -413,8 +413,10 @@ options! {
         #[range(1.0, 100_000.0)]
         impostor_height_px: f32 = 64.0,
         /// Side of the impostor's square atlas (px): one PNG of albedo with alpha, one of normals.
+        /// 512 gives four views 248 px cells, about four texels per screen pixel at the default
+        /// `impostor_height_px` (the bake's time and the texture bytes grow with its square).
         #[range(64, 4096)]
-        impostor_atlas_px: u32 = 1024,
+        impostor_atlas_px: u32 = 512,
         /// Billboards: vertical quads through the trunk axis at evenly spaced yaws (an odd count
         /// is rounded up to even).
         #[range(2, 8)]
