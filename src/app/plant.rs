@@ -3,7 +3,7 @@
 //! on worker threads; nothing here names egui or wgpu.
 
 use std::path::Path;
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 use std::time::Instant;
 
 use super::jobs::{JobContext, JobResult};
@@ -12,7 +12,7 @@ use super::snapshots::Snapshots;
 use crate::model::export::{ExportOptions, ExportReport, Origin, export_plant};
 use crate::model::growth::{Grower, GrowthReport};
 use crate::model::lod::ViewSpec;
-use crate::model::mesh::plant::{ImpostorBake, PlantMesh, build_plant_mesh};
+use crate::model::mesh::plant::{ImpostorBake, PlantMesh, add_impostor, build_plant_mesh};
 use crate::model::preset::{ImpostorKind, Preset};
 use crate::model::seed::Seed;
 use crate::model::skeleton::{Skeleton, SkeletonStats};
@@ -42,10 +42,38 @@ pub struct MeshedPlant {
     pub iteration: u32,
     /// Skeleton figures.
     pub stats: SkeletonStats,
-    /// Meshing wall time (s).
+    /// Meshing wall time (s), the impostor's bake not included.
     pub mesh_secs: f64,
+    /// With an impostor (`lod.impostor`): the time its bake took (s).
+    pub impostor_secs: Option<f64>,
+    /// Why the impostor the preset asks for is missing (its bake failed): the mesh levels are
+    /// drawn at every size instead.
+    pub impostor_error: Option<String>,
     /// A coarse preview of a growth still running (see the `preview` module).
     pub preview: bool,
+}
+
+/// The renderer's impostor baker for the editor's mesh jobs: a headless device of its own (not
+/// the viewport's, whose frames would wait behind a bake on a software driver), opened by the
+/// first job whose preset asks for an impostor, on that job's thread, and kept for the next. A
+/// preset without an impostor never opens it. Clones share the one baker.
+#[derive(Clone, Default)]
+pub(crate) struct ImpostorBakerSlot(Arc<OnceLock<Result<ImpostorBaker, String>>>);
+
+impl ImpostorBakerSlot {
+    /// The baker, opened on first use (blocks while another thread opens it).
+    pub(crate) fn get(&self) -> Result<&ImpostorBaker, String> {
+        self.0
+            .get_or_init(|| ImpostorBaker::new().map_err(|e| format!("no device to bake the impostor on: {e}")))
+            .as_ref()
+            .map_err(Clone::clone)
+    }
+
+    #[cfg(test)]
+    /// Whether a job opened the baker's device.
+    pub(crate) fn opened(&self) -> bool {
+        self.0.get().is_some()
+    }
 }
 
 /// How a growth job keeps its history and shows the tree while it grows.
@@ -57,6 +85,8 @@ pub(crate) struct GrowSettings {
     pub preview_interval: Option<std::time::Duration>,
     /// Where previews go.
     pub previews: PreviewSlot<MeshedPlant>,
+    /// What bakes the finished plant's impostor, when its preset asks for one.
+    pub impostor: ImpostorBakerSlot,
 }
 
 /// What a growth job returns: the run and its last iteration meshed.
@@ -136,7 +166,7 @@ pub(crate) fn grow_job(preset: Preset, settings: GrowSettings, ctx: &JobContext)
     if ctx.is_cancelled() {
         return None;
     }
-    let meshed = match mesh_skeleton(&skeleton, iteration, &preset) {
+    let meshed = match mesh_skeleton(&skeleton, iteration, &preset, &settings.impostor) {
         Ok(m) => m,
         Err(e) => return Some(Err(e)),
     };
@@ -152,12 +182,37 @@ pub(crate) fn grow_job(preset: Preset, settings: GrowSettings, ctx: &JobContext)
     }))
 }
 
-/// Meshes one skeleton at full detail with the preset's LOD chain.
-pub fn mesh_skeleton(skeleton: &Skeleton, iteration: u32, preset: &Preset) -> JobResult<MeshedPlant> {
-    mesh_for_view(skeleton, iteration, preset, None)
+/// Meshes one skeleton at full detail with the preset's LOD chain and, when the preset asks for
+/// one, its impostor baked by `impostor` (as `sylva render` and the export bake it: for every
+/// size, the mesh levels it replaces left out). A failed bake keeps the mesh levels and says why.
+pub(crate) fn mesh_skeleton(
+    skeleton: &Skeleton,
+    iteration: u32,
+    preset: &Preset,
+    impostor: &ImpostorBakerSlot,
+) -> JobResult<MeshedPlant> {
+    let t0 = Instant::now();
+    let mut mesh = build_plant_mesh(skeleton, preset, Seed(preset.seed), None);
+    let mesh_secs = t0.elapsed().as_secs_f64();
+    let (mut impostor_secs, mut impostor_error) = (None, None);
+    if preset.lod.impostor != ImpostorKind::Off {
+        let t1 = Instant::now();
+        match impostor
+            .get()
+            .and_then(|baker| add_impostor(&mut mesh, preset, None, baker))
+        {
+            Ok(()) => impostor_secs = Some(t1.elapsed().as_secs_f64()),
+            Err(e) => impostor_error = Some(format!("the impostor was not baked: {e}")),
+        }
+    }
+    finish_mesh(mesh, skeleton, iteration, preset, mesh_secs).map(|m| MeshedPlant {
+        impostor_secs,
+        impostor_error,
+        ..m
+    })
 }
 
-/// Meshes one skeleton with the preset's LOD chain for `view` (`None`: every size).
+/// Meshes one skeleton with the preset's LOD chain for `view` (`None`: every size), no impostor.
 pub(crate) fn mesh_for_view(
     skeleton: &Skeleton,
     iteration: u32,
@@ -166,6 +221,17 @@ pub(crate) fn mesh_for_view(
 ) -> JobResult<MeshedPlant> {
     let t0 = Instant::now();
     let mesh = build_plant_mesh(skeleton, preset, Seed(preset.seed), view);
+    finish_mesh(mesh, skeleton, iteration, preset, t0.elapsed().as_secs_f64())
+}
+
+/// `mesh`, checked, with what the stats panel shows.
+fn finish_mesh(
+    mesh: PlantMesh,
+    skeleton: &Skeleton,
+    iteration: u32,
+    preset: &Preset,
+    mesh_secs: f64,
+) -> JobResult<MeshedPlant> {
     mesh.sanity_check()
         .map_err(|e| format!("internal error meshing the plant (please report): {e}"))?;
     Ok(MeshedPlant {
@@ -173,7 +239,9 @@ pub(crate) fn mesh_for_view(
         preset: preset.clone(),
         iteration,
         stats: skeleton.stats(),
-        mesh_secs: t0.elapsed().as_secs_f64(),
+        mesh_secs,
+        impostor_secs: None,
+        impostor_error: None,
         preview: false,
     })
 }

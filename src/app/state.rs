@@ -7,7 +7,9 @@ use std::sync::Arc;
 
 use super::history::History;
 use super::jobs::Worker;
-use super::plant::{GrowOutput, GrowSettings, GrownPlant, MeshedPlant, export_job, grow_job, mesh_skeleton};
+use super::plant::{
+    GrowOutput, GrowSettings, GrownPlant, ImpostorBakerSlot, MeshedPlant, export_job, grow_job, mesh_skeleton,
+};
 use super::preview::{PREVIEW_INTERVAL, PreviewSlot};
 use super::snapshots::SNAPSHOT_BUDGET_BYTES;
 use crate::model::export::{ExportOptions, ExportReport};
@@ -100,6 +102,8 @@ pub struct EditorState {
     pub preview_interval: Option<std::time::Duration>,
     /// Where the running growth leaves its previews.
     previews: PreviewSlot<MeshedPlant>,
+    /// Bakes impostors for the mesh jobs (opened on the first preset that asks for one).
+    impostor_baker: ImpostorBakerSlot,
 }
 
 impl EditorState {
@@ -132,6 +136,7 @@ impl EditorState {
             snapshot_budget_bytes: SNAPSHOT_BUDGET_BYTES,
             preview_interval: Some(PREVIEW_INTERVAL),
             previews: PreviewSlot::default(),
+            impostor_baker: ImpostorBakerSlot::default(),
         }
     }
 
@@ -159,6 +164,8 @@ impl EditorState {
         fresh.committed.sky = self.doc.sky.clone();
         // Versions keep counting up, so the viewport never mistakes the new plant for the old.
         fresh.shown_version = self.shown_version;
+        // The baker's device outlives the document.
+        fresh.impostor_baker = self.impostor_baker.clone();
         *self = fresh;
         Ok(())
     }
@@ -321,9 +328,10 @@ impl EditorState {
         if !meshed {
             self.mesh_requested = Some((iteration, self.doc.preset.stage_key(Stage::Mesh)));
             let preset = grown.preset.with_mesh_sections_of(&self.doc.preset);
+            let baker = self.impostor_baker.clone();
             let started = self
                 .mesh_worker
-                .start(move |ctx| (!ctx.is_cancelled()).then(|| mesh_skeleton(&skeleton, iteration, &preset)));
+                .start(move |ctx| (!ctx.is_cancelled()).then(|| mesh_skeleton(&skeleton, iteration, &preset, &baker)));
             if let Err(e) = started {
                 self.growth_error = Some(e);
             }
@@ -341,6 +349,7 @@ impl EditorState {
             snapshot_budget_bytes: self.snapshot_budget_bytes,
             preview_interval: self.preview_interval,
             previews: self.previews.clone(),
+            impostor: self.impostor_baker.clone(),
         };
         if let Err(e) = self.grow_worker.start(move |ctx| grow_job(preset, settings, ctx)) {
             self.growth_error = Some(e);
@@ -361,6 +370,9 @@ impl EditorState {
     }
 
     fn set_shown(&mut self, m: MeshedPlant) {
+        if let Some(e) = &m.impostor_error {
+            self.notice = Some(Notice::Error(e.clone()));
+        }
         self.shown = Some(m);
         self.shown_version += 1;
     }
@@ -664,6 +676,10 @@ mod tests {
         assert!(s.growth_progress().is_some());
         assert!(s.wait_idle(WAIT));
         assert_eq!(s.grown.as_ref().unwrap().report.iterations_run, 7);
+        assert!(
+            !s.impostor_baker.opened(),
+            "a preset without an impostor opens no device to bake one"
+        );
     }
 
     #[test]

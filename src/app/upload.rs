@@ -7,16 +7,17 @@ use std::sync::mpsc::{Receiver, TryRecvError, channel};
 
 use crate::model::mesh::plant::PlantMesh;
 use crate::model::preset::Preset;
-use crate::render::PlantDrawData;
+use crate::render::{PlantDrawData, PlantRenderer};
 
 /// Plants with fewer triangles and leaves than this (all levels together) are uploaded on the UI
 /// thread at once: a few milliseconds, and tests see the plant in the same frame.
 pub(crate) const BACKGROUND_UPLOAD_MIN_ITEMS: usize = 300_000;
 
-/// Whether `mesh` is big enough to upload in the background.
+/// Whether `mesh` is big enough to upload in the background, or has an impostor (decoding its
+/// two atlas PNGs takes tens of milliseconds at 1024 px).
 pub(crate) fn uploads_in_background(mesh: &PlantMesh) -> bool {
     let triangles: usize = mesh.triangles_per_lod().iter().sum();
-    triangles + mesh.leaves.len() >= BACKGROUND_UPLOAD_MIN_ITEMS
+    mesh.impostor.is_some() || triangles + mesh.leaves.len() >= BACKGROUND_UPLOAD_MIN_ITEMS
 }
 
 /// An upload running on its own thread.
@@ -39,9 +40,11 @@ pub(crate) enum UploadPoll {
 }
 
 impl Upload {
-    /// Starts uploading `mesh` on a thread of its own; `notify` wakes the UI when it is done.
+    /// Starts uploading `mesh` on a thread of its own (its impostor's atlas included, through
+    /// `renderer`); `notify` wakes the UI when it is done.
     pub(crate) fn start(
         device: &wgpu::Device,
+        renderer: Arc<PlantRenderer>,
         mesh: Arc<PlantMesh>,
         preset: Preset,
         version: u64,
@@ -54,6 +57,7 @@ impl Upload {
             .name("sylva-upload".into())
             .spawn(move || {
                 let draw = PlantDrawData::new(&device, &mesh, &preset);
+                renderer.upload_impostor(&draw);
                 // The viewport may have moved on (closed); nothing to do then.
                 let _ = tx.send(draw);
                 notify();

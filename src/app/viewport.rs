@@ -46,6 +46,8 @@ struct FrameKey {
 pub struct FrameReport {
     /// What `prepare` decided (λ, leaves drawn, bark level, exposure).
     pub frame: PreparedFrame,
+    /// Triangles drawn: the impostor's quads, or the bark level's and two per leaf card.
+    pub triangles: u64,
     /// CPU time of prepare and encode (ms).
     pub encode_ms: f64,
     /// Render size (px).
@@ -201,6 +203,7 @@ impl Viewport {
         }
         match Upload::start(
             &g.gpu.device,
+            g.renderer.clone(),
             mesh.clone(),
             preset.clone(),
             version,
@@ -486,6 +489,17 @@ impl Viewport {
     }
 }
 
+impl FrameReport {
+    /// The level drawn, for the stats panel: "impostor (8 triangles)" or "LOD1 (41250 triangles)".
+    pub fn level_drawn(&self) -> String {
+        if self.frame.impostor {
+            format!("impostor ({} triangles)", self.triangles)
+        } else {
+            format!("LOD{} ({} triangles)", self.frame.lod.bark_level, self.triangles)
+        }
+    }
+}
+
 impl ViewportGpu {
     fn invalidate(&self) {
         if let Ok(mut r) = self.rendered.lock() {
@@ -529,6 +543,7 @@ impl CallbackTrait for SceneCallback {
             .map(|frame| {
                 self.renderer.encode(encoder, &self.draw, &frame, &self.target);
                 FrameReport {
+                    triangles: frame.triangles(&self.draw),
                     frame,
                     encode_ms: t0.elapsed().as_secs_f64() * 1e3,
                     size_px: [self.target.width, self.target.height],

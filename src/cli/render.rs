@@ -302,14 +302,6 @@ pub(crate) fn run(a: &RenderArgs) -> Result<(), Failure> {
         .map_err(render_failure)?;
     let rgb = image::DynamicImage::ImageRgba8(image).to_rgb8();
     crate::model::sketch::write_png(&rgb, &a.out).map_err(Failure::other)?;
-    let bark_triangles = match &draw.impostor {
-        Some(i) if frame.impostor => i.quads.index_count / 3,
-        _ => draw
-            .bark
-            .get(frame.lod.bark_level)
-            .and_then(Option::as_ref)
-            .map_or(0, |b| b.index_count / 3),
-    };
     let summary = RenderSummary {
         out: a.out.display().to_string(),
         preset: a.preset.display().to_string(),
@@ -338,7 +330,7 @@ pub(crate) fn run(a: &RenderArgs) -> Result<(), Failure> {
         leaves: draw.leaf_count,
         bark_level: frame.lod.bark_level,
         impostor: frame.impostor,
-        triangles: bark_triangles as u64 + 2 * frame.leaves_drawn as u64,
+        triangles: frame.triangles(&draw),
         model_secs,
         render_secs: gpu_setup_secs + t1.elapsed().as_secs_f64(),
     };

@@ -82,6 +82,24 @@ pub struct PreparedFrame {
     pub impostor: bool,
 }
 
+impl PreparedFrame {
+    /// Triangles this frame draws of `draw`: the impostor's quads when it stands in for the
+    /// plant, else the bark level's and two per leaf card drawn.
+    pub fn triangles(&self, draw: &PlantDrawData) -> u64 {
+        match &draw.impostor {
+            Some(i) if self.impostor => (i.quads.index_count / 3) as u64,
+            _ => {
+                let bark = draw
+                    .bark
+                    .get(self.lod.bark_level)
+                    .and_then(Option::as_ref)
+                    .map_or(0, |b| b.index_count / 3);
+                bark as u64 + 2 * self.leaves_drawn.min(draw.leaf_count) as u64
+            }
+        }
+    }
+}
+
 /// Texels per shadow-map side unless the caller asks otherwise.
 pub const DEFAULT_SHADOW_MAP_PX: u32 = 2048;
 /// Normal offset of shadow receivers (texels), with the casters' slope-scaled bias.
@@ -186,6 +204,16 @@ impl PlantRenderer {
         self.samples
     }
 
+    /// Uploads `draw`'s impostor atlas (its mips are made on the CPU) unless it is there already:
+    /// the first frame that draws the impostor does it otherwise. Any thread may call it, so a
+    /// caller uploading a plant in the background can take this off its frames.
+    pub fn upload_impostor(&self, draw: &PlantDrawData) {
+        if let Some(i) = &draw.impostor {
+            i.group
+                .get_or_init(|| self.bindings.impostor_group(&i.atlas[0], &i.atlas[1]));
+        }
+    }
+
     /// Computes lighting, level of detail and the shadow fit for a frame and uploads the uniform.
     pub fn prepare(
         &self,
@@ -219,9 +247,8 @@ impl PlantRenderer {
         // Below the impostor's size (a view that chooses a level), it stands in for the plant.
         let impostor = settings.lod_distance_m.is_some()
             && draw.impostor.as_ref().is_some_and(|i| lod.plant_height_px < i.below_px);
-        if let Some(i) = draw.impostor.as_ref().filter(|_| impostor) {
-            i.group
-                .get_or_init(|| self.bindings.impostor_group(&i.atlas[0], &i.atlas[1]));
+        if impostor {
+            self.upload_impostor(draw);
         }
         let leaves_drawn = if impostor {
             0

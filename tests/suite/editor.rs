@@ -557,3 +557,55 @@ fn the_stats_panel_reports_snapshots_thinned_to_the_budget() {
     h.get_by_label(&report);
     h.get_by_label(&snapshots.memory_report());
 }
+
+#[test]
+fn the_viewport_draws_the_impostor_far_away_and_the_mesh_near() {
+    let mut p = small_preset(8);
+    p.lod.impostor = sylva::model::preset::ImpostorKind::Billboards;
+    p.lod.impostor_atlas_px = 256;
+    let mut h = harness(p, None);
+    let shown = h.state().state.shown.clone().expect("a plant is shown");
+    let imp = shown
+        .mesh
+        .impostor
+        .as_ref()
+        .expect("the impostor was baked with the mesh");
+    assert_eq!(imp.mesh.triangle_count(), 8);
+    let bake_secs = shown.impostor_secs.expect("the bake is timed");
+    eprintln!("impostor bake in the editor: {:.0} ms", bake_secs * 1e3);
+    assert!(shown.impostor_error.is_none());
+    // Renders the view as it is now and lets the stats panel show the frame's report (the
+    // callback writes it when the frame is painted; the next frame takes it, the one after shows it).
+    let frame = |h: &mut Harness<'static, EditorApp>| {
+        h.step();
+        h.render().expect("render");
+        h.run_steps(2);
+        h.state().viewport.report.clone().expect("a frame was rendered")
+    };
+    // Framed, the plant fills the view: the mesh is drawn.
+    let near = frame(&mut h);
+    assert!(!near.frame.impostor, "near: {}", near.level_drawn());
+    assert!(near.frame.lod.plant_height_px > imp.below_px);
+    h.get_by_label(&near.level_drawn());
+    assert!(near.level_drawn().starts_with("LOD"), "{}", near.level_drawn());
+    // Zoomed far out, the plant is a few pixels tall: the impostor stands in for it.
+    let extent = shown.mesh.extent_m;
+    h.state_mut().viewport.camera.distance_m = 80.0 * extent;
+    let far = frame(&mut h);
+    assert!(far.frame.impostor, "far: {}", far.level_drawn());
+    assert!(far.frame.lod.plant_height_px < imp.below_px);
+    assert_eq!(far.triangles, 8);
+    h.get_by_label("impostor (8 triangles)");
+    // Full detail never draws it, whatever the distance.
+    h.state_mut().viewport.full_detail = true;
+    let full = frame(&mut h);
+    assert!(!full.frame.impostor);
+    assert!(h.query_by_label_contains("impostor (").is_none());
+    h.state_mut().viewport.full_detail = false;
+    // A preset without an impostor bakes none.
+    let mut h = harness(small_preset(8), None);
+    let plain = h.state().state.shown.clone().unwrap();
+    assert!(plain.mesh.impostor.is_none() && plain.impostor_secs.is_none());
+    h.state_mut().viewport.camera.distance_m = 80.0 * plain.mesh.extent_m;
+    assert!(!frame(&mut h).frame.impostor);
+}

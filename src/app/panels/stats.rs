@@ -20,6 +20,12 @@ pub(crate) fn stats(ui: &mut egui::Ui, state: &EditorState, viewport: &Viewport,
             row(ui, "height", format!("{:.2} m", s.stats.height_m));
             row(ui, "triangles per LOD", format!("{:?}", s.mesh.triangles_per_lod()));
             row(ui, "mesh", format!("{:.0} ms", s.mesh_secs * 1e3));
+            if let Some(secs) = s.impostor_secs {
+                row(ui, "impostor bake", format!("{:.0} ms", secs * 1e3));
+            }
+            if let Some(e) = &s.impostor_error {
+                row(ui, "impostor", e.clone());
+            }
         }
         if let Some(g) = &state.grown {
             row(
@@ -36,7 +42,7 @@ pub(crate) fn stats(ui: &mut egui::Ui, state: &EditorState, viewport: &Viewport,
                 "leaves drawn",
                 format!("{} (λ {:.3})", r.frame.leaves_drawn, r.frame.lod.kept_fraction),
             );
-            row(ui, "bark level", r.frame.lod.bark_level.to_string());
+            row(ui, "level drawn", r.level_drawn());
             row(ui, "render size", format!("{}×{} px", r.size_px[0], r.size_px[1]));
             row(ui, "encode", format!("{:.1} ms", r.encode_ms));
         }

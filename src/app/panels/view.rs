@@ -6,10 +6,13 @@ use crate::app::viewport::{RESOLUTION_SCALE, Viewport};
 pub(crate) fn view_panel(ui: &mut egui::Ui, viewport: &mut Viewport) {
     ui.heading("View");
     ui.checkbox(&mut viewport.full_detail, "full detail")
-        .on_hover_text("Every leaf and the finest bark, whatever the distance.");
+        .on_hover_text("Every leaf and the finest bark, whatever the distance (never the impostor).");
     ui.add_enabled_ui(!viewport.full_detail, |ui| {
         ui.checkbox(&mut viewport.lod_from_camera, "detail from camera distance")
-            .on_hover_text("Stochastic pruning follows the camera: zoom out and leaves thin out, the survivors grow.");
+            .on_hover_text(
+                "Stochastic pruning follows the camera: zoom out and leaves thin out, the survivors grow; below \
+                 lod.impostor_height_px the impostor, when the preset has one, stands in for the plant.",
+            );
         ui.add_enabled(
             !viewport.lod_from_camera,
             egui::Slider::new(&mut viewport.lod_distance_m, 1.0..=2000.0)
