@@ -4,6 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use super::browser::PresetBrowser;
+use super::state::TriangleBudget;
 use crate::model::export::{ExportOptions, LodLayout, VertexEncoding};
 use crate::model::lod::ViewSpec;
 
@@ -28,6 +29,10 @@ pub struct ExportSettings {
     pub layout: LodLayout,
     /// At most this many triangles in the finest level, chosen by measuring renders.
     pub max_triangles: Option<u32>,
+    /// Fit each level to its own budget ([`Self::lod_triangles`]) instead.
+    pub per_level: bool,
+    /// The per-level budgets as typed: comma-separated triangle counts, finest first.
+    pub lod_triangles: String,
 }
 
 impl Default for ExportSettings {
@@ -42,8 +47,33 @@ impl Default for ExportSettings {
             quantize: false,
             layout: LodLayout::default(),
             max_triangles: None,
+            per_level: false,
+            lod_triangles: "15000,5000,1500".into(),
         }
     }
+}
+
+/// The per-level budgets field's name, as the dialog labels it and its messages name it.
+pub(crate) const LOD_TRIANGLES_FIELD: &str = "triangles per level";
+
+/// `text` as per-level triangle budgets ("8000, 3000, 1000": finest first, each at most the one
+/// before), or a one-line message naming the field.
+pub(crate) fn parse_lod_triangles(text: &str) -> Result<Vec<u32>, String> {
+    let budgets = text
+        .split(',')
+        .map(|part| {
+            let part = part.trim();
+            part.parse::<u32>().map_err(|_| {
+                format!(
+                    "{LOD_TRIANGLES_FIELD}: {part:?} is not a triangle count: expected whole numbers separated by \
+                     commas, finest level first (e.g. 8000,3000,1000)"
+                )
+            })
+        })
+        .collect::<Result<Vec<u32>, String>>()?;
+    let check: Vec<usize> = budgets.iter().map(|&n| n as usize).collect();
+    crate::render::triangle_budget::check_level_budgets(&check).map_err(|e| format!("{LOD_TRIANGLES_FIELD}: {e}"))?;
+    Ok(budgets)
 }
 
 impl ExportSettings {
@@ -58,6 +88,19 @@ impl ExportSettings {
             VertexEncoding::Quantized
         } else {
             VertexEncoding::Float
+        }
+    }
+
+    /// The triangle budget asked for, if any: LOD0's, or each level's (a malformed list is a
+    /// one-line message naming its field).
+    pub fn triangle_budget(&self) -> Result<Option<TriangleBudget>, String> {
+        match (self.max_triangles, self.per_level) {
+            (Some(_), true) => Err(format!(
+                "choose \"at most N triangles in LOD0\" or \"{LOD_TRIANGLES_FIELD}\", not both"
+            )),
+            (Some(max), false) => Ok(Some(TriangleBudget::Finest(max))),
+            (None, true) => parse_lod_triangles(&self.lod_triangles).map(|b| Some(TriangleBudget::PerLevel(b))),
+            (None, false) => Ok(None),
         }
     }
 
@@ -83,8 +126,12 @@ impl ExportSettings {
 
 /// The export dialog's options.
 pub(crate) fn export_options(ui: &mut egui::Ui, e: &mut ExportSettings) {
-    ui.add(egui::Slider::new(&mut e.levels, 1..=8).text("levels of detail"))
-        .on_hover_text("MSFT_lod levels, full detail first; each keeps about half the leaves of the one before.");
+    ui.add_enabled(
+        !e.per_level,
+        egui::Slider::new(&mut e.levels, 1..=8).text("levels of detail"),
+    )
+    .on_hover_text("MSFT_lod levels, full detail first; each keeps about half the leaves of the one before.")
+    .on_disabled_hover_text("One level per budget in \"triangles per level\".");
     egui::ComboBox::from_label("LOD layout")
         .selected_text(e.layout.name())
         .show_ui(ui, |ui| {
@@ -105,8 +152,36 @@ pub(crate) fn export_options(ui: &mut egui::Ui, e: &mut ExportSettings) {
         let mut n = e.max_triangles.unwrap_or(15_000);
         ui.add_enabled(capped, egui::DragValue::new(&mut n).range(1..=100_000_000).speed(100.0));
         ui.label("triangles in LOD0");
+        if capped && e.max_triangles.is_none() {
+            // One triangle budget at a time.
+            e.per_level = false;
+        }
         e.max_triangles = capped.then_some(n);
     });
+    ui.horizontal(|ui| {
+        let was = e.per_level;
+        let check = ui.checkbox(&mut e.per_level, LOD_TRIANGLES_FIELD).on_hover_text(
+            "A game budget for every level: at most a, b, c… triangles in LOD0, LOD1, LOD2… (one level per number, \
+             each at most the one before), each fitted like \"at most N triangles in LOD0\" at its own size. \
+             sylva grow's --lod-triangles.",
+        );
+        if e.per_level && !was {
+            e.max_triangles = None;
+        }
+        ui.add_enabled(
+            e.per_level,
+            egui::TextEdit::singleline(&mut e.lod_triangles)
+                .hint_text("8000,3000,1000")
+                .desired_width(160.0)
+                .id_salt("lod triangles"),
+        )
+        .labelled_by(check.id);
+    });
+    if e.per_level
+        && let Err(problem) = parse_lod_triangles(&e.lod_triangles)
+    {
+        ui.colored_label(egui::Color32::from_rgb(255, 110, 90), problem);
+    }
     ui.checkbox(&mut e.quantize, "quantise attributes").on_hover_text(
         "KHR_mesh_quantization: 16-bit positions and UVs, 8-bit normals; about 40 % smaller, every position within \
          the chord tolerance. Viewers must support the extension (three.js, Babylon.js and Blender do).",

@@ -423,13 +423,16 @@ impl EditorApp {
                     Err(e) => dialog.error = Some(e),
                 },
                 DialogResult::Export(p) => {
-                    match self.state.export(
-                        &p,
-                        Some(self.export.levels),
-                        self.export.budget(),
-                        self.export.max_triangles,
-                        self.export.options(),
-                    ) {
+                    let started = self.export.triangle_budget().and_then(|triangles| {
+                        self.state.export(
+                            &p,
+                            Some(self.export.levels),
+                            self.export.budget(),
+                            triangles,
+                            self.export.options(),
+                        )
+                    });
+                    match started {
                         Ok(()) => self.file_dialog = None,
                         Err(e) => dialog.error = Some(e),
                     }

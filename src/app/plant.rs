@@ -9,7 +9,7 @@ use std::time::Instant;
 use super::jobs::{JobContext, JobResult};
 use super::preview::{PREVIEW_FOV_Y_RAD, PREVIEW_SCREEN_HEIGHT_PX, PreviewSchedule, PreviewSlot};
 use super::snapshots::Snapshots;
-use crate::model::export::{ExportOptions, ExportReport, Origin, export_plant};
+use crate::model::export::{ExportOptions, ExportReport, Origin, export_meshed_plant, export_plant};
 use crate::model::growth::{Grower, GrowthReport};
 use crate::model::lod::ViewSpec;
 use crate::model::mesh::plant::{ImpostorBake, PlantMesh, add_impostor, build_plant_mesh};
@@ -256,11 +256,40 @@ pub fn export_job(
     options: &ExportOptions<'_>,
     path: &Path,
 ) -> JobResult<ExportReport> {
-    let origin = Origin {
+    with_impostor_baker(preset, options, |options| {
+        export_plant(skeleton, preset, origin(preset, preset_file), options, path)
+    })
+}
+
+/// [`export_job`] for a plant already meshed from `preset` (per-level triangle budgets fit each
+/// level on its own): written as [`export_meshed_plant`] writes it, the impostor baked here.
+pub(crate) fn export_meshed_job(
+    plant: PlantMesh,
+    preset: &Preset,
+    preset_file: Option<&Path>,
+    options: &ExportOptions<'_>,
+    path: &Path,
+) -> JobResult<ExportReport> {
+    let start = Instant::now();
+    with_impostor_baker(preset, options, |options| {
+        export_meshed_plant(plant, preset, origin(preset, preset_file), options, start, path)
+    })
+}
+
+fn origin<'a>(preset: &Preset, preset_file: Option<&'a Path>) -> Origin<'a> {
+    Origin {
         preset_file,
         seed: Seed(preset.seed),
-    };
-    // An impostor is baked on a device of the export thread's own.
+    }
+}
+
+/// Runs `export` with `options`, given an impostor baker (a device of the export thread's own)
+/// when the preset asks for an impostor and `options` brings none.
+fn with_impostor_baker(
+    preset: &Preset,
+    options: &ExportOptions<'_>,
+    export: impl FnOnce(&ExportOptions<'_>) -> Result<(PlantMesh, ExportReport), crate::model::export::ExportError>,
+) -> JobResult<ExportReport> {
     let baker = if preset.lod.impostor != ImpostorKind::Off && options.impostor.is_none() {
         Some(ImpostorBaker::new().map_err(|e| e.to_string())?)
     } else {
@@ -270,9 +299,7 @@ pub fn export_job(
         impostor: options.impostor.or(baker.as_ref().map(|b| b as &dyn ImpostorBake)),
         ..*options
     };
-    export_plant(skeleton, preset, origin, &options, path)
-        .map(|(_, report)| report)
-        .map_err(|e| e.to_string())
+    export(&options).map(|(_, report)| report).map_err(|e| e.to_string())
 }
 
 /// Meshes `skeleton` as a growing preview: one level of detail, for the plant filling an

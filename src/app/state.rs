@@ -8,7 +8,8 @@ use std::sync::Arc;
 use super::history::History;
 use super::jobs::Worker;
 use super::plant::{
-    GrowOutput, GrowSettings, GrownPlant, ImpostorBakerSlot, MeshedPlant, export_job, grow_job, mesh_skeleton,
+    GrowOutput, GrowSettings, GrownPlant, ImpostorBakerSlot, MeshedPlant, export_job, export_meshed_job, grow_job,
+    mesh_skeleton,
 };
 use super::preview::{PREVIEW_INTERVAL, PreviewSlot};
 use super::snapshots::SNAPSHOT_BUDGET_BYTES;
@@ -58,6 +59,17 @@ pub enum Notice {
     Info(String),
     /// Something failed; the document is unchanged.
     Error(String),
+}
+
+/// A triangle budget for an export, fitted by measuring renders
+/// ([`crate::render::triangle_budget`]).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum TriangleBudget {
+    /// At most this many triangles in the finest level (the coarser levels follow from there).
+    Finest(u32),
+    /// At most this many in each level, finest first: as many levels as budgets, each fitted at
+    /// its own size.
+    PerLevel(Vec<u32>),
 }
 
 /// Growth threads (running or winding down after a cancel) before a new growth waits.
@@ -408,17 +420,23 @@ impl EditorState {
     ///
     /// With `budget` (a ΔE, needs `view`) the settings are fitted to it by measuring renders on a
     /// device of the export thread's own ([`crate::render::budget::fit_grown`]), from the grown
-    /// plant on screen. `options` choose f32 or quantised attributes and the LOD layout.
+    /// plant on screen; with `triangles` the levels are fitted to a triangle budget the same way
+    /// (per-level budgets set the number of levels). `options` choose f32 or quantised
+    /// attributes and the LOD layout.
     pub fn export(
         &mut self,
         path: &Path,
         levels: Option<u32>,
         budget: Option<f32>,
-        max_triangles: Option<u32>,
+        triangles: Option<TriangleBudget>,
         options: ExportOptions<'static>,
     ) -> Result<(), String> {
         let view = options.view;
-        if budget.is_some() && max_triangles.is_some() {
+        if let Some(TriangleBudget::PerLevel(b)) = &triangles {
+            let b: Vec<usize> = b.iter().map(|&n| n as usize).collect();
+            crate::render::triangle_budget::check_level_budgets(&b).map_err(|e| format!("triangles per level: {e}"))?;
+        }
+        if budget.is_some() && triangles.is_some() {
             return Err("choose an error budget or a triangle budget, not both".into());
         }
         if self.export_worker.is_running() {
@@ -437,7 +455,7 @@ impl EditorState {
         {
             return Err("the plant on screen is not grown from the current options yet: let growth finish".into());
         }
-        if (budget.is_some() || max_triangles.is_some()) && self.scrub_iteration.is_some() {
+        if (budget.is_some() || triangles.is_some()) && self.scrub_iteration.is_some() {
             return Err("a budgeted export fits the grown plant: move the scrubber to the end".into());
         }
         let wanted = self.scrub_iteration.unwrap_or(u32::MAX);
@@ -455,11 +473,11 @@ impl EditorState {
         let file = self.path.clone();
         let out = path.to_path_buf();
         self.export_worker.start(move |_| {
-            if let Some(max) = max_triangles {
+            if let Some(triangles) = &triangles {
                 return Some(triangle_budget_export(
                     &preset,
                     &on_screen,
-                    max,
+                    triangles,
                     options,
                     file.as_deref(),
                     &out,
@@ -507,27 +525,39 @@ impl EditorState {
     }
 }
 
-/// Fits `grown`'s finest level to `max` triangles at `options.view` (or with the plant filling
-/// the screen) by measuring renders ([`crate::render::triangle_budget`]), then exports it.
+/// Fits `grown`'s levels to `triangles` at `options.view` (or with the plant filling the screen)
+/// by measuring renders ([`crate::render::triangle_budget`], the code `--max-triangles` and
+/// `--lod-triangles` run), then exports them.
 fn triangle_budget_export(
     preset: &Preset,
     grown: &crate::model::growth::Grown,
-    max: u32,
+    triangles: &TriangleBudget,
     options: ExportOptions,
     file: Option<&Path>,
     out: &Path,
 ) -> Result<ExportReport, String> {
-    use crate::render::triangle_budget::{filling_view, fit_triangles};
+    use crate::render::triangle_budget::{filling_view, fit_level_triangles, fit_triangles};
     let off = crate::render::offscreen::Offscreen::new().map_err(|e| e.to_string())?;
     let view = options
         .view
         .unwrap_or_else(|| filling_view(preset, grown.skeleton.stats().extent_m()));
-    let fit = fit_triangles(&off, preset, grown, view, max as usize)?;
-    let fitted = ExportOptions {
-        view: fit.view.or(options.view),
-        ..options
-    };
-    export_job(&grown.skeleton, &fit.preset, file, &fitted, out)
+    match triangles {
+        TriangleBudget::Finest(max) => {
+            let fit = fit_triangles(&off, preset, grown, view, *max as usize)?;
+            let fitted = ExportOptions {
+                view: fit.view.or(options.view),
+                ..options
+            };
+            export_job(&grown.skeleton, &fit.preset, file, &fitted, out)
+        }
+        TriangleBudget::PerLevel(budgets) => {
+            let budgets: Vec<usize> = budgets.iter().map(|&n| n as usize).collect();
+            let plant = fit_level_triangles(&off, preset, grown, view, &budgets, |_, _| {})?;
+            let mut levels = preset.clone();
+            levels.lod.levels = budgets.len() as u32;
+            export_meshed_job(plant, &levels, file, &options, out)
+        }
+    }
 }
 
 #[cfg(test)]

@@ -228,10 +228,7 @@ pub(crate) fn fit_triangle_budget(
     view: Option<ViewSpec>,
     file: &Path,
 ) -> Result<Budgeted, Failure> {
-    use crate::model::lod::lod_chain;
-    use crate::model::mesh::plant::{PlantMesh, build_plant_mesh};
-    use crate::model::seed::Seed;
-    use crate::render::triangle_budget::{filling_view, fit_triangles};
+    use crate::render::triangle_budget::{check_level_budgets, filling_view, fit_level_triangles, fit_triangles};
     let budgets: Vec<u64> = match lod.max_triangles {
         Some(max) => vec![max],
         None => lod.lod_triangles.clone(),
@@ -243,48 +240,32 @@ pub(crate) fn fit_triangle_budget(
             meshed: None,
         });
     }
-    if let Some(w) = budgets.windows(2).find(|w| w[1] > w[0]) {
-        return Err(Failure::input(format!(
-            "--lod-triangles: {} after {}: expected each level's budget at most the one before",
-            w[1], w[0]
-        )));
+    let budgets: Vec<usize> = budgets.iter().map(|&n| n as usize).collect();
+    if lod.max_triangles.is_none() {
+        check_level_budgets(&budgets).map_err(|e| Failure::input(format!("--lod-triangles: {e}")))?;
     }
     let off = crate::render::offscreen::Offscreen::new().map_err(super::render_failure)?;
     let extent_m = grown.skeleton.stats().extent_m();
     let base = view.unwrap_or_else(|| filling_view(&preset, extent_m));
-    let fit_at = |at: ViewSpec, max: u64| {
-        let fit = fit_triangles(&off, &preset, grown, at, max as usize)
-            .map_err(|e| Failure::input(format!("{e}: {}", file.display())))?;
-        eprintln!("triangle budget {max}: {}", fit.summary());
-        Ok::<_, Failure>(fit)
-    };
+    let unmet = |e: String| Failure::input(format!("{e}: {}", file.display()));
     if lod.max_triangles.is_some() {
-        let fit = fit_at(base, budgets[0])?;
+        let fit = fit_triangles(&off, &preset, grown, base, budgets[0]).map_err(unmet)?;
+        eprintln!("triangle budget {}: {}", budgets[0], fit.summary());
         return Ok(Budgeted {
             preset: fit.preset,
             view: fit.view.or(view),
             meshed: None,
         });
     }
-    // Level k is for the plant h^k the size of the finest level's view: farther by 1/h^k.
-    let h = preset.lod.half_leaves_size_ratio;
-    let mut parts = Vec::with_capacity(budgets.len());
-    for (k, &max) in budgets.iter().enumerate() {
-        let at = ViewSpec {
-            distance_m: base.distance_m / h.powi(k as i32),
-            ..base
-        };
-        let fit = fit_at(at, max)?;
-        let mut one = fit.preset.clone();
-        one.lod.levels = 1;
-        parts.push(build_plant_mesh(&grown.skeleton, &one, Seed(preset.seed), fit.view));
-    }
-    let coverage: Vec<f32> = lod_chain(extent_m, &preset.geometry, &preset.lod, Some(base))
-        .iter()
-        .map(|l| l.screen_coverage)
-        .collect();
-    let meshed = PlantMesh::from_finest_levels(parts, &coverage);
-    Ok(Budgeted { preset, view, meshed })
+    let meshed = fit_level_triangles(&off, &preset, grown, base, &budgets, |k, fit| {
+        eprintln!("triangle budget {}: {}", budgets[k], fit.summary());
+    })
+    .map_err(unmet)?;
+    Ok(Budgeted {
+        preset,
+        view,
+        meshed: Some(meshed),
+    })
 }
 
 /// Without the renderer there is nothing to measure with.

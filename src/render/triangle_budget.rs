@@ -13,8 +13,8 @@
 use super::budget::{KNOBS, Measure, Rules, Tried, check_view, finest_kept_fraction, plant_px};
 use super::offscreen::Offscreen;
 use crate::model::growth::Grown;
-use crate::model::lod::{ViewSpec, kept_fraction};
-use crate::model::mesh::plant::build_plant_mesh;
+use crate::model::lod::{ViewSpec, kept_fraction, lod_chain};
+use crate::model::mesh::plant::{PlantMesh, build_plant_mesh};
 use crate::model::preset::{Preset, validate};
 use crate::model::seed::Seed;
 
@@ -180,6 +180,69 @@ pub fn fit_triangles(
         triangles_full,
         tried,
     })
+}
+
+/// Most levels a per-level budget may have (the chain's `lod.levels` range).
+pub const MAX_LEVEL_BUDGETS: usize = 8;
+
+/// Checks per-level triangle budgets (finest first): 1 to [`MAX_LEVEL_BUDGETS`] of them, each 1
+/// to [`MAX_TRIANGLE_BUDGET`] and at most the one before. The message names no field: callers
+/// put their flag's or field's name before it.
+pub fn check_level_budgets(budgets: &[usize]) -> Result<(), String> {
+    if budgets.is_empty() || budgets.len() > MAX_LEVEL_BUDGETS {
+        return Err(format!(
+            "{} budgets: expected 1 to {MAX_LEVEL_BUDGETS}, one per level, finest first",
+            budgets.len()
+        ));
+    }
+    if let Some(&n) = budgets.iter().find(|&&n| !(1..=MAX_TRIANGLE_BUDGET).contains(&n)) {
+        return Err(format!("{n}: expected 1 to {MAX_TRIANGLE_BUDGET} triangles"));
+    }
+    if let Some(w) = budgets.windows(2).find(|w| w[1] > w[0]) {
+        return Err(format!(
+            "{} after {}: expected each level's budget at most the one before",
+            w[1], w[0]
+        ));
+    }
+    Ok(())
+}
+
+/// One budget per level (`--lod-triangles`, the editor's "triangles per level"): level k of
+/// `full` (grown from `preset`) fitted like [`fit_triangles`] to `budgets[k]` at its own size,
+/// the finest at `base` and each next level the preset's `lod.half_leaves_size_ratio` smaller
+/// (farther by 1/h^k), each meshed alone with its fitted detail; the levels switch where the
+/// preset's chain of `budgets.len()` levels for `base` switches. `on_fit(k, fit)` sees each
+/// level's fit as it is made (the CLI prints its summary). An error names the level.
+pub fn fit_level_triangles(
+    off: &Offscreen,
+    preset: &Preset,
+    full: &Grown,
+    base: ViewSpec,
+    budgets: &[usize],
+    mut on_fit: impl FnMut(usize, &TriangleFit),
+) -> Result<PlantMesh, String> {
+    check_level_budgets(budgets)?;
+    let mut chain = preset.clone();
+    chain.lod.levels = budgets.len() as u32;
+    let h = chain.lod.half_leaves_size_ratio;
+    let mut parts = Vec::with_capacity(budgets.len());
+    for (k, &max) in budgets.iter().enumerate() {
+        let at = ViewSpec {
+            distance_m: base.distance_m / h.powi(k as i32),
+            ..base
+        };
+        let fit = fit_triangles(off, &chain, full, at, max).map_err(|e| format!("LOD{k}: {e}"))?;
+        on_fit(k, &fit);
+        let mut one = fit.preset.clone();
+        one.lod.levels = 1;
+        parts.push(build_plant_mesh(&full.skeleton, &one, Seed(chain.seed), fit.view));
+    }
+    let extent_m = full.skeleton.stats().extent_m();
+    let coverage: Vec<f32> = lod_chain(extent_m, &chain.geometry, &chain.lod, Some(base))
+        .iter()
+        .map(|l| l.screen_coverage)
+        .collect();
+    PlantMesh::from_finest_levels(parts, &coverage).ok_or_else(|| "no level was fitted".to_string())
 }
 
 /// `preset` with `rules` for a plant `px` tall at the view, its `lod.min_kept_fraction` lowered

@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 
 use egui::accesskit::Role;
 use egui_kittest::Harness;
-use egui_kittest::kittest::Queryable;
+use egui_kittest::kittest::{NodeT, Queryable};
 use glam::Vec3;
 use support::{assert_clean, fresh_dir, small_preset, validate};
 use sylva::app::state::EditorState;
@@ -390,9 +390,8 @@ fn export_writes_a_valid_glb_and_a_screenshot() {
     app.export.for_view = false;
     app.export.max_triangles = Some((full_lod0 / 4) as u32);
     let (levels, budget, options) = (Some(app.export.levels), app.export.budget(), app.export.options());
-    app.state
-        .export(&capped, levels, budget, app.export.max_triangles, options)
-        .unwrap();
+    let triangles = app.export.triangle_budget().unwrap();
+    app.state.export(&capped, levels, budget, triangles, options).unwrap();
     settle(&mut h);
     assert!(capped.is_file(), "{:?}", h.state().state.notice);
     let lod0 = gltf::Gltf::open(&capped).unwrap().meshes().next().map_or(0, |m| {
@@ -608,4 +607,85 @@ fn the_viewport_draws_the_impostor_far_away_and_the_mesh_near() {
     assert!(plain.mesh.impostor.is_none() && plain.impostor_secs.is_none());
     h.state_mut().viewport.camera.distance_m = 80.0 * plain.mesh.extent_m;
     assert!(!frame(&mut h).frame.impostor);
+}
+
+/// Triangles of each level's mesh in a one-file export, finest first.
+fn triangles_per_level(file: &Path) -> Vec<usize> {
+    let gltf = gltf::Gltf::open(file).unwrap();
+    gltf.meshes()
+        .map(|m| {
+            m.primitives()
+                .map(|p| p.indices().map_or(0, |i| i.count() / 3))
+                .sum::<usize>()
+        })
+        .collect()
+}
+
+/// Opens File → Export glTF…, types `budgets` into "triangles per level" (ticked) and `out` into
+/// the path, and clicks Export.
+fn export_per_level(h: &mut Harness<'static, EditorApp>, budgets: &str, out: &Path) {
+    h.get_by_label("File").click();
+    h.run_steps(3);
+    h.get_by_label("Export glTF…").click();
+    h.run_steps(3);
+    if !h.state().export.per_level {
+        h.get_by_role_and_label(Role::CheckBox, "triangles per level").click();
+        h.run_steps(2);
+    }
+    h.get_by_role_and_label(Role::TextInput, "triangles per level")
+        .set_text_value_accesskit(budgets);
+    h.step();
+    path_field(h).set_text_value_accesskit(out.to_str().unwrap());
+    h.step();
+    h.get_by_label("Export").click();
+    h.run_steps(3);
+}
+
+#[test]
+fn export_fits_each_level_to_its_own_triangle_budget() {
+    let dir = fresh_dir("editor-lod-triangles");
+    let out = dir.join("per-level.glb");
+    let mut h = harness(small_preset(7), None);
+    let full = h.state().state.shown.as_ref().unwrap().mesh.lods[0].triangle_count();
+    // Malformed budgets: refused in one line naming the field, nothing written, the dialog open.
+    for (typed, says) in [
+        ("4000, lots", "\"lots\" is not a triangle count"),
+        (
+            "1000,2000",
+            "2000 after 1000: expected each level's budget at most the one before",
+        ),
+        ("", "\"\" is not a triangle count"),
+    ] {
+        export_per_level(&mut h, typed, &out);
+        // The dialog says it under the field as it is typed, and again for the refused export.
+        let lines: Vec<String> = h
+            .query_all_by_label_contains("triangles per level: ")
+            .filter(|n| n.accesskit_node().role() == Role::Label)
+            .filter_map(|n| n.accesskit_node().value())
+            .collect();
+        assert!(!lines.is_empty(), "{typed:?}: no message naming the field");
+        for line in &lines {
+            assert!(line.contains(says) && !line.contains('\n'), "{typed:?}: {line:?}");
+        }
+        assert!(
+            !h.state().state.exporting() && !out.exists(),
+            "{typed:?} started an export"
+        );
+        h.get_by_label("Cancel").click();
+        h.run_steps(2);
+    }
+    // Three budgets, each a share of full detail: three levels, each within its own.
+    let budgets = [full / 2, full / 5, full / 12];
+    eprintln!("full detail {full} triangles, budgets {budgets:?}");
+    let typed = budgets.map(|b| b.to_string()).join(", ");
+    export_per_level(&mut h, &typed, &out);
+    settle(&mut h);
+    assert!(out.is_file(), "{:?}", h.state().state.notice);
+    assert_clean(&validate(std::slice::from_ref(&out))[0]);
+    let levels = triangles_per_level(&out);
+    eprintln!("written {levels:?}");
+    assert_eq!(levels.len(), budgets.len(), "{levels:?}");
+    for (n, max) in levels.iter().zip(budgets) {
+        assert!(*n > 0 && *n <= max, "{levels:?} against {budgets:?}");
+    }
 }
