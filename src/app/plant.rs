@@ -166,7 +166,7 @@ pub(crate) fn grow_job(preset: Preset, settings: GrowSettings, ctx: &JobContext)
     if ctx.is_cancelled() {
         return None;
     }
-    let meshed = match mesh_skeleton(&skeleton, iteration, &preset, &settings.impostor) {
+    let meshed = match mesh_skeleton(&skeleton, iteration, &preset, &settings.impostor, ctx)? {
         Ok(m) => m,
         Err(e) => return Some(Err(e)),
     };
@@ -185,17 +185,23 @@ pub(crate) fn grow_job(preset: Preset, settings: GrowSettings, ctx: &JobContext)
 /// Meshes one skeleton at full detail with the preset's LOD chain and, when the preset asks for
 /// one, its impostor baked by `impostor` (as `sylva render` and the export bake it: for every
 /// size, the mesh levels it replaces left out). A failed bake keeps the mesh levels and says why.
+/// `None` when `ctx` was cancelled before the bake (bakes take turns on the one device, so a
+/// stale one would hold up the newest).
 pub(crate) fn mesh_skeleton(
     skeleton: &Skeleton,
     iteration: u32,
     preset: &Preset,
     impostor: &ImpostorBakerSlot,
-) -> JobResult<MeshedPlant> {
+    ctx: &JobContext,
+) -> Option<JobResult<MeshedPlant>> {
     let t0 = Instant::now();
     let mut mesh = build_plant_mesh(skeleton, preset, Seed(preset.seed), None);
     let mesh_secs = t0.elapsed().as_secs_f64();
     let (mut impostor_secs, mut impostor_error) = (None, None);
     if preset.lod.impostor != ImpostorKind::Off {
+        if ctx.is_cancelled() {
+            return None;
+        }
         let t1 = Instant::now();
         match impostor
             .get()
@@ -205,11 +211,13 @@ pub(crate) fn mesh_skeleton(
             Err(e) => impostor_error = Some(format!("the impostor was not baked: {e}")),
         }
     }
-    finish_mesh(mesh, skeleton, iteration, preset, mesh_secs).map(|m| MeshedPlant {
-        impostor_secs,
-        impostor_error,
-        ..m
-    })
+    Some(
+        finish_mesh(mesh, skeleton, iteration, preset, mesh_secs).map(|m| MeshedPlant {
+            impostor_secs,
+            impostor_error,
+            ..m
+        }),
+    )
 }
 
 /// Meshes one skeleton with the preset's LOD chain for `view` (`None`: every size), no impostor.

@@ -341,9 +341,12 @@ impl EditorState {
             self.mesh_requested = Some((iteration, self.doc.preset.stage_key(Stage::Mesh)));
             let preset = grown.preset.with_mesh_sections_of(&self.doc.preset);
             let baker = self.impostor_baker.clone();
-            let started = self
-                .mesh_worker
-                .start(move |ctx| (!ctx.is_cancelled()).then(|| mesh_skeleton(&skeleton, iteration, &preset, &baker)));
+            let started = self.mesh_worker.start(move |ctx| {
+                if ctx.is_cancelled() {
+                    return None;
+                }
+                mesh_skeleton(&skeleton, iteration, &preset, &baker, ctx)
+            });
             if let Err(e) = started {
                 self.growth_error = Some(e);
             }

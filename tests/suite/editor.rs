@@ -577,9 +577,19 @@ fn the_viewport_draws_the_impostor_far_away_and_the_mesh_near() {
     // callback writes it when the frame is painted; the next frame takes it, the one after shows it).
     let frame = |h: &mut Harness<'static, EditorApp>| {
         h.step();
+        let t0 = Instant::now();
         h.render().expect("render");
+        let ms = t0.elapsed().as_secs_f64() * 1e3;
         h.run_steps(2);
-        h.state().viewport.report.clone().expect("a frame was rendered")
+        let r = h.state().viewport.report.clone().expect("a frame was rendered");
+        eprintln!(
+            "{}: window render {ms:.0} ms (scene prepare + encode {:.1} ms, {}×{} px)",
+            r.level_drawn(),
+            r.encode_ms,
+            r.size_px[0],
+            r.size_px[1]
+        );
+        r
     };
     // Framed, the plant fills the view: the mesh is drawn.
     let near = frame(&mut h);
