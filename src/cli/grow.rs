@@ -18,8 +18,16 @@ use crate::model::seed::Seed;
 #[derive(Debug, Args)]
 pub struct GrowArgs {
     /// Preset file (RON).
-    #[arg(long)]
-    pub preset: PathBuf,
+    #[arg(long, required_unless_present = "scene")]
+    pub preset: Option<PathBuf>,
+    /// Grow a scene file (RON) instead: every plant together in one environment; prints one
+    /// JSON summary (each plant and the stand), and with --out writes one glTF of all of them.
+    #[arg(
+        long,
+        value_name = "FILE",
+        conflicts_with_all = ["preset", "seed", "iterations", "overrides", "sketch", "error_budget", "mesh_sketch"]
+    )]
+    pub scene: Option<PathBuf>,
     /// Seed (default: the preset's).
     #[arg(long, allow_negative_numbers = true)]
     pub seed: Option<u64>,
@@ -104,9 +112,15 @@ pub(crate) struct GrowSummary {
 
 /// Runs `sylva grow`.
 pub(crate) fn run(a: &GrowArgs) -> Result<(), Failure> {
-    let preset = a
-        .lod
-        .apply(&load_with_overrides(&a.preset, a.iterations, &a.overrides)?);
+    let Some(preset_path) = &a.preset else {
+        let scene = a.scene.as_deref().expect("clap requires --preset or --scene");
+        return super::grow_scene::run(scene, a.out.as_deref(), &a.lod, a.threads);
+    };
+    let a = &PresetRun {
+        args: a,
+        preset: preset_path,
+    };
+    let preset = a.lod.apply(&load_with_overrides(a.preset, a.iterations, &a.overrides)?);
     let view = a.lod.view()?;
     let seed = Seed(a.seed.unwrap_or(preset.seed));
     let t0 = Instant::now();
@@ -129,7 +143,7 @@ pub(crate) fn run(a: &GrowArgs) -> Result<(), Failure> {
         (Some(max_delta_e), Some(view)) => {
             let seeded = Preset { seed: seed.0, ..preset };
             let (preset, view, grown) =
-                with_threads(a.threads, || fit_to_budget(&seeded, view, max_delta_e, &a.preset))??;
+                with_threads(a.threads, || fit_to_budget(&seeded, view, max_delta_e, a.preset))??;
             let budgeted = super::export::Budgeted {
                 preset,
                 view,
@@ -144,7 +158,7 @@ pub(crate) fn run(a: &GrowArgs) -> Result<(), Failure> {
             // Only an export is fitted to a triangle budget.
             let budgeted = match &a.out {
                 Some(_) => with_threads(a.threads, || {
-                    super::export::fit_triangle_budget(&a.lod, seeded, &grown, view, &a.preset)
+                    super::export::fit_triangle_budget(&a.lod, seeded, &grown, view, a.preset)
                 })??,
                 None => super::export::Budgeted {
                     preset: seeded,
@@ -180,7 +194,7 @@ pub(crate) fn run(a: &GrowArgs) -> Result<(), Failure> {
         let baker = super::export::impostor_baker(preset.lod.impostor != crate::model::preset::ImpostorKind::Off)?;
         let (plant, export) = with_threads(a.threads, || {
             let origin = crate::model::export::Origin {
-                preset_file: Some(&a.preset),
+                preset_file: Some(a.preset),
                 seed,
             };
             super::export::export_budgeted(&grown.skeleton, budgeted, origin, &a.lod, baker.as_deref(), out)
@@ -247,6 +261,19 @@ pub(crate) fn run(a: &GrowArgs) -> Result<(), Failure> {
         }
     }
     Ok(())
+}
+
+/// `sylva grow --preset`'s arguments with the preset file known.
+struct PresetRun<'a> {
+    args: &'a GrowArgs,
+    preset: &'a std::path::Path,
+}
+
+impl std::ops::Deref for PresetRun<'_> {
+    type Target = GrowArgs;
+    fn deref(&self) -> &GrowArgs {
+        self.args
+    }
 }
 
 /// What `grow` exports: the preset (fitted or not), the view to mesh for, the grown plant.

@@ -10,6 +10,7 @@ pub(crate) mod check;
 pub(crate) mod edit;
 pub(crate) mod export;
 pub(crate) mod grow;
+mod grow_scene;
 mod preset_input;
 #[cfg(feature = "render")]
 pub(crate) mod render;

@@ -12,6 +12,7 @@ pub mod lod;
 pub mod mesh;
 pub mod options;
 pub mod preset;
+pub mod scene;
 pub mod seed;
 pub mod skeleton;
 pub(crate) mod sketch;

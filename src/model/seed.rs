@@ -25,6 +25,8 @@ pub(crate) enum Stream {
     Leaves = 3,
     /// The shuffled storage order of leaves (the stochastic-pruning order).
     LeafOrder = 4,
+    /// Where a scene scatters its plants, which species and seed each gets.
+    Scatter = 5,
 }
 
 /// One SplitMix64 step: a bijective 64-bit mixer with good avalanche.

@@ -15,6 +15,7 @@ use thiserror::Error;
 use crate::model::options::{choice, options};
 pub use markers::MarkerOptions;
 use markers::MarkerSet;
+pub(crate) use shadow_grid::CasterId;
 use shadow_grid::ShadowGrid;
 pub use shadow_grid::ShadowOptions;
 
@@ -89,17 +90,18 @@ pub(crate) enum Environment {
 }
 
 impl Environment {
-    /// Records a new node at `p` (shadow: queues its pyramid; [`Self::flush`] casts it).
-    pub(crate) fn node_added(&mut self, p: Vec3) {
+    /// Records a new node at `p` of a plant that casts as `caster` (shadow: queues its pyramid;
+    /// [`Self::flush`] casts it).
+    pub(crate) fn node_added(&mut self, p: Vec3, caster: CasterId) {
         if let Environment::Shadow(g) = self {
-            g.queue_node(p, true);
+            g.queue_node(p, caster, true);
         }
     }
 
     /// Forgets a shed node at `p` (shadow: queues the exact removal of its pyramid).
-    pub(crate) fn node_removed(&mut self, p: Vec3) {
+    pub(crate) fn node_removed(&mut self, p: Vec3, caster: CasterId) {
         if let Environment::Shadow(g) = self {
-            g.queue_node(p, false);
+            g.queue_node(p, caster, false);
         }
     }
 
@@ -119,16 +121,24 @@ impl Environment {
     /// propagation `v` is left alone and [`Self::fill_directions`] computes it afterwards, only
     /// for the buds that grow, from the same unchanged grid.
     /// `fresh[b]` marks buds that appeared since the previous call (only markers use it, to skip
-    /// work; shadow propagation accepts an empty slice).
-    pub(crate) fn evaluate(&mut self, pos: &[Vec3], dir: &[Vec3], fresh: &[bool], q: &mut [f32], v: &mut [Vec3]) {
+    /// work; shadow propagation accepts an empty slice). Shadow reads the grid as of the last
+    /// flush (in a stand, other plants' nodes of this iteration are queued, not yet cast) with
+    /// `caster`'s full light.
+    pub(crate) fn evaluate(
+        &mut self,
+        (pos, dir): (&[Vec3], &[Vec3]),
+        fresh: &[bool],
+        caster: CasterId,
+        q: &mut [f32],
+        v: &mut [Vec3],
+    ) {
         match self {
             Environment::Shadow(g) => {
                 let g = &*g;
-                debug_assert!(!g.has_pending(), "the grid is read between flushes");
                 pos.par_iter()
                     .zip(q.par_iter_mut())
                     .with_min_len(8192)
-                    .for_each(|(p, qo)| *qo = g.exposure(*p));
+                    .for_each(|(p, qo)| *qo = g.exposure(*p, caster));
             }
             Environment::Markers(m) => m.evaluate(pos, dir, fresh, q, v),
         }
@@ -136,12 +146,18 @@ impl Environment {
 
     /// Optimal directions for the buds listed in `which` (indices into `pos`/`dir`/`v`).
     /// Must run before any node of this iteration is added, so results do not depend on order.
-    pub(crate) fn fill_directions(&self, pos: &[Vec3], dir: &[Vec3], which: &[u32], v: &mut [Vec3]) {
+    pub(crate) fn fill_directions(
+        &self,
+        (pos, dir): (&[Vec3], &[Vec3]),
+        which: &[u32],
+        caster: CasterId,
+        v: &mut [Vec3],
+    ) {
         if let Environment::Shadow(g) = self {
             let out: Vec<Vec3> = which
                 .par_iter()
                 .with_min_len(1024)
-                .map(|&k| g.optimal_direction(pos[k as usize], dir[k as usize]))
+                .map(|&k| g.optimal_direction(pos[k as usize], dir[k as usize], caster))
                 .collect();
             for (&k, d) in which.iter().zip(out) {
                 v[k as usize] = d;

@@ -135,16 +135,14 @@ type Fixed = u32;
 /// Fixed-point scale of stored shadow values (2¹⁶).
 const SCALE: f64 = 65_536.0;
 
-/// The shadow grid and its parameters.
+/// Which of a grid's [`Caster`]s a node casts with (and a bud reads light with).
+pub(crate) type CasterId = u16;
+
+/// How one plant (or an obstacle) casts shade and reads it, from its own [`ShadowOptions`] at
+/// the grid's voxel: its pyramid, its full light and its perception. A grid of one plant has
+/// one; a stand's grid has one per distinct set of options.
 #[derive(Clone, Debug)]
-pub(crate) struct ShadowGrid {
-    voxel_size_m: f32,
-    inv_voxel_size: f32,
-    /// Voxel coordinate of `data[0]`.
-    origin: IVec3,
-    /// Extent in voxels.
-    dims: IVec3,
-    data: Vec<Fixed>,
+pub(crate) struct Caster {
     /// Fixed-point shadow added at pyramid layer q: `[inside, rim, corner]` (full, ½, ¼).
     delta: Vec<[Fixed; 3]>,
     q_max: i32,
@@ -152,16 +150,15 @@ pub(crate) struct ShadowGrid {
     cos_half_angle: f32,
     /// Neighbour offsets searched for the optimal direction, with unit directions to them.
     neighbours: Vec<(IVec3, Vec3)>,
-    max_voxels: u64,
-    /// Lowest voxel layer that receives shadow (just below the ground; nothing grows lower).
-    floor_y: i32,
-    /// Nodes queued by [`Self::queue_node`] since the last [`Self::flush`]: voxel and `±1`.
-    pending: Vec<(IVec3, i32)>,
 }
 
-impl ShadowGrid {
-    /// An empty grid (no voxels allocated until the first node).
-    pub(crate) fn new(o: &ShadowOptions) -> Self {
+impl Caster {
+    /// The caster of `o`'s shade and perception (in metres) on voxels of `voxel_size_m`.
+    fn new(o: &ShadowOptions, voxel_size_m: f32) -> Self {
+        let o = &ShadowOptions {
+            voxel_size_m,
+            ..o.clone()
+        };
         let q_max = shade_layers(o).min(MAX_SHADE_LAYERS);
         let voxels_per_half = o.shade_half_depth_m as f64 / o.voxel_size_m as f64;
         let delta = (0..=q_max)
@@ -192,20 +189,73 @@ impl ShadowGrid {
             }
         }
         Self {
-            voxel_size_m: o.voxel_size_m,
-            inv_voxel_size: 1.0 / o.voxel_size_m,
-            origin: IVec3::ZERO,
-            dims: IVec3::ZERO,
-            data: Vec::new(),
             delta,
             q_max: q_max as i32,
             full_light: o.full_light,
             cos_half_angle: o.perception_half_angle_rad.cos(),
             neighbours,
-            max_voxels: o.max_grid_voxels,
+        }
+    }
+}
+
+/// The shadow grid and its casters.
+#[derive(Clone, Debug)]
+pub(crate) struct ShadowGrid {
+    voxel_size_m: f32,
+    inv_voxel_size: f32,
+    /// Voxel coordinate of `data[0]`.
+    origin: IVec3,
+    /// Extent in voxels.
+    dims: IVec3,
+    data: Vec<Fixed>,
+    /// Every caster; nodes name theirs by index.
+    casters: Vec<Caster>,
+    /// The deepest pyramid of any caster.
+    q_max: i32,
+    max_voxels: u64,
+    /// Lowest voxel layer that receives shadow (just below the ground; nothing grows lower).
+    floor_y: i32,
+    /// Nodes queued by [`Self::queue_node`] since the last [`Self::flush`]: voxel, caster, `±1`.
+    pending: Vec<(IVec3, CasterId, i32)>,
+}
+
+impl ShadowGrid {
+    /// An empty grid for one plant of options `o` (no voxels allocated until the first node):
+    /// its one caster is number 0.
+    pub(crate) fn new(o: &ShadowOptions) -> Self {
+        let mut g = Self::shared(o.voxel_size_m, o.max_grid_voxels);
+        g.add_caster(o);
+        g
+    }
+
+    /// An empty grid of `voxel_size_m` voxels, at most `max_voxels`, with no casters yet.
+    pub(crate) fn shared(voxel_size_m: f32, max_voxels: u64) -> Self {
+        Self {
+            voxel_size_m,
+            inv_voxel_size: 1.0 / voxel_size_m,
+            origin: IVec3::ZERO,
+            dims: IVec3::ZERO,
+            data: Vec::new(),
+            casters: Vec::new(),
+            q_max: 0,
+            max_voxels,
             floor_y: -1,
             pending: Vec::new(),
         }
+    }
+
+    /// Adds a caster of `o`'s shade and perception at this grid's voxel (`o.voxel_size_m` is
+    /// not used); returns its id.
+    pub(crate) fn add_caster(&mut self, o: &ShadowOptions) -> CasterId {
+        let c = Caster::new(o, self.voxel_size_m);
+        self.q_max = self.q_max.max(c.q_max);
+        self.casters.push(c);
+        (self.casters.len() - 1) as CasterId
+    }
+
+    /// The voxel edge (m).
+    pub(crate) fn voxel_size_m(&self) -> f32 {
+        self.voxel_size_m
     }
 
     /// Voxel containing a plant-space point.
@@ -310,27 +360,28 @@ impl ShadowGrid {
     /// Adds the shadow pyramid of a node at `p` (plant space) now.
     #[cfg(test)]
     pub(crate) fn add_node(&mut self, p: Vec3) -> Result<(), EnvironmentError> {
-        self.queue_node(p, true);
+        self.queue_node(p, 0, true);
         self.flush()
     }
 
     /// Removes the shadow pyramid of a node at `p` now, exactly (the inverse of [`Self::add_node`]).
     #[cfg(test)]
     pub(crate) fn remove_node(&mut self, p: Vec3) {
-        self.queue_node(p, false);
+        self.queue_node(p, 0, false);
         self.flush().expect("removing cannot grow the grid or overflow");
     }
 
-    /// Queues the pyramid of a node at `p` to be added (or removed) by the next [`Self::flush`].
-    /// Reads see the grid as of the last flush.
-    pub(crate) fn queue_node(&mut self, p: Vec3, add: bool) {
+    /// Queues the pyramid of `caster` at a node at `p` to be added (or removed) by the next
+    /// [`Self::flush`]. Reads see the grid as of the last flush.
+    pub(crate) fn queue_node(&mut self, p: Vec3, caster: CasterId, add: bool) {
         let c = self.voxel_of(p);
         if c.y >= self.floor_y {
-            self.pending.push((c, if add { 1 } else { -1 }));
+            self.pending.push((c, caster, if add { 1 } else { -1 }));
         }
     }
 
     /// True when nodes are queued that the grid does not show yet.
+    #[cfg(test)]
     pub(crate) fn has_pending(&self) -> bool {
         !self.pending.is_empty()
     }
@@ -345,19 +396,19 @@ impl ShadowGrid {
             return Ok(());
         }
         let mut pending = std::mem::take(&mut self.pending);
-        pending.sort_unstable_by_key(|&(c, _)| (c.z, c.y, c.x));
-        let mut merged: Vec<(IVec3, i32)> = Vec::with_capacity(pending.len());
-        for &(c, k) in &pending {
+        pending.sort_unstable_by_key(|&(c, caster, _)| (c.z, c.y, c.x, caster));
+        let mut merged: Vec<(IVec3, CasterId, i32)> = Vec::with_capacity(pending.len());
+        for &(c, caster, k) in &pending {
             match merged.last_mut() {
-                Some((last, count)) if *last == c => *count += k,
-                _ => merged.push((c, k)),
+                Some((last, by, count)) if *last == c && *by == caster => *count += k,
+                _ => merged.push((c, caster, k)),
             }
         }
-        merged.retain(|&(_, k)| k != 0);
+        merged.retain(|&(_, _, k)| k != 0);
         pending.clear();
         self.pending = pending;
         // Only adds can reach outside the grid: a removed node was added earlier.
-        let mut added = merged.iter().filter(|&&(_, k)| k > 0).map(|&(c, _)| c);
+        let mut added = merged.iter().filter(|&&(_, _, k)| k > 0).map(|&(c, _, _)| c);
         if let Some(first) = added.next() {
             let (lo, hi) = added.fold((first, first), |(lo, hi), c| (lo.min(c), hi.max(c)));
             let q = IVec3::new(self.q_max, 0, self.q_max);
@@ -373,7 +424,7 @@ impl ShadowGrid {
         }
         let plane = (self.dims.x * self.dims.y) as usize;
         let layers = Layers {
-            delta: &self.delta,
+            casters: &self.casters,
             q_max: self.q_max,
             floor_y: self.floor_y,
             origin: self.origin,
@@ -386,15 +437,17 @@ impl ShadowGrid {
             .enumerate()
             .map(|(lz, plane)| {
                 let z = self.origin.z + lz as i32;
-                let from = merged.partition_point(|&(c, _)| c.z < z - layers.q_max);
-                let to = merged.partition_point(|&(c, _)| c.z <= z + layers.q_max);
+                let from = merged.partition_point(|&(c, _, _)| c.z < z - layers.q_max);
+                let to = merged.partition_point(|&(c, _, _)| c.z <= z + layers.q_max);
                 let near = &merged[from..to];
-                for &(c, k) in near.iter().filter(|&&(_, k)| k < 0) {
-                    layers.remove(plane, z, c, k.unsigned_abs());
+                for &(c, caster, k) in near.iter().filter(|&&(_, _, k)| k < 0) {
+                    layers.remove(plane, z, c, caster, k.unsigned_abs());
                 }
                 near.iter()
-                    .filter(|&&(_, k)| k > 0)
-                    .fold(false, |o, &(c, k)| layers.add(plane, z, c, k as u32) | o)
+                    .filter(|&&(_, _, k)| k > 0)
+                    .fold(false, |o, &(c, caster, k)| {
+                        layers.add(plane, z, c, caster, k as u32) | o
+                    })
             })
             .reduce(|| false, |a, b| a | b);
         if overflow {
@@ -406,26 +459,27 @@ impl ShadowGrid {
         }
     }
 
-    /// Exposure `Q = max(C − s, 0)` of a bud at `p` (its own node's pyramid starts below it, so
-    /// `s` is the shade of every other node).
+    /// Exposure `Q = max(C − s, 0)` of a bud at `p` with `caster`'s full light `C` (its own
+    /// node's pyramid starts below it, so `s` is the shade of every other node).
     #[inline]
-    pub(crate) fn exposure(&self, p: Vec3) -> f32 {
+    pub(crate) fn exposure(&self, p: Vec3, caster: CasterId) -> f32 {
         let shade = self.raw(self.voxel_of(p));
-        (self.full_light - (shade as f64 / SCALE) as f32).max(0.0)
+        (self.casters[caster as usize].full_light - (shade as f64 / SCALE) as f32).max(0.0)
     }
 
-    /// Optimal growth direction for a bud at `p` facing `dir`.
+    /// Optimal growth direction for a bud at `p` facing `dir`, as `caster` perceives.
     ///
     /// The shadow-weighted mean of the neighbour directions inside the perception cone that are
     /// less shadowed than the bud's own voxel: a negative
     /// shadow gradient restricted to the cone. `dir` is returned when no neighbour is better
     /// (open space).
-    pub(crate) fn optimal_direction(&self, p: Vec3, dir: Vec3) -> Vec3 {
+    pub(crate) fn optimal_direction(&self, p: Vec3, dir: Vec3, caster: CasterId) -> Vec3 {
         let c = self.voxel_of(p);
         let reference = self.raw(c) as i64;
         let mut v = Vec3::ZERO;
-        for &(off, d) in &self.neighbours {
-            if d.dot(dir) >= self.cos_half_angle {
+        let caster = &self.casters[caster as usize];
+        for &(off, d) in &caster.neighbours {
+            if d.dot(dir) >= caster.cos_half_angle {
                 let w = reference - self.raw(c + off) as i64;
                 if w > 0 {
                     v += d * w as f32;
@@ -438,7 +492,8 @@ impl ShadowGrid {
 
 /// What writing one z-plane of pyramids needs (borrowed from the grid while its data is split).
 struct Layers<'a> {
-    delta: &'a [[Fixed; 3]],
+    casters: &'a [Caster],
+    /// The deepest pyramid of any caster.
     q_max: i32,
     floor_y: i32,
     origin: IVec3,
@@ -450,12 +505,13 @@ impl Layers<'_> {
     /// the plane, the row's start in `plane`, its length and its `(end, middle)` weights. Edge
     /// rows (`|z − c.z| = q`) are rim voxels with corners at their ends; inner rows have a rim
     /// voxel at each end. The apex (q = 0) carries nothing.
-    fn rows(&self, z: i32, c: IVec3) -> impl Iterator<Item = (usize, usize, Fixed, Fixed)> + '_ {
+    fn rows(&self, z: i32, c: IVec3, caster: CasterId) -> impl Iterator<Item = (usize, usize, Fixed, Fixed)> + '_ {
         let dz = (z - c.z).abs();
-        (dz.max(1)..=self.q_max)
+        let caster = &self.casters[caster as usize];
+        (dz.max(1)..=caster.q_max)
             .take_while(move |&q| c.y - q >= self.floor_y)
             .map(move |q| {
-                let [inside, rim, corner] = self.delta[q as usize];
+                let [inside, rim, corner] = caster.delta[q as usize];
                 let ly = (c.y - q - self.origin.y) as usize;
                 let x0 = (c.x - q - self.origin.x) as usize;
                 let (end, middle) = if dz == q { (corner, rim) } else { (rim, inside) };
@@ -464,8 +520,8 @@ impl Layers<'_> {
     }
 
     /// Subtracts `count` pyramids at `c` from plane `z` (exact: only what adds put there).
-    fn remove(&self, plane: &mut [Fixed], z: i32, c: IVec3, count: u32) {
-        for (start, n, end, middle) in self.rows(z, c) {
+    fn remove(&self, plane: &mut [Fixed], z: i32, c: IVec3, caster: CasterId, count: u32) {
+        for (start, n, end, middle) in self.rows(z, c, caster) {
             let row = &mut plane[start..start + n];
             let (end, middle) = (end.wrapping_mul(count), middle.wrapping_mul(count));
             row[0] = row[0].wrapping_sub(end);
@@ -475,9 +531,9 @@ impl Layers<'_> {
     }
 
     /// Adds `count` pyramids at `c` to plane `z`; true if a voxel overflowed.
-    fn add(&self, plane: &mut [Fixed], z: i32, c: IVec3, count: u32) -> bool {
+    fn add(&self, plane: &mut [Fixed], z: i32, c: IVec3, caster: CasterId, count: u32) -> bool {
         let mut overflow = false;
-        for (start, n, end, middle) in self.rows(z, c) {
+        for (start, n, end, middle) in self.rows(z, c, caster) {
             let (Ok(end), Ok(middle)) = (
                 Fixed::try_from(end as u64 * count as u64),
                 Fixed::try_from(middle as u64 * count as u64),
@@ -582,15 +638,15 @@ mod tests {
             pool.install(|| {
                 let mut g = ShadowGrid::new(&opts());
                 for p in &pts[..200] {
-                    g.queue_node(*p, true);
+                    g.queue_node(*p, 0, true);
                 }
                 g.flush().unwrap();
                 // One batch holding removes of the first batch's nodes and the rest's adds.
                 for p in &pts[200..] {
-                    g.queue_node(*p, true);
+                    g.queue_node(*p, 0, true);
                 }
                 for p in pts.iter().step_by(3) {
-                    g.queue_node(*p, false);
+                    g.queue_node(*p, 0, false);
                 }
                 assert!(g.has_pending());
                 g.flush().unwrap();
@@ -621,7 +677,7 @@ mod tests {
         });
         // 50 units a node just below it; 2000 nodes in one voxel pass the 65536 units stored.
         for _ in 0..2000 {
-            g.queue_node(Vec3::new(0.5, 5.5, 0.5), true);
+            g.queue_node(Vec3::new(0.5, 5.5, 0.5), 0, true);
         }
         let err = g.flush().unwrap_err();
         assert!(err.to_string().contains("shadow_a"), "{err}");
@@ -632,12 +688,12 @@ mod tests {
         let mut g = ShadowGrid::new(&opts());
         let bud = Vec3::new(0.5, 2.5, 0.5);
         g.add_node(bud).unwrap();
-        let (q, v) = (g.exposure(bud), g.optimal_direction(bud, Vec3::Y));
+        let (q, v) = (g.exposure(bud, 0), g.optimal_direction(bud, Vec3::Y, 0));
         assert!((q - 1.0).abs() < 1e-6, "its own node leaves a bud in full light: Q = C");
         assert!((v - Vec3::Y).length() < 1e-6, "open space keeps the default direction");
         // Shade from a node above and to the +x side pushes the bud toward −x.
         g.add_node(Vec3::new(1.5, 4.5, 0.5)).unwrap();
-        let (q2, v2) = (g.exposure(bud), g.optimal_direction(bud, Vec3::Y));
+        let (q2, v2) = (g.exposure(bud, 0), g.optimal_direction(bud, Vec3::Y, 0));
         assert!(q2 < q);
         assert!(v2.x < 0.0, "{v2}");
     }
@@ -739,8 +795,9 @@ mod tests {
                 perception_radius_m: 0.1,
                 ..Default::default()
             })
-            .neighbours
-            .len()
+            .casters[0]
+                .neighbours
+                .len()
         };
         assert_eq!(neighbours(0.1), 26, "one voxel out");
         assert_eq!(neighbours(0.05), 124, "two voxels out: 5³ − 1");

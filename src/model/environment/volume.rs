@@ -293,7 +293,8 @@ impl OptionValue for Option<GrowthVolume> {
     }
 }
 
-fn check_shape(out: &mut Vec<FieldProblem>, path: &str, s: &Shape) {
+/// Every number of `s` finite and every size positive, each problem named under `path`.
+pub(crate) fn check_shape(out: &mut Vec<FieldProblem>, path: &str, s: &Shape) {
     let ((at_name, at), sizes) = s.numbers();
     finite3(out, &format!("{path}.{at_name}"), at);
     for (name, size) in sizes {

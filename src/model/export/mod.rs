@@ -11,6 +11,7 @@ mod glb;
 pub mod layout;
 mod plant;
 mod quantize;
+mod scene;
 
 use std::path::{Path, PathBuf};
 
@@ -25,6 +26,7 @@ pub use glb::{glb_head, to_glb};
 pub use layout::LodLayout;
 pub use plant::{ExportOptions, ExportReport, Origin, export_meshed_plant, export_plant};
 pub use quantize::{QuantizationReport, VertexEncoding};
+pub use scene::{PlacedExport, SceneExportReport, export_scene};
 
 use crate::model::atomic_write::{StagedFile, parent_dir};
 
@@ -86,6 +88,9 @@ pub enum ExportError {
     /// The path names a folder.
     #[error("the export path is a folder, not a file: {0}")]
     IsFolder(PathBuf),
+    /// A scene is one file: the `files` layout (one file per level) cannot hold it.
+    #[error("a scene exports as one file: use --lod-layout msft or nodes, not files: {0}")]
+    SceneNeedsOneFile(PathBuf),
     /// The plant is too big for one GLB.
     #[error("the export is {bytes} bytes, past GLB's 4 GiB limit (write .gltf instead, or use fewer levels): {path}")]
     TooLarge {
@@ -115,6 +120,7 @@ impl ExportError {
             ExportError::UnknownFormat(_)
                 | ExportError::MissingFolder { .. }
                 | ExportError::IsFolder(_)
+                | ExportError::SceneNeedsOneFile(_)
                 | ExportError::NothingToDraw { .. }
                 | ExportError::NoImpostorBaker { .. }
         )

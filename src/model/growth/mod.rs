@@ -15,6 +15,7 @@ pub(crate) mod buds;
 pub(crate) mod extension;
 pub(crate) mod pipe;
 pub(crate) mod shedding;
+pub mod stand;
 
 use glam::{DVec3, Vec3};
 use serde::Serialize;
@@ -22,7 +23,8 @@ use thiserror::Error;
 
 use crate::model::environment::markers::MarkerSet;
 use crate::model::environment::shadow_grid::ShadowGrid;
-use crate::model::environment::{Environment, EnvironmentError};
+use crate::model::environment::volume::Shape;
+use crate::model::environment::{CasterId, Environment, EnvironmentError};
 use crate::model::preset::{AllocationModel, EnvironmentKind, Preset};
 use crate::model::seed::Seed;
 use crate::model::skeleton::{Internode, Skeleton};
@@ -108,15 +110,51 @@ pub struct Grown {
 
 /// Growth state, stepped one iteration at a time (the editor's regrow job drives `step`).
 pub struct Grower {
+    plant: Plant,
+    env: Environment,
+    markers_initial: u64,
+}
+
+/// One plant's own growth state, apart from the environment it grows in: a [`Grower`] owns its
+/// environment, a stand's plants share one ([`stand::StandGrower`]).
+pub(crate) struct Plant {
     preset: Preset,
     seed: Seed,
     skeleton: Skeleton,
-    env: Environment,
     iteration: u32,
     stop: Option<StopReason>,
     shed_total: u64,
-    markers_initial: u64,
     scratch: Scratch,
+}
+
+/// Where a plant grows in an environment it may share: which caster it casts and reads shade
+/// as, where it stands, and the solids around it (scene space).
+#[derive(Clone, Copy)]
+pub(crate) struct Slot<'a> {
+    /// Its caster in the shadow grid.
+    pub(crate) caster: CasterId,
+    /// Plant space to the environment's space.
+    pub(crate) placement: &'a stand::Placement,
+    /// Solids no bud may grow into (environment space).
+    pub(crate) obstacles: &'a [Shape],
+}
+
+impl Slot<'_> {
+    /// A plant alone: caster 0, at the origin, nothing around it.
+    const ALONE: Slot<'static> = Slot {
+        caster: 0,
+        placement: &stand::Placement::IDENTITY,
+        obstacles: &[],
+    };
+
+    /// True unless `tip` (plant space) lies inside an obstacle.
+    fn clear_of_obstacles(&self, tip: Vec3) -> bool {
+        if self.obstacles.is_empty() {
+            return true;
+        }
+        let at = self.placement.point(tip);
+        self.obstacles.iter().all(|o| o.signed_distance_m(at) > 0.0)
+    }
 }
 
 /// Per-iteration buffers, kept to avoid reallocating.
@@ -132,6 +170,9 @@ struct Scratch {
     fresh: Vec<bool>,
     pipe_pow: Vec<f32>,
     dirty: Vec<bool>,
+    /// Bud positions and directions in the environment's space (placed plants only).
+    placed_pos: Vec<Vec3>,
+    placed_dir: Vec<Vec3>,
 }
 
 impl Scratch {
@@ -154,7 +195,7 @@ impl Grower {
     pub fn new(preset: &Preset, seed: Seed) -> Result<Self, GrowthError> {
         let g = &preset.growth;
         let l = g.internode_length_m;
-        let env = match preset.environment.kind {
+        let mut env = match preset.environment.kind {
             EnvironmentKind::ShadowPropagation => Environment::Shadow(ShadowGrid::new(&preset.environment.shadow)),
             EnvironmentKind::SpaceColonisation => {
                 let m = &preset.environment.markers;
@@ -174,28 +215,14 @@ impl Grower {
             }
         };
         let markers_initial = env.marker_count() as u64;
-        let mut grower = Self {
-            preset: preset.clone(),
-            seed,
-            skeleton: Skeleton {
-                internodes: Vec::new(),
-                origin_world_m: DVec3::from_array(g.origin_world_m),
-            },
+        let plant = Plant::new(preset, seed, &Slot::ALONE)?;
+        plant.seedling_added(&mut env, &Slot::ALONE);
+        env.flush()?;
+        Ok(Self {
+            plant,
             env,
-            iteration: 0,
-            stop: None,
-            shed_total: 0,
             markers_initial,
-            scratch: Scratch::default(),
-        };
-        let seedling = Internode::seedling(l, preset.pipe.tip_radius_m);
-        if !bud_site_ok(preset, seedling.tip_plant_m()) {
-            return Err(GrowthError::SeedlingOutsideVolume { tip_height_m: l });
-        }
-        grower.env.node_added(seedling.tip_plant_m());
-        grower.env.flush()?;
-        grower.skeleton.internodes.push(seedling);
-        Ok(grower)
+        })
     }
 
     /// Pre-allocates the shadow grid to cover `lo_m..hi_m` (plant space). Growth results never
@@ -218,32 +245,109 @@ impl Grower {
 
     /// Iterations run so far.
     pub fn iteration(&self) -> u32 {
-        self.iteration
+        self.plant.iteration
     }
 
     /// Why growth stopped, once it has.
     pub fn stopped(&self) -> Option<StopReason> {
-        self.stop
+        self.plant.stop
     }
 
     /// The skeleton as grown so far.
     pub fn skeleton(&self) -> &Skeleton {
-        &self.skeleton
+        &self.plant.skeleton
     }
 
     /// Runs one iteration; returns false (and does nothing) once growth has stopped.
     ///
     /// After an error the grower is stopped ([`StopReason::Failed`]) and further steps do nothing.
     pub fn step(&mut self) -> Result<bool, GrowthError> {
-        let result = self.step_inner();
+        let result = self.plant.step(&mut self.env, &Slot::ALONE);
+        // The grid takes this iteration's new and shed nodes at once (next iteration reads it).
+        let result = result.and_then(|grew| Ok(self.env.flush().map(|()| grew)?));
         if result.is_err() {
-            self.stop = Some(StopReason::Failed);
-            self.scratch.update_radii(&mut self.skeleton, &self.preset);
+            self.plant.fail();
         }
         result
     }
 
-    fn step_inner(&mut self) -> Result<bool, GrowthError> {
+    /// Runs to the end and returns the plant.
+    pub fn run(mut self) -> Result<Grown, GrowthError> {
+        while self.step()? {}
+
+        Ok(self.finish())
+    }
+
+    /// Ends growth where it stands.
+    pub fn finish(self) -> Grown {
+        let markers_left = self.env.marker_count() as u64;
+        let mut grown = self.plant.finish(self.env.bytes() as u64);
+        grown.report.markers_initial = self.markers_initial;
+        grown.report.markers_left = markers_left;
+        grown
+    }
+}
+
+impl Plant {
+    /// The seedling of `preset` (one internode, iteration 0), not yet in any environment.
+    pub(crate) fn new(preset: &Preset, seed: Seed, slot: &Slot<'_>) -> Result<Self, GrowthError> {
+        let l = preset.growth.internode_length_m;
+        let seedling = Internode::seedling(l, preset.pipe.tip_radius_m);
+        if !(bud_site_ok(preset, seedling.tip_plant_m()) && slot.clear_of_obstacles(seedling.tip_plant_m())) {
+            return Err(GrowthError::SeedlingOutsideVolume { tip_height_m: l });
+        }
+        Ok(Self {
+            preset: preset.clone(),
+            seed,
+            skeleton: Skeleton {
+                internodes: vec![seedling],
+                origin_world_m: DVec3::from_array(preset.growth.origin_world_m),
+            },
+            iteration: 0,
+            stop: None,
+            shed_total: 0,
+            scratch: Scratch::default(),
+        })
+    }
+
+    /// Queues the seedling's node in `env` (the caller flushes).
+    pub(crate) fn seedling_added(&self, env: &mut Environment, slot: &Slot<'_>) {
+        env.node_added(
+            slot.placement.point(self.skeleton.internodes[0].tip_plant_m()),
+            slot.caster,
+        );
+    }
+
+    /// The skeleton as grown so far.
+    pub(crate) fn skeleton(&self) -> &Skeleton {
+        &self.skeleton
+    }
+
+    /// Stops growth after an error; radii are brought up to date, so the skeleton stays usable.
+    pub(crate) fn fail(&mut self) {
+        self.stop = Some(StopReason::Failed);
+        self.scratch.update_radii(&mut self.skeleton, &self.preset);
+    }
+
+    /// The grown plant, its environment holding `environment_bytes` (markers not counted).
+    pub(crate) fn finish(self, environment_bytes: u64) -> Grown {
+        Grown {
+            report: GrowthReport {
+                iterations_run: self.iteration,
+                stop_reason: self.stop.unwrap_or(StopReason::Completed),
+                shed_internodes: self.shed_total,
+                markers_initial: 0,
+                markers_left: 0,
+                environment_bytes,
+            },
+            skeleton: self.skeleton,
+        }
+    }
+
+    /// Runs one iteration in `env` as `slot` says, queuing its new and shed nodes there without
+    /// flushing them (the caller flushes once every plant sharing `env` has stepped); returns
+    /// false (and does nothing) once growth has stopped.
+    pub(crate) fn step(&mut self, env: &mut Environment, slot: &Slot<'_>) -> Result<bool, GrowthError> {
         if self.stop.is_none() && self.iteration >= self.preset.growth.iterations {
             self.stop = Some(StopReason::Completed);
         }
@@ -255,6 +359,7 @@ impl Grower {
         let p = &self.preset;
         let s = &mut self.scratch;
         let skel = &mut self.skeleton;
+        let placement = slot.placement;
 
         // 1. Environment, for all buds at once.
         s.buds
@@ -265,18 +370,31 @@ impl Grower {
         s.v.clear();
         s.v.resize(buds.len(), Vec3::ZERO);
         s.fresh.clear();
-        if let Environment::Markers(_) = &self.env {
+        if let Environment::Markers(_) = env {
             let fresh = buds
                 .ids
                 .iter()
                 .map(|b| skel.internodes[b.internode()].created_iteration as u32 + 1 >= iter);
             s.fresh.extend(fresh);
         }
-        let markers_before = self.env.marker_count();
-        self.env.evaluate(&buds.pos, &buds.dir, &s.fresh, &mut s.q, &mut s.v);
-        let markers_consumed = markers_before != self.env.marker_count();
+        // A placed plant's buds, in the environment's space (a plant alone is already there).
+        let placed = !placement.is_identity();
+        if placed {
+            s.placed_pos.clear();
+            s.placed_pos.extend(buds.pos.iter().map(|&b| placement.point(b)));
+            s.placed_dir.clear();
+            s.placed_dir.extend(buds.dir.iter().map(|&d| placement.direction(d)));
+        }
+        let at = if placed {
+            (&s.placed_pos[..], &s.placed_dir[..])
+        } else {
+            (&buds.pos[..], &buds.dir[..])
+        };
+        let markers_before = env.marker_count();
+        env.evaluate(at, &s.fresh, slot.caster, &mut s.q, &mut s.v);
+        let markers_consumed = markers_before != env.marker_count();
         // Space colonisation stops once no bud perceives a marker: the volume is full.
-        if let Environment::Markers(m) = &self.env
+        if let Environment::Markers(m) = &*env
             && s.q.iter().all(|&q| q == 0.0)
         {
             self.stop = Some(if m.is_empty() {
@@ -325,9 +443,14 @@ impl Grower {
                 s.growing.push(k as u32);
             }
         }
-        self.env.fill_directions(&buds.pos, &buds.dir, &s.growing, &mut s.v);
+        env.fill_directions(at, &s.growing, slot.caster, &mut s.v);
+        if placed {
+            for &k in &s.growing {
+                s.v[k as usize] = placement.direction_to_plant(s.v[k as usize]);
+            }
+        }
         let angle = BranchingAngle::new(p.direction.branching_angle_rad);
-        let bud_site_ok = |tip: Vec3| bud_site_ok(p, tip);
+        let bud_site_ok = |tip: Vec3| bud_site_ok(p, tip) && slot.clear_of_obstacles(tip);
         let ctx = ShootContext {
             direction: &p.direction,
             internode_length_m: p.growth.internode_length_m,
@@ -363,7 +486,7 @@ impl Grower {
             .collect();
         grow_shoots(&mut skel.internodes, &starts, &ctx, max_n.saturating_sub(grown_from));
         for node in &skel.internodes[grown_from..] {
-            self.env.node_added(node.tip_plant_m());
+            env.node_added(placement.point(node.tip_plant_m()), slot.caster);
         }
         if skel.len() >= max_n && self.stop.is_none() {
             self.stop = Some(StopReason::MaxInternodes);
@@ -372,7 +495,7 @@ impl Grower {
         // 4. Shedding (new shoots are never marked: their parents were not).
         if marked > 0 {
             s.shed.resize(skel.len(), false);
-            shedding::remove_shed(skel, &s.shed, &mut self.env);
+            shedding::remove_shed(skel, &s.shed, |tip| env.node_removed(placement.point(tip), slot.caster));
             // Keep the cached r^n of the survivors: compaction keeps their order, and this
             // iteration's shoots lie beyond the cache and are never shed. Recomputing the whole
             // tree after every shed would make each iteration cost the whole tree.
@@ -384,8 +507,6 @@ impl Grower {
             });
             self.shed_total += marked as u64;
         }
-        // The grid takes this iteration's new and shed nodes at once (next iteration reads it).
-        self.env.flush()?;
 
         // 5. Pipe model.
         s.update_radii(skel, p);
@@ -398,29 +519,6 @@ impl Grower {
             self.stop = Some(StopReason::NoGrowth);
         }
         Ok(true)
-    }
-
-    /// Runs to the end and returns the plant.
-    pub fn run(mut self) -> Result<Grown, GrowthError> {
-        while self.step()? {}
-
-        Ok(self.finish())
-    }
-
-    /// Ends growth where it stands.
-    pub fn finish(self) -> Grown {
-        let markers_left = self.env.marker_count() as u64;
-        Grown {
-            report: GrowthReport {
-                iterations_run: self.iteration,
-                stop_reason: self.stop.unwrap_or(StopReason::Completed),
-                shed_internodes: self.shed_total,
-                markers_initial: self.markers_initial,
-                markers_left,
-                environment_bytes: self.env.bytes() as u64,
-            },
-            skeleton: self.skeleton,
-        }
     }
 }
 

@@ -5,10 +5,10 @@
 //! forester's figure) can also be stated: branches leaving the trunk below `(1 − c)·height` are
 //! shed.
 
+use glam::Vec3;
 use rayon::prelude::*;
 
 use super::allocation::LightSums;
-use crate::model::environment::Environment;
 use crate::model::skeleton::{BudState, NO_NODE, Skeleton};
 
 /// What decides which branches are shed.
@@ -90,7 +90,7 @@ pub(crate) fn mark_shed(skel: &Skeleton, light: &LightSums, rule: ShedRule, shed
 
 /// Removes marked internodes, keeping parent-before-child order, and their shadow; the parent
 /// of a shed branch loses its lateral bud for good.
-pub(crate) fn remove_shed(skel: &mut Skeleton, shed: &[bool], env: &mut Environment) {
+pub(crate) fn remove_shed(skel: &mut Skeleton, shed: &[bool], mut removed: impl FnMut(Vec3)) {
     if !shed.iter().any(|&s| s) {
         return;
     }
@@ -98,7 +98,7 @@ pub(crate) fn remove_shed(skel: &mut Skeleton, shed: &[bool], env: &mut Environm
     let mut next = 0u32;
     for (i, &s) in shed.iter().enumerate() {
         if s {
-            env.node_removed(skel.internodes[i].tip_plant_m());
+            removed(skel.internodes[i].tip_plant_m());
         } else {
             new_index[i] = next;
             next += 1;

@@ -164,28 +164,11 @@ impl Preset {
         if format_version_of(text) == Some(1) {
             return Err(parse_err("1:1".into(), "format_version: ".into(), FORMAT_1_GONE.into()));
         }
-        let mut de = ron::Deserializer::from_str(text)
-            .map_err(|e| parse_err(format!("{}", e.span.start), String::new(), e.code.to_string()))?;
-        let result: Result<Preset, _> = serde_path_to_error::deserialize(&mut de);
-        match result {
-            Ok(p) => {
-                de.end()
-                    .map_err(|e| parse_err(de_position(&de), String::new(), e.to_string()))?;
-                Ok(p)
-            }
-            Err(e) => {
-                // serde_path_to_error marks segments it could not name with "?".
-                let field = e.path().to_string().trim_end_matches(".?").to_string();
-                let field = if field == "." || field == "?" || field.is_empty() {
-                    String::new()
-                } else {
-                    format!("{field}: ")
-                };
-                let inner = e.into_inner();
-                let message = inner.to_string();
-                Err(parse_err(de_position(&de), field, message))
-            }
-        }
+        let (location, field, message) = match parse_ron::<Preset>(text) {
+            Ok(p) => return Ok(p),
+            Err(e) => e,
+        };
+        Err(parse_err(location, field, message))
     }
 
     /// Reads, parses and validates a preset file.
@@ -247,6 +230,31 @@ impl Preset {
             source,
             path: path.to_path_buf(),
         })
+    }
+}
+
+/// Parses RON text as `T`, or says where it failed: `line:column`, the field path (`"a.b: "`,
+/// empty when unknown) and what was wrong. Presets and scenes read their files with it.
+pub(crate) fn parse_ron<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, (String, String, String)> {
+    let mut de = ron::Deserializer::from_str(text)
+        .map_err(|e| (format!("{}", e.span.start), String::new(), e.code.to_string()))?;
+    let result: Result<T, _> = serde_path_to_error::deserialize(&mut de);
+    match result {
+        Ok(p) => {
+            de.end().map_err(|e| (de_position(&de), String::new(), e.to_string()))?;
+            Ok(p)
+        }
+        Err(e) => {
+            // serde_path_to_error marks segments it could not name with "?".
+            let field = e.path().to_string().trim_end_matches(".?").to_string();
+            let field = if field == "." || field == "?" || field.is_empty() {
+                String::new()
+            } else {
+                format!("{field}: ")
+            };
+            let message = e.into_inner().to_string();
+            Err((de_position(&de), field, message))
+        }
     }
 }
 

@@ -1,0 +1,194 @@
+//! `sylva grow --scene FILE`: grow every plant of a scene together, print one JSON object (each
+//! plant's figures and the stand's), and with `--out` write one glTF holding every plant at its
+//! place.
+
+use std::path::Path;
+use std::time::Instant;
+
+use serde::Serialize;
+
+use super::Failure;
+use super::export::LodArgs;
+use super::preset_input::with_threads;
+use crate::model::export::{Origin, PlacedExport, SceneExportReport, export_scene};
+use crate::model::growth::StopReason;
+use crate::model::scene::measure::{Crown, measure_crown};
+use crate::model::scene::{Scene, grow_scene};
+
+/// One plant of the summary.
+#[derive(Debug, Serialize)]
+struct PlantSummary {
+    /// Where the scene declares it.
+    label: String,
+    /// Preset file.
+    preset: String,
+    /// Preset name.
+    name: String,
+    /// Seed.
+    seed: u64,
+    /// Trunk base `(x, z)` (m).
+    position_m: [f32; 2],
+    /// Yaw (degrees).
+    yaw_deg: f32,
+    /// Stand iteration it started at.
+    start_iteration: u32,
+    /// Its own iterations run.
+    iterations: u32,
+    /// Why it stopped.
+    stop_reason: StopReason,
+    /// Internodes in its skeleton.
+    internodes: usize,
+    /// Internodes it shed.
+    shed_internodes: u64,
+    /// Crown figures (m, scene space).
+    #[serde(flatten)]
+    crown: Crown,
+}
+
+/// The stand as a whole.
+#[derive(Debug, Serialize)]
+struct StandSummary {
+    /// Scene file.
+    scene: String,
+    /// Scene name.
+    name: String,
+    /// Plants grown.
+    plants: usize,
+    /// Stand iterations run.
+    iterations: u32,
+    /// Shared grid voxel (m).
+    voxel_size_m: f32,
+    /// Voxels the shared grid allocated.
+    grid_voxels: u64,
+    /// Bytes the shared grid holds (virtual: pages never shaded are not resident).
+    grid_bytes: u64,
+    /// Internodes of all plants.
+    internodes: usize,
+    /// Mean height (m).
+    mean_height_m: f32,
+    /// Mean forester's crown base (m).
+    mean_crown_base_m: f32,
+    /// Mean crown width (m).
+    mean_crown_width_m: f32,
+    /// Wall-clock growth time (s).
+    grow_secs: f64,
+    /// Peak heap during growth (bytes), when the counting allocator is installed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    grow_peak_heap_bytes: Option<usize>,
+    /// The export, with --out.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    export: Option<SceneExportReport>,
+}
+
+/// The whole summary.
+#[derive(Debug, Serialize)]
+struct SceneSummary {
+    stand: StandSummary,
+    plants: Vec<PlantSummary>,
+}
+
+/// Runs `sylva grow --scene`.
+pub(super) fn run(path: &Path, out: Option<&Path>, lod: &LodArgs, threads: Option<u16>) -> Result<(), Failure> {
+    if let Some(out) = out {
+        super::export::check_out_path(out)?;
+    } else if lod.is_set() {
+        return Err(Failure::input(
+            "the level-of-detail flags shape the export: add --out FILE",
+        ));
+    }
+    if lod.max_triangles.is_some() || !lod.lod_triangles.is_empty() {
+        return Err(Failure::input(
+            "--max-triangles and --lod-triangles fit one plant: a scene exports each plant's own chain",
+        ));
+    }
+    let view = lod.view()?;
+    let mut scene = Scene::load(path).map_err(Failure::input)?;
+    for p in &mut scene.plants {
+        p.preset = lod.apply(&p.preset);
+    }
+    let t0 = Instant::now();
+    crate::model::heap::reset_peak();
+    let grown = with_threads(threads, || grow_scene(&scene))?
+        .map_err(|e| Failure::input(format!("{e}: {}", path.display())))?;
+    let grow_peak_heap_bytes = crate::model::heap::peak_since_reset_bytes();
+    let grow_secs = t0.elapsed().as_secs_f64();
+    let plants: Vec<PlantSummary> = with_threads(threads, || {
+        scene
+            .plants
+            .iter()
+            .zip(&grown.plants)
+            .map(|(p, g)| PlantSummary {
+                label: p.label.clone(),
+                preset: p.preset_file.display().to_string(),
+                name: p.preset.name.clone(),
+                seed: p.seed.0,
+                position_m: p.position_m,
+                yaw_deg: p.yaw_deg,
+                start_iteration: p.start_iteration,
+                iterations: g.report.iterations_run,
+                stop_reason: g.report.stop_reason,
+                internodes: g.skeleton.len(),
+                shed_internodes: g.report.shed_internodes,
+                crown: measure_crown(&g.skeleton, &p.preset, p.seed, &p.placement()),
+            })
+            .collect()
+    })?;
+    let n = plants.len().max(1) as f32;
+    let mean = |f: fn(&PlantSummary) -> f32| plants.iter().map(f).sum::<f32>() / n;
+    let export = match out {
+        Some(out) => {
+            let baker = super::export::impostor_baker(
+                scene
+                    .plants
+                    .iter()
+                    .any(|p| p.preset.lod.impostor != crate::model::preset::ImpostorKind::Off),
+            )?;
+            let options = lod.export_options(view, baker.as_deref());
+            let placed: Vec<PlacedExport<'_>> = scene
+                .plants
+                .iter()
+                .zip(&grown.plants)
+                .map(|(p, g)| {
+                    let placement = p.placement();
+                    PlacedExport {
+                        name: &p.label,
+                        skeleton: &g.skeleton,
+                        preset: &p.preset,
+                        origin: Origin {
+                            preset_file: Some(&p.preset_file),
+                            seed: p.seed,
+                        },
+                        translation_m: placement.translation_m,
+                        rotation: placement.rotation(),
+                    }
+                })
+                .collect();
+            let name = if scene.name.is_empty() { "scene" } else { &scene.name };
+            let report = with_threads(threads, || export_scene(name, &placed, &options, out))?
+                .map_err(super::export::export_failure)?;
+            Some(report)
+        }
+        None => None,
+    };
+    let summary = SceneSummary {
+        stand: StandSummary {
+            scene: path.display().to_string(),
+            name: scene.name.clone(),
+            plants: plants.len(),
+            iterations: grown.iterations,
+            voxel_size_m: scene.voxel_size_m,
+            grid_voxels: grown.grid_voxels,
+            grid_bytes: grown.grid_bytes,
+            internodes: plants.iter().map(|p| p.internodes).sum(),
+            mean_height_m: mean(|p| p.crown.height_m),
+            mean_crown_base_m: mean(|p| p.crown.crown_base_m),
+            mean_crown_width_m: mean(|p| p.crown.crown_width_m),
+            grow_secs,
+            grow_peak_heap_bytes,
+            export,
+        },
+        plants,
+    };
+    println!("{}", serde_json::to_string(&summary).map_err(Failure::other)?);
+    Ok(())
+}

@@ -1,0 +1,299 @@
+//! Growing many plants together: one shadow grid spanning the stand, every plant stepped in
+//! lockstep, each with its own preset (bud fate, allocation, shedding, its own shade pyramid
+//! and perception), all reading the same shade.
+//!
+//! A stand iteration is the single plant's iteration for every plant at once: every plant whose
+//! start has come reads the grid as of the last flush and queues what it grew and shed, then
+//! one flush casts all of it. Reads never see a queued node, so plant order does not matter:
+//! plants step in index order and each one's own work is parallel as before, so a stand is the
+//! same bits for any thread count. A stand of one plant at the origin on its own preset's voxel
+//! is that plant grown alone, bit for bit.
+//!
+//! Each plant casts and reads with its own preset's `environment.shadow` (in metres) on the
+//! grid's one voxel: its own shade depth, falloff, full light and perception, so every species
+//! keeps the form its preset was tuned for. Obstacles are solids no bud grows into; their
+//! surface voxels cast the default shade ([`crate::model::preset::ShadowOptions`]' defaults),
+//! so a wall darkens the air beside it and buds turn away from it.
+
+use glam::{IVec3, Quat, Vec3};
+
+use super::{Grown, GrowthError, Plant, Slot};
+use crate::model::environment::shadow_grid::ShadowGrid;
+use crate::model::environment::volume::Shape;
+use crate::model::environment::{CasterId, Environment, EnvironmentError, ShadowOptions};
+use crate::model::preset::Preset;
+use crate::model::seed::Seed;
+
+/// Where a plant stands: plant space (origin at its trunk base) to scene space, a rotation
+/// about +Y (yaw) then a translation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Placement {
+    /// The trunk base in scene space (m).
+    pub translation_m: Vec3,
+    /// Rotation about +Y (rad, counter-clockwise seen from above: +X turns toward −Z).
+    pub yaw_rad: f32,
+    rotation: Quat,
+}
+
+impl Placement {
+    /// At the origin, unturned.
+    pub const IDENTITY: Placement = Placement {
+        translation_m: Vec3::ZERO,
+        yaw_rad: 0.0,
+        rotation: Quat::IDENTITY,
+    };
+
+    /// A plant at `translation_m` turned by `yaw_rad` about +Y.
+    pub fn new(translation_m: Vec3, yaw_rad: f32) -> Self {
+        Self {
+            translation_m,
+            yaw_rad,
+            rotation: Quat::from_rotation_y(yaw_rad),
+        }
+    }
+
+    /// The rotation (glTF's node `rotation`).
+    pub fn rotation(&self) -> Quat {
+        self.rotation
+    }
+
+    /// True at the origin, unturned: plant space is scene space.
+    pub fn is_identity(&self) -> bool {
+        self.translation_m == Vec3::ZERO && self.yaw_rad == 0.0
+    }
+
+    /// A plant-space point in scene space.
+    #[inline]
+    pub fn point(&self, p: Vec3) -> Vec3 {
+        if self.is_identity() {
+            p
+        } else {
+            self.rotation * p + self.translation_m
+        }
+    }
+
+    /// A plant-space direction in scene space.
+    #[inline]
+    pub fn direction(&self, d: Vec3) -> Vec3 {
+        self.rotation * d
+    }
+
+    /// A scene-space direction in plant space.
+    #[inline]
+    pub fn direction_to_plant(&self, d: Vec3) -> Vec3 {
+        self.rotation.inverse() * d
+    }
+}
+
+/// One plant of a stand.
+#[derive(Clone, Debug)]
+pub struct StandPlant {
+    /// Its preset (validated), with the iterations it grows.
+    pub preset: Preset,
+    /// Its seed.
+    pub seed: Seed,
+    /// Where it stands.
+    pub placement: Placement,
+    /// Stand iteration at which its seedling appears.
+    pub start_iteration: u32,
+}
+
+/// What the stand as a whole grows in.
+#[derive(Clone, Debug)]
+pub struct StandOptions {
+    /// The shared grid's voxel edge (m).
+    pub voxel_size_m: f32,
+    /// The grid's voxel budget.
+    pub max_grid_voxels: u64,
+    /// Half the ground's side (m): the grid is laid out over it from the start.
+    pub ground_half_size_m: f32,
+    /// Solids no bud grows into, whose surfaces shade (scene space).
+    pub obstacles: Vec<Shape>,
+}
+
+/// A plant of the stand and, once it has started, its growth.
+struct Member {
+    plan: StandPlant,
+    caster: CasterId,
+    plant: Option<Plant>,
+}
+
+/// Many plants in one environment, stepped one stand iteration at a time.
+pub struct StandGrower {
+    env: Environment,
+    obstacles: Vec<Shape>,
+    members: Vec<Member>,
+    iteration: u32,
+    end: u32,
+}
+
+/// A grown stand: each plant as a single plant would be, in the order given.
+#[derive(Clone, Debug)]
+pub struct GrownStand {
+    /// The plants' skeletons (plant space) and reports.
+    pub plants: Vec<Grown>,
+    /// Stand iterations run.
+    pub iterations: u32,
+    /// Voxels the shared grid allocated.
+    pub grid_voxels: u64,
+    /// Bytes the shared grid holds.
+    pub grid_bytes: u64,
+}
+
+impl StandGrower {
+    /// Lays out the shared grid over the ground, casts the obstacles' shade, and plans every
+    /// plant (none has started yet: the first [`Self::step`] plants those starting at 0).
+    pub fn new(options: &StandOptions, plants: Vec<StandPlant>) -> Result<Self, GrowthError> {
+        let mut grid = ShadowGrid::shared(options.voxel_size_m, options.max_grid_voxels);
+        // One caster per distinct shade: a stand of one species holds one.
+        let mut kinds: Vec<(ShadowOptions, CasterId)> = Vec::new();
+        let mut caster_of = |grid: &mut ShadowGrid, o: &ShadowOptions| {
+            let key = ShadowOptions {
+                voxel_size_m: 0.0,
+                max_grid_voxels: 0,
+                ..o.clone()
+            };
+            if let Some(&(_, id)) = kinds.iter().find(|(k, _)| *k == key) {
+                return id;
+            }
+            let id = grid.add_caster(o);
+            kinds.push((key, id));
+            id
+        };
+        let members: Vec<Member> = plants
+            .into_iter()
+            .map(|plan| Member {
+                caster: caster_of(&mut grid, &plan.preset.environment.shadow),
+                plan,
+                plant: None,
+            })
+            .collect();
+        let h = options.ground_half_size_m;
+        grid.reserve(Vec3::new(-h, 0.0, -h), Vec3::new(h, options.voxel_size_m, h))?;
+        if !options.obstacles.is_empty() {
+            let walls = caster_of(&mut grid, &ShadowOptions::default());
+            for o in &options.obstacles {
+                queue_surface(&mut grid, o, walls, options.max_grid_voxels)?;
+            }
+        }
+        let end = members
+            .iter()
+            .map(|m| m.plan.start_iteration.saturating_add(m.plan.preset.growth.iterations))
+            .max()
+            .unwrap_or(0);
+        let mut env = Environment::Shadow(grid);
+        env.flush()?;
+        Ok(Self {
+            env,
+            obstacles: options.obstacles.clone(),
+            members,
+            iteration: 0,
+            end,
+        })
+    }
+
+    /// Stand iterations run so far.
+    pub fn iteration(&self) -> u32 {
+        self.iteration
+    }
+
+    /// Runs one stand iteration: plants starting now appear, then every plant grows one
+    /// iteration; false (and nothing done) once every plant has had all its iterations.
+    pub fn step(&mut self) -> Result<bool, GrowthError> {
+        if self.iteration >= self.end {
+            return Ok(false);
+        }
+        let t = self.iteration;
+        for m in &mut self.members {
+            if m.plant.is_none() && m.plan.start_iteration == t {
+                let slot = Slot {
+                    caster: m.caster,
+                    placement: &m.plan.placement,
+                    obstacles: &self.obstacles,
+                };
+                let plant = Plant::new(&m.plan.preset, m.plan.seed, &slot)?;
+                plant.seedling_added(&mut self.env, &slot);
+                m.plant = Some(plant);
+            }
+        }
+        self.env.flush()?;
+        for m in &mut self.members {
+            if let Some(plant) = &mut m.plant {
+                let slot = Slot {
+                    caster: m.caster,
+                    placement: &m.plan.placement,
+                    obstacles: &self.obstacles,
+                };
+                plant.step(&mut self.env, &slot)?;
+            }
+        }
+        self.env.flush()?;
+        self.iteration += 1;
+        Ok(true)
+    }
+
+    /// The skeleton of plant `k` as grown so far (`None` before it starts).
+    pub fn skeleton(&self, k: usize) -> Option<&crate::model::skeleton::Skeleton> {
+        self.members.get(k)?.plant.as_ref().map(Plant::skeleton)
+    }
+
+    /// Ends growth where it stands; a plant that never started is its seedling.
+    pub fn finish(self) -> Result<GrownStand, GrowthError> {
+        let (grid_voxels, grid_bytes) = match &self.env {
+            Environment::Shadow(g) => (g.voxel_count() as u64, g.bytes() as u64),
+            Environment::Markers(_) => (0, 0),
+        };
+        let mut plants = Vec::with_capacity(self.members.len());
+        for m in self.members {
+            let plant = match m.plant {
+                Some(p) => p,
+                None => {
+                    let slot = Slot {
+                        caster: m.caster,
+                        placement: &m.plan.placement,
+                        obstacles: &self.obstacles,
+                    };
+                    Plant::new(&m.plan.preset, m.plan.seed, &slot)?
+                }
+            };
+            plants.push(plant.finish(grid_bytes));
+        }
+        Ok(GrownStand {
+            plants,
+            iterations: self.iteration,
+            grid_voxels,
+            grid_bytes,
+        })
+    }
+}
+
+/// Queues the surface voxels of obstacle `o` (those whose centre lies inside, less than a voxel
+/// from its boundary) as nodes of `caster`: a solid shades the air beside and below its walls.
+/// Refused when its bounds hold more voxels than the grid may.
+fn queue_surface(grid: &mut ShadowGrid, o: &Shape, caster: CasterId, max_voxels: u64) -> Result<(), GrowthError> {
+    let voxel = grid.voxel_size_m();
+    let (lo, hi) = o.bounds_m();
+    let (lo, hi) = (grid.voxel_of(lo), grid.voxel_of(hi));
+    let n = (hi - lo + IVec3::ONE).as_i64vec3().max(glam::I64Vec3::ZERO);
+    let voxels = n.x as u64 * n.y as u64 * n.z as u64;
+    if voxels > max_voxels {
+        return Err(EnvironmentError::GridTooLarge {
+            voxels,
+            max: max_voxels,
+            voxel_size_m: voxel,
+        }
+        .into());
+    }
+    for z in lo.z..=hi.z {
+        for y in lo.y.max(0)..=hi.y {
+            for x in lo.x..=hi.x {
+                let centre = (IVec3::new(x, y, z).as_vec3() + 0.5) * voxel;
+                let d = o.signed_distance_m(centre);
+                if d <= 0.0 && d > -voxel {
+                    grid.queue_node(centre, caster, true);
+                }
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,272 @@
+//! The scene file as written: RON with `format_version`, every struct `deny_unknown_fields`, and
+//! the checks that refuse out-of-range and memory-exhausting values before anything is sampled,
+//! loaded or grown. Metres, degrees for yaw (the file is read by people), Y up, the ground the
+//! plane y = 0, scene space centred on the ground.
+
+use std::path::PathBuf;
+
+use serde::{Deserialize, Serialize};
+
+use crate::model::environment::volume::{Shape, check_shape};
+use crate::model::options::FieldProblem;
+
+/// Version of the scene format written by this build.
+pub const SCENE_FORMAT_VERSION: u32 = 1;
+
+/// Most plants a scene may hold (explicit and scattered together).
+pub const MAX_SCENE_PLANTS: u64 = 5000;
+
+/// Largest ground half-size (m): a 10 km square.
+const MAX_GROUND_HALF_SIZE_M: f32 = 5000.0;
+
+/// Most cells the scatter's background grid may have (Bridson's grid of cell `r/√2`).
+pub(crate) const MAX_SCATTER_CELLS: f64 = 16.0e6;
+
+/// A scene file: ground, plants placed and scattered, obstacles, and the shared shadow grid.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    /// Scene file format version (this build reads version 1).
+    pub format_version: u32,
+    /// Human-readable name.
+    #[serde(default)]
+    pub name: String,
+    /// Free-text description.
+    #[serde(default)]
+    pub description: String,
+    /// Half the side of the square ground, centred on the origin (m).
+    pub ground_half_size_m: f32,
+    /// The stand's age in iterations: every plant grows from its `start_iteration` to this one
+    /// (its preset's `growth.iterations` becomes the difference). `None`: each plant grows its
+    /// preset's own `growth.iterations` from its start.
+    #[serde(default)]
+    pub iterations: Option<u32>,
+    /// `path=value` overrides applied to every plant's preset (as `sylva grow --set`).
+    #[serde(default)]
+    pub set: Vec<String>,
+    /// The shared shadow grid.
+    #[serde(default)]
+    pub shadow: SceneShadow,
+    /// Plants placed one by one.
+    #[serde(default)]
+    pub plants: Vec<PlacedPlant>,
+    /// Plants scattered by Poisson-disk sampling.
+    #[serde(default)]
+    pub scatter: Vec<Scatter>,
+    /// Solids no plant grows into and whose walls shade (scene space): `Box` and `Cylinder` (as
+    /// growth volumes write them) for walls and buildings; every volume shape is accepted.
+    #[serde(default)]
+    pub obstacles: Vec<Shape>,
+}
+
+/// The one shadow grid every plant of a scene casts into and reads.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SceneShadow {
+    /// Voxel edge (m); `None`: the largest of the plants' presets' `environment.shadow.voxel_size_m`
+    /// (each plant's shade is in metres, so it keeps its depth and falloff at any voxel).
+    pub voxel_size_m: Option<f32>,
+    /// Largest grid allowed, in voxels (4 bytes each, pages never shaded cost no memory).
+    pub max_grid_voxels: u64,
+}
+
+impl Default for SceneShadow {
+    fn default() -> Self {
+        Self {
+            voxel_size_m: None,
+            max_grid_voxels: 400_000_000,
+        }
+    }
+}
+
+/// One plant placed by hand.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlacedPlant {
+    /// Preset file, relative to the scene file's folder.
+    pub preset: PathBuf,
+    /// Seed.
+    pub seed: u64,
+    /// Trunk base on the ground, `(x, z)` (m).
+    pub position_m: [f32; 2],
+    /// Rotation about +Y (degrees, counter-clockwise seen from above).
+    #[serde(default)]
+    pub yaw_deg: f32,
+    /// Stand iteration at which the seedling appears (0: at the start).
+    #[serde(default)]
+    pub start_iteration: u32,
+}
+
+/// Plants scattered over the ground at a density, no two nearer than a spacing (Bridson's
+/// Poisson-disk sampling), each a species drawn by weight; all of it from `seed`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scatter {
+    /// Seed of the positions, species, yaws and plant seeds.
+    pub seed: u64,
+    /// Plants per hectare (10,000 m²) of ground.
+    pub density_per_ha: f32,
+    /// Least distance between two trunks (m), also from plants placed by hand and earlier
+    /// scatters.
+    pub min_spacing_m: f32,
+    /// The species mix.
+    pub species: Vec<Species>,
+    /// Stand iteration at which these seedlings appear.
+    #[serde(default)]
+    pub start_iteration: u32,
+    /// Keep this far (m) inside the ground's edge.
+    #[serde(default)]
+    pub margin_m: f32,
+}
+
+/// One species of a scatter's mix.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Species {
+    /// Preset file, relative to the scene file's folder.
+    pub preset: PathBuf,
+    /// Relative weight (the chance is weight / sum of weights).
+    pub weight: f32,
+}
+
+/// Pushes a problem unless `lo ≤ v ≤ hi` (NaN fails).
+fn in_range(out: &mut Vec<FieldProblem>, path: &str, v: f64, lo: f64, hi: f64) {
+    if !(v >= lo && v <= hi) {
+        out.push(FieldProblem {
+            path: path.into(),
+            value: v.to_string(),
+            expected: format!("{lo} to {hi}"),
+        });
+    }
+}
+
+impl SceneFile {
+    /// Expected number of plants scatter `s` places on this ground.
+    pub(crate) fn scatter_count(&self, s: &Scatter) -> f64 {
+        let side = 2.0 * (self.ground_half_size_m - s.margin_m).max(0.0) as f64;
+        (s.density_per_ha as f64 * side * side / 10_000.0).round()
+    }
+
+    /// Every problem of the file's own values (the presets are checked when they load), all of
+    /// them rather than the first, named by field path. Sizes that would exhaust memory (plant
+    /// counts, the scatter's grid) are refused here, before anything is allocated.
+    pub fn check(&self) -> Vec<FieldProblem> {
+        let mut out = Vec::new();
+        let v = SCENE_FORMAT_VERSION as f64;
+        in_range(&mut out, "format_version", self.format_version as f64, v, v);
+        let half = self.ground_half_size_m;
+        in_range(
+            &mut out,
+            "ground_half_size_m",
+            half as f64,
+            0.1,
+            MAX_GROUND_HALF_SIZE_M as f64,
+        );
+        if let Some(n) = self.iterations {
+            in_range(&mut out, "iterations", n as f64, 0.0, 10_000.0);
+        }
+        if let Some(v) = self.shadow.voxel_size_m {
+            in_range(&mut out, "shadow.voxel_size_m", v as f64, 0.01, 10.0);
+        }
+        in_range(
+            &mut out,
+            "shadow.max_grid_voxels",
+            self.shadow.max_grid_voxels as f64,
+            1.0,
+            4e9,
+        );
+        let on_ground = half.clamp(0.1, MAX_GROUND_HALF_SIZE_M) as f64;
+        for (i, p) in self.plants.iter().enumerate() {
+            let at = format!("plants[{i}]");
+            for (k, x) in p.position_m.iter().enumerate() {
+                in_range(
+                    &mut out,
+                    &format!("{at}.position_m[{k}]"),
+                    *x as f64,
+                    -on_ground,
+                    on_ground,
+                );
+            }
+            in_range(&mut out, &format!("{at}.yaw_deg"), p.yaw_deg as f64, -3600.0, 3600.0);
+            in_range(
+                &mut out,
+                &format!("{at}.start_iteration"),
+                p.start_iteration as f64,
+                0.0,
+                10_000.0,
+            );
+        }
+        let mut total = self.plants.len() as f64;
+        for (i, s) in self.scatter.iter().enumerate() {
+            let at = format!("scatter[{i}]");
+            in_range(
+                &mut out,
+                &format!("{at}.density_per_ha"),
+                s.density_per_ha as f64,
+                0.0,
+                10_000.0,
+            );
+            in_range(
+                &mut out,
+                &format!("{at}.min_spacing_m"),
+                s.min_spacing_m as f64,
+                0.1,
+                1000.0,
+            );
+            in_range(&mut out, &format!("{at}.margin_m"), s.margin_m as f64, 0.0, on_ground);
+            in_range(
+                &mut out,
+                &format!("{at}.start_iteration"),
+                s.start_iteration as f64,
+                0.0,
+                10_000.0,
+            );
+            if s.species.is_empty() {
+                out.push(FieldProblem {
+                    path: format!("{at}.species"),
+                    value: "[]".into(),
+                    expected: "at least one species".into(),
+                });
+            }
+            for (k, sp) in s.species.iter().enumerate() {
+                in_range(
+                    &mut out,
+                    &format!("{at}.species[{k}].weight"),
+                    sp.weight as f64,
+                    1e-6,
+                    1e6,
+                );
+            }
+            if s.min_spacing_m >= 0.1 {
+                let cell = s.min_spacing_m as f64 / std::f64::consts::SQRT_2;
+                let cells = (2.0 * on_ground / cell).ceil().powi(2);
+                if cells > MAX_SCATTER_CELLS {
+                    out.push(FieldProblem {
+                        path: format!("{at}.min_spacing_m"),
+                        value: s.min_spacing_m.to_string(),
+                        expected: format!(
+                            "a spacing whose sampling grid fits {MAX_SCATTER_CELLS} cells on this ground \
+                             ({cells:.0} needed): raise it or shrink ground_half_size_m"
+                        ),
+                    });
+                }
+            }
+            if s.density_per_ha.is_finite() {
+                total += self.scatter_count(s);
+            }
+        }
+        if total > MAX_SCENE_PLANTS as f64 {
+            out.push(FieldProblem {
+                path: "scatter".into(),
+                value: format!("{total:.0} plants"),
+                expected: format!(
+                    "at most {MAX_SCENE_PLANTS} plants in all: lower density_per_ha or shrink ground_half_size_m"
+                ),
+            });
+        }
+        for (i, o) in self.obstacles.iter().enumerate() {
+            check_shape(&mut out, &format!("obstacles[{i}]"), o);
+        }
+        out
+    }
+}
