@@ -22,3 +22,4 @@ mod quantize;
 mod render;
 mod sky;
 mod species;
+mod stands;

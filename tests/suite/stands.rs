@@ -1,0 +1,350 @@
+//! Scenes and stands: scene files load or fail in one line naming file and field; plants grown
+//! together respond to each other as trees do (a stand tree's crown lifts and narrows, an edge
+//! tree leans to the open side, a tree beside a wall grows away from it); a stand of one is the
+//! plant alone, bit for bit; the same scene gives the same bits and bytes on any thread count;
+//! `sylva grow --scene` prints its summary and writes one valid glTF.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use crate::support;
+
+use sylva::model::export::{ExportOptions, Origin, PlacedExport, export_scene};
+use sylva::model::growth::grow;
+use sylva::model::growth::stand::{GrownStand, Placement, StandGrower, StandOptions, StandPlant};
+use sylva::model::scene::measure::{Crown, measure_crown};
+use sylva::model::scene::{Scene, grow_scene};
+use sylva::model::seed::Seed;
+
+/// The preset the response tests grow: European beech at 25 iterations (about 6 m tall, a
+/// second or so for a stand of nine).
+const SPECIES: &str = "european_beech";
+const ITERATIONS: u32 = 25;
+const SEEDS: [u64; 3] = [1, 2, 3];
+/// Trunk spacing of the 3 × 3 stand (m): crowns of 4–5 m overlap.
+const SPACING_M: f32 = 2.5;
+
+fn species_file(stem: &str) -> PathBuf {
+    support::species_dir().join(format!("{stem}.ron"))
+}
+
+/// A scene file's text: `plants` as `(preset stem, seed, x, z, yaw_deg)`, `obstacles` as RON.
+fn scene_text(plants: &[(&str, u64, f32, f32, f32)], iterations: u32, obstacles: &str) -> String {
+    let rows: Vec<String> = plants
+        .iter()
+        .map(|(stem, seed, x, z, yaw)| {
+            format!(
+                "(preset: {:?}, seed: {seed}, position_m: ({x}, {z}), yaw_deg: {yaw}),",
+                species_file(stem)
+            )
+        })
+        .collect();
+    format!(
+        "(format_version: 1, ground_half_size_m: 12, iterations: Some({iterations}),\n plants: [\n{}\n],\n obstacles: [{obstacles}])",
+        rows.join("\n")
+    )
+}
+
+/// Writes `text` as `name` in a fresh folder and loads it.
+fn scene_of(name: &str, text: &str) -> Result<Scene, String> {
+    let dir = support::fresh_dir(&format!("stands-{name}"));
+    let path = dir.join(format!("{name}.ron"));
+    std::fs::write(&path, text).unwrap();
+    Scene::load(&path).map_err(|e| e.to_string())
+}
+
+/// Grows `text` and measures every plant.
+fn crowns(name: &str, text: &str) -> Vec<Crown> {
+    let scene = scene_of(name, text).unwrap_or_else(|e| panic!("{e}"));
+    let grown = grow_scene(&scene).unwrap();
+    scene
+        .plants
+        .iter()
+        .zip(&grown.plants)
+        .map(|(p, g)| measure_crown(&g.skeleton, &p.preset, p.seed, &p.placement()))
+        .collect()
+}
+
+/// A 3 × 3 stand (row-major from (−s, −s)), its centre plant seeded `seed`.
+fn stand_of_nine(seed: u64) -> Vec<(&'static str, u64, f32, f32, f32)> {
+    (0..9)
+        .map(|k| {
+            let (x, z) = ((k % 3) as f32 - 1.0, (k / 3) as f32 - 1.0);
+            let s = if k == 4 { seed } else { seed * 100 + k as u64 };
+            (SPECIES, s, x * SPACING_M, z * SPACING_M, 0.0)
+        })
+        .collect()
+}
+
+fn mean(v: impl Iterator<Item = f32>) -> f32 {
+    let v: Vec<f32> = v.collect();
+    v.iter().sum::<f32>() / v.len() as f32
+}
+
+#[test]
+fn stand_trees_lift_and_narrow_edges_lean_out_and_walls_push_away() {
+    let mut centre = Vec::new();
+    let mut west_edge = Vec::new();
+    let mut alone = Vec::new();
+    let mut walled = Vec::new();
+    for seed in SEEDS {
+        let stand = crowns(
+            &format!("stand{seed}"),
+            &scene_text(&stand_of_nine(seed), ITERATIONS, ""),
+        );
+        centre.push(stand[4]);
+        // The middle of the west row: neighbours east, north and south, open to −x.
+        west_edge.push(stand[3]);
+        let one = [(SPECIES, seed, 0.0, 0.0, 0.0)];
+        alone.push(crowns(&format!("alone{seed}"), &scene_text(&one, ITERATIONS, ""))[0]);
+        // A wall 1.3 m east of the trunk, 10 m tall and 12 m long.
+        let wall = "Box(centre_m: (1.5, 5, 0), half_extents_m: (0.2, 5, 6))";
+        walled.push(crowns(&format!("wall{seed}"), &scene_text(&one, ITERATIONS, wall))[0]);
+    }
+    let m = |v: &[Crown], f: fn(&Crown) -> f32| mean(v.iter().map(f));
+    let (base_stand, base_alone) = (m(&centre, |c| c.crown_base_m), m(&alone, |c| c.crown_base_m));
+    let (leaf_stand, leaf_alone) = (m(&centre, |c| c.leaf_base_m), m(&alone, |c| c.leaf_base_m));
+    let (width_stand, width_alone) = (m(&centre, |c| c.crown_width_m), m(&alone, |c| c.crown_width_m));
+    let edge_x = m(&west_edge, |c| c.crown_offset_m[0]);
+    let alone_x = m(&alone, |c| c.crown_offset_m[0]);
+    let wall_x = m(&walled, |c| c.crown_offset_m[0]);
+    eprintln!(
+        "{SPECIES} at {ITERATIONS} iterations, seeds {SEEDS:?}: crown base {base_stand:.2} m in the stand, \
+         {base_alone:.2} m alone; leaf base {leaf_stand:.2} / {leaf_alone:.2} m; crown width {width_stand:.2} / \
+         {width_alone:.2} m; crown offset x: west edge {edge_x:.2} m, alone {alone_x:.2} m, beside a wall to the \
+         east {wall_x:.2} m"
+    );
+    // The leaf base is the robust figure (a percentile of every leaf); the forester's crown base
+    // hangs on the single lowest branch of substance, so it only has to rise.
+    assert!(leaf_stand > leaf_alone + 0.5, "leaf base {leaf_stand} vs {leaf_alone}");
+    assert!(base_stand > base_alone, "crown base {base_stand} vs {base_alone}");
+    assert!(
+        width_stand < 0.8 * width_alone,
+        "crown width {width_stand} vs {width_alone}"
+    );
+    assert!(
+        edge_x < -0.15 && edge_x < alone_x - 0.3,
+        "edge {edge_x} vs alone {alone_x}"
+    );
+    assert!(
+        wall_x < -0.2 && wall_x < alone_x - 0.3,
+        "wall {wall_x} vs alone {alone_x}"
+    );
+    assert!(walled.iter().all(|c| c.crown_offset_m[0] < 0.0), "{walled:?}");
+}
+
+#[test]
+fn a_stand_of_one_at_the_origin_is_the_plant_alone() {
+    for stem in ["oak", "birch"] {
+        let preset = support::preset(stem);
+        let shadow = &preset.environment.shadow;
+        let options = StandOptions {
+            voxel_size_m: shadow.voxel_size_m,
+            max_grid_voxels: shadow.max_grid_voxels,
+            ground_half_size_m: 5.0,
+            obstacles: Vec::new(),
+        };
+        let plant = StandPlant {
+            preset: preset.clone(),
+            seed: Seed(7),
+            placement: Placement::IDENTITY,
+            start_iteration: 0,
+        };
+        let mut stand = StandGrower::new(&options, vec![plant]).unwrap();
+        while stand.step().unwrap() {}
+        let together = stand.finish().unwrap();
+        let alone = grow(&preset, Seed(7)).unwrap();
+        assert_eq!(together.plants[0].skeleton.hash(), alone.skeleton.hash(), "{stem}");
+        assert_eq!(together.plants[0].report.iterations_run, alone.report.iterations_run);
+    }
+}
+
+/// A small scene with everything: yaws, a late starter, two species, an obstacle.
+fn mixed_scene() -> Scene {
+    let mut plants = stand_of_nine(5);
+    for (k, p) in plants.iter_mut().enumerate() {
+        p.4 = 37.0 * k as f32;
+    }
+    plants[2].0 = "small_leaved_lime";
+    let mut text = scene_text(
+        &plants,
+        12,
+        "Cylinder(base_centre_m: (4.5, 0, 4.5), radius_m: 0.6, height_m: 6)",
+    );
+    text = text.replacen("yaw_deg: 74),", "yaw_deg: 74, start_iteration: 4),", 1);
+    let scene = scene_of("mixed", &text).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(scene.plants[2].start_iteration, 4);
+    scene
+}
+
+fn grown_on(threads: usize, scene: &Scene) -> GrownStand {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    pool.install(|| grow_scene(scene).unwrap())
+}
+
+fn export_on(threads: usize, scene: &Scene, grown: &GrownStand, out: &Path) -> Vec<u8> {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    let placed: Vec<PlacedExport<'_>> = scene
+        .plants
+        .iter()
+        .zip(&grown.plants)
+        .map(|(p, g)| PlacedExport {
+            name: &p.label,
+            skeleton: &g.skeleton,
+            preset: &p.preset,
+            origin: Origin {
+                preset_file: Some(&p.preset_file),
+                seed: p.seed,
+            },
+            translation_m: p.placement().translation_m,
+            rotation: p.placement().rotation(),
+        })
+        .collect();
+    pool.install(|| export_scene("mixed", &placed, &ExportOptions::default(), out).unwrap());
+    std::fs::read(out).unwrap()
+}
+
+#[test]
+fn same_scene_same_bits_and_bytes_for_one_and_two_threads() {
+    let scene = mixed_scene();
+    let one = grown_on(1, &scene);
+    let two = grown_on(2, &scene);
+    let hashes = |g: &GrownStand| g.plants.iter().map(|p| p.skeleton.hash()).collect::<Vec<_>>();
+    assert_eq!(hashes(&one), hashes(&two));
+    assert_eq!(
+        one.plants[2].report.iterations_run,
+        12 - 4,
+        "the late starter grew from its start"
+    );
+    // Plants of one preset and place still differ by seed, and the yawed ones by their shade.
+    let h = hashes(&one);
+    assert!(h.windows(2).all(|w| w[0] != w[1]), "{h:?}");
+    let dir = support::fresh_dir("stands-threads");
+    let a = export_on(1, &scene, &one, &dir.join("one.glb"));
+    let b = export_on(2, &scene, &two, &dir.join("two.glb"));
+    assert!(a == b, "the same scene exports the same bytes on 1 and 2 threads");
+}
+
+#[test]
+fn scene_files_fail_in_one_line_naming_the_file_and_field() {
+    let ok = scene_text(&[(SPECIES, 1, 0.0, 0.0, 0.0)], 5, "");
+    assert!(scene_of("ok", &ok).is_ok());
+    let cases: [(&str, String, &[&str]); 7] = [
+        ("unknown", ok.replacen("ground_half_size_m", "grund_half_size_m", 1), &["grund_half_size_m", "unknown.ron"]),
+        ("typo", ok.replacen("yaw_deg", "yaw", 1), &["3:", "plants[0].yaw", "expected one of", "typo.ron"]),
+        ("version", ok.replacen("format_version: 1", "format_version: 7", 1), &["format_version = 7", "version.ron"]),
+        (
+            "dense",
+            ok.replacen(
+                "obstacles",
+                &format!(
+                    "scatter: [(seed: 1, density_per_ha: 9000, min_spacing_m: 0.5, species: [(preset: {:?}, weight: 1)])], obstacles",
+                    species_file(SPECIES)
+                ),
+                1,
+            )
+            .replacen("ground_half_size_m: 12", "ground_half_size_m: 4000", 1),
+            &["at most 5000 plants", "scatter", "dense.ron"],
+        ),
+        (
+            "spacing",
+            ok.replacen(
+                "obstacles",
+                &format!(
+                    "scatter: [(seed: 1, density_per_ha: 5000, min_spacing_m: 3, species: [(preset: {:?}, weight: 1)])], obstacles",
+                    species_file(SPECIES)
+                ),
+                1,
+            ),
+            &["scatter[0].density_per_ha", "min_spacing_m = 3", "spacing.ron"],
+        ),
+        ("missing", ok.replacen("european_beech.ron", "no_such_tree.ron", 1), &["plants[0].preset", "no_such_tree.ron", "missing.ron"]),
+        (
+            "blocked",
+            ok.replacen("obstacles: [", "obstacles: [Box(centre_m: (0, 1, 0), half_extents_m: (1, 1, 1))", 1),
+            &["plants[0].position_m", "obstacles[0]", "blocked.ron"],
+        ),
+    ];
+    for (name, text, wanted) in cases {
+        let e = scene_of(name, &text).err().unwrap_or_else(|| panic!("{name} loaded"));
+        assert!(!e.contains('\n'), "{name}: one line: {e}");
+        for w in wanted {
+            assert!(e.contains(w), "{name}: {w:?} in {e}");
+        }
+    }
+}
+
+#[test]
+fn shipped_scenes_load() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    for (file, at_least) in [
+        ("mixed_broadleaf_stand.ron", 30),
+        ("conifer_plantation.ron", 48),
+        ("beside_a_building.ron", 4),
+    ] {
+        let scene = Scene::load(&dir.join(file)).unwrap_or_else(|e| panic!("{e}"));
+        assert!(scene.plants.len() >= at_least, "{file}: {}", scene.plants.len());
+        let names: std::collections::BTreeSet<&str> = scene.plants.iter().map(|p| p.preset.name.as_str()).collect();
+        assert!(names.len() >= 2, "{file}: a mix of species: {names:?}");
+    }
+}
+
+#[test]
+fn grow_scene_prints_a_summary_and_writes_one_valid_gltf() {
+    let dir = support::fresh_dir("stands-cli");
+    let plants = [(SPECIES, 1, -1.5, 0.0, 0.0), ("small_leaved_lime", 2, 1.5, 0.5, 90.0)];
+    let scene = dir.join("pair.ron");
+    std::fs::write(
+        &scene,
+        scene_text(&plants, 10, "Box(centre_m: (0, 2, -3), half_extents_m: (3, 2, 0.3))"),
+    )
+    .unwrap();
+    let out = dir.join("pair.glb");
+    let o = Command::new(env!("CARGO_BIN_EXE_sylva"))
+        .args(["grow", "--scene"])
+        .arg(&scene)
+        .arg("--out")
+        .arg(&out)
+        .args(["--lods", "2"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let listed = summary["plants"].as_array().unwrap();
+    assert_eq!(listed.len(), 2);
+    for key in [
+        "preset",
+        "seed",
+        "position_m",
+        "internodes",
+        "height_m",
+        "crown_base_m",
+        "crown_width_m",
+    ] {
+        assert!(listed[1].get(key).is_some(), "{key} in {}", listed[1]);
+    }
+    assert_eq!(summary["stand"]["plants"], 2);
+    support::assert_clean(&support::validate(std::slice::from_ref(&out))[0]);
+    let gltf = gltf::Gltf::open(&out).unwrap();
+    let scene_nodes: Vec<_> = gltf.default_scene().unwrap().nodes().collect();
+    assert_eq!(scene_nodes.len(), 2, "a node per plant");
+    let (t, r, _) = scene_nodes[1].transform().decomposed();
+    assert_eq!(t, [1.5, 0.0, 0.5]);
+    assert!(
+        (r[1] - std::f32::consts::FRAC_1_SQRT_2).abs() < 1e-6,
+        "a 90° yaw: {r:?}"
+    );
+    // Each plant holds its chain, as a single export does (MSFT_lod on its finest level).
+    for n in &scene_nodes {
+        let lod0 = n.children().next().unwrap();
+        assert!(lod0.mesh().is_some(), "node {}", n.index());
+    }
+    // Bad input is one line and exit status 2.
+    let bad = Command::new(env!("CARGO_BIN_EXE_sylva"))
+        .args(["grow", "--scene"])
+        .arg(dir.join("absent.ron"))
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    assert_eq!(String::from_utf8_lossy(&bad.stderr).trim().lines().count(), 1);
+}
