@@ -19,6 +19,10 @@
 //!   once in [`model::options`].
 //! - [`model::growth`]: [`grow`](model::growth::grow) a preset, or step a
 //!   [`Grower`](model::growth::Grower) one iteration at a time; the benchmark tree.
+//! - [`model::scene`]: scenes of many plants ([`Scene::load`](model::scene::Scene::load), placed
+//!   and scattered, with obstacles) grown together in one environment
+//!   ([`grow_scene`](model::scene::grow_scene), [`StandGrower`](model::growth::stand::StandGrower)),
+//!   their crowns measured, exported as one glTF ([`export_scene`](model::export::export_scene)).
 //! - [`model::environment`]: the environments' options, growth volumes
 //!   ([`volume`](model::environment::volume)) and painting them ([`ray`](model::environment::ray),
 //!   [`brush`](model::environment::brush)).
