@@ -1003,7 +1003,7 @@ fn tradeoff_writes_a_report_with_a_plot_per_sweep_and_refuses_bad_input() {
     assert!(o.status.success(), "{}", stderr(&o));
     let md = std::fs::read_to_string(out.join("README.md")).unwrap();
     let sections: Vec<&str> = md.lines().filter(|l| l.starts_with("## ")).collect();
-    assert_eq!(sections.len(), 17, "{sections:?}");
+    assert_eq!(sections.len(), 18, "{sections:?}");
     for heading in [
         "voxel size",
         "marker density",
@@ -1013,6 +1013,7 @@ fn tradeoff_writes_a_report_with_a_plot_per_sweep_and_refuses_bad_input() {
         "contrast correction",
         "with area compensation",
         "Twig area compensation",
+        "Impostor against mesh levels",
         "Shadow map",
         "vertex encoding",
         "Model only",

@@ -1,7 +1,7 @@
 //! `sylva tradeoff`: sweeps every knob that trades cost for accuracy — growth (voxel size,
 //! shade depth, iterations, marker density, perception radius), geometry (chord tolerance, curve
 //! samples, twig cut-off), leaves (kept fraction λ with and without area compensation, at four
-//! distances), twig area compensation (off and on, at three sizes), rendering (shadow-map size) and the export's vertex encoding (f32 or
+//! distances), twig area compensation (off and on, at three sizes), the impostor against the mesh levels (three sizes, atlas sizes and views), rendering (shadow-map size) and the export's vertex encoding (f32 or
 //! `--quantize`) — measures both sides against the finest setting, shows what the error-budget
 //! fit chooses for a few views, and writes a markdown report with one cost-against-error plot
 //! per knob.
@@ -42,7 +42,23 @@ pub struct TradeoffArgs {
     /// Three settings per knob and two distances (for tests and a first look).
     #[arg(long)]
     pub quick: bool,
+    /// Run only these steps (comma-separated: growth, geometry, leaves, twigs, impostor,
+    /// rendering, export, scene-fits); the report holds only their sweeps.
+    #[arg(long, value_delimiter = ',', value_parser = STEPS)]
+    pub only: Vec<String>,
 }
+
+/// The steps of the report, in its order.
+const STEPS: [&str; 8] = [
+    "growth",
+    "geometry",
+    "leaves",
+    "twigs",
+    "impostor",
+    "rendering",
+    "export",
+    "scene-fits",
+];
 
 /// Runs `sylva tradeoff`.
 pub(crate) fn run(a: &TradeoffArgs) -> Result<(), Failure> {
@@ -71,19 +87,24 @@ pub(crate) fn run(a: &TradeoffArgs) -> Result<(), Failure> {
     let mut all = Vec::new();
     type Step<'a> = Box<dyn Fn() -> Result<Vec<sweeps::Sweep>, String> + 'a>;
     let fit_presets = [preset.clone(), markers.clone()];
-    let steps: [(&str, Step); 7] = [
+    let steps: [(&str, Step); 8] = [
         ("growth", Box::new(|| sweeps::growth(&scene, &preset, &markers, plan))),
         ("geometry", Box::new(|| sweeps::geometry(&scene, &preset, plan))),
         ("leaves", Box::new(|| sweeps::leaves(&scene, &preset, plan))),
         ("twigs", Box::new(|| sweeps::twig_compensation(&scene, &preset, plan))),
+        ("impostor", Box::new(|| sweeps::impostors(&scene, &preset, plan))),
         ("rendering", Box::new(|| sweeps::rendering(a.size, &preset, plan))),
         ("export", Box::new(|| sweeps::vertex_encoding(&scene, &preset, plan))),
         (
-            "scene fits",
+            "scene-fits",
             Box::new(|| sweeps::scene_fits(&scene, &fit_presets, a.error_budget, plan)),
         ),
     ];
     for (name, step) in steps {
+        debug_assert!(STEPS.contains(&name));
+        if !a.only.is_empty() && !a.only.iter().any(|o| o == name) {
+            continue;
+        }
         let ts = Instant::now();
         let done = step().map_err(Failure::other)?;
         eprintln!("{name}: {} sweeps in {:.1} s", done.len(), ts.elapsed().as_secs_f64());

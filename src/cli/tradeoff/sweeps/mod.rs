@@ -1,5 +1,5 @@
 //! The knobs, each swept from fine to coarse and measured against its finest setting: one file
-//! per family (growth, geometry, leaves, twig area compensation, rendering, the export's vertex
+//! per family (growth, geometry, leaves, twig area compensation, the impostor, rendering, the export's vertex
 //! encoding, the error-budget fits), sharing the row and
 //! sweep types and the helpers here.
 
@@ -7,6 +7,7 @@ mod encoding;
 mod fits;
 mod geometry;
 mod growth;
+mod impostors;
 mod leaves;
 mod rendering;
 mod twigs;
@@ -15,6 +16,7 @@ pub(crate) use encoding::vertex_encoding;
 pub(crate) use fits::scene_fits;
 pub(crate) use geometry::geometry;
 pub(crate) use growth::growth;
+pub(crate) use impostors::impostors;
 pub(crate) use leaves::leaves;
 pub(crate) use rendering::rendering;
 pub(crate) use twigs::twig_compensation;
