@@ -52,6 +52,10 @@ pub struct GrowArgs {
     /// Mesh the plant and write it as glTF (.glb, or .gltf with a .bin beside it).
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
+    /// With --scene and `competition: false`: write each plant as a plain node naming its
+    /// variant's meshes instead of instancing them (EXT_mesh_gpu_instancing).
+    #[arg(long, requires = "scene")]
+    pub no_instancing: bool,
     /// Level-of-detail and view flags (used with --out).
     #[command(flatten)]
     pub lod: super::export::LodArgs,
@@ -114,7 +118,7 @@ pub(crate) struct GrowSummary {
 pub(crate) fn run(a: &GrowArgs) -> Result<(), Failure> {
     let Some(preset_path) = &a.preset else {
         let scene = a.scene.as_deref().expect("clap requires --preset or --scene");
-        return super::grow_scene::run(scene, a.out.as_deref(), &a.lod, a.threads);
+        return super::grow_scene::run(scene, a.out.as_deref(), &a.lod, a.threads, !a.no_instancing);
     };
     let a = &PresetRun {
         args: a,

@@ -10,10 +10,14 @@ use serde::Serialize;
 use super::Failure;
 use super::export::LodArgs;
 use super::preset_input::with_threads;
-use crate::model::export::{Origin, PlacedExport, SceneExportReport, export_scene};
+use crate::model::export::{
+    InstanceExport, Origin, PlacedExport, SceneExportReport, VariantExport, export_instanced_scene, export_scene,
+};
 use crate::model::growth::StopReason;
+use crate::model::growth::stand::GrownStand;
 use crate::model::scene::measure::{Crown, measure_crown};
-use crate::model::scene::{Scene, grow_scene};
+use crate::model::scene::{GrownVariants, Scene, grow_scene, grow_variants};
+use crate::model::seed::Seed;
 
 /// One plant of the summary.
 #[derive(Debug, Serialize)]
@@ -24,8 +28,11 @@ struct PlantSummary {
     preset: String,
     /// Preset name.
     name: String,
-    /// Seed.
+    /// Seed (without competition: its variant's).
     seed: u64,
+    /// Its variant, when the plants do not compete.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    variant: Option<String>,
     /// Trunk base `(x, z)` (m).
     position_m: [f32; 2],
     /// Yaw (degrees).
@@ -54,11 +61,16 @@ struct StandSummary {
     name: String,
     /// Plants grown.
     plants: usize,
+    /// Whether they grew together (one shadow grid) or as variants, each alone.
+    competition: bool,
+    /// Variants grown (all species), without competition.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    variants: Option<usize>,
     /// Stand iterations run.
     iterations: u32,
     /// Shared grid voxel (m).
     voxel_size_m: f32,
-    /// Voxels the shared grid allocated.
+    /// Voxels the shared grid allocated (0 without competition: no shared grid).
     grid_voxels: u64,
     /// Bytes the shared grid holds (virtual: pages never shaded are not resident).
     grid_bytes: u64,
@@ -87,8 +99,15 @@ struct SceneSummary {
     plants: Vec<PlantSummary>,
 }
 
-/// Runs `sylva grow --scene`.
-pub(super) fn run(path: &Path, out: Option<&Path>, lod: &LodArgs, threads: Option<u16>) -> Result<(), Failure> {
+/// Runs `sylva grow --scene` (`instancing`: a scene without competition draws its variants'
+/// instances with EXT_mesh_gpu_instancing).
+pub(super) fn run(
+    path: &Path,
+    out: Option<&Path>,
+    lod: &LodArgs,
+    threads: Option<u16>,
+    instancing: bool,
+) -> Result<(), Failure> {
     if let Some(out) = out {
         super::export::check_out_path(out)?;
     } else if lod.is_set() {
@@ -108,33 +127,39 @@ pub(super) fn run(path: &Path, out: Option<&Path>, lod: &LodArgs, threads: Optio
     }
     let t0 = Instant::now();
     crate::model::heap::reset_peak();
-    let grown = with_threads(threads, || grow_scene(&scene))?
-        .map_err(|e| Failure::input(format!("{e}: {}", path.display())))?;
+    let failed = |e: crate::model::growth::GrowthError| Failure::input(format!("{e}: {}", path.display()));
+    let grown = if scene.competition {
+        Grown::Stand(with_threads(threads, || grow_scene(&scene))?.map_err(failed)?)
+    } else {
+        Grown::Variants(with_threads(threads, || grow_variants(&scene))?.map_err(failed)?)
+    };
     let grow_peak_heap_bytes = crate::model::heap::peak_since_reset_bytes();
     let grow_secs = t0.elapsed().as_secs_f64();
     let plants: Vec<PlantSummary> = with_threads(threads, || {
         scene
             .plants
             .iter()
-            .zip(&grown.plants)
-            .map(|(p, g)| PlantSummary {
-                label: p.label.clone(),
-                preset: p.preset_file.display().to_string(),
-                name: p.preset.name.clone(),
-                seed: p.seed.0,
-                position_m: p.position_m,
-                yaw_deg: p.yaw_deg,
-                start_iteration: p.start_iteration,
-                iterations: g.report.iterations_run,
-                stop_reason: g.report.stop_reason,
-                internodes: g.skeleton.len(),
-                shed_internodes: g.report.shed_internodes,
-                crown: measure_crown(&g.skeleton, &p.preset, p.seed, &p.placement()),
+            .enumerate()
+            .map(|(i, p)| {
+                let (g, seed, variant) = grown.plant(i, p.seed);
+                PlantSummary {
+                    label: p.label.clone(),
+                    preset: p.preset_file.display().to_string(),
+                    name: p.preset.name.clone(),
+                    seed: seed.0,
+                    variant,
+                    position_m: p.position_m,
+                    yaw_deg: p.yaw_deg,
+                    start_iteration: p.start_iteration,
+                    iterations: g.report.iterations_run,
+                    stop_reason: g.report.stop_reason,
+                    internodes: g.skeleton.len(),
+                    shed_internodes: g.report.shed_internodes,
+                    crown: measure_crown(&g.skeleton, &p.preset, seed, &p.placement()),
+                }
             })
             .collect()
     })?;
-    let n = plants.len().max(1) as f32;
-    let mean = |f: fn(&PlantSummary) -> f32| plants.iter().map(f).sum::<f32>() / n;
     let export = match out {
         Some(out) => {
             let baker = super::export::impostor_baker(
@@ -144,10 +169,56 @@ pub(super) fn run(path: &Path, out: Option<&Path>, lod: &LodArgs, threads: Optio
                     .any(|p| p.preset.lod.impostor != crate::model::preset::ImpostorKind::Off),
             )?;
             let options = lod.export_options(view, baker.as_deref());
+            let name = if scene.name.is_empty() { "scene" } else { &scene.name };
+            let stand = match &grown {
+                Grown::Stand(stand) => stand,
+                Grown::Variants(v) => {
+                    let variants: Vec<VariantExport<'_>> = v
+                        .variants
+                        .iter()
+                        .map(|v| VariantExport {
+                            name: &v.name,
+                            skeleton: &v.grown.skeleton,
+                            preset: &v.preset,
+                            origin: Origin {
+                                preset_file: Some(&v.preset_file),
+                                seed: v.seed,
+                            },
+                        })
+                        .collect();
+                    let instances: Vec<InstanceExport<'_>> = scene
+                        .plants
+                        .iter()
+                        .zip(&v.plant_variant)
+                        .map(|(p, &variant)| {
+                            let placement = p.placement();
+                            InstanceExport {
+                                name: &p.label,
+                                variant,
+                                translation_m: placement.translation_m,
+                                rotation: placement.rotation(),
+                            }
+                        })
+                        .collect();
+                    let report = with_threads(threads, || {
+                        export_instanced_scene(name, &variants, &instances, instancing, &options, out)
+                    })?
+                    .map_err(super::export::export_failure)?;
+                    return print_summary(
+                        path,
+                        &scene,
+                        &grown,
+                        plants,
+                        grow_secs,
+                        grow_peak_heap_bytes,
+                        Some(report),
+                    );
+                }
+            };
             let placed: Vec<PlacedExport<'_>> = scene
                 .plants
                 .iter()
-                .zip(&grown.plants)
+                .zip(&stand.plants)
                 .map(|(p, g)| {
                     let placement = p.placement();
                     PlacedExport {
@@ -163,22 +234,70 @@ pub(super) fn run(path: &Path, out: Option<&Path>, lod: &LodArgs, threads: Optio
                     }
                 })
                 .collect();
-            let name = if scene.name.is_empty() { "scene" } else { &scene.name };
             let report = with_threads(threads, || export_scene(name, &placed, &options, out))?
                 .map_err(super::export::export_failure)?;
             Some(report)
         }
         None => None,
     };
+    print_summary(path, &scene, &grown, plants, grow_secs, grow_peak_heap_bytes, export)
+}
+
+/// A scene grown: together, or as variants.
+enum Grown {
+    Stand(GrownStand),
+    Variants(GrownVariants),
+}
+
+impl Grown {
+    /// Plant `i`'s growth, seed and (for variants) variant name; `seed` is the scene's for it.
+    fn plant(&self, i: usize, seed: Seed) -> (&crate::model::growth::Grown, Seed, Option<String>) {
+        match self {
+            Grown::Stand(s) => (&s.plants[i], seed, None),
+            Grown::Variants(v) => {
+                let variant = &v.variants[v.plant_variant[i]];
+                (&variant.grown, variant.seed, Some(variant.name.clone()))
+            }
+        }
+    }
+}
+
+/// Prints the summary of a grown scene.
+fn print_summary(
+    path: &Path,
+    scene: &Scene,
+    grown: &Grown,
+    plants: Vec<PlantSummary>,
+    grow_secs: f64,
+    grow_peak_heap_bytes: Option<usize>,
+    export: Option<SceneExportReport>,
+) -> Result<(), Failure> {
+    let n = plants.len().max(1) as f32;
+    let mean = |f: fn(&PlantSummary) -> f32| plants.iter().map(f).sum::<f32>() / n;
+    let (iterations, grid_voxels, grid_bytes, variants) = match grown {
+        Grown::Stand(s) => (s.iterations, s.grid_voxels, s.grid_bytes, None),
+        Grown::Variants(v) => (
+            v.variants
+                .iter()
+                .map(|g| g.grown.report.iterations_run)
+                .max()
+                .unwrap_or(0),
+            0,
+            0,
+            Some(v.variants.len()),
+        ),
+    };
     let summary = SceneSummary {
         stand: StandSummary {
             scene: path.display().to_string(),
             name: scene.name.clone(),
             plants: plants.len(),
-            iterations: grown.iterations,
+            competition: scene.competition,
+            variants,
+            iterations,
             voxel_size_m: scene.voxel_size_m,
-            grid_voxels: grown.grid_voxels,
-            grid_bytes: grown.grid_bytes,
+            grid_voxels,
+            grid_bytes,
             internodes: plants.iter().map(|p| p.internodes).sum(),
             mean_height_m: mean(|p| p.crown.height_m),
             mean_crown_base_m: mean(|p| p.crown.crown_base_m),

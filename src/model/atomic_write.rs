@@ -29,6 +29,15 @@ pub(crate) struct StagedFile {
 impl StagedFile {
     /// Writes `parts` (in order) to a temporary file beside `path` and syncs it.
     pub(crate) fn stage(path: &Path, parts: &[&[u8]]) -> Result<Self, WriteError> {
+        let mut w = StagedWriter::create(path)?;
+        for part in parts {
+            w.write(part)?;
+        }
+        w.finish()
+    }
+
+    /// An empty temporary file beside `path`, open for writing.
+    fn create(path: &Path) -> Result<(Self, std::fs::File), WriteError> {
         let dir = parent_dir(path);
         let name = path
             .file_name()
@@ -40,12 +49,14 @@ impl StagedFile {
             path: path.to_path_buf(),
             committed: false,
         };
-        let mut f = std::fs::File::create(&staged.temp).map_err(|e| ("write", e))?;
-        for part in parts {
-            f.write_all(part).map_err(|e| ("write", e))?;
-        }
-        f.sync_all().map_err(|e| ("write", e))?;
-        Ok(staged)
+        let f = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create(true)
+            .truncate(true)
+            .open(&staged.temp)
+            .map_err(|e| ("write", e))?;
+        Ok((staged, f))
     }
 
     /// Renames the temporary file over the destination.
@@ -53,6 +64,61 @@ impl StagedFile {
         std::fs::rename(&self.temp, &self.path).map_err(|e| ("rename", e))?;
         self.committed = true;
         Ok(())
+    }
+}
+
+/// A temporary file beside its destination written piece by piece (through a buffer), so a
+/// large file never has to be whole in memory; [`StagedWriter::finish`] syncs it into a
+/// [`StagedFile`]. Dropping it unfinished removes it.
+#[derive(Debug)]
+pub(crate) struct StagedWriter {
+    file: std::io::BufWriter<std::fs::File>,
+    staged: StagedFile,
+    len: u64,
+}
+
+impl StagedWriter {
+    /// An empty temporary file beside `path`.
+    pub(crate) fn create(path: &Path) -> Result<Self, WriteError> {
+        let (staged, f) = StagedFile::create(path)?;
+        Ok(Self {
+            file: std::io::BufWriter::with_capacity(1 << 20, f),
+            staged,
+            len: 0,
+        })
+    }
+
+    /// Appends `bytes`.
+    pub(crate) fn write(&mut self, bytes: &[u8]) -> Result<(), WriteError> {
+        self.file.write_all(bytes).map_err(|e| ("write", e))?;
+        self.len += bytes.len() as u64;
+        Ok(())
+    }
+
+    /// Bytes written so far.
+    pub(crate) fn len(&self) -> u64 {
+        self.len
+    }
+
+    /// Appends everything `other` holds (copied file to file by the OS, not through memory);
+    /// `other`'s temporary file is removed.
+    pub(crate) fn append_file(&mut self, other: StagedWriter) -> Result<(), WriteError> {
+        use std::io::Seek;
+        let io = |e| ("write", e);
+        let mut from = other.file.into_inner().map_err(|e| io(e.into_error()))?;
+        from.rewind().map_err(io)?;
+        self.file.flush().map_err(io)?;
+        let copied = std::io::copy(&mut from, self.file.get_mut()).map_err(io)?;
+        self.len += copied;
+        drop(other.staged);
+        Ok(())
+    }
+
+    /// Flushes and syncs the file: it is complete, ready to be renamed into place.
+    pub(crate) fn finish(self) -> Result<StagedFile, WriteError> {
+        let f = self.file.into_inner().map_err(|e| ("write", e.into_error()))?;
+        f.sync_all().map_err(|e| ("write", e))?;
+        Ok(self.staged)
     }
 }
 

@@ -348,3 +348,156 @@ fn grow_scene_prints_a_summary_and_writes_one_valid_gltf() {
     assert_eq!(bad.status.code(), Some(2));
     assert_eq!(String::from_utf8_lossy(&bad.stderr).trim().lines().count(), 1);
 }
+
+/// The JSON chunk of a GLB file.
+fn glb_json(bytes: &[u8]) -> serde_json::Value {
+    let len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+    serde_json::from_slice(&bytes[20..20 + len]).unwrap()
+}
+
+#[test]
+fn without_competition_variants_are_instanced_reused_and_small() {
+    let dir = support::fresh_dir("stands-variants");
+    // Twelve plants of two species on a 4 × 3 grid, yawed.
+    let plants: Vec<(&str, u64, f32, f32, f32)> = (0..12)
+        .map(|k| {
+            let stem = if k % 3 == 2 { "small_leaved_lime" } else { SPECIES };
+            let (x, z) = ((k % 4) as f32 * 3.0 - 4.5, (k / 4) as f32 * 3.0 - 3.0);
+            (stem, k as u64 + 1, x, z, 29.0 * k as f32)
+        })
+        .collect();
+    let competing = scene_text(&plants, 10, "");
+    let apart = competing.replacen(
+        "(format_version: 1,",
+        "(format_version: 1, competition: false, variants: 2, seed: 9,",
+        1,
+    );
+    std::fs::write(dir.join("competing.ron"), &competing).unwrap();
+    std::fs::write(dir.join("apart.ron"), &apart).unwrap();
+    let grow = |scene: &str, out: &str, extra: &[&str]| -> (serde_json::Value, Vec<u8>) {
+        let o = Command::new(env!("CARGO_BIN_EXE_sylva"))
+            .args(["grow", "--scene"])
+            .arg(dir.join(scene))
+            .arg("--out")
+            .arg(dir.join(out))
+            .args(["--lods", "2"])
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        (
+            serde_json::from_slice(&o.stdout).unwrap(),
+            std::fs::read(dir.join(out)).unwrap(),
+        )
+    };
+    let (_, together) = grow("competing.ron", "competing.glb", &[]);
+    let (summary, one) = grow("apart.ron", "one.glb", &["--threads", "1"]);
+    let (_, two) = grow("apart.ron", "two.glb", &["--threads", "2"]);
+    let (plain_summary, plain) = grow("apart.ron", "plain.glb", &["--no-instancing"]);
+    assert!(
+        one == two,
+        "the same variants scene exports the same bytes on 1 and 2 threads"
+    );
+    let files = [dir.join("one.glb"), dir.join("plain.glb"), dir.join("competing.glb")];
+    for report in support::validate(&files) {
+        support::assert_clean(&report);
+    }
+    // Which variant each plant is, from the summary: two species, two variants each.
+    let listed = summary["plants"].as_array().unwrap();
+    assert_eq!(listed.len(), 12);
+    assert_eq!(summary["stand"]["competition"], false);
+    assert_eq!(summary["stand"]["variants"], 4);
+    let mut used: Vec<&str> = listed.iter().map(|p| p["variant"].as_str().unwrap()).collect();
+    used.sort();
+    used.dedup();
+    assert!(used.len() >= 3, "the plants share out the variants: {used:?}");
+    let export = &summary["stand"]["export"];
+    let per_variant: Vec<u64> = export["instances_per_variant"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|n| n.as_u64().unwrap())
+        .collect();
+    assert_eq!(per_variant.iter().sum::<u64>(), 12);
+    // Instanced: a root per variant used, its levels' meshes written once, every level node
+    // drawing all of its instances.
+    let json = glb_json(&one);
+    assert!(
+        json["extensionsRequired"]
+            .as_array()
+            .unwrap()
+            .contains(&"EXT_mesh_gpu_instancing".into())
+    );
+    let roots = json["scenes"][0]["nodes"].as_array().unwrap();
+    assert_eq!(roots.len(), used.len(), "a node per variant used");
+    assert_eq!(
+        json["meshes"].as_array().unwrap().len(),
+        2 * used.len(),
+        "2 levels per variant"
+    );
+    let nodes = json["nodes"].as_array().unwrap();
+    let mut instanced = 0;
+    for root in roots {
+        let root = &nodes[root.as_u64().unwrap() as usize];
+        let count = root["extras"]["instances"].as_u64().unwrap();
+        let lod0 = &nodes[root["children"][0].as_u64().unwrap() as usize];
+        let ids = lod0["extensions"]["MSFT_lod"]["ids"].as_array().unwrap();
+        for n in std::iter::once(lod0).chain(ids.iter().map(|i| &nodes[i.as_u64().unwrap() as usize])) {
+            let attributes = &n["extensions"]["EXT_mesh_gpu_instancing"]["attributes"];
+            for key in ["TRANSLATION", "ROTATION", "SCALE"] {
+                let a = &json["accessors"][attributes[key].as_u64().unwrap() as usize];
+                assert_eq!(a["count"].as_u64().unwrap(), count, "{key} of {n}");
+            }
+        }
+        instanced += count;
+    }
+    assert_eq!(instanced, 12);
+    // Plain: a node per plant, placed, its level nodes naming the variants' meshes.
+    let json = glb_json(&plain);
+    assert_eq!(json["scenes"][0]["nodes"].as_array().unwrap().len(), 12);
+    assert_eq!(
+        json["meshes"].as_array().unwrap().len(),
+        2 * used.len(),
+        "meshes reused"
+    );
+    assert!(
+        json.get("extensionsUsed")
+            .unwrap()
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|e| e != "EXT_mesh_gpu_instancing")
+    );
+    assert_eq!(plain_summary["stand"]["export"]["instancing"], false);
+    // Four variants' meshes instead of twelve plants'.
+    eprintln!(
+        "12 plants: grown together {} bytes, as variants {} bytes instanced, {} plain",
+        together.len(),
+        one.len(),
+        plain.len()
+    );
+    assert!(one.len() * 2 < together.len(), "{} vs {}", one.len(), together.len());
+    assert!(plain.len() * 2 < together.len());
+    // three.js draws every instance of every variant's finest level.
+    let loaded = support::threejs_load(&files[..2]);
+    let (inst, plain3) = (&loaded[0], &loaded[1]);
+    assert!(inst.get("error").is_none(), "{inst}");
+    assert!(
+        inst["scene_instanced_meshes"].as_u64().unwrap() > 0,
+        "{}",
+        inst["warnings"]
+    );
+    assert_eq!(
+        inst["scene_drawn_triangles"], plain3["scene_drawn_triangles"],
+        "instances × mesh triangles = the plain nodes' triangles"
+    );
+    let finest: u64 = listed.iter().map(|p| summary_triangles(export, p)).sum();
+    assert_eq!(inst["scene_drawn_triangles"].as_u64().unwrap(), finest);
+}
+
+/// The finest level's triangles of a plant, as the export reports them.
+fn summary_triangles(export: &serde_json::Value, plant: &serde_json::Value) -> u64 {
+    let i = plant["label"].as_str().unwrap();
+    let k: usize = i.trim_start_matches("plants[").trim_end_matches(']').parse().unwrap();
+    export["triangles_per_plant"][k][0].as_u64().unwrap()
+}

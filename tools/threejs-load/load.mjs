@@ -13,6 +13,8 @@
 //    "triangles",       // sum over "nodes"
 //    "scene_triangles", // triangles in gltf.scene: what three.js draws (MSFT_lod levels left out)
 //    "scene_meshes",    // names of the meshes' nodes in gltf.scene
+//    "scene_instanced_meshes", // InstancedMeshes in gltf.scene (EXT_mesh_gpu_instancing)
+//    "scene_drawn_triangles",  // scene_triangles with each InstancedMesh's counted per instance
 //    "warnings": [...]} // what GLTFLoader printed with console.warn (unknown extensions, ...)
 // Bounding boxes are in the node's space after its transform (what is drawn), so a quantised
 // file and its float twin must agree within the quantisation step. "position_array" is the
@@ -43,6 +45,19 @@ function stubTextures() {
 
 function parse(loader, arrayBuffer) {
   return new Promise((resolve, reject) => loader.parse(arrayBuffer, '', resolve, reject));
+}
+
+/// Triangles drawn: each InstancedMesh's triangles times its instances.
+function drawnTriangles(object) {
+  let n = 0;
+  object.traverse((o) => {
+    if (o.isMesh) {
+      const geometry = o.geometry;
+      const own = (geometry.index ? geometry.index.count : geometry.attributes.position.count) / 3;
+      n += own * (o.isInstancedMesh ? o.count : 1);
+    }
+  });
+  return n;
 }
 
 function triangles(object) {
@@ -96,9 +111,12 @@ async function load(file) {
     const t1 = performance.now();
     const sceneTriangles = triangles(gltf.scene);
     const sceneMeshes = [];
+    let instancedMeshes = 0;
     gltf.scene.traverse((o) => {
       if (o.isMesh) sceneMeshes.push(o.parent && o.parent.name && !o.name ? o.parent.name : o.name);
+      if (o.isInstancedMesh) instancedMeshes += 1;
     });
+    const sceneDrawnTriangles = drawnTriangles(gltf.scene);
     const nodes = await gltf.parser.getDependencies('node');
     const t2 = performance.now();
     const report = nodes.map((node, index) => {
@@ -123,6 +141,8 @@ async function load(file) {
       triangles: report.reduce((sum, n) => sum + n.triangles, 0),
       scene_triangles: sceneTriangles,
       scene_meshes: sceneMeshes,
+      scene_instanced_meshes: instancedMeshes,
+      scene_drawn_triangles: sceneDrawnTriangles,
       warnings,
     };
   } finally {

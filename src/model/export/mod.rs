@@ -26,12 +26,12 @@ pub use glb::{glb_head, to_glb};
 pub use layout::LodLayout;
 pub use plant::{ExportOptions, ExportReport, Origin, export_meshed_plant, export_plant};
 pub use quantize::{QuantizationReport, VertexEncoding};
-pub use scene::{PlacedExport, SceneExportReport, export_scene};
+pub use scene::{InstanceExport, PlacedExport, SceneExportReport, VariantExport, export_instanced_scene, export_scene};
 
 use crate::model::atomic_write::{StagedFile, parent_dir};
 
 /// GLB files are limited to 4 GiB by their 32-bit length fields.
-const GLB_MAX_BYTES: u64 = u32::MAX as u64;
+pub(crate) const GLB_MAX_BYTES: u64 = u32::MAX as u64;
 
 /// Why an export failed. File paths come last.
 #[derive(Debug, Error)]
@@ -278,7 +278,7 @@ pub(crate) fn io_error((action, source): (&'static str, std::io::Error), path: &
 }
 
 /// A file name as a relative URI: unreserved characters kept, everything else percent-encoded.
-fn uri_escape(name: &str) -> String {
+pub(crate) fn uri_escape(name: &str) -> String {
     let mut out = String::new();
     for b in name.bytes() {
         if b.is_ascii_alphanumeric() || b"-._~".contains(&b) {

@@ -1,9 +1,19 @@
 //! Exporting many placed plants as one glTF file (a scene): each plant meshed and built into
 //! its own document exactly as a single plant's export builds it ([`build_levels_document`]:
-//! its levels of detail, materials and textures), then the documents merged into one — every
-//! index shifted past the plants before it, the buffers laid end to end — under one node per
-//! plant that carries its place (`translation`) and yaw (`rotation`). Texture images that are the
-//! same bytes (plants of one species share their bark and leaf PNGs) are stored once.
+//! its levels of detail, materials and textures), then merged into one — every index shifted
+//! past the plants before it, the buffers laid end to end — under one node per plant that
+//! carries its place (`translation`) and yaw (`rotation`). Texture images that are the same
+//! bytes (plants of one species share their bark and leaf PNGs) are stored once.
+//!
+//! The merge streams: each plant is meshed, its buffer written straight to a temporary file
+//! and its mesh dropped before the next is meshed, so memory holds one plant's mesh and the
+//! scene's JSON, never the scene's buffer. A `.glb` then writes its head and copies that file
+//! after it (file to file, by the OS); a `.gltf`'s `.bin` is that file.
+//!
+//! A scene of variants ([`export_instanced_scene`]) writes each variant's meshes once: its
+//! instances as one node per level mesh with `EXT_mesh_gpu_instancing` (TRANSLATION, ROTATION,
+//! SCALE accessors, a level's own node transform folded into them), or as plain nodes per plant
+//! that name the variant's meshes.
 
 use std::borrow::Cow;
 use std::path::Path;
@@ -14,7 +24,12 @@ use serde::Serialize;
 use serde_json::{Value, json};
 
 use super::document::build_levels_document;
-use super::{Document, DocumentLevels, ExportError, ExportOptions, LodLayout, Origin, Provenance, stage_document};
+use super::glb::glb_head_of;
+use super::{
+    Document, DocumentLevels, ExportError, ExportOptions, Format, GLB_MAX_BYTES, LodLayout, Origin, Provenance,
+    StagedDocument, io_error,
+};
+use crate::model::atomic_write::StagedWriter;
 use crate::model::mesh::plant::{PlantMesh, add_impostor, build_plant_mesh};
 use crate::model::preset::{ImpostorKind, Preset};
 use crate::model::skeleton::Skeleton;
@@ -36,6 +51,32 @@ pub struct PlacedExport<'a> {
     pub rotation: Quat,
 }
 
+/// One variant of a scene of variants: a plant grown once and drawn at many places.
+#[derive(Clone, Copy, Debug)]
+pub struct VariantExport<'a> {
+    /// Its node's name.
+    pub name: &'a str,
+    /// The grown skeleton (plant space).
+    pub skeleton: &'a Skeleton,
+    /// The preset it was grown and is meshed with.
+    pub preset: &'a Preset,
+    /// Its preset file and seed.
+    pub origin: Origin<'a>,
+}
+
+/// One place a variant stands in a scene of variants.
+#[derive(Clone, Copy, Debug)]
+pub struct InstanceExport<'a> {
+    /// Its name (the node's, without instancing).
+    pub name: &'a str,
+    /// Which variant (an index into the variants).
+    pub variant: usize,
+    /// Its trunk base in the scene (m).
+    pub translation_m: Vec3,
+    /// Its rotation (a yaw about +Y).
+    pub rotation: Quat,
+}
+
 /// What a scene export wrote.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct SceneExportReport {
@@ -47,88 +88,222 @@ pub struct SceneExportReport {
     pub triangles_per_plant: Vec<Vec<usize>>,
     /// Texture images stored (after sharing identical ones).
     pub images: usize,
+    /// Meshes written (glTF meshes: one per level of each plant, or of each variant).
+    pub meshes: usize,
+    /// For a scene of variants: how many plants each variant stands for, in variant order
+    /// (empty for plants grown together).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub instances_per_variant: Vec<usize>,
+    /// For a scene of variants: whether they are drawn with `EXT_mesh_gpu_instancing`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub instancing: Option<bool>,
     /// Meshing time (s).
     pub mesh_secs: f64,
     /// Document building and writing time (s).
     pub export_secs: f64,
 }
 
+/// The document levels `options.layout` asks of a scene (one file: not `files`).
+fn scene_levels(options: &ExportOptions<'_>, out: &Path) -> Result<DocumentLevels, ExportError> {
+    match options.layout {
+        LodLayout::Msft => Ok(DocumentLevels::Chain),
+        LodLayout::Nodes => Ok(DocumentLevels::Nodes),
+        LodLayout::Files => Err(ExportError::SceneNeedsOneFile(out.to_path_buf())),
+    }
+}
+
+/// Meshes one plant (with its impostor) for `options.view` and checks it.
+fn mesh_one(
+    name: &str,
+    skeleton: &Skeleton,
+    preset: &Preset,
+    origin: Origin<'_>,
+    options: &ExportOptions<'_>,
+    out: &Path,
+) -> Result<PlantMesh, ExportError> {
+    let mut plant = build_plant_mesh(skeleton, preset, origin.seed, options.view);
+    match (preset.lod.impostor, options.impostor) {
+        (ImpostorKind::Off, _) => {}
+        (_, Some(baker)) => {
+            add_impostor(&mut plant, preset, options.view, baker).map_err(|message| ExportError::ImpostorBake {
+                message,
+                path: out.to_path_buf(),
+            })?
+        }
+        (kind, None) => {
+            return Err(ExportError::NoImpostorBaker {
+                kind,
+                path: out.to_path_buf(),
+            });
+        }
+    }
+    plant.sanity_check().map_err(|message| ExportError::Internal {
+        message: format!("{name}: {message}"),
+        path: out.to_path_buf(),
+    })?;
+    Ok(plant)
+}
+
+fn provenance_of(preset: &Preset, origin: Origin<'_>) -> Provenance {
+    Provenance {
+        preset_name: preset.name.clone(),
+        preset_file: origin
+            .preset_file
+            .and_then(Path::file_name)
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default(),
+        seed: origin.seed.0,
+    }
+}
+
+/// The `extras` of a plant's or variant's node.
+fn provenance_extras(provenance: &Provenance) -> Value {
+    json!({
+        "preset": provenance.preset_name,
+        "preset_file": provenance.preset_file,
+        "seed": provenance.seed,
+        "seed_text": provenance.seed.to_string(),
+    })
+}
+
 /// Meshes every plant for `options.view` and writes them as one file (`.glb` or `.gltf`), a node
 /// per plant named by it, placed and turned, holding the plant's levels as its single export
-/// would (`options.layout`: `msft` or `nodes`; `files` is refused, a scene is one file). Nothing
-/// is written when a plant's mesh fails its sanity check.
+/// would (`options.layout`: `msft` or `nodes`; `files` is refused, a scene is one file). One
+/// plant's mesh is held at a time (see the module's notes). Nothing is written when a plant's
+/// mesh fails its sanity check.
 pub fn export_scene(
     scene_name: &str,
     plants: &[PlacedExport<'_>],
     options: &ExportOptions<'_>,
     out: &Path,
 ) -> Result<SceneExportReport, ExportError> {
-    let levels = match options.layout {
-        LodLayout::Msft => DocumentLevels::Chain,
-        LodLayout::Nodes => DocumentLevels::Nodes,
-        LodLayout::Files => return Err(ExportError::SceneNeedsOneFile(out.to_path_buf())),
-    };
-    super::check_destination(out)?;
-    let t0 = Instant::now();
-    let mut meshes: Vec<PlantMesh> = Vec::with_capacity(plants.len());
+    let levels = scene_levels(options, out)?;
+    let format = super::check_destination(out)?;
+    let mut merged = Merged::new(out, format)?;
+    let (mut mesh_secs, mut export_secs) = (0.0, 0.0);
+    let mut triangles_per_plant = Vec::with_capacity(plants.len());
     for p in plants {
-        let mut plant = build_plant_mesh(p.skeleton, p.preset, p.origin.seed, options.view);
-        match (p.preset.lod.impostor, options.impostor) {
-            (ImpostorKind::Off, _) => {}
-            (_, Some(baker)) => add_impostor(&mut plant, p.preset, options.view, baker).map_err(|message| {
-                ExportError::ImpostorBake {
-                    message,
-                    path: out.to_path_buf(),
-                }
-            })?,
-            (kind, None) => {
-                return Err(ExportError::NoImpostorBaker {
-                    kind,
-                    path: out.to_path_buf(),
-                });
-            }
-        }
-        plant.sanity_check().map_err(|message| ExportError::Internal {
-            message: format!("{}: {message}", p.name),
-            path: out.to_path_buf(),
-        })?;
-        meshes.push(plant);
+        let t0 = Instant::now();
+        let plant = mesh_one(p.name, p.skeleton, p.preset, p.origin, options, out)?;
+        let t1 = Instant::now();
+        mesh_secs += (t1 - t0).as_secs_f64();
+        triangles_per_plant.push(plant.triangles_per_lod());
+        let provenance = provenance_of(p.preset, p.origin);
+        let doc = build_levels_document(&plant, p.preset, &provenance, options.encoding, levels);
+        let proto = merged.add_document(&doc)?;
+        let children = merged.instantiate(&proto);
+        merged.place(
+            p.name,
+            children,
+            p.translation_m,
+            p.rotation,
+            provenance_extras(&provenance),
+        );
+        export_secs += t1.elapsed().as_secs_f64();
     }
-    let mesh_secs = t0.elapsed().as_secs_f64();
-    let t1 = Instant::now();
-    let mut merged = Merged::default();
-    for (p, plant) in plants.iter().zip(&meshes) {
-        let provenance = Provenance {
-            preset_name: p.preset.name.clone(),
-            preset_file: p
-                .origin
-                .preset_file
-                .and_then(Path::file_name)
-                .map(|n| n.to_string_lossy().into_owned())
-                .unwrap_or_default(),
-            seed: p.origin.seed.0,
-        };
-        let doc = build_levels_document(plant, p.preset, &provenance, options.encoding, levels);
-        merged.add(doc, p, &provenance);
-    }
-    let images = merged.images.len();
-    let doc = merged.finish(scene_name);
-    let bytes = stage_document(&doc, out)?.commit()?;
+    let t2 = Instant::now();
+    let (images, meshes) = (merged.images.len(), merged.meshes.len());
+    let bytes = merged.finish(scene_name, out)?.commit()?;
     Ok(SceneExportReport {
         out: out.display().to_string(),
         bytes,
-        triangles_per_plant: meshes.iter().map(PlantMesh::triangles_per_lod).collect(),
+        triangles_per_plant,
         images,
+        meshes,
+        instances_per_variant: Vec::new(),
+        instancing: None,
         mesh_secs,
-        export_secs: t1.elapsed().as_secs_f64(),
+        export_secs: export_secs + t2.elapsed().as_secs_f64(),
     })
 }
 
-/// The scene's document as it is merged, plant by plant.
-#[derive(Default)]
+/// Meshes every variant once and writes the scene of `instances` as one file: with
+/// `instancing`, a node per variant holding its levels, each level's node drawing every
+/// instance of it (`EXT_mesh_gpu_instancing`); without, a node per instance, placed and turned,
+/// whose level nodes name its variant's meshes. Layouts as [`export_scene`]. A variant no
+/// instance uses is not written.
+pub fn export_instanced_scene(
+    scene_name: &str,
+    variants: &[VariantExport<'_>],
+    instances: &[InstanceExport<'_>],
+    instancing: bool,
+    options: &ExportOptions<'_>,
+    out: &Path,
+) -> Result<SceneExportReport, ExportError> {
+    let levels = scene_levels(options, out)?;
+    let format = super::check_destination(out)?;
+    let mut merged = Merged::new(out, format)?;
+    let (mut mesh_secs, mut export_secs) = (0.0, 0.0);
+    let mut per_variant = vec![0; variants.len()];
+    for i in instances {
+        per_variant[i.variant] += 1;
+    }
+    let mut protos = Vec::with_capacity(variants.len());
+    let mut triangles = Vec::with_capacity(variants.len());
+    for (v, count) in variants.iter().zip(&per_variant) {
+        if *count == 0 {
+            protos.push(None);
+            triangles.push(Vec::new());
+            continue;
+        }
+        let t0 = Instant::now();
+        let plant = mesh_one(v.name, v.skeleton, v.preset, v.origin, options, out)?;
+        let t1 = Instant::now();
+        mesh_secs += (t1 - t0).as_secs_f64();
+        triangles.push(plant.triangles_per_lod());
+        let provenance = provenance_of(v.preset, v.origin);
+        let doc = build_levels_document(&plant, v.preset, &provenance, options.encoding, levels);
+        let proto = merged.add_document(&doc)?;
+        if instancing {
+            let mine: Vec<&InstanceExport<'_>> = instances.iter().filter(|i| i.variant == protos.len()).collect();
+            let children = merged.instantiate(&proto);
+            merged.instance_nodes(&children, &mine)?;
+            let mut extras = provenance_extras(&provenance);
+            extras["instances"] = json!(mine.len());
+            merged.place(v.name, children, Vec3::ZERO, Quat::IDENTITY, extras);
+        }
+        protos.push(Some((proto, provenance)));
+        export_secs += t1.elapsed().as_secs_f64();
+    }
+    let t2 = Instant::now();
+    if !instancing {
+        for i in instances {
+            let (proto, provenance) = protos[i.variant].as_ref().expect("a used variant is written");
+            let children = merged.instantiate(proto);
+            let mut extras = provenance_extras(provenance);
+            extras["variant"] = json!(variants[i.variant].name);
+            merged.place(i.name, children, i.translation_m, i.rotation, extras);
+        }
+    }
+    let (images, meshes) = (merged.images.len(), merged.meshes.len());
+    let bytes = merged.finish(scene_name, out)?.commit()?;
+    Ok(SceneExportReport {
+        out: out.display().to_string(),
+        bytes,
+        triangles_per_plant: instances.iter().map(|i| triangles[i.variant].clone()).collect(),
+        images,
+        meshes,
+        instances_per_variant: per_variant,
+        instancing: Some(instancing),
+        mesh_secs,
+        export_secs: export_secs + t2.elapsed().as_secs_f64(),
+    })
+}
+
+/// One plant's document merged: its nodes (meshes already shifted, node indices its own) and
+/// which of them its scene shows. Each [`Merged::instantiate`] adds a copy of the nodes.
+struct Prototype {
+    nodes: Vec<Value>,
+    scene_nodes: Vec<usize>,
+}
+
+/// The scene's document as it is merged, plant by plant; its buffer goes straight to a
+/// temporary file.
 struct Merged {
-    chunks: Vec<Cow<'static, [u8]>>,
-    len: usize,
+    bin: StagedWriter,
+    /// The export file, for messages.
+    out: std::path::PathBuf,
+    format: Format,
     nodes: Vec<Value>,
     roots: Vec<usize>,
     meshes: Vec<Value>,
@@ -169,63 +344,128 @@ fn shift_textures(v: &mut Value, by: usize) {
     }
 }
 
+/// The bytes `range` of a buffer held as `chunks` starting at `starts`: borrowed when one chunk
+/// holds them (every view is its own chunk), joined otherwise.
+fn bytes_at<'c>(chunks: &'c [Cow<'_, [u8]>], starts: &[usize], range: std::ops::Range<usize>) -> Cow<'c, [u8]> {
+    let k = starts.partition_point(|&s| s <= range.start).saturating_sub(1);
+    if let Some(c) = chunks.get(k) {
+        let at = range.start - starts[k];
+        if at + range.len() <= c.len() {
+            return Cow::Borrowed(&c[at..at + range.len()]);
+        }
+    }
+    let mut joined = Vec::with_capacity(range.len());
+    for (c, &s) in chunks.iter().zip(starts).skip(k) {
+        if s >= range.end {
+            break;
+        }
+        let lo = range.start.max(s) - s;
+        let hi = range.end.min(s + c.len()) - s;
+        joined.extend_from_slice(&c[lo..hi]);
+    }
+    Cow::Owned(joined)
+}
+
+const ZEROS: [u8; 4] = [0; 4];
+
 impl Merged {
+    fn new(out: &Path, format: Format) -> Result<Self, ExportError> {
+        let bin_path = out.with_extension("bin");
+        let bin = StagedWriter::create(&bin_path).map_err(|e| io_error(e, out))?;
+        Ok(Self {
+            bin,
+            out: out.to_path_buf(),
+            format,
+            nodes: Vec::new(),
+            roots: Vec::new(),
+            meshes: Vec::new(),
+            materials: Vec::new(),
+            textures: Vec::new(),
+            images: Vec::new(),
+            samplers: Vec::new(),
+            views: Vec::new(),
+            accessors: Vec::new(),
+            used: Vec::new(),
+            required: Vec::new(),
+            image_bytes: Vec::new(),
+        })
+    }
+
+    /// The buffer's length so far.
+    fn len(&self) -> usize {
+        self.bin.len() as usize
+    }
+
+    /// Pads the buffer to 4 bytes.
+    fn align(&mut self) -> Result<(), ExportError> {
+        let pad = self.len().next_multiple_of(4) - self.len();
+        self.bin.write(&ZEROS[..pad]).map_err(|e| io_error(e, &self.out))
+    }
+
     /// Appends `bytes` as a new buffer view (4-byte aligned), copying `template`'s stride and
     /// target; returns its index.
-    fn view(&mut self, bytes: &[u8], template: &Value) -> usize {
-        let pad = self.len.next_multiple_of(4) - self.len;
-        if pad > 0 {
-            self.chunks.push(Cow::Owned(vec![0; pad]));
-            self.len += pad;
-        }
-        let mut v = json!({ "buffer": 0, "byteOffset": self.len, "byteLength": bytes.len() });
+    fn view(&mut self, bytes: &[u8], template: &Value) -> Result<usize, ExportError> {
+        self.align()?;
+        let mut v = json!({ "buffer": 0, "byteOffset": self.len(), "byteLength": bytes.len() });
         for key in ["byteStride", "target"] {
             if let Some(x) = template.get(key) {
                 v[key] = x.clone();
             }
         }
-        self.len += bytes.len();
-        self.chunks.push(Cow::Owned(bytes.to_vec()));
+        self.bin.write(bytes).map_err(|e| io_error(e, &self.out))?;
         self.views.push(v);
-        self.views.len() - 1
+        Ok(self.views.len() - 1)
     }
 
-    /// Merges one plant's document under a node placing it.
-    fn add(&mut self, doc: Document<'_>, p: &PlacedExport<'_>, provenance: &Provenance) {
-        let bin: Vec<u8> = doc.chunks.concat();
+    /// Merges one plant's document: its buffer written out, its accessors, materials, textures
+    /// and meshes added; its nodes kept to be instantiated.
+    fn add_document(&mut self, doc: &Document<'_>) -> Result<Prototype, ExportError> {
+        let starts: Vec<usize> = doc
+            .chunks
+            .iter()
+            .scan(0, |at, c| {
+                let s = *at;
+                *at += c.len();
+                Some(s)
+            })
+            .collect();
         let json = &doc.json;
         let views = list(json, "bufferViews");
         let images = list(json, "images");
-        let range = |v: &Value| {
+        let bytes = |v: &Value| {
             let at = v["byteOffset"].as_u64().unwrap_or(0) as usize;
-            at..at + v["byteLength"].as_u64().unwrap_or(0) as usize
+            bytes_at(
+                &doc.chunks,
+                &starts,
+                at..at + v["byteLength"].as_u64().unwrap_or(0) as usize,
+            )
         };
         // Images first: one already stored (the same bytes) is shared, its view not copied.
         let mut view_map: Vec<Option<usize>> = vec![None; views.len()];
         let mut image_map = Vec::with_capacity(images.len());
         for image in &images {
             let view = image["bufferView"].as_u64().unwrap_or(0) as usize;
-            let bytes = &bin[range(&views[view])];
-            let stored = self.image_bytes.iter().position(|(b, _)| b[..] == *bytes);
+            let data = bytes(&views[view]);
+            let stored = self.image_bytes.iter().position(|(b, _)| b[..] == *data);
             match stored {
                 Some(k) => {
                     view_map[view] = Some(self.image_bytes[k].1);
                     image_map.push(k);
                 }
                 None => {
-                    let merged_view = self.view(bytes, &views[view]);
+                    let merged_view = self.view(&data, &views[view])?;
                     view_map[view] = Some(merged_view);
                     let mut image = image.clone();
                     image["bufferView"] = json!(merged_view);
                     self.images.push(image);
-                    self.image_bytes.push((bytes.to_vec(), merged_view));
+                    self.image_bytes.push((data.into_owned(), merged_view));
                     image_map.push(self.images.len() - 1);
                 }
             }
         }
         for (j, v) in views.iter().enumerate() {
             if view_map[j].is_none() {
-                view_map[j] = Some(self.view(&bin[range(v)], v));
+                view_map[j] = Some(self.view(&bytes(v), v)?);
             }
         }
         let at_view = |v: &Value| view_map[v.as_u64().unwrap_or(0) as usize].unwrap_or(0);
@@ -261,6 +501,29 @@ impl Merged {
             }
             self.meshes.push(m);
         }
+        let mut nodes = list(json, "nodes");
+        for n in &mut nodes {
+            shift(n, "mesh", meshes_off);
+        }
+        let scene_nodes = json["scenes"][0]["nodes"]
+            .as_array()
+            .map(|a| a.iter().map(|i| i.as_u64().unwrap_or(0) as usize).collect())
+            .unwrap_or_default();
+        for (key, into) in [
+            ("extensionsUsed", &mut self.used),
+            ("extensionsRequired", &mut self.required),
+        ] {
+            for e in list(json, key) {
+                if let Some(e) = e.as_str() {
+                    add_name(into, e);
+                }
+            }
+        }
+        Ok(Prototype { nodes, scene_nodes })
+    }
+
+    /// Adds a copy of `proto`'s nodes; returns its scene nodes' indices.
+    fn instantiate(&mut self, proto: &Prototype) -> Vec<usize> {
         let nodes_off = self.nodes.len();
         let shifted = |ids: &Value| -> Value {
             ids.as_array()
@@ -271,8 +534,8 @@ impl Merged {
                 })
                 .unwrap_or_default()
         };
-        for mut n in list(json, "nodes") {
-            shift(&mut n, "mesh", meshes_off);
+        for n in &proto.nodes {
+            let mut n = n.clone();
             if n.get("children").is_some() {
                 n["children"] = shifted(&n["children"]);
             }
@@ -281,42 +544,102 @@ impl Merged {
             }
             self.nodes.push(n);
         }
-        let children = shifted(&json["scenes"][0]["nodes"]);
-        let r = p.rotation;
-        let mut node = json!({
-            "name": p.name,
-            "children": children,
-            "extras": {
-                "preset": provenance.preset_name,
-                "preset_file": provenance.preset_file,
-                "seed": provenance.seed,
-                "seed_text": provenance.seed.to_string(),
+        proto.scene_nodes.iter().map(|i| i + nodes_off).collect()
+    }
+
+    /// Makes every node with a mesh at or below `roots` (children and `MSFT_lod` levels) draw
+    /// one instance per entry of `instances`: its own translation and uniform scale (a
+    /// quantised level's grid) folded into each instance's transform.
+    fn instance_nodes(&mut self, roots: &[usize], instances: &[&InstanceExport<'_>]) -> Result<(), ExportError> {
+        let mut stack = roots.to_vec();
+        let mut seen = Vec::new();
+        // Instance accessors by the node transform they fold in (levels on one grid share them).
+        let mut by_transform: Vec<(Value, Value)> = Vec::new();
+        while let Some(i) = stack.pop() {
+            if seen.contains(&i) {
+                continue;
             }
-        });
-        if p.translation_m != Vec3::ZERO {
-            node["translation"] = json!(p.translation_m.to_array());
+            seen.push(i);
+            let node = &self.nodes[i];
+            for key in ["/children", "/extensions/MSFT_lod/ids"] {
+                if let Some(ids) = node.pointer(key).and_then(Value::as_array) {
+                    stack.extend(ids.iter().filter_map(Value::as_u64).map(|k| k as usize));
+                }
+            }
+            if node.get("mesh").is_none() {
+                continue;
+            }
+            let vec3 = |v: Option<&Value>, default: f32| -> Vec3 {
+                v.and_then(Value::as_array)
+                    .map(|a| Vec3::from_array(std::array::from_fn(|k| a[k].as_f64().unwrap_or(0.0) as f32)))
+                    .unwrap_or(Vec3::splat(default))
+            };
+            let own = json!([node.get("translation"), node.get("scale")]);
+            let t_node = vec3(node.get("translation"), 0.0);
+            let s_node = vec3(node.get("scale"), 1.0);
+            let attributes = match by_transform.iter().find(|(k, _)| *k == own) {
+                Some((_, a)) => a.clone(),
+                None => {
+                    let t: Vec<[f32; 3]> = instances
+                        .iter()
+                        .map(|p| (p.translation_m + p.rotation * t_node).to_array())
+                        .collect();
+                    let r: Vec<[f32; 4]> = instances.iter().map(|p| p.rotation.to_array()).collect();
+                    let s: Vec<[f32; 3]> = instances.iter().map(|_| s_node.to_array()).collect();
+                    let a = json!({
+                        "TRANSLATION": self.instance_accessor(bytemuck::cast_slice(&t), t.len(), "VEC3")?,
+                        "ROTATION": self.instance_accessor(bytemuck::cast_slice(&r), r.len(), "VEC4")?,
+                        "SCALE": self.instance_accessor(bytemuck::cast_slice(&s), s.len(), "VEC3")?,
+                    });
+                    by_transform.push((own, a.clone()));
+                    a
+                }
+            };
+            let node = &mut self.nodes[i];
+            if let Some(map) = node.as_object_mut() {
+                map.remove("translation");
+                map.remove("scale");
+            }
+            if node.get("extensions").is_none() {
+                node["extensions"] = json!({});
+            }
+            node["extensions"]["EXT_mesh_gpu_instancing"] = json!({ "attributes": attributes });
+        }
+        add_name(&mut self.used, "EXT_mesh_gpu_instancing");
+        // Without it a viewer would draw each variant once, at the origin: required.
+        add_name(&mut self.required, "EXT_mesh_gpu_instancing");
+        Ok(())
+    }
+
+    /// An f32 accessor of `count` `kind`s over `bytes` (little-endian f32s), in a view of its own.
+    fn instance_accessor(&mut self, bytes: &[u8], count: usize, kind: &str) -> Result<usize, ExportError> {
+        let le: Cow<'_, [u8]> = if cfg!(target_endian = "little") {
+            Cow::Borrowed(bytes)
+        } else {
+            Cow::Owned(bytes.chunks_exact(4).flat_map(|w| [w[3], w[2], w[1], w[0]]).collect())
+        };
+        let view = self.view(&le, &Value::Null)?;
+        self.accessors
+            .push(json!({ "bufferView": view, "componentType": 5126, "count": count, "type": kind }));
+        Ok(self.accessors.len() - 1)
+    }
+
+    /// Adds a scene root named `name` over `children`, placed and turned, with `extras`.
+    fn place(&mut self, name: &str, children: Vec<usize>, translation_m: Vec3, r: Quat, extras: Value) {
+        let mut node = json!({ "name": name, "children": children, "extras": extras });
+        if translation_m != Vec3::ZERO {
+            node["translation"] = json!(translation_m.to_array());
         }
         if r != Quat::IDENTITY {
             node["rotation"] = json!([r.x, r.y, r.z, r.w]);
         }
         self.nodes.push(node);
         self.roots.push(self.nodes.len() - 1);
-        for (key, into) in [
-            ("extensionsUsed", &mut self.used),
-            ("extensionsRequired", &mut self.required),
-        ] {
-            for e in list(json, key) {
-                if let Some(e) = e.as_str()
-                    && !into.iter().any(|u| u == e)
-                {
-                    into.push(e.to_string());
-                }
-            }
-        }
     }
 
-    /// The scene's document.
-    fn finish(self, scene_name: &str) -> Document<'static> {
+    /// The scene's JSON, and its files staged for `out`.
+    fn finish(mut self, scene_name: &str, out: &Path) -> Result<StagedDocument, ExportError> {
+        self.align()?;
         let mut json = json!({
             "asset": {
                 "version": "2.0",
@@ -334,12 +657,7 @@ impl Merged {
             "scenes": [{ "name": scene_name, "nodes": self.roots }],
             "nodes": self.nodes,
         });
-        let mut chunks = self.chunks;
-        let pad = self.len.next_multiple_of(4) - self.len;
-        if pad > 0 {
-            chunks.push(Cow::Owned(vec![0; pad]));
-        }
-        let len = self.len + pad;
+        let len = self.bin.len();
         if len > 0 {
             json["buffers"] = json!([{ "byteLength": len }]);
         }
@@ -359,10 +677,46 @@ impl Merged {
                 json[key] = Value::Array(list);
             }
         }
-        Document {
-            json,
-            chunks,
-            quantization: None,
+        let io = |e| io_error(e, out);
+        let mut staged = StagedDocument::default();
+        match self.format {
+            Format::Glb => {
+                let head = glb_head_of(&json, len as usize);
+                let total = head.len() as u64 + len;
+                if total > GLB_MAX_BYTES {
+                    return Err(ExportError::TooLarge {
+                        bytes: total,
+                        path: out.to_path_buf(),
+                    });
+                }
+                let mut glb = StagedWriter::create(out).map_err(io)?;
+                glb.write(&head).map_err(io)?;
+                glb.append_file(self.bin).map_err(io)?;
+                staged.push(glb.finish().map_err(io)?, out.to_path_buf(), total);
+            }
+            Format::Gltf => {
+                if len > 0 {
+                    let bin_path = out.with_extension("bin");
+                    let bin_name = bin_path
+                        .file_name()
+                        .map(|n| n.to_string_lossy().into_owned())
+                        .unwrap_or_default();
+                    json["buffers"][0]["uri"] = Value::String(super::uri_escape(&bin_name));
+                    let bin = self.bin.finish().map_err(|e| io_error(e, &bin_path))?;
+                    staged.push(bin, bin_path, len);
+                }
+                let text = serde_json::to_vec_pretty(&json).expect("a serde_json::Value always serialises");
+                let gltf = crate::model::atomic_write::StagedFile::stage(out, &[&text]).map_err(io)?;
+                staged.push(gltf, out.to_path_buf(), text.len() as u64);
+            }
         }
+        Ok(staged)
+    }
+}
+
+/// Adds `name` to `names` unless it is there.
+fn add_name(names: &mut Vec<String>, name: &str) {
+    if !names.iter().any(|u| u == name) {
+        names.push(name.to_string());
     }
 }

@@ -47,6 +47,17 @@ pub struct SceneFile {
     /// The shared shadow grid.
     #[serde(default)]
     pub shadow: SceneShadow,
+    /// Whether the plants grow together in one shadow grid (shading and crowding each other).
+    /// `false`: each species (a preset file with a start iteration) grows `variants` plants
+    /// alone, and every plant of it is one of them, drawn as an instance (a game's forest).
+    #[serde(default = "default_competition")]
+    pub competition: bool,
+    /// Variants grown per species without competition (game practice: 3 to 5).
+    #[serde(default = "default_variants")]
+    pub variants: u32,
+    /// Seed of the variants' own seeds and of which variant each plant is.
+    #[serde(default)]
+    pub seed: u64,
     /// Plants placed one by one.
     #[serde(default)]
     pub plants: Vec<PlacedPlant>,
@@ -57,6 +68,20 @@ pub struct SceneFile {
     /// growth volumes write them) for walls and buildings; every volume shape is accepted.
     #[serde(default)]
     pub obstacles: Vec<Shape>,
+}
+
+fn default_competition() -> bool {
+    true
+}
+
+/// Variants per species when the plants do not compete.
+pub const DEFAULT_VARIANTS: u32 = 3;
+
+/// Most variants per species.
+pub const MAX_VARIANTS: u32 = 64;
+
+fn default_variants() -> u32 {
+    DEFAULT_VARIANTS
 }
 
 /// The one shadow grid every plant of a scene casts into and reads.
@@ -165,6 +190,7 @@ impl SceneFile {
         if let Some(n) = self.iterations {
             in_range(&mut out, "iterations", n as f64, 0.0, 10_000.0);
         }
+        in_range(&mut out, "variants", self.variants as f64, 1.0, MAX_VARIANTS as f64);
         if let Some(v) = self.shadow.voxel_size_m {
             in_range(&mut out, "shadow.voxel_size_m", v as f64, 0.01, 10.0);
         }

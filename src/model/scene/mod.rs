@@ -17,8 +17,8 @@ use thiserror::Error;
 pub use file::{PlacedPlant, SCENE_FORMAT_VERSION, Scatter, SceneFile, SceneShadow, Species};
 
 use crate::model::environment::volume::Shape;
-use crate::model::growth::GrowthError;
 use crate::model::growth::stand::{GrownStand, Placement, StandGrower, StandOptions, StandPlant};
+use crate::model::growth::{Grown, GrowthError};
 use crate::model::options::FieldProblem;
 use crate::model::preset::{EnvironmentKind, Preset, PresetError, apply_override, validate};
 use crate::model::seed::{Seed, mix64};
@@ -115,6 +115,95 @@ pub struct Scene {
     pub obstacles: Vec<Shape>,
     /// Every plant, placed ones first, then each scatter's in order.
     pub plants: Vec<ScenePlant>,
+    /// Whether the plants grow together ([`grow_scene`]) or as variants ([`grow_variants`]).
+    pub competition: bool,
+    /// Variants per species without competition.
+    pub variants: u32,
+    /// The scene's seed (the variants' seeds, each plant's variant).
+    pub seed: Seed,
+}
+
+/// One variant of a species, grown alone.
+#[derive(Clone, Debug)]
+pub struct SceneVariant {
+    /// Its name: the preset's, its start iteration when not 0, and its number.
+    pub name: String,
+    /// The preset file.
+    pub preset_file: PathBuf,
+    /// The preset it grew with (that of its species' plants).
+    pub preset: Preset,
+    /// Its seed.
+    pub seed: Seed,
+    /// The grown plant.
+    pub grown: Grown,
+}
+
+/// A scene grown without competition: every species' variants, and which one each plant is.
+#[derive(Clone, Debug)]
+pub struct GrownVariants {
+    /// Species by species (in the order their first plant appears), each one's variants in
+    /// order.
+    pub variants: Vec<SceneVariant>,
+    /// For each plant of the scene, its variant (an index into `variants`).
+    pub plant_variant: Vec<usize>,
+}
+
+/// The species of `scene` as variants group them: a preset file with a start iteration (plants
+/// of one file starting later are younger, so a species of their own), in the order each first
+/// appears; and each plant's species.
+fn species_of(scene: &Scene) -> (Vec<usize>, Vec<usize>) {
+    let mut firsts: Vec<usize> = Vec::new();
+    let mut of_plant = Vec::with_capacity(scene.plants.len());
+    for (i, p) in scene.plants.iter().enumerate() {
+        let same = |&&f: &&usize| {
+            let q = &scene.plants[f];
+            q.preset_file == p.preset_file && q.start_iteration == p.start_iteration
+        };
+        match firsts.iter().position(|f| same(&f)) {
+            Some(k) => of_plant.push(k),
+            None => {
+                firsts.push(i);
+                of_plant.push(firsts.len() - 1);
+            }
+        }
+    }
+    (firsts, of_plant)
+}
+
+/// Grows `scene` without competition: `scene.variants` plants per species, each alone (its
+/// preset's own environment, at the origin), their seeds from the scene's seed; every plant
+/// of the scene is one of its species' variants, chosen from the scene's seed and its index.
+pub fn grow_variants(scene: &Scene) -> Result<GrownVariants, GrowthError> {
+    let (firsts, of_plant) = species_of(scene);
+    let k = scene.variants.max(1) as usize;
+    let mut variants = Vec::with_capacity(firsts.len() * k);
+    for (s, &first) in firsts.iter().enumerate() {
+        let p = &scene.plants[first];
+        for v in 0..k {
+            let seed = Seed(mix64(mix64(scene.seed.0 ^ 0x7A21_A470) ^ ((s as u64) << 32 | v as u64)) >> 1);
+            let grown = crate::model::growth::grow(&p.preset, seed)?;
+            let mut name = p.preset.name.clone();
+            if p.start_iteration > 0 {
+                name.push_str(&format!(" from {}", p.start_iteration));
+            }
+            variants.push(SceneVariant {
+                name: format!("{name} variant {}", v + 1),
+                preset_file: p.preset_file.clone(),
+                preset: p.preset.clone(),
+                seed,
+                grown,
+            });
+        }
+    }
+    let plant_variant = of_plant
+        .iter()
+        .enumerate()
+        .map(|(i, &s)| s * k + (mix64(mix64(scene.seed.0 ^ 0x0C40_1CE5) ^ i as u64) % k as u64) as usize)
+        .collect();
+    Ok(GrownVariants {
+        variants,
+        plant_variant,
+    })
 }
 
 /// Grows every plant of `scene` together, in one shadow grid.
@@ -337,6 +426,9 @@ impl Scene {
             max_grid_voxels: file.shadow.max_grid_voxels,
             obstacles: file.obstacles.clone(),
             plants,
+            competition: file.competition,
+            variants: file.variants,
+            seed: Seed(file.seed),
         })
     }
 }
