@@ -312,7 +312,7 @@ fn fs_leaf_bake(in: LeafOut, @builtin(front_facing) front: bool) -> BakeOut {
 // bark_albedo, normals in bark_normal, clamped by leaf_sampler). Shaded as the glTF material the
 // export writes: double-sided (a back face flips the whole tangent frame), alpha-tested coverage,
 // Lambert reflection and the leaves' diffuse transmission weighted by the texel's leaf share
-// (the normal texture's alpha, the export's diffuseTransmissionTexture), the sun's shadow.
+// (the normal texture's alpha, the export's diffuseTransmissionTexture).
 fn impostor_shading(in: BarkOut, front: bool) -> vec4<f32> {
     let texel = textureSample(bark_albedo, leaf_sampler, in.uv);
     let normal_texel = textureSample(bark_normal, leaf_sampler, in.uv);
@@ -324,7 +324,10 @@ fn impostor_shading(in: BarkOut, front: bool) -> vec4<f32> {
     let n = normalize(t * ts.x + b * ts.y + n_geo * ts.z);
     let sun = frame.sun_dir.xyz;
     let dt = frame.leaf_transmission.w * normal_texel.a;
-    let sun_lux = frame.sun_lux.rgb * sun_visibility(in.world, n_geo);
+    // No shadow from the billboards on themselves: four planes through the trunk shade each
+    // other in halves (a seam down the crown) where the plant's own leaves shade it in depth;
+    // unshadowed is nearer the mesh (block ΔE 6.3 against 6.6 at 60 px). They still cast.
+    let sun_lux = frame.sun_lux.rgb;
     let reflected = (1.0 - dt) * texel.rgb / PI * (sun_lux * max(dot(n, sun), 0.0) + ambient_lux(n));
     let transmitted = dt * frame.leaf_transmission.rgb / PI * (sun_lux * max(dot(-n, sun), 0.0) + ambient_lux(-n));
     return vec4<f32>(reflected + transmitted, texel.a);
