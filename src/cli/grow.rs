@@ -12,7 +12,42 @@ use crate::model::allometry::{Allometry, measure};
 use crate::model::growth::{GrowthReport, grow};
 use crate::model::mesh::plant::plant_leaves;
 use crate::model::preset::Preset;
+use crate::model::scene::SceneCamera;
 use crate::model::seed::Seed;
+
+/// Screen height of `--camera` when it names none (px).
+const DEFAULT_CAMERA_SCREEN_PX: f32 = 1080.0;
+
+/// `--camera X,Y,Z:TX,TY,TZ[:FOV_DEG[:SCREEN_PX]]`, checked as a scene file's camera is.
+fn parse_camera(text: &str) -> Result<SceneCamera, String> {
+    let expected = "expected X,Y,Z:TX,TY,TZ[:FOV_DEG[:SCREEN_PX]]";
+    let parts: Vec<&str> = text.split(':').collect();
+    if !(2..=4).contains(&parts.len()) {
+        return Err(format!("--camera = {text:?}: {expected}"));
+    }
+    let number = |s: &str| -> Result<f32, String> {
+        s.trim()
+            .parse::<f32>()
+            .map_err(|_| format!("--camera = {text:?}: {s:?} is not a number ({expected})"))
+    };
+    let point = |s: &str| -> Result<[f32; 3], String> {
+        let v = s.split(',').map(number).collect::<Result<Vec<f32>, String>>()?;
+        <[f32; 3]>::try_from(v).map_err(|_| format!("--camera = {text:?}: {s:?} is not three numbers ({expected})"))
+    };
+    let camera = SceneCamera {
+        position_m: point(parts[0])?,
+        target_m: point(parts[1])?,
+        fov_deg: parts
+            .get(2)
+            .map_or(Ok(crate::model::scene::file::DEFAULT_CAMERA_FOV_DEG), |s| number(s))?,
+        screen_height_px: parts.get(3).map_or(Ok(DEFAULT_CAMERA_SCREEN_PX), |s| number(s))?,
+    };
+    let problems = camera.check("--camera");
+    if !problems.is_empty() {
+        return Err(problems.iter().map(|p| p.to_string()).collect::<Vec<_>>().join("; "));
+    }
+    Ok(camera)
+}
 
 /// Arguments of `sylva grow`.
 #[derive(Debug, Args)]
@@ -56,6 +91,20 @@ pub struct GrowArgs {
     /// variant's meshes instead of instancing them (EXT_mesh_gpu_instancing).
     #[arg(long, requires = "scene")]
     pub no_instancing: bool,
+    /// With --scene: the camera it is seen from, `X,Y,Z:TX,TY,TZ[:FOV_DEG[:SCREEN_PX]]` (eye and
+    /// target in metres, scene space; default 45° and 1080 px), in place of the scene file's
+    /// `camera`. Each plant is exported with the detail its distance from the eye (to its centre)
+    /// needs, as --view-distance would export it alone; none is culled. Without competition a
+    /// variant is meshed for its nearest plant.
+    #[arg(
+        long,
+        value_name = "EYE:TARGET[:FOV[:PX]]",
+        requires = "scene",
+        conflicts_with = "view_distance",
+        allow_hyphen_values = true,
+        value_parser = parse_camera
+    )]
+    pub camera: Option<SceneCamera>,
     /// Level-of-detail and view flags (used with --out).
     #[command(flatten)]
     pub lod: super::export::LodArgs,
@@ -118,7 +167,7 @@ pub(crate) struct GrowSummary {
 pub(crate) fn run(a: &GrowArgs) -> Result<(), Failure> {
     let Some(preset_path) = &a.preset else {
         let scene = a.scene.as_deref().expect("clap requires --preset or --scene");
-        return super::grow_scene::run(scene, a.out.as_deref(), &a.lod, a.threads, !a.no_instancing);
+        return super::grow_scene::run(scene, a.out.as_deref(), &a.lod, a.camera, a.threads, !a.no_instancing);
     };
     let a = &PresetRun {
         args: a,

@@ -16,7 +16,7 @@ use crate::model::export::{
 use crate::model::growth::StopReason;
 use crate::model::growth::stand::GrownStand;
 use crate::model::scene::measure::{Crown, measure_crown};
-use crate::model::scene::{GrownVariants, Scene, grow_scene, grow_variants};
+use crate::model::scene::{GrownVariants, PlantView, Scene, SceneCamera, grow_scene, grow_variants};
 use crate::model::seed::Seed;
 
 /// One plant of the summary.
@@ -50,6 +50,28 @@ struct PlantSummary {
     /// Crown figures (m, scene space).
     #[serde(flatten)]
     crown: Crown,
+    /// With a camera: how it sees the plant, and what the export kept for that.
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    view: Option<PlantViewSummary>,
+}
+
+/// A plant seen from the scene's camera.
+#[derive(Debug, Serialize)]
+struct PlantViewSummary {
+    /// Distance from the eye to the centre of the plant's bounds (m).
+    distance_m: f32,
+    /// Its on-screen height there (px).
+    height_px: f32,
+    /// Triangles written for it, all levels (without competition: its variant's, written once).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    triangles: Option<usize>,
+    /// Triangles per level, finest first, with --out.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    triangles_per_lod: Option<Vec<usize>>,
+    /// What each level leaves out against full detail, with --out (as `sylva grow --out` says
+    /// for one plant).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    left_out: Option<Vec<String>>,
 }
 
 /// The stand as a whole.
@@ -68,6 +90,9 @@ struct StandSummary {
     variants: Option<usize>,
     /// Stand iterations run.
     iterations: u32,
+    /// The camera each plant's detail was chosen for (the scene's, or --camera).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    camera: Option<SceneCamera>,
     /// Shared grid voxel (m).
     voxel_size_m: f32,
     /// Voxels the shared grid allocated (0 without competition: no shared grid).
@@ -99,12 +124,13 @@ struct SceneSummary {
     plants: Vec<PlantSummary>,
 }
 
-/// Runs `sylva grow --scene` (`instancing`: a scene without competition draws its variants'
-/// instances with EXT_mesh_gpu_instancing).
+/// Runs `sylva grow --scene` (`camera`: --camera, in place of the scene's; `instancing`: a
+/// scene without competition draws its variants' instances with EXT_mesh_gpu_instancing).
 pub(super) fn run(
     path: &Path,
     out: Option<&Path>,
     lod: &LodArgs,
+    camera: Option<SceneCamera>,
     threads: Option<u16>,
     instancing: bool,
 ) -> Result<(), Failure> {
@@ -122,6 +148,9 @@ pub(super) fn run(
     }
     let view = lod.view()?;
     let mut scene = Scene::load(path).map_err(Failure::input)?;
+    // --camera in place of the file's; --view-distance (one view for every plant) in place of
+    // either.
+    scene.camera = if view.is_some() { None } else { camera.or(scene.camera) };
     for p in &mut scene.plants {
         p.preset = lod.apply(&p.preset);
     }
@@ -135,7 +164,17 @@ pub(super) fn run(
     };
     let grow_peak_heap_bytes = crate::model::heap::peak_since_reset_bytes();
     let grow_secs = t0.elapsed().as_secs_f64();
-    let plants: Vec<PlantSummary> = with_threads(threads, || {
+    // Each plant's view from the camera (its skeleton placed: without competition, its variant's).
+    let views: Option<Vec<PlantView>> = scene.camera.map(|c| {
+        scene
+            .plants
+            .iter()
+            .enumerate()
+            .map(|(i, p)| c.view_of_plant(&grown.plant(i, p.seed).0.skeleton, &p.placement()))
+            .collect()
+    });
+    let view_of = |i: usize| views.as_ref().map(|v| v[i].view);
+    let mut plants: Vec<PlantSummary> = with_threads(threads, || {
         scene
             .plants
             .iter()
@@ -156,6 +195,13 @@ pub(super) fn run(
                     internodes: g.skeleton.len(),
                     shed_internodes: g.report.shed_internodes,
                     crown: measure_crown(&g.skeleton, &p.preset, seed, &p.placement()),
+                    view: views.as_ref().map(|v| PlantViewSummary {
+                        distance_m: v[i].distance_m,
+                        height_px: v[i].height_px,
+                        triangles: None,
+                        triangles_per_lod: None,
+                        left_out: None,
+                    }),
                 }
             })
             .collect()
@@ -173,10 +219,21 @@ pub(super) fn run(
             let stand = match &grown {
                 Grown::Stand(stand) => stand,
                 Grown::Variants(v) => {
+                    // A variant is meshed for its nearest plant: the closest it is seen from.
+                    let mut nearest: Vec<Option<crate::model::lod::ViewSpec>> = vec![None; v.variants.len()];
+                    for (i, &k) in v.plant_variant.iter().enumerate() {
+                        if let Some(seen) = view_of(i) {
+                            let near = nearest[k].is_none_or(|n| seen.distance_m < n.distance_m);
+                            if near {
+                                nearest[k] = Some(seen);
+                            }
+                        }
+                    }
                     let variants: Vec<VariantExport<'_>> = v
                         .variants
                         .iter()
-                        .map(|v| VariantExport {
+                        .zip(&nearest)
+                        .map(|(v, &view)| VariantExport {
                             name: &v.name,
                             skeleton: &v.grown.skeleton,
                             preset: &v.preset,
@@ -184,6 +241,7 @@ pub(super) fn run(
                                 preset_file: Some(&v.preset_file),
                                 seed: v.seed,
                             },
+                            view,
                         })
                         .collect();
                     let instances: Vec<InstanceExport<'_>> = scene
@@ -204,6 +262,7 @@ pub(super) fn run(
                         export_instanced_scene(name, &variants, &instances, instancing, &options, out)
                     })?
                     .map_err(super::export::export_failure)?;
+                    add_export(&mut plants, &report);
                     return print_summary(
                         path,
                         &scene,
@@ -219,7 +278,8 @@ pub(super) fn run(
                 .plants
                 .iter()
                 .zip(&stand.plants)
-                .map(|(p, g)| {
+                .enumerate()
+                .map(|(i, (p, g))| {
                     let placement = p.placement();
                     PlacedExport {
                         name: &p.label,
@@ -231,16 +291,30 @@ pub(super) fn run(
                         },
                         translation_m: placement.translation_m,
                         rotation: placement.rotation(),
+                        view: view_of(i),
                     }
                 })
                 .collect();
             let report = with_threads(threads, || export_scene(name, &placed, &options, out))?
                 .map_err(super::export::export_failure)?;
+            add_export(&mut plants, &report);
             Some(report)
         }
         None => None,
     };
     print_summary(path, &scene, &grown, plants, grow_secs, grow_peak_heap_bytes, export)
+}
+
+/// Each plant's triangles and what was left out, from the export, into its view's summary.
+fn add_export(plants: &mut [PlantSummary], report: &SceneExportReport) {
+    let per_plant = report.triangles_per_plant.iter().zip(&report.left_out_per_plant);
+    for (p, (triangles, left_out)) in plants.iter_mut().zip(per_plant) {
+        if let Some(v) = &mut p.view {
+            v.triangles = Some(triangles.iter().sum());
+            v.triangles_per_lod = Some(triangles.clone());
+            v.left_out = Some(left_out.clone());
+        }
+    }
 }
 
 /// A scene grown: together, or as variants.
@@ -295,6 +369,7 @@ fn print_summary(
             competition: scene.competition,
             variants,
             iterations,
+            camera: scene.camera,
             voxel_size_m: scene.voxel_size_m,
             grid_voxels,
             grid_bytes,

@@ -198,6 +198,7 @@ fn export_on(threads: usize, scene: &Scene, grown: &GrownStand, out: &Path) -> V
             },
             translation_m: p.placement().translation_m,
             rotation: p.placement().rotation(),
+            view: None,
         })
         .collect();
     pool.install(|| export_scene("mixed", &placed, &ExportOptions::default(), out).unwrap());

@@ -30,6 +30,7 @@ use super::{
     StagedDocument, io_error,
 };
 use crate::model::atomic_write::StagedWriter;
+use crate::model::lod::ViewSpec;
 use crate::model::mesh::plant::{PlantMesh, add_impostor, build_plant_mesh};
 use crate::model::preset::{ImpostorKind, Preset};
 use crate::model::skeleton::Skeleton;
@@ -49,6 +50,9 @@ pub struct PlacedExport<'a> {
     pub translation_m: Vec3,
     /// Its rotation (a yaw about +Y).
     pub rotation: Quat,
+    /// The view it is meshed for, in place of the options' (a scene camera's view of this
+    /// plant: its distance, the screen); `None`: the options' view.
+    pub view: Option<ViewSpec>,
 }
 
 /// One variant of a scene of variants: a plant grown once and drawn at many places.
@@ -62,6 +66,9 @@ pub struct VariantExport<'a> {
     pub preset: &'a Preset,
     /// Its preset file and seed.
     pub origin: Origin<'a>,
+    /// The view it is meshed for, in place of the options' (with a scene camera: that of its
+    /// nearest instance, the closest it is seen from); `None`: the options' view.
+    pub view: Option<ViewSpec>,
 }
 
 /// One place a variant stands in a scene of variants.
@@ -86,6 +93,9 @@ pub struct SceneExportReport {
     pub bytes: u64,
     /// Triangles per level, finest first, for each plant.
     pub triangles_per_plant: Vec<Vec<usize>>,
+    /// For each plant, one line per level: what it leaves out against full detail (as a single
+    /// plant's export report says).
+    pub left_out_per_plant: Vec<Vec<String>>,
     /// Texture images stored (after sharing identical ones).
     pub images: usize,
     /// Meshes written (glTF meshes: one per level of each plant, or of each variant).
@@ -166,8 +176,8 @@ fn provenance_extras(provenance: &Provenance) -> Value {
     })
 }
 
-/// Meshes every plant for `options.view` and writes them as one file (`.glb` or `.gltf`), a node
-/// per plant named by it, placed and turned, holding the plant's levels as its single export
+/// Meshes every plant for its own view (or `options.view`) and writes them as one file (`.glb`
+/// or `.gltf`), a node per plant named by it, placed and turned, holding the plant's levels as its single export
 /// would (`options.layout`: `msft` or `nodes`; `files` is refused, a scene is one file). One
 /// plant's mesh is held at a time (see the module's notes). Nothing is written when a plant's
 /// mesh fails its sanity check.
@@ -182,12 +192,18 @@ pub fn export_scene(
     let mut merged = Merged::new(out, format)?;
     let (mut mesh_secs, mut export_secs) = (0.0, 0.0);
     let mut triangles_per_plant = Vec::with_capacity(plants.len());
+    let mut left_out_per_plant = Vec::with_capacity(plants.len());
     for p in plants {
         let t0 = Instant::now();
-        let plant = mesh_one(p.name, p.skeleton, p.preset, p.origin, options, out)?;
+        let own = ExportOptions {
+            view: p.view.or(options.view),
+            ..*options
+        };
+        let plant = mesh_one(p.name, p.skeleton, p.preset, p.origin, &own, out)?;
         let t1 = Instant::now();
         mesh_secs += (t1 - t0).as_secs_f64();
         triangles_per_plant.push(plant.triangles_per_lod());
+        left_out_per_plant.push(plant.left_out());
         let provenance = provenance_of(p.preset, p.origin);
         let doc = build_levels_document(&plant, p.preset, &provenance, options.encoding, levels);
         let proto = merged.add_document(&doc)?;
@@ -208,6 +224,7 @@ pub fn export_scene(
         out: out.display().to_string(),
         bytes,
         triangles_per_plant,
+        left_out_per_plant,
         images,
         meshes,
         instances_per_variant: Vec::new(),
@@ -217,8 +234,8 @@ pub fn export_scene(
     })
 }
 
-/// Meshes every variant once and writes the scene of `instances` as one file: with
-/// `instancing`, a node per variant holding its levels, each level's node drawing every
+/// Meshes every variant once (for its own view, or `options.view`) and writes the scene of
+/// `instances` as one file: with `instancing`, a node per variant holding its levels, each level's node drawing every
 /// instance of it (`EXT_mesh_gpu_instancing`); without, a node per instance, placed and turned,
 /// whose level nodes name its variant's meshes. Layouts as [`export_scene`]. A variant no
 /// instance uses is not written.
@@ -240,17 +257,24 @@ pub fn export_instanced_scene(
     }
     let mut protos = Vec::with_capacity(variants.len());
     let mut triangles = Vec::with_capacity(variants.len());
+    let mut left_out = Vec::with_capacity(variants.len());
     for (v, count) in variants.iter().zip(&per_variant) {
         if *count == 0 {
             protos.push(None);
             triangles.push(Vec::new());
+            left_out.push(Vec::new());
             continue;
         }
         let t0 = Instant::now();
-        let plant = mesh_one(v.name, v.skeleton, v.preset, v.origin, options, out)?;
+        let own = ExportOptions {
+            view: v.view.or(options.view),
+            ..*options
+        };
+        let plant = mesh_one(v.name, v.skeleton, v.preset, v.origin, &own, out)?;
         let t1 = Instant::now();
         mesh_secs += (t1 - t0).as_secs_f64();
         triangles.push(plant.triangles_per_lod());
+        left_out.push(plant.left_out());
         let provenance = provenance_of(v.preset, v.origin);
         let doc = build_levels_document(&plant, v.preset, &provenance, options.encoding, levels);
         let proto = merged.add_document(&doc)?;
@@ -281,6 +305,7 @@ pub fn export_instanced_scene(
         out: out.display().to_string(),
         bytes,
         triangles_per_plant: instances.iter().map(|i| triangles[i.variant].clone()).collect(),
+        left_out_per_plant: instances.iter().map(|i| left_out[i.variant].clone()).collect(),
         images,
         meshes,
         instances_per_variant: per_variant,

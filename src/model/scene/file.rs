@@ -68,6 +68,66 @@ pub struct SceneFile {
     /// growth volumes write them) for walls and buildings; every volume shape is accepted.
     #[serde(default)]
     pub obstacles: Vec<Shape>,
+    /// Where the scene will be seen from: each plant is exported with the detail its distance
+    /// to this camera needs (as `sylva grow --view-distance` would export it alone). `None`:
+    /// every plant keeps its whole chain. `sylva grow --camera` overrides it.
+    #[serde(default)]
+    pub camera: Option<SceneCamera>,
+}
+
+/// The camera a scene is seen from (scene space, metres, Y up).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneCamera {
+    /// The eye (m).
+    pub position_m: [f32; 3],
+    /// The point it looks at (m).
+    pub target_m: [f32; 3],
+    /// Vertical field of view (degrees).
+    #[serde(default = "default_fov_deg")]
+    pub fov_deg: f32,
+    /// Screen (image) height (px).
+    pub screen_height_px: f32,
+}
+
+/// The field of view when a camera names none (degrees), as `sylva grow --fov-deg`'s default.
+pub const DEFAULT_CAMERA_FOV_DEG: f32 = 45.0;
+
+fn default_fov_deg() -> f32 {
+    DEFAULT_CAMERA_FOV_DEG
+}
+
+/// Farthest a camera may stand from the scene's centre, per coordinate (m).
+const MAX_CAMERA_COORD_M: f64 = 1.0e6;
+
+impl SceneCamera {
+    /// Every problem of the camera's values, fields named under `at` (`camera`).
+    pub fn check(&self, at: &str) -> Vec<FieldProblem> {
+        let mut out = Vec::new();
+        let m = MAX_CAMERA_COORD_M;
+        for (name, v) in [("position_m", self.position_m), ("target_m", self.target_m)] {
+            for (k, x) in v.iter().enumerate() {
+                in_range(&mut out, &format!("{at}.{name}[{k}]"), *x as f64, -m, m);
+            }
+        }
+        let (eye, target) = (glam::Vec3::from(self.position_m), glam::Vec3::from(self.target_m));
+        if eye.distance(target) < 1e-3 {
+            out.push(FieldProblem {
+                path: format!("{at}.target_m"),
+                value: format!("{:?}", self.target_m),
+                expected: "a point at least 1 mm from position_m (the camera looks at it)".into(),
+            });
+        }
+        in_range(&mut out, &format!("{at}.fov_deg"), self.fov_deg as f64, 0.1, 179.0);
+        in_range(
+            &mut out,
+            &format!("{at}.screen_height_px"),
+            self.screen_height_px as f64,
+            1.0,
+            100_000.0,
+        );
+        out
+    }
 }
 
 fn default_competition() -> bool {
@@ -292,6 +352,9 @@ impl SceneFile {
         }
         for (i, o) in self.obstacles.iter().enumerate() {
             check_shape(&mut out, &format!("obstacles[{i}]"), o);
+        }
+        if let Some(c) = &self.camera {
+            out.extend(c.check("camera"));
         }
         out
     }

@@ -4,6 +4,7 @@
 //! overrides and checks everything, so that growing it ([`grow_scene`]) cannot fail on the
 //! file's values.
 
+pub mod camera;
 pub mod file;
 pub mod measure;
 mod scatter;
@@ -14,7 +15,8 @@ use std::path::{Path, PathBuf};
 use glam::Vec3;
 use thiserror::Error;
 
-pub use file::{PlacedPlant, SCENE_FORMAT_VERSION, Scatter, SceneFile, SceneShadow, Species};
+pub use camera::PlantView;
+pub use file::{PlacedPlant, SCENE_FORMAT_VERSION, Scatter, SceneCamera, SceneFile, SceneShadow, Species};
 
 use crate::model::environment::volume::Shape;
 use crate::model::growth::stand::{GrownStand, Placement, StandGrower, StandOptions, StandPlant};
@@ -121,6 +123,8 @@ pub struct Scene {
     pub variants: u32,
     /// The scene's seed (the variants' seeds, each plant's variant).
     pub seed: Seed,
+    /// The camera each plant's detail is chosen for (`None`: whole chains).
+    pub camera: Option<SceneCamera>,
 }
 
 /// One variant of a species, grown alone.
@@ -429,6 +433,7 @@ impl Scene {
             competition: file.competition,
             variants: file.variants,
             seed: Seed(file.seed),
+            camera: file.camera,
         })
     }
 }
