@@ -9,7 +9,7 @@ use std::process::Command;
 
 use crate::support;
 
-use sylva::model::export::{ExportOptions, Origin, PlacedExport, export_scene};
+use sylva::model::export::{ExportOptions, Origin, PlacedExport, export_plant, export_scene};
 use sylva::model::growth::grow;
 use sylva::model::growth::stand::{GrownStand, Placement, StandGrower, StandOptions, StandPlant};
 use sylva::model::scene::measure::{Crown, measure_crown};
@@ -230,7 +230,25 @@ fn same_scene_same_bits_and_bytes_for_one_and_two_threads() {
 fn scene_files_fail_in_one_line_naming_the_file_and_field() {
     let ok = scene_text(&[(SPECIES, 1, 0.0, 0.0, 0.0)], 5, "");
     assert!(scene_of("ok", &ok).is_ok());
-    let cases: [(&str, String, &[&str]); 7] = [
+    let cases: [(&str, String, &[&str]); 9] = [
+        (
+            "camera",
+            ok.replacen(
+                "obstacles: []",
+                "obstacles: [], camera: Some((position_m: (0, 2, -5), target_m: (0, 2, -5), screen_height_px: 0))",
+                1,
+            ),
+            &["camera.target_m", "camera.screen_height_px = 0", "camera.ron"],
+        ),
+        (
+            "camera_field",
+            ok.replacen(
+                "obstacles: []",
+                "obstacles: [], camera: Some((position_m: (0, 2, -5), target: (0, 2, 0), screen_height_px: 720))",
+                1,
+            ),
+            &["camera.target", "camera_field.ron"],
+        ),
         ("unknown", ok.replacen("ground_half_size_m", "grund_half_size_m", 1), &["grund_half_size_m", "unknown.ron"]),
         ("typo", ok.replacen("yaw_deg", "yaw", 1), &["3:", "plants[0].yaw", "expected one of", "typo.ron"]),
         ("version", ok.replacen("format_version: 1", "format_version: 7", 1), &["format_version = 7", "version.ron"]),
@@ -501,4 +519,119 @@ fn summary_triangles(export: &serde_json::Value, plant: &serde_json::Value) -> u
     let i = plant["label"].as_str().unwrap();
     let k: usize = i.trim_start_matches("plants[").trim_end_matches(']').parse().unwrap();
     export["triangles_per_plant"][k][0].as_u64().unwrap()
+}
+
+/// The summary's figure `key` of every plant.
+fn per_plant(summary: &serde_json::Value, key: &str) -> Vec<f64> {
+    summary["plants"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p[key].as_f64().unwrap_or_else(|| panic!("{key} in {p}")))
+        .collect()
+}
+
+#[test]
+fn a_scene_camera_exports_each_plant_for_its_own_distance() {
+    let dir = support::fresh_dir("stands-camera");
+    // One preset and seed, 60 m apart (no shade between them); the eye 8 m from the first.
+    let plants = [(SPECIES, 4, 0.0, -30.0, 0.0), (SPECIES, 4, 0.0, 30.0, 0.0)];
+    let text = scene_text(&plants, 15, "")
+        .replacen("ground_half_size_m: 12", "ground_half_size_m: 40", 1)
+        .replacen(
+            "obstacles: []",
+            "obstacles: [], camera: Some((position_m: (0, 2, -38), target_m: (0, 2, 0), fov_deg: 45, \
+             screen_height_px: 1080))",
+            1,
+        );
+    let file = dir.join("pair.ron");
+    std::fs::write(&file, &text).unwrap();
+    let grow = |extra: &[&str]| -> serde_json::Value {
+        let o = Command::new(env!("CARGO_BIN_EXE_sylva"))
+            .args(["grow", "--scene"])
+            .arg(&file)
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
+    let (one, two) = (dir.join("one.glb"), dir.join("two.glb"));
+    let summary = grow(&["--out", one.to_str().unwrap(), "--threads", "1"]);
+    grow(&["--out", two.to_str().unwrap(), "--threads", "2"]);
+    assert!(
+        std::fs::read(&one).unwrap() == std::fs::read(&two).unwrap(),
+        "the same camera scene exports the same bytes on 1 and 2 threads"
+    );
+    support::assert_clean(&support::validate(std::slice::from_ref(&one))[0]);
+    let (distance, height_px, triangles) = (
+        per_plant(&summary, "distance_m"),
+        per_plant(&summary, "height_px"),
+        per_plant(&summary, "triangles"),
+    );
+    eprintln!("camera: distances {distance:?} m, heights {height_px:?} px, triangles {triangles:?}");
+    assert!(distance[0] < 10.0 && distance[1] > 60.0, "{distance:?}");
+    assert!(height_px[0] > 5.0 * height_px[1], "{height_px:?}");
+    assert!(
+        triangles[1] * 5.0 < triangles[0],
+        "the far plant is far cheaper: {triangles:?}"
+    );
+    let listed = summary["plants"].as_array().unwrap();
+    for p in listed {
+        assert!(p["left_out"].as_array().is_some_and(|l| !l.is_empty()), "{p}");
+    }
+    // The file holds what the summary says.
+    let written: Vec<u64> = (0..2)
+        .map(|k| {
+            summary["stand"]["export"]["triangles_per_plant"][k][0]
+                .as_u64()
+                .unwrap()
+        })
+        .collect();
+    assert_eq!(listed[0]["triangles_per_lod"][0].as_u64().unwrap(), written[0]);
+    // The near plant is exactly the single-plant export at its distance.
+    let scene = Scene::load(&file).unwrap();
+    let stand = grow_scene(&scene).unwrap();
+    let camera = scene.camera.unwrap();
+    let (p, g) = (&scene.plants[0], &stand.plants[0]);
+    let seen = camera.view_of_plant(&g.skeleton, &p.placement());
+    assert!((seen.distance_m as f64 - distance[0]).abs() < 1e-4);
+    let options = ExportOptions {
+        view: Some(seen.view),
+        ..ExportOptions::default()
+    };
+    let origin = Origin {
+        preset_file: Some(&p.preset_file),
+        seed: p.seed,
+    };
+    let (_, alone) = export_plant(&g.skeleton, &p.preset, origin, &options, &dir.join("alone.glb")).unwrap();
+    let near: Vec<usize> = listed[0]["triangles_per_lod"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|n| n.as_u64().unwrap() as usize)
+        .collect();
+    assert_eq!(near, alone.triangles_per_lod);
+    let left_out: Vec<&str> = listed[0]["left_out"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| l.as_str().unwrap())
+        .collect();
+    assert_eq!(left_out, alone.left_out);
+    // --camera overrides the file's: from the other end the second plant is the near one.
+    let turned = grow(&["--camera", "0,2,38:0,2,0:60:720"]);
+    let d = per_plant(&turned, "distance_m");
+    assert!(d[1] < 10.0 && d[0] > 60.0, "{d:?}");
+    assert_eq!(turned["stand"]["camera"]["fov_deg"], 60.0);
+    // A bad --camera is one line and exit status 2.
+    let bad = Command::new(env!("CARGO_BIN_EXE_sylva"))
+        .args(["grow", "--scene"])
+        .arg(&file)
+        .args(["--camera", "0,2,38:0,2"])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(err.contains("--camera"), "{err}");
 }
