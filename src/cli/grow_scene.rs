@@ -121,20 +121,12 @@ pub(super) fn run(
         ));
     }
     let view = lod.view()?;
-    let mut scene = Scene::load(path).map_err(Failure::input)?;
-    for p in &mut scene.plants {
-        p.preset = lod.apply(&p.preset);
-    }
-    let t0 = Instant::now();
-    crate::model::heap::reset_peak();
-    let failed = |e: crate::model::growth::GrowthError| Failure::input(format!("{e}: {}", path.display()));
-    let grown = if scene.competition {
-        Grown::Stand(with_threads(threads, || grow_scene(&scene))?.map_err(failed)?)
-    } else {
-        Grown::Variants(with_threads(threads, || grow_variants(&scene))?.map_err(failed)?)
-    };
-    let grow_peak_heap_bytes = crate::model::heap::peak_since_reset_bytes();
-    let grow_secs = t0.elapsed().as_secs_f64();
+    let GrownScene {
+        scene,
+        grown,
+        grow_secs,
+        grow_peak_heap_bytes,
+    } = load_and_grow(path, threads, |p| lod.apply(p))?;
     let plants: Vec<PlantSummary> = with_threads(threads, || {
         scene
             .plants
@@ -243,15 +235,56 @@ pub(super) fn run(
     print_summary(path, &scene, &grown, plants, grow_secs, grow_peak_heap_bytes, export)
 }
 
+/// A scene loaded and grown as `sylva grow --scene` grows it.
+pub(super) struct GrownScene {
+    /// The scene, each preset adjusted.
+    pub scene: Scene,
+    /// Its plants.
+    pub grown: Grown,
+    /// Wall-clock growth time (s).
+    pub grow_secs: f64,
+    /// Peak heap during growth (bytes), when the counting allocator is installed.
+    pub grow_peak_heap_bytes: Option<usize>,
+}
+
+/// Loads the scene at `path`, adjusts each plant's preset with `adjust` (the LOD flags) and
+/// grows it: together in one grid, or as variants without competition (`sylva grow --scene`
+/// and `sylva render --scene`).
+pub(super) fn load_and_grow(
+    path: &Path,
+    threads: Option<u16>,
+    adjust: impl Fn(&crate::model::preset::Preset) -> crate::model::preset::Preset,
+) -> Result<GrownScene, Failure> {
+    let mut scene = Scene::load(path).map_err(Failure::input)?;
+    for p in &mut scene.plants {
+        p.preset = adjust(&p.preset);
+    }
+    let t0 = Instant::now();
+    crate::model::heap::reset_peak();
+    let failed = |e: crate::model::growth::GrowthError| Failure::input(format!("{e}: {}", path.display()));
+    let grown = if scene.competition {
+        Grown::Stand(with_threads(threads, || grow_scene(&scene))?.map_err(failed)?)
+    } else {
+        Grown::Variants(with_threads(threads, || grow_variants(&scene))?.map_err(failed)?)
+    };
+    let grow_peak_heap_bytes = crate::model::heap::peak_since_reset_bytes();
+    Ok(GrownScene {
+        scene,
+        grown,
+        grow_secs: t0.elapsed().as_secs_f64(),
+        grow_peak_heap_bytes,
+    })
+}
+
 /// A scene grown: together, or as variants.
-enum Grown {
+pub(super) enum Grown {
     Stand(GrownStand),
     Variants(GrownVariants),
 }
 
 impl Grown {
     /// Plant `i`'s growth, seed and (for variants) variant name; `seed` is the scene's for it.
-    fn plant(&self, i: usize, seed: Seed) -> (&crate::model::growth::Grown, Seed, Option<String>) {
+    pub(super) fn plant(&self, i: usize, seed: Seed) -> (&crate::model::growth::Grown, Seed, Option<String>) {
         match self {
             Grown::Stand(s) => (&s.plants[i], seed, None),
             Grown::Variants(v) => {

@@ -14,6 +14,8 @@ mod grow_scene;
 mod preset_input;
 #[cfg(feature = "render")]
 pub(crate) mod render;
+#[cfg(feature = "render")]
+mod render_scene;
 pub(crate) mod sky;
 #[cfg(feature = "render")]
 pub(crate) mod tradeoff;

@@ -20,8 +20,17 @@ use crate::render::{Exposure, OrbitCamera, RenderSettings};
 #[derive(Debug, Args)]
 pub struct RenderArgs {
     /// Preset file (RON).
-    #[arg(long)]
-    pub preset: PathBuf,
+    #[arg(long, required_unless_present = "scene")]
+    pub preset: Option<PathBuf>,
+    /// Render a scene file (RON) instead: its plants grown together as `sylva grow --scene`
+    /// grows them, each at its place, in one frame with one sun shadow map; each plant's level
+    /// of detail follows its own distance from the camera.
+    #[arg(
+        long,
+        value_name = "FILE",
+        conflicts_with_all = ["preset", "seed", "overrides", "error_budget", "lod_distance"]
+    )]
+    pub scene: Option<PathBuf>,
     /// Seed (default: the preset's).
     #[arg(long, allow_negative_numbers = true)]
     pub seed: Option<u64>,
@@ -50,9 +59,10 @@ pub struct RenderArgs {
     /// south-south-west).
     #[arg(long, default_value_t = 200.0, allow_negative_numbers = true)]
     pub camera_azimuth_deg: f32,
-    /// Camera height above the horizon of the point it looks at (degrees, −89–89).
-    #[arg(long, default_value_t = 8.0, allow_negative_numbers = true)]
-    pub camera_elevation_deg: f32,
+    /// Camera height above the horizon of the point it looks at (degrees, −89–89; default 8,
+    /// or 22 over a scene).
+    #[arg(long, allow_negative_numbers = true)]
+    pub camera_elevation_deg: Option<f32>,
     /// Vertical field of view (degrees, 1–170).
     #[arg(long, default_value_t = 40.0, allow_negative_numbers = true)]
     pub fov_deg: f32,
@@ -169,7 +179,7 @@ pub(crate) struct RenderSummary {
 }
 
 /// An angle in degrees as 0–360, with −0 and rounding dust read as 0.
-fn compass_deg(deg: f64) -> f64 {
+pub(super) fn compass_deg(deg: f64) -> f64 {
     let d = deg.rem_euclid(360.0);
     if d.abs() < 1e-9 || (360.0 - d).abs() < 1e-9 {
         0.0
@@ -178,18 +188,23 @@ fn compass_deg(deg: f64) -> f64 {
     }
 }
 
-/// Runs `sylva render`.
-pub(crate) fn run(a: &RenderArgs) -> Result<(), Failure> {
+/// Camera elevation of a single plant unless given (degrees).
+const DEFAULT_ELEVATION_DEG: f32 = 8.0;
+
+/// Checks the flags a plant and a scene share; returns the sun's elevation and azimuth (rad).
+pub(super) fn check_common(a: &RenderArgs) -> Result<(f64, f64), Failure> {
     crate::model::sketch::check_png_path("--out", &a.out).map_err(Failure::input)?;
     check_range("--turbidity", a.turbidity, 2.0, 10.0)?;
     check_range("--sun-elevation-deg", a.sun_elevation_deg, -90.0, 90.0)?;
     check_finite("--sun-azimuth-deg", a.sun_azimuth_deg)?;
-    let (sun_elevation_rad, sun_azimuth_rad) = match a.solar_time.sun_angles()? {
+    let sun = match a.solar_time.sun_angles()? {
         Some((zenith, azimuth)) => (std::f64::consts::FRAC_PI_2 - zenith, azimuth),
         None => (a.sun_elevation_deg.to_radians(), a.sun_azimuth_deg.to_radians()),
     };
     check_finite("--camera-azimuth-deg", a.camera_azimuth_deg as f64)?;
-    check_range("--camera-elevation-deg", a.camera_elevation_deg as f64, -89.0, 89.0)?;
+    if let Some(e) = a.camera_elevation_deg {
+        check_range("--camera-elevation-deg", e as f64, -89.0, 89.0)?;
+    }
     check_range("--fov-deg", a.fov_deg as f64, 1.0, 170.0)?;
     check_range("--exposure-ev", a.exposure_ev as f64, -20.0, 20.0)?;
     if let Some(ev) = a.ev100 {
@@ -198,13 +213,61 @@ pub(crate) fn run(a: &RenderArgs) -> Result<(), Failure> {
     if let Some(d) = a.camera_distance {
         check_range("--camera-distance", d as f64, 1e-3, 1e6)?;
     }
-    if let Some(d) = a.lod_distance {
-        check_range("--lod-distance", d as f64, 1e-3, 1e7)?;
-    }
     if let Some(h) = a.camera_target_height {
         check_range("--camera-target-height", h as f64, 0.0, 1e6)?;
     }
-    let preset = load_with_overrides(&a.preset, None, &a.overrides)?;
+    Ok(sun)
+}
+
+/// The camera's height below the ground as an error naming the lowest elevation, if it is.
+pub(super) fn check_eye_above_ground(camera: &OrbitCamera, elevation_deg: f32) -> Result<(), Failure> {
+    let eye_height_m = camera.eye_m().y;
+    if eye_height_m < 0.0 {
+        let lowest_deg = (-camera.target_m.y / camera.distance_m)
+            .clamp(-1.0, 1.0)
+            .asin()
+            .to_degrees();
+        return Err(Failure::input(format!(
+            "--camera-elevation-deg = {elevation_deg}: at {:.2} m from the point it looks at the camera would be {:.2} m below the ground; \
+             the lowest elevation at this distance is {lowest_deg:.1}°",
+            camera.distance_m, -eye_height_m
+        )));
+    }
+    Ok(())
+}
+
+/// Sky and exposure from the flags.
+pub(super) fn sky_settings(a: &RenderArgs, sun_elevation_rad: f64, sun_azimuth_rad: f64) -> RenderSettings {
+    RenderSettings {
+        sky: SkyParams {
+            turbidity: a.turbidity,
+            sun_elevation_rad,
+            sun_azimuth_rad,
+        },
+        exposure: match a.ev100 {
+            Some(ev100) => Exposure::Fixed { ev100 },
+            None => Exposure::Metered {
+                compensation_ev: a.exposure_ev,
+            },
+        },
+        leaf_transmission: !a.no_transmission,
+        leaf_contrast_correction: a.contrast_correction,
+        ..RenderSettings::default()
+    }
+}
+
+/// Runs `sylva render`.
+pub(crate) fn run(a: &RenderArgs) -> Result<(), Failure> {
+    let (sun_elevation_rad, sun_azimuth_rad) = check_common(a)?;
+    if let Some(scene) = &a.scene {
+        return super::render_scene::run(a, scene, sun_elevation_rad, sun_azimuth_rad);
+    }
+    let preset_path = a.preset.as_ref().expect("clap requires --preset or --scene");
+    let camera_elevation_deg = a.camera_elevation_deg.unwrap_or(DEFAULT_ELEVATION_DEG);
+    if let Some(d) = a.lod_distance {
+        check_range("--lod-distance", d as f64, 1e-3, 1e7)?;
+    }
+    let preset = load_with_overrides(preset_path, None, &a.overrides)?;
     let seed = Seed(a.seed.unwrap_or(preset.seed));
     // The device first: a machine without one fails at once, before any growing.
     let t1 = Instant::now();
@@ -214,11 +277,11 @@ pub(crate) fn run(a: &RenderArgs) -> Result<(), Failure> {
     let plant = with_threads(None, || {
         grow(&preset, seed).map(|g| build_plant_mesh(&g.skeleton, &preset, seed, None))
     })?
-    .map_err(|e| Failure::input(format!("{e}: {}", a.preset.display())))?;
+    .map_err(|e| Failure::input(format!("{e}: {}", preset_path.display())))?;
     let mut plant = plant;
     // The impostor the preset asks for, baked as the export would bake it (drawn below its size).
     crate::model::mesh::plant::add_impostor(&mut plant, &preset, None, &offscreen.impostor_baker())
-        .map_err(|e| Failure::other(format!("baking the impostor failed: {e}: {}", a.preset.display())))?;
+        .map_err(|e| Failure::other(format!("baking the impostor failed: {e}: {}", preset_path.display())))?;
     let model_secs = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
     let draw = offscreen.upload(&plant, &preset);
@@ -226,7 +289,7 @@ pub(crate) fn run(a: &RenderArgs) -> Result<(), Failure> {
         draw.lo_m,
         draw.hi_m,
         a.camera_azimuth_deg.to_radians(),
-        a.camera_elevation_deg.to_radians(),
+        camera_elevation_deg.to_radians(),
         a.fov_deg.to_radians(),
         a.width as f32 / a.height as f32,
     );
@@ -236,18 +299,7 @@ pub(crate) fn run(a: &RenderArgs) -> Result<(), Failure> {
     if let Some(h) = a.camera_target_height {
         camera.target_m.y = h;
     }
-    let eye_height_m = camera.eye_m().y;
-    if eye_height_m < 0.0 {
-        let lowest_deg = (-camera.target_m.y / camera.distance_m)
-            .clamp(-1.0, 1.0)
-            .asin()
-            .to_degrees();
-        return Err(Failure::input(format!(
-            "--camera-elevation-deg = {}: at {:.2} m from the point it looks at the camera would be {:.2} m below the ground; \
-             the lowest elevation at this distance is {lowest_deg:.1}°",
-            a.camera_elevation_deg, camera.distance_m, -eye_height_m
-        )));
-    }
+    check_eye_above_ground(&camera, camera_elevation_deg)?;
     // With a budget the fitted level is drawn as exported (every leaf of it, no pruning on top).
     let (draw, preset, as_exported) = match a.error_budget {
         None => (draw, preset, false),
@@ -264,7 +316,7 @@ pub(crate) fn run(a: &RenderArgs) -> Result<(), Failure> {
                 &seeded,
                 crate::render::budget::SceneBudget { view, max_delta_e },
             )
-            .map_err(|e| Failure::input(format!("{e}: {}", a.preset.display())))?;
+            .map_err(|e| Failure::input(format!("{e}: {}", preset_path.display())))?;
             eprintln!("error budget ΔE {max_delta_e}: {}", fitted.summary());
             // Draw exactly what the export for this view holds: its finest level as written.
             let mesh = build_plant_mesh(&fitted.grown.skeleton, &fitted.preset, seed, fitted.view);
@@ -277,25 +329,12 @@ pub(crate) fn run(a: &RenderArgs) -> Result<(), Failure> {
         }
     };
     let settings = RenderSettings {
-        sky: SkyParams {
-            turbidity: a.turbidity,
-            sun_elevation_rad,
-            sun_azimuth_rad,
-        },
-        exposure: match a.ev100 {
-            Some(ev100) => Exposure::Fixed { ev100 },
-            None => Exposure::Metered {
-                compensation_ev: a.exposure_ev,
-            },
-        },
         lod_distance_m: if a.full_detail || as_exported {
             None
         } else {
             Some(a.lod_distance.unwrap_or(camera.distance_m))
         },
-        leaf_transmission: !a.no_transmission,
-        leaf_contrast_correction: a.contrast_correction,
-        ..RenderSettings::default()
+        ..sky_settings(a, sun_elevation_rad, sun_azimuth_rad)
     };
     let (image, frame) = offscreen
         .render(&draw, &camera, a.width, a.height, &settings)
@@ -304,7 +343,7 @@ pub(crate) fn run(a: &RenderArgs) -> Result<(), Failure> {
     crate::model::sketch::write_png(&rgb, &a.out).map_err(Failure::other)?;
     let summary = RenderSummary {
         out: a.out.display().to_string(),
-        preset: a.preset.display().to_string(),
+        preset: preset_path.display().to_string(),
         name: preset.name.clone(),
         seed: seed.0,
         width: a.width,
@@ -313,7 +352,7 @@ pub(crate) fn run(a: &RenderArgs) -> Result<(), Failure> {
         camera_distance_m: camera.distance_m,
         camera_target_height_m: camera.target_m.y,
         camera_azimuth_deg: compass_deg(a.camera_azimuth_deg as f64) as f32,
-        camera_elevation_deg: a.camera_elevation_deg,
+        camera_elevation_deg,
         fov_deg: a.fov_deg,
         sun_elevation_deg: sun_elevation_rad.to_degrees(),
         sun_azimuth_deg: compass_deg(sun_azimuth_rad.to_degrees()),

@@ -2,7 +2,7 @@
 
 use super::camera::OrbitCamera;
 use super::draw_data::PlantDrawData;
-use super::renderer::{DEFAULT_SHADOW_MAP_PX, PlantRenderer, PreparedFrame, RenderSettings};
+use super::renderer::{DEFAULT_SHADOW_MAP_PX, PlantRenderer, PreparedFrame, RenderSettings, StandFrame};
 use super::target::{MSAA_SAMPLES, RenderTarget, check_size, read_texture, readback_target};
 use super::{GpuContext, RenderError};
 use crate::model::mesh::plant::PlantMesh;
@@ -92,6 +92,40 @@ impl Offscreen {
             let mut encoder = gpu.device.create_command_encoder(&Default::default());
             self.renderer.encode(&mut encoder, draw, &frame, &target);
             gpu.queue.submit([encoder.finish()]);
+            let pixels = read_texture(gpu, &target.resolved, 4)?;
+            let image = RgbaImage::from_raw(width, height, pixels)
+                .ok_or_else(|| RenderError::Readback("short image".into()))?;
+            Ok((image, frame))
+        })
+    }
+
+    /// Renders a stand in one frame of `width × height` px: `draws` in scene space, one shadow
+    /// map around all of them, the ground square reaching `ground_half_m` from the origin, each
+    /// plant's level of detail from its own distance (see [`PlantRenderer::prepare_stand`]).
+    pub fn render_stand(
+        &self,
+        draws: &[PlantDrawData],
+        camera: &OrbitCamera,
+        width: u32,
+        height: u32,
+        ground_half_m: f32,
+        settings: &RenderSettings,
+    ) -> Result<(RgbaImage, StandFrame), RenderError> {
+        if draws.is_empty() {
+            return Err(RenderError::Setting("a stand needs at least one plant".into()));
+        }
+        checked(&self.gpu, |gpu| {
+            let target = RenderTarget::with_samples(&gpu.device, width, height, self.format, self.renderer.samples())?;
+            let frame = self.renderer.prepare_stand(
+                draws,
+                camera,
+                width as f32 / height as f32,
+                height,
+                ground_half_m,
+                settings,
+            )?;
+            self.renderer
+                .submit_stand(&gpu.device, &gpu.queue, draws, &frame, &target);
             let pixels = read_texture(gpu, &target.resolved, 4)?;
             let image = RgbaImage::from_raw(width, height, pixels)
                 .ok_or_else(|| RenderError::Readback("short image".into()))?;

@@ -100,6 +100,32 @@ impl PreparedFrame {
     }
 }
 
+/// What a stand's frame decided: each plant's level and leaves, the one shadow fit and the
+/// ground square (see [`PlantRenderer::prepare_stand`]).
+#[derive(Clone, Debug)]
+pub struct StandFrame {
+    /// Each plant's decisions, in the order of the draws.
+    pub plants: Vec<PreparedFrame>,
+    /// Each plant's uniform.
+    uniforms: Vec<FrameUniform>,
+    /// The shadow map's fit around every plant's box.
+    pub light: LightFit,
+    /// Half the ground square's side (m).
+    pub ground_half_m: f32,
+    /// The camera's clip from world.
+    pub clip_from_world: glam::Mat4,
+    /// Sun, sky ambient and exposure.
+    pub lighting: Lighting,
+}
+
+/// What every plant of a frame shares.
+struct SharedView {
+    clip_from_world: glam::Mat4,
+    light: LightFit,
+    ground_half_m: f32,
+    target_height_px: u32,
+}
+
 /// Texels per shadow-map side unless the caller asks otherwise.
 pub const DEFAULT_SHADOW_MAP_PX: u32 = 2048;
 /// Normal offset of shadow receivers (texels), with the casters' slope-scaled bias.
@@ -139,13 +165,22 @@ fn draw_bark_streams(pass: &mut wgpu::RenderPass<'_>, mesh: &super::draw_data::B
     pass.draw_indexed(0..mesh.index_count, 0, 0..1);
 }
 
-/// A depth attachment cleared to the far plane.
-fn cleared_depth(view: &wgpu::TextureView, store: wgpu::StoreOp) -> wgpu::RenderPassDepthStencilAttachment<'_> {
+/// A depth attachment cleared to the far plane (or keeping what an earlier pass drew), its
+/// result stored or discarded.
+fn depth_attachment(view: &wgpu::TextureView, clear: bool, store: bool) -> wgpu::RenderPassDepthStencilAttachment<'_> {
     wgpu::RenderPassDepthStencilAttachment {
         view,
         depth_ops: Some(wgpu::Operations {
-            load: wgpu::LoadOp::Clear(1.0),
-            store,
+            load: if clear {
+                wgpu::LoadOp::Clear(1.0)
+            } else {
+                wgpu::LoadOp::Load
+            },
+            store: if store {
+                wgpu::StoreOp::Store
+            } else {
+                wgpu::StoreOp::Discard
+            },
         }),
         stencil_ops: None,
     }
@@ -225,7 +260,95 @@ impl PlantRenderer {
         settings: &RenderSettings,
     ) -> Result<PreparedFrame, SkyError> {
         let lighting = self.lighting(settings)?;
-        let lod = match settings.lod_distance_m {
+        let light = fit_light(
+            lighting.sun_dir,
+            draw.centre_m,
+            draw.radius_m,
+            self.bindings.shadow_map_px,
+        );
+        let view = SharedView {
+            clip_from_world: scene_clip_from_world(camera, draw, target_aspect),
+            light,
+            ground_half_m: GROUND_RADII * draw.radius_m,
+            target_height_px,
+        };
+        let (uniform, frame) = self.plant_uniform(draw, camera, &view, lighting, settings.lod_distance_m, settings);
+        queue.write_buffer(&self.bindings.frame_buffer, 0, bytemuck::bytes_of(&uniform));
+        Ok(frame)
+    }
+
+    /// Lighting, the union of the plants' boxes for the shadow map and the planes, and each
+    /// plant's own level of detail for a stand drawn in one frame: `draws` are already in scene
+    /// space (each uploaded from [`crate::model::mesh::plant::PlantMesh::transformed`]), the
+    /// ground square reaches `ground_half_m` (or the plants, if they stand further out) from
+    /// the origin. With `settings.lod_distance_m` set (any value), each plant's level and leaf
+    /// fraction follow its own distance from the eye to its box's centre; `None` draws every
+    /// plant at full detail. Nothing is uploaded: [`Self::submit_stand`] uploads each plant's
+    /// uniform before its passes.
+    pub fn prepare_stand(
+        &self,
+        draws: &[PlantDrawData],
+        camera: &OrbitCamera,
+        target_aspect: f32,
+        target_height_px: u32,
+        ground_half_m: f32,
+        settings: &RenderSettings,
+    ) -> Result<StandFrame, SkyError> {
+        let lighting = self.lighting(settings)?;
+        let (mut lo, mut hi) = (glam::Vec3::splat(f32::INFINITY), glam::Vec3::splat(f32::NEG_INFINITY));
+        for d in draws {
+            lo = lo.min(d.lo_m);
+            hi = hi.max(d.hi_m);
+        }
+        if !(lo.x <= hi.x) {
+            (lo, hi) = (glam::Vec3::splat(-0.5), glam::Vec3::splat(0.5));
+        }
+        let (centre_m, radius_m) = ((lo + hi) * 0.5, ((hi - lo) * 0.5).length().max(1e-3));
+        let light = fit_light(lighting.sun_dir, centre_m, radius_m, self.bindings.shadow_map_px);
+        let ground_half_m = ground_half_m
+            .max(lo.x.abs())
+            .max(hi.x.abs())
+            .max(lo.z.abs())
+            .max(hi.z.abs());
+        // The far plane reaches the ground square's far corner from wherever the camera looks.
+        let reach_m = (camera.target_m - centre_m).length() + radius_m + std::f32::consts::SQRT_2 * ground_half_m;
+        let clip_from_world =
+            camera.clip_from_world(target_aspect, radius_m + (camera.target_m - centre_m).length(), reach_m);
+        let view = SharedView {
+            clip_from_world,
+            light,
+            ground_half_m,
+            target_height_px,
+        };
+        let eye = camera.eye_m();
+        let (uniforms, plants) = draws
+            .iter()
+            .map(|d| {
+                let distance = settings.lod_distance_m.map(|_| (d.centre_m - eye).length().max(1e-3));
+                self.plant_uniform(d, camera, &view, lighting.clone(), distance, settings)
+            })
+            .unzip();
+        Ok(StandFrame {
+            plants,
+            uniforms,
+            light,
+            ground_half_m,
+            clip_from_world,
+            lighting,
+        })
+    }
+
+    /// One plant's uniform and decisions in a view shared by everything in the frame.
+    fn plant_uniform(
+        &self,
+        draw: &PlantDrawData,
+        camera: &OrbitCamera,
+        view: &SharedView,
+        lighting: Lighting,
+        lod_distance_m: Option<f32>,
+        settings: &RenderSettings,
+    ) -> (FrameUniform, PreparedFrame) {
+        let lod = match lod_distance_m {
             None => ViewLod::FULL,
             Some(distance_m) => view_lod(
                 draw.extent_m,
@@ -233,7 +356,7 @@ impl PlantRenderer {
                 &draw.lod,
                 ViewSpec {
                     distance_m,
-                    screen_height_px: target_height_px as f32,
+                    screen_height_px: view.target_height_px as f32,
                     fov_y_rad: camera.fov_y_rad,
                 },
             ),
@@ -245,8 +368,8 @@ impl PlantRenderer {
             lod.kept_fraction *= settings.moving_leaf_share.clamp(0.01, 1.0);
         }
         // Below the impostor's size (a view that chooses a level), it stands in for the plant.
-        let impostor = settings.lod_distance_m.is_some()
-            && draw.impostor.as_ref().is_some_and(|i| lod.plant_height_px < i.below_px);
+        let impostor =
+            lod_distance_m.is_some() && draw.impostor.as_ref().is_some_and(|i| lod.plant_height_px < i.below_px);
         if impostor {
             self.upload_impostor(draw);
         }
@@ -271,14 +394,8 @@ impl PlantRenderer {
         } else {
             [1.0, 0.0, 0.0, 0.0]
         };
-        let light = fit_light(
-            lighting.sun_dir,
-            draw.centre_m,
-            draw.radius_m,
-            self.bindings.shadow_map_px,
-        );
-        let ground_half_m = GROUND_RADII * draw.radius_m;
-        let clip_from_world = scene_clip_from_world(camera, draw, target_aspect);
+        let light = view.light;
+        let clip_from_world = view.clip_from_world;
         let leaves = &draw.leaf_material;
         let transmission = if settings.leaf_transmission {
             leaves.transmission
@@ -295,7 +412,7 @@ impl PlantRenderer {
             // w: 1 when leaves must be alpha-tested (one sample, no alpha to coverage).
             sun_lux: v4(lighting.sun_lux, if self.samples == 1 { 1.0 } else { 0.0 }),
             sky_lux: v4(lighting.sky_lux, if self.format.is_srgb() { 0.0 } else { 1.0 }),
-            ground: v4(settings.ground_albedo, ground_half_m),
+            ground: v4(settings.ground_albedo, view.ground_half_m),
             leaf_colour: v4(leaves.colour, leaves.alpha_cutoff),
             leaf_transmission: v4(leaves.transmission_colour, transmission),
             bark_colour: v4(draw.bark_colour, SHADOW_NORMAL_OFFSET_TEXELS),
@@ -325,15 +442,17 @@ impl PlantRenderer {
                 0.0,
             ],
         };
-        queue.write_buffer(&self.bindings.frame_buffer, 0, bytemuck::bytes_of(&uniform));
-        Ok(PreparedFrame {
-            lighting,
-            lod,
-            leaves_drawn,
-            leaf_area_factor,
-            light,
-            impostor,
-        })
+        (
+            uniform,
+            PreparedFrame {
+                lighting,
+                lod,
+                leaves_drawn,
+                leaf_area_factor,
+                light,
+                impostor,
+            },
+        )
     }
 
     /// Records the shadow pass (skipped when the map already holds this frame's shadows) and the
@@ -348,29 +467,7 @@ impl PlantRenderer {
         frame: &PreparedFrame,
         target: &RenderTarget,
     ) {
-        assert_eq!(
-            target.format, self.format,
-            "render target format differs from the renderer's"
-        );
-        assert_eq!(
-            target.samples, self.samples,
-            "render target sample count differs from the renderer's"
-        );
-        let impostor = draw
-            .impostor
-            .as_ref()
-            .filter(|_| frame.impostor)
-            .and_then(|i| Some((&i.quads, i.group.get()?)));
-        let bark = draw
-            .bark
-            .get(frame.lod.bark_level)
-            .and_then(Option::as_ref)
-            .filter(|_| !frame.impostor);
-        let material = self.bindings.material_group(
-            draw.leaf_material.shape,
-            draw.leaf_material.alpha_cutoff,
-            draw.bark_kind,
-        );
+        self.check_target(target);
         let leaves_drawn = frame.leaves_drawn.min(draw.leaf_count);
         let shadow_key = ShadowKey {
             draw_id: draw.id,
@@ -388,50 +485,155 @@ impl PlantRenderer {
             current
         };
         if !shadow_current {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("sun shadow"),
-                color_attachments: &[],
-                depth_stencil_attachment: Some(cleared_depth(&self.bindings.shadow_view, wgpu::StoreOp::Store)),
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_bind_group(0, &self.bindings.frame_group, &[]);
-            pass.set_bind_group(1, &material, &[]);
-            if let Some(b) = bark {
-                pass.set_pipeline(&self.pipelines.bark_shadow);
-                pass.set_vertex_buffer(0, b.streams[0].slice(..));
-                pass.set_index_buffer(b.indices.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..b.index_count, 0, 0..1);
-            }
-            if let Some(leaves) = &draw.leaves {
-                pass.set_pipeline(&self.pipelines.leaf_shadow);
-                pass.set_vertex_buffer(0, leaves.slice(..));
-                pass.draw(0..6, 0..leaves_drawn);
-            }
-            if let Some((quads, group)) = impostor {
-                pass.set_pipeline(&self.pipelines.impostor_shadow);
-                pass.set_bind_group(1, group, &[]);
-                draw_bark_streams(&mut pass, quads);
-            }
+            self.encode_shadow(encoder, draw, frame, true);
         }
+        self.encode_main(encoder, draw, frame, target, true, true);
+    }
+
+    /// Draws a stand prepared by [`Self::prepare_stand`] into `target`: every plant's casters
+    /// into the one shadow map, then the ground, every plant and the sky, each plant's passes
+    /// submitted after its own uniform is written (queue writes land before the next submit).
+    /// The shadow map is left marked unknown.
+    pub fn submit_stand(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        draws: &[PlantDrawData],
+        frame: &StandFrame,
+        target: &RenderTarget,
+    ) {
+        self.check_target(target);
+        self.invalidate_shadow();
+        let n = draws.len().min(frame.plants.len());
+        for i in 0..n {
+            queue.write_buffer(&self.bindings.frame_buffer, 0, bytemuck::bytes_of(&frame.uniforms[i]));
+            let mut encoder = device.create_command_encoder(&Default::default());
+            self.encode_shadow(&mut encoder, &draws[i], &frame.plants[i], i == 0);
+            queue.submit([encoder.finish()]);
+        }
+        for i in 0..n {
+            queue.write_buffer(&self.bindings.frame_buffer, 0, bytemuck::bytes_of(&frame.uniforms[i]));
+            let mut encoder = device.create_command_encoder(&Default::default());
+            self.encode_main(&mut encoder, &draws[i], &frame.plants[i], target, i == 0, i + 1 == n);
+            queue.submit([encoder.finish()]);
+        }
+    }
+
+    fn check_target(&self, target: &RenderTarget) {
+        assert_eq!(
+            target.format, self.format,
+            "render target format differs from the renderer's"
+        );
+        assert_eq!(
+            target.samples, self.samples,
+            "render target sample count differs from the renderer's"
+        );
+    }
+
+    /// What `frame` draws of `draw`: the impostor with its group, or the bark level.
+    fn drawn<'a>(
+        draw: &'a PlantDrawData,
+        frame: &PreparedFrame,
+    ) -> (
+        Option<(&'a super::draw_data::BarkBuffers, &'a wgpu::BindGroup)>,
+        Option<&'a super::draw_data::BarkBuffers>,
+    ) {
+        let impostor = draw
+            .impostor
+            .as_ref()
+            .filter(|_| frame.impostor)
+            .and_then(|i| Some((&i.quads, i.group.get()?)));
+        let bark = draw
+            .bark
+            .get(frame.lod.bark_level)
+            .and_then(Option::as_ref)
+            .filter(|_| !frame.impostor);
+        (impostor, bark)
+    }
+
+    /// The shadow pass of one plant, clearing the map first or adding to it.
+    fn encode_shadow(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        draw: &PlantDrawData,
+        frame: &PreparedFrame,
+        clear: bool,
+    ) {
+        let (impostor, bark) = Self::drawn(draw, frame);
+        let material = self.bindings.material_group(
+            draw.leaf_material.shape,
+            draw.leaf_material.alpha_cutoff,
+            draw.bark_kind,
+        );
+        let leaves_drawn = frame.leaves_drawn.min(draw.leaf_count);
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("sun shadow"),
+            color_attachments: &[],
+            depth_stencil_attachment: Some(depth_attachment(&self.bindings.shadow_view, clear, true)),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_bind_group(0, &self.bindings.frame_group, &[]);
+        pass.set_bind_group(1, &material, &[]);
+        if let Some(b) = bark {
+            pass.set_pipeline(&self.pipelines.bark_shadow);
+            pass.set_vertex_buffer(0, b.streams[0].slice(..));
+            pass.set_index_buffer(b.indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..b.index_count, 0, 0..1);
+        }
+        if let Some(leaves) = &draw.leaves {
+            pass.set_pipeline(&self.pipelines.leaf_shadow);
+            pass.set_vertex_buffer(0, leaves.slice(..));
+            pass.draw(0..6, 0..leaves_drawn);
+        }
+        if let Some((quads, group)) = impostor {
+            pass.set_pipeline(&self.pipelines.impostor_shadow);
+            pass.set_bind_group(1, group, &[]);
+            draw_bark_streams(&mut pass, quads);
+        }
+    }
+
+    /// The main pass of one plant: the first clears the target and draws the ground, the last
+    /// draws the sky and resolves; those between add to what is there.
+    fn encode_main(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        draw: &PlantDrawData,
+        frame: &PreparedFrame,
+        target: &RenderTarget,
+        first: bool,
+        last: bool,
+    ) {
+        let (impostor, bark) = Self::drawn(draw, frame);
+        let material = self.bindings.material_group(
+            draw.leaf_material.shape,
+            draw.leaf_material.alpha_cutoff,
+            draw.bark_kind,
+        );
+        let leaves_drawn = frame.leaves_drawn.min(draw.leaf_count);
+        let resolve = last && target.samples > 1;
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("main"),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
                 view: &target.msaa_view,
                 depth_slice: None,
                 // One sample draws into the resolved texture itself: keep what is drawn.
-                resolve_target: (target.samples > 1).then_some(&target.resolved_view),
+                resolve_target: resolve.then_some(&target.resolved_view),
                 ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                    store: if target.samples > 1 {
+                    load: if first {
+                        wgpu::LoadOp::Clear(wgpu::Color::BLACK)
+                    } else {
+                        wgpu::LoadOp::Load
+                    },
+                    store: if resolve {
                         wgpu::StoreOp::Discard
                     } else {
                         wgpu::StoreOp::Store
                     },
                 },
             })],
-            depth_stencil_attachment: Some(cleared_depth(&target.depth_view, wgpu::StoreOp::Discard)),
+            depth_stencil_attachment: Some(depth_attachment(&target.depth_view, first, !last)),
             timestamp_writes: None,
             occlusion_query_set: None,
             multiview_mask: None,
@@ -439,8 +641,10 @@ impl PlantRenderer {
         pass.set_bind_group(0, &self.bindings.frame_group, &[]);
         pass.set_bind_group(1, &material, &[]);
         pass.set_bind_group(2, &self.bindings.shadow_group, &[]);
-        pass.set_pipeline(&self.pipelines.ground);
-        pass.draw(0..6, 0..1);
+        if first {
+            pass.set_pipeline(&self.pipelines.ground);
+            pass.draw(0..6, 0..1);
+        }
         if let Some(b) = bark {
             pass.set_pipeline(&self.pipelines.bark);
             for (slot, s) in b.streams.iter().enumerate() {
@@ -459,10 +663,12 @@ impl PlantRenderer {
             pass.set_bind_group(1, group, &[]);
             draw_bark_streams(&mut pass, quads);
         }
-        // Last, at the far plane with a less-or-equal test: only pixels nothing else covered
-        // pay for the sky model.
-        pass.set_pipeline(&self.pipelines.sky);
-        pass.draw(0..3, 0..1);
+        if last {
+            // Last, at the far plane with a less-or-equal test: only pixels nothing else covered
+            // pay for the sky model.
+            pass.set_pipeline(&self.pipelines.sky);
+            pass.draw(0..3, 0..1);
+        }
     }
 
     /// Forgets what the shadow map holds, so the next frame draws it again (after commands

@@ -34,6 +34,23 @@ pub struct CpuMesh {
 }
 
 impl CpuMesh {
+    /// The mesh turned by `rotation` and then moved by `translation_m` (plant space to scene
+    /// space): positions, normals and tangents (their handedness `w` kept).
+    pub fn transformed(mut self, rotation: glam::Quat, translation_m: glam::Vec3) -> Self {
+        use glam::Vec3;
+        for p in &mut self.positions {
+            *p = (rotation * Vec3::from(*p) + translation_m).to_array();
+        }
+        for n in &mut self.normals {
+            *n = (rotation * Vec3::from(*n)).to_array();
+        }
+        for t in &mut self.tangents {
+            let v = rotation * Vec3::new(t[0], t[1], t[2]);
+            *t = [v.x, v.y, v.z, t[3]];
+        }
+        self
+    }
+
     /// Triangle count.
     pub fn triangle_count(&self) -> usize {
         self.indices.len() / 3

@@ -68,6 +68,28 @@ pub struct PlantMesh {
 }
 
 impl PlantMesh {
+    /// The plant turned by `rotation` about its trunk base and moved to `translation_m`: every
+    /// level, leaf and the impostor in scene space (a stand drawn in one frame). Level sizes and
+    /// the extent stay the plant's own.
+    pub fn transformed(mut self, rotation: glam::Quat, translation_m: Vec3) -> Self {
+        let mesh = |m: CpuMesh| m.transformed(rotation, translation_m);
+        for l in &mut self.lods {
+            l.bark = mesh(std::mem::take(&mut l.bark));
+            l.leaves = mesh(std::mem::take(&mut l.leaves));
+        }
+        for leaf in &mut self.leaves {
+            leaf.centre_m = rotation * leaf.centre_m + translation_m;
+            leaf.length_axis = rotation * leaf.length_axis;
+            leaf.width_axis = rotation * leaf.width_axis;
+            leaf.normal = rotation * leaf.normal;
+        }
+        self.crown_centre_m = rotation * self.crown_centre_m + translation_m;
+        if let Some(i) = &mut self.impostor {
+            i.mesh = mesh(std::mem::take(&mut i.mesh));
+        }
+        self
+    }
+
     /// [`CpuMesh::sanity_check`] on every level's bark and leaves, naming the first that fails.
     pub fn sanity_check(&self) -> Result<(), String> {
         let checks: Vec<Result<(), String>> = self

@@ -1,0 +1,217 @@
+//! `sylva render --scene FILE`: grow a scene as `sylva grow --scene` does, mesh each plant, place
+//! it in scene space and draw the whole stand in one frame (ground, sky, one sun shadow map
+//! around every plant), each plant's level of detail chosen for its own distance.
+
+use std::path::Path;
+use std::time::Instant;
+
+use glam::Vec3;
+use serde::Serialize;
+
+use super::render::{RenderArgs, check_eye_above_ground, compass_deg, sky_settings};
+use super::{Failure, render_failure};
+use crate::model::mesh::plant::build_plant_mesh;
+use crate::render::offscreen::Offscreen;
+use crate::render::{OrbitCamera, PlantDrawData, RenderSettings};
+
+/// Camera elevation over a scene unless given (degrees): raised, to see the stand as a whole.
+const SCENE_ELEVATION_DEG: f32 = 22.0;
+
+/// One plant of the summary.
+#[derive(Debug, Serialize)]
+struct PlantRender {
+    /// Where the scene declares it.
+    label: String,
+    /// Preset name.
+    name: String,
+    /// Trunk base `(x, z)` (m).
+    position_m: [f32; 2],
+    /// Distance from the eye to the centre of its box (m): what its level is chosen for.
+    distance_m: f32,
+    /// Its height on screen at that distance (px; absent with --full-detail).
+    plant_height_px: Option<f32>,
+    /// Kept leaf fraction λ.
+    kept_fraction: f32,
+    /// Bark level drawn (0 = finest).
+    bark_level: usize,
+    /// Leaf cards drawn out of `leaves`.
+    leaves_drawn: u32,
+    /// Leaves on the plant.
+    leaves: u32,
+    /// Triangles drawn.
+    triangles: u64,
+}
+
+/// The whole frame.
+#[derive(Debug, Serialize)]
+struct SceneRenderSummary {
+    out: String,
+    scene: String,
+    name: String,
+    width: u32,
+    height: u32,
+    adapter: String,
+    camera_distance_m: f32,
+    camera_target_m: [f32; 3],
+    camera_azimuth_deg: f32,
+    camera_elevation_deg: f32,
+    fov_deg: f32,
+    sun_elevation_deg: f64,
+    sun_azimuth_deg: f64,
+    turbidity: f64,
+    metered_ev100: f32,
+    ev100: f32,
+    /// Half the ground square's side (m).
+    ground_half_m: f32,
+    /// Side of one shadow-map texel (m).
+    shadow_texel_m: f32,
+    plants: Vec<PlantRender>,
+    /// Leaf cards drawn, all plants.
+    leaves_drawn: u64,
+    /// Leaves, all plants.
+    leaves: u64,
+    /// Triangles drawn, all plants.
+    triangles: u64,
+    /// Growth time (s).
+    grow_secs: f64,
+    /// Meshing and upload time (s).
+    mesh_secs: f64,
+    /// GPU setup, render and readback time (s).
+    render_secs: f64,
+}
+
+/// Runs `sylva render --scene`.
+pub(super) fn run(a: &RenderArgs, path: &Path, sun_elevation_rad: f64, sun_azimuth_rad: f64) -> Result<(), Failure> {
+    let elevation_deg = a.camera_elevation_deg.unwrap_or(SCENE_ELEVATION_DEG);
+    // The device first: a machine without one fails at once, before any growing.
+    let t1 = Instant::now();
+    let offscreen = Offscreen::new().map_err(render_failure)?;
+    let gpu_setup_secs = t1.elapsed().as_secs_f64();
+    let grown = super::grow_scene::load_and_grow(path, None, |p| p.clone())?;
+    let scene = &grown.scene;
+    if scene.plants.is_empty() {
+        return Err(Failure::input(format!(
+            "the scene has no plants to render: {}",
+            path.display()
+        )));
+    }
+    // One plant's mesh in memory at a time: meshed, placed, uploaded, dropped. Impostors are not
+    // baked: a stand framed whole draws its trees far above an impostor's size.
+    let t0 = Instant::now();
+    let draws: Vec<PlantDrawData> = scene
+        .plants
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let (g, seed, _) = grown.grown.plant(i, p.seed);
+            let placement = p.placement();
+            let mesh = build_plant_mesh(&g.skeleton, &p.preset, seed, None)
+                .transformed(placement.rotation(), placement.translation_m);
+            offscreen.upload(&mesh, &p.preset)
+        })
+        .collect();
+    let mesh_secs = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+    for d in &draws {
+        lo = lo.min(d.lo_m);
+        hi = hi.max(d.hi_m);
+    }
+    let mut camera = OrbitCamera::framing_box(
+        lo,
+        hi,
+        a.camera_azimuth_deg.to_radians(),
+        elevation_deg.to_radians(),
+        a.fov_deg.to_radians(),
+        a.width as f32 / a.height as f32,
+    );
+    if let Some(d) = a.camera_distance {
+        camera.distance_m = d;
+    }
+    if let Some(h) = a.camera_target_height {
+        camera.target_m.y = h;
+    }
+    check_eye_above_ground(&camera, elevation_deg)?;
+    let settings = RenderSettings {
+        // Any value: each plant's own distance picks its level.
+        lod_distance_m: (!a.full_detail).then_some(camera.distance_m),
+        ..sky_settings(a, sun_elevation_rad, sun_azimuth_rad)
+    };
+    let (image, frame) = offscreen
+        .render_stand(&draws, &camera, a.width, a.height, scene.ground_half_size_m, &settings)
+        .map_err(render_failure)?;
+    let rgb = image::DynamicImage::ImageRgba8(image).to_rgb8();
+    crate::model::sketch::write_png(&rgb, &a.out).map_err(Failure::other)?;
+    let render_secs = gpu_setup_secs + t1.elapsed().as_secs_f64();
+    let eye = camera.eye_m();
+    let plants: Vec<PlantRender> = scene
+        .plants
+        .iter()
+        .zip(&draws)
+        .zip(&frame.plants)
+        .map(|((p, d), f)| PlantRender {
+            label: p.label.clone(),
+            name: p.preset.name.clone(),
+            position_m: p.position_m,
+            distance_m: (d.centre_m - eye).length(),
+            plant_height_px: f.lod.plant_height_px.is_finite().then_some(f.lod.plant_height_px),
+            kept_fraction: f.lod.kept_fraction,
+            bark_level: f.lod.bark_level,
+            leaves_drawn: f.leaves_drawn.min(d.leaf_count),
+            leaves: d.leaf_count,
+            triangles: f.triangles(d),
+        })
+        .collect();
+    let summary = SceneRenderSummary {
+        out: a.out.display().to_string(),
+        scene: path.display().to_string(),
+        name: scene.name.clone(),
+        width: a.width,
+        height: a.height,
+        adapter: offscreen.gpu.adapter_info.name.clone(),
+        camera_distance_m: camera.distance_m,
+        camera_target_m: camera.target_m.to_array(),
+        camera_azimuth_deg: compass_deg(a.camera_azimuth_deg as f64) as f32,
+        camera_elevation_deg: elevation_deg,
+        fov_deg: a.fov_deg,
+        sun_elevation_deg: sun_elevation_rad.to_degrees(),
+        sun_azimuth_deg: compass_deg(sun_azimuth_rad.to_degrees()),
+        turbidity: a.turbidity,
+        metered_ev100: frame.lighting.metered_ev100,
+        ev100: frame.lighting.ev100,
+        ground_half_m: frame.ground_half_m,
+        shadow_texel_m: frame.light.texel_m,
+        leaves_drawn: plants.iter().map(|p| p.leaves_drawn as u64).sum(),
+        leaves: plants.iter().map(|p| p.leaves as u64).sum(),
+        triangles: plants.iter().map(|p| p.triangles).sum(),
+        plants,
+        grow_secs: grown.grow_secs,
+        mesh_secs,
+        render_secs,
+    };
+    if a.json {
+        println!("{}", serde_json::to_string(&summary).map_err(Failure::other)?);
+    } else {
+        let s = &summary;
+        println!(
+            "{}: {} plants, {}×{} px on {}; camera {:.1} m at {:.0}°/{:.0}°; {} of {} leaves, {} triangles; \
+             grow {:.2} s, mesh {:.2} s, render {:.2} s → {}",
+            s.name,
+            s.plants.len(),
+            s.width,
+            s.height,
+            s.adapter,
+            s.camera_distance_m,
+            s.camera_azimuth_deg,
+            s.camera_elevation_deg,
+            s.leaves_drawn,
+            s.leaves,
+            s.triangles,
+            s.grow_secs,
+            s.mesh_secs,
+            s.render_secs,
+            s.out
+        );
+    }
+    Ok(())
+}
