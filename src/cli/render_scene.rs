@@ -26,6 +26,8 @@ struct PlantRender {
     name: String,
     /// Trunk base `(x, z)` (m).
     position_m: [f32; 2],
+    /// Its bounding box in scene space (m): lower and upper corner.
+    bounds_m: [[f32; 3]; 2],
     /// Distance from the eye to the centre of its box (m): what its level is chosen for.
     distance_m: f32,
     /// Its height on screen at that distance (px; absent with --full-detail).
@@ -153,6 +155,7 @@ pub(super) fn run(a: &RenderArgs, path: &Path, sun_elevation_rad: f64, sun_azimu
             label: p.label.clone(),
             name: p.preset.name.clone(),
             position_m: p.position_m,
+            bounds_m: [d.lo_m.to_array(), d.hi_m.to_array()],
             distance_m: (d.centre_m - eye).length(),
             plant_height_px: f.lod.plant_height_px.is_finite().then_some(f.lod.plant_height_px),
             kept_fraction: f.lod.kept_fraction,

@@ -23,3 +23,4 @@ mod render;
 mod sky;
 mod species;
 mod stands;
+mod stands_render;

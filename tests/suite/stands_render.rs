@@ -1,0 +1,152 @@
+//! `sylva render --scene`: a small stand drawn in one frame shows every plant where it stands,
+//! nearer plants drawn with more triangles than farther ones, the same bytes every time.
+#![cfg(feature = "render")]
+
+use std::path::Path;
+use std::process::Command;
+
+use crate::support;
+
+use glam::{Vec3, Vec4};
+use serde_json::Value;
+use sylva::render::OrbitCamera;
+
+const WIDTH: u32 = 480;
+const HEIGHT: u32 = 270;
+
+/// Four young beeches, nearer and farther from the default camera (south-south-west), each a
+/// little to the side of the one in front so that none hides another's crown.
+fn scene_text() -> String {
+    let beech = support::species_dir().join("european_beech.ron");
+    let plants = [
+        (1, -2.0, 11.0, 0.0),
+        (2, 5.0, 4.0, 90.0),
+        (3, -5.0, -3.0, 45.0),
+        (4, 3.0, -11.0, 200.0),
+    ];
+    let rows: Vec<String> = plants
+        .iter()
+        .map(|(seed, x, z, yaw)| format!("(preset: {beech:?}, seed: {seed}, position_m: ({x}, {z}), yaw_deg: {yaw}),"))
+        .collect();
+    format!(
+        "(format_version: 1, ground_half_size_m: 14, iterations: Some(20),\n plants: [\n{}\n])",
+        rows.join("\n")
+    )
+}
+
+fn render(scene: &Path, out: &Path) -> Value {
+    let o = Command::new(env!("CARGO_BIN_EXE_sylva"))
+        .args(["render", "--scene"])
+        .arg(scene)
+        .arg("--out")
+        .arg(out)
+        .args(["--width", &WIDTH.to_string(), "--height", &HEIGHT.to_string(), "--json"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+fn f32_of(v: &Value) -> f32 {
+    v.as_f64().unwrap() as f32
+}
+
+fn vec3_of(v: &Value) -> Vec3 {
+    Vec3::new(f32_of(&v[0]), f32_of(&v[1]), f32_of(&v[2]))
+}
+
+#[test]
+fn a_rendered_stand_shows_every_plant_nearer_ones_in_more_detail() {
+    let dir = support::fresh_dir("stands-render");
+    let scene = dir.join("four.ron");
+    std::fs::write(&scene, scene_text()).unwrap();
+    let (a, b) = (dir.join("a.png"), dir.join("b.png"));
+    let summary = render(&scene, &a);
+    render(&scene, &b);
+    assert!(
+        std::fs::read(&a).unwrap() == std::fs::read(&b).unwrap(),
+        "the same scene renders the same bytes"
+    );
+    let img = image::open(&a).unwrap().to_rgb8();
+    assert_eq!(img.dimensions(), (WIDTH, HEIGHT));
+
+    // The camera as reported: where each plant's box centre lands on screen.
+    let camera = OrbitCamera {
+        target_m: vec3_of(&summary["camera_target_m"]),
+        distance_m: f32_of(&summary["camera_distance_m"]),
+        azimuth_rad: f32_of(&summary["camera_azimuth_deg"]).to_radians(),
+        elevation_rad: f32_of(&summary["camera_elevation_deg"]).to_radians(),
+        fov_y_rad: f32_of(&summary["fov_deg"]).to_radians(),
+    };
+    let clip_from_world = camera.clip_from_world(WIDTH as f32 / HEIGHT as f32, 1.0, 100.0);
+    // The open ground: the median pixel of the bottom row (nothing stands in front of the stand).
+    let mut bottom: Vec<[u8; 3]> = (0..WIDTH).map(|x| img.get_pixel(x, HEIGHT - 1).0).collect();
+    bottom.sort_by_key(|p| p.iter().map(|&c| c as u32).sum::<u32>());
+    let ground = bottom[bottom.len() / 2];
+    let differs = |p: [u8; 3]| {
+        p.iter()
+            .zip(ground)
+            .map(|(&a, b)| (a as i32 - b as i32).abs())
+            .sum::<i32>()
+            > 30
+    };
+    let varied = img.pixels().filter(|p| differs(p.0)).count();
+    assert!(
+        varied > (WIDTH * HEIGHT / 100) as usize,
+        "the image is not blank: {varied} pixels differ from the ground"
+    );
+
+    let plants = summary["plants"].as_array().unwrap();
+    assert_eq!(plants.len(), 4);
+    for p in plants {
+        let bounds = &p["bounds_m"];
+        let (lo, hi) = (vec3_of(&bounds[0]), vec3_of(&bounds[1]));
+        // Its box is where the scene puts it.
+        let base = Vec3::new(f32_of(&p["position_m"][0]), 0.0, f32_of(&p["position_m"][1]));
+        assert!(
+            lo.x < base.x && base.x < hi.x && lo.z < base.z && base.z < hi.z,
+            "{p}: the box holds the trunk base"
+        );
+        let c: Vec4 = clip_from_world * ((lo + hi) * 0.5).extend(1.0);
+        let ndc = c.truncate() / c.w;
+        let (x, y) = (
+            ((ndc.x * 0.5 + 0.5) * WIDTH as f32) as i64,
+            ((0.5 - ndc.y * 0.5) * HEIGHT as f32) as i64,
+        );
+        let r = 4;
+        let mut plant_px = 0;
+        for yy in y - r..=y + r {
+            for xx in x - r..=x + r {
+                assert!(
+                    (0..WIDTH as i64).contains(&xx) && (0..HEIGHT as i64).contains(&yy),
+                    "{p}: on screen"
+                );
+                let px = img.get_pixel(xx as u32, yy as u32).0;
+                // Lit leaves are brighter and yellower than the ground, bark and shade darker.
+                if differs(px) {
+                    plant_px += 1;
+                }
+            }
+        }
+        assert!(
+            plant_px * 4 >= (2 * r + 1) * (2 * r + 1),
+            "{p}: only {plant_px} plant pixels around its crown at ({x}, {y})"
+        );
+        assert!(p["triangles"].as_u64().unwrap() > 0);
+    }
+    let total: u64 = plants.iter().map(|p| p["triangles"].as_u64().unwrap()).sum();
+    assert_eq!(summary["triangles"].as_u64().unwrap(), total);
+    // Nearer draws more, wherever the distances differ enough for the level to (pruning is
+    // per plant, and each plant is a little different).
+    for p in plants {
+        for q in plants {
+            let (dp, dq) = (f32_of(&p["distance_m"]), f32_of(&q["distance_m"]));
+            if dq > 1.15 * dp {
+                assert!(
+                    p["triangles"].as_u64() > q["triangles"].as_u64(),
+                    "nearer {p} draws more than farther {q}"
+                );
+            }
+        }
+    }
+}
