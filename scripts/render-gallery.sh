@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Regenerates docs/gallery/*.png: every species in presets/ rendered by `sylva render` with its own
-# seed and the default camera and sky, mature and as a sapling, plus one sunset, one hazy sky and
-# a close-up of the English oak's main fork. Needs a Vulkan adapter (lavapipe is enough: apt-get install -y
+# seed and the default camera and sky, mature and as a sapling, plus one sunset, one hazy sky,
+# a close-up of the English oak's main fork and the mixed broadleaf stand (`render --scene`). Needs a Vulkan adapter (lavapipe is enough: apt-get install -y
 # mesa-vulkan-drivers libvulkan1). Run from anywhere: scripts/render-gallery.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -30,3 +30,6 @@ done
 ./target/release/sylva render --preset presets/english_oak.ron --out docs/gallery/english_oak_fork.png \
     --width 1280 --height 720 --full-detail --camera-target-height "${FORK_HEIGHT_M:-5.5}" \
     --camera-distance "${FORK_DISTANCE_M:-8}" --camera-elevation-deg 10
+# The mixed broadleaf stand, grown together and drawn in one frame from the default raised camera.
+./target/release/sylva render --scene scenes/mixed_broadleaf_stand.ron \
+    --out docs/gallery/mixed_broadleaf_stand.png --width 1280 --height 720

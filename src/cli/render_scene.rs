@@ -127,6 +127,29 @@ pub(super) fn run(a: &RenderArgs, path: &Path, sun_elevation_rad: f64, sun_azimu
         a.fov_deg.to_radians(),
         a.width as f32 / a.height as f32,
     );
+    // Closer until the box's corners fill the frame (a raised view sees a flat stand smaller
+    // than the box's side view that framing_box sizes for).
+    let aspect = a.width as f32 / a.height as f32;
+    let corners: Vec<Vec3> = (0..8)
+        .map(|k| Vec3::new([lo.x, hi.x][k & 1], [lo.y, hi.y][(k >> 1) & 1], [lo.z, hi.z][k >> 2]))
+        .collect();
+    let fits = |c: &OrbitCamera| {
+        let clip = c.clip_from_world(aspect, 1e-3, 1.0);
+        corners.iter().all(|p| {
+            let q = clip * p.extend(1.0);
+            q.w > 1e-3 && q.x.abs() <= 0.92 * q.w && q.y.abs() <= 0.92 * q.w
+        })
+    };
+    for _ in 0..100 {
+        let closer = OrbitCamera {
+            distance_m: camera.distance_m * 0.97,
+            ..camera
+        };
+        if !fits(&closer) {
+            break;
+        }
+        camera = closer;
+    }
     if let Some(d) = a.camera_distance {
         camera.distance_m = d;
     }

@@ -280,8 +280,8 @@ impl PlantRenderer {
     /// Lighting, the union of the plants' boxes for the shadow map and the planes, and each
     /// plant's own level of detail for a stand drawn in one frame: `draws` are already in scene
     /// space (each uploaded from [`crate::model::mesh::plant::PlantMesh::transformed`]), the
-    /// ground square reaches `ground_half_m` (or the plants, if they stand further out) from
-    /// the origin. With `settings.lod_distance_m` set (any value), each plant's level and leaf
+    /// ground square reaches at least `ground_half_m` from the origin (further where the plants
+    /// stand further out, and as far as one plant's square for the stand's bounding sphere). With `settings.lod_distance_m` set (any value), each plant's level and leaf
     /// fraction follow its own distance from the eye to its box's centre; `None` draws every
     /// plant at full detail. Nothing is uploaded: [`Self::submit_stand`] uploads each plant's
     /// uniform before its passes.
@@ -305,11 +305,13 @@ impl PlantRenderer {
         }
         let (centre_m, radius_m) = ((lo + hi) * 0.5, ((hi - lo) * 0.5).length().max(1e-3));
         let light = fit_light(lighting.sun_dir, centre_m, radius_m, self.bindings.shadow_map_px);
+        // As for one plant, the square reaches far enough that the shadows fall on it.
         let ground_half_m = ground_half_m
             .max(lo.x.abs())
             .max(hi.x.abs())
             .max(lo.z.abs())
-            .max(hi.z.abs());
+            .max(hi.z.abs())
+            .max(GROUND_RADII * radius_m);
         // The far plane reaches the ground square's far corner from wherever the camera looks.
         let reach_m = (camera.target_m - centre_m).length() + radius_m + std::f32::consts::SQRT_2 * ground_half_m;
         let clip_from_world =
