@@ -99,6 +99,8 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Bench(a) => bench::run(&a),
         Command::Sky(a) => sky::run(&a),
         #[cfg(feature = "render")]
+        Command::Render(a) if a.scene.is_some() => render_scene::run(&a),
+        #[cfg(feature = "render")]
         Command::Render(a) => render::run(&a),
         #[cfg(feature = "render")]
         Command::Tradeoff(a) => tradeoff::run(&a),

@@ -256,12 +256,9 @@ pub(super) fn sky_settings(a: &RenderArgs, sun_elevation_rad: f64, sun_azimuth_r
     }
 }
 
-/// Runs `sylva render`.
+/// Runs `sylva render --preset` (`--scene` is [`super::render_scene::run`]).
 pub(crate) fn run(a: &RenderArgs) -> Result<(), Failure> {
     let (sun_elevation_rad, sun_azimuth_rad) = check_common(a)?;
-    if let Some(scene) = &a.scene {
-        return super::render_scene::run(a, scene, sun_elevation_rad, sun_azimuth_rad);
-    }
     let preset_path = a.preset.as_ref().expect("clap requires --preset or --scene");
     let camera_elevation_deg = a.camera_elevation_deg.unwrap_or(DEFAULT_ELEVATION_DEG);
     if let Some(d) = a.lod_distance {

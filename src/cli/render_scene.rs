@@ -8,7 +8,7 @@ use std::time::Instant;
 use glam::Vec3;
 use serde::Serialize;
 
-use super::render::{RenderArgs, check_eye_above_ground, compass_deg, sky_settings};
+use super::render::{RenderArgs, check_common, check_eye_above_ground, compass_deg, sky_settings};
 use super::{Failure, render_failure};
 use crate::model::mesh::plant::build_plant_mesh;
 use crate::render::offscreen::Offscreen;
@@ -83,7 +83,9 @@ struct SceneRenderSummary {
 }
 
 /// Runs `sylva render --scene`.
-pub(super) fn run(a: &RenderArgs, path: &Path, sun_elevation_rad: f64, sun_azimuth_rad: f64) -> Result<(), Failure> {
+pub(super) fn run(a: &RenderArgs) -> Result<(), Failure> {
+    let (sun_elevation_rad, sun_azimuth_rad) = check_common(a)?;
+    let path: &Path = a.scene.as_deref().expect("render --scene runs with a scene");
     let elevation_deg = a.camera_elevation_deg.unwrap_or(SCENE_ELEVATION_DEG);
     // The device first: a machine without one fails at once, before any growing.
     let t1 = Instant::now();

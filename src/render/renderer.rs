@@ -506,17 +506,18 @@ impl PlantRenderer {
     ) {
         self.check_target(target);
         self.invalidate_shadow();
-        let n = draws.len().min(frame.plants.len());
-        for i in 0..n {
-            queue.write_buffer(&self.bindings.frame_buffer, 0, bytemuck::bytes_of(&frame.uniforms[i]));
+        let plants = || draws.iter().zip(&frame.plants).zip(&frame.uniforms).enumerate();
+        let n = plants().count();
+        for (i, ((draw, prepared), uniform)) in plants() {
+            queue.write_buffer(&self.bindings.frame_buffer, 0, bytemuck::bytes_of(uniform));
             let mut encoder = device.create_command_encoder(&Default::default());
-            self.encode_shadow(&mut encoder, &draws[i], &frame.plants[i], i == 0);
+            self.encode_shadow(&mut encoder, draw, prepared, i == 0);
             queue.submit([encoder.finish()]);
         }
-        for i in 0..n {
-            queue.write_buffer(&self.bindings.frame_buffer, 0, bytemuck::bytes_of(&frame.uniforms[i]));
+        for (i, ((draw, prepared), uniform)) in plants() {
+            queue.write_buffer(&self.bindings.frame_buffer, 0, bytemuck::bytes_of(uniform));
             let mut encoder = device.create_command_encoder(&Default::default());
-            self.encode_main(&mut encoder, &draws[i], &frame.plants[i], target, i == 0, i + 1 == n);
+            self.encode_main(&mut encoder, draw, prepared, target, i == 0, i + 1 == n);
             queue.submit([encoder.finish()]);
         }
     }
