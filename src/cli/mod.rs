@@ -14,6 +14,8 @@ mod grow_scene;
 mod preset_input;
 #[cfg(feature = "render")]
 pub(crate) mod render;
+#[cfg(feature = "render")]
+mod render_scene;
 pub(crate) mod sky;
 #[cfg(feature = "render")]
 pub(crate) mod tradeoff;
@@ -96,6 +98,8 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Batch(a) => batch::run(&a),
         Command::Bench(a) => bench::run(&a),
         Command::Sky(a) => sky::run(&a),
+        #[cfg(feature = "render")]
+        Command::Render(a) if a.scene.is_some() => render_scene::run(&a),
         #[cfg(feature = "render")]
         Command::Render(a) => render::run(&a),
         #[cfg(feature = "render")]
