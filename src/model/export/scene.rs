@@ -122,6 +122,54 @@ fn scene_levels(options: &ExportOptions<'_>, out: &Path) -> Result<DocumentLevel
     }
 }
 
+/// One plant (or variant) of a scene export, before it is placed.
+struct OnePlant<'a> {
+    name: &'a str,
+    skeleton: &'a Skeleton,
+    preset: &'a Preset,
+    origin: Origin<'a>,
+    view: Option<ViewSpec>,
+}
+
+/// What meshing one plant gave the scene's report.
+struct Added {
+    triangles_per_lod: Vec<usize>,
+    left_out: Vec<String>,
+    mesh_secs: f64,
+    /// When meshing ended (the document's time counts as export time from there).
+    meshed_at: Instant,
+}
+
+impl OnePlant<'_> {
+    /// Meshes the plant for its own view (else the scene's) and adds its document to `merged`
+    /// as a prototype to place: the step both scene exports take for every plant or variant.
+    fn add(
+        &self,
+        merged: &mut Merged,
+        options: &ExportOptions<'_>,
+        levels: DocumentLevels,
+        out: &Path,
+    ) -> Result<(Prototype, Provenance, Added), ExportError> {
+        let t0 = Instant::now();
+        let own = ExportOptions {
+            view: self.view.or(options.view),
+            ..*options
+        };
+        let plant = mesh_one(self.name, self.skeleton, self.preset, self.origin, &own, out)?;
+        let meshed_at = Instant::now();
+        let added = Added {
+            triangles_per_lod: plant.triangles_per_lod(),
+            left_out: plant.left_out(),
+            mesh_secs: (meshed_at - t0).as_secs_f64(),
+            meshed_at,
+        };
+        let provenance = provenance_of(self.preset, self.origin);
+        let doc = build_levels_document(&plant, self.preset, &provenance, options.encoding, levels);
+        let proto = merged.add_document(&doc)?;
+        Ok((proto, provenance, added))
+    }
+}
+
 /// Meshes one plant (with its impostor) for `options.view` and checks it.
 fn mesh_one(
     name: &str,
@@ -194,19 +242,18 @@ pub fn export_scene(
     let mut triangles_per_plant = Vec::with_capacity(plants.len());
     let mut left_out_per_plant = Vec::with_capacity(plants.len());
     for p in plants {
-        let t0 = Instant::now();
-        let own = ExportOptions {
-            view: p.view.or(options.view),
-            ..*options
+        let one = OnePlant {
+            name: p.name,
+            skeleton: p.skeleton,
+            preset: p.preset,
+            origin: p.origin,
+            view: p.view,
         };
-        let plant = mesh_one(p.name, p.skeleton, p.preset, p.origin, &own, out)?;
-        let t1 = Instant::now();
-        mesh_secs += (t1 - t0).as_secs_f64();
-        triangles_per_plant.push(plant.triangles_per_lod());
-        left_out_per_plant.push(plant.left_out());
-        let provenance = provenance_of(p.preset, p.origin);
-        let doc = build_levels_document(&plant, p.preset, &provenance, options.encoding, levels);
-        let proto = merged.add_document(&doc)?;
+        let (proto, provenance, added) = one.add(&mut merged, options, levels, out)?;
+        let t1 = added.meshed_at;
+        mesh_secs += added.mesh_secs;
+        triangles_per_plant.push(added.triangles_per_lod);
+        left_out_per_plant.push(added.left_out);
         let children = merged.instantiate(&proto);
         merged.place(
             p.name,
@@ -265,19 +312,18 @@ pub fn export_instanced_scene(
             left_out.push(Vec::new());
             continue;
         }
-        let t0 = Instant::now();
-        let own = ExportOptions {
-            view: v.view.or(options.view),
-            ..*options
+        let one = OnePlant {
+            name: v.name,
+            skeleton: v.skeleton,
+            preset: v.preset,
+            origin: v.origin,
+            view: v.view,
         };
-        let plant = mesh_one(v.name, v.skeleton, v.preset, v.origin, &own, out)?;
-        let t1 = Instant::now();
-        mesh_secs += (t1 - t0).as_secs_f64();
-        triangles.push(plant.triangles_per_lod());
-        left_out.push(plant.left_out());
-        let provenance = provenance_of(v.preset, v.origin);
-        let doc = build_levels_document(&plant, v.preset, &provenance, options.encoding, levels);
-        let proto = merged.add_document(&doc)?;
+        let (proto, provenance, added) = one.add(&mut merged, options, levels, out)?;
+        let t1 = added.meshed_at;
+        mesh_secs += added.mesh_secs;
+        triangles.push(added.triangles_per_lod);
+        left_out.push(added.left_out);
         if instancing {
             let mine: Vec<&InstanceExport<'_>> = instances.iter().filter(|i| i.variant == protos.len()).collect();
             let children = merged.instantiate(&proto);

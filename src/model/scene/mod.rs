@@ -1,6 +1,6 @@
 //! Scenes: many plants on one ground, grown together in one environment (stands, rows, a tree
-//! beside a building). A scene file ([`file`]) places plants by hand and scatters more
-//! ([`scatter`]); [`Scene::load`] reads it, loads every preset it names once, applies its
+//! beside a building). A scene file ([`mod@file`]) places plants by hand and scatters more
+//! (Poisson-disk sampling); [`Scene::load`] reads it, loads every preset it names once, applies its
 //! overrides and checks everything, so that growing it ([`grow_scene`]) cannot fail on the
 //! file's values.
 
