@@ -2,6 +2,9 @@
 //! line, a summary table and a JSON report. One failing item is reported and the rest complete.
 //! `--shard I/N` takes items I, I+N, I+2N, … of the sorted list, so a scheduler (Slurm array
 //! jobs, Kubernetes indexed jobs, GNU parallel) can spread a forest over many machines.
+//! `--scene FILE` batches a scene instead ([`scene`]): whole, or tile by tile.
+
+mod scene;
 
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -25,8 +28,27 @@ use crate::model::seed::Seed;
 #[derive(Debug, Args)]
 pub struct BatchArgs {
     /// Preset files or folders (every `*.ron` inside, sorted).
-    #[arg(long, num_args = 1.., required = true, value_name = "DIR|FILE")]
+    #[arg(long, num_args = 1.., required_unless_present = "scene", value_name = "DIR|FILE")]
     pub presets: Vec<PathBuf>,
+    /// A scene file to grow and export in place of presets: as one item (one `.glb`), or with
+    /// --tiles tile by tile.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["presets", "seeds", "jobs"])]
+    pub scene: Option<PathBuf>,
+    /// With --scene: one item per tile of the scene's `tiles` (each grown with the plants
+    /// within its margin, written as `<scene>_tile_<column>_<row>.glb`).
+    #[arg(long, requires = "scene")]
+    pub tiles: bool,
+    /// With --tiles: the tiles' side (m), in place of the scene file's `tiles.size_m`.
+    #[arg(long, requires = "tiles", value_name = "M", allow_hyphen_values = true)]
+    pub tile_size_m: Option<f32>,
+    /// With --tiles: how far beyond its edges (m) a tile grows its neighbours' plants, in place
+    /// of the scene file's `tiles.margin_m`.
+    #[arg(long, requires = "tiles", value_name = "M", allow_hyphen_values = true)]
+    pub tile_margin_m: Option<f32>,
+    /// With --scene: worker threads for growth and meshing (default: one per core); the files
+    /// are the same bytes for any count.
+    #[arg(long, requires = "scene")]
+    pub threads: Option<u16>,
     /// Seeds: `A..B` (inclusive: `1..4` is 1, 2, 3, 4) or one seed.
     #[arg(long, value_name = "A..B", default_value = "1..1", allow_hyphen_values = true)]
     pub seeds: String,
@@ -185,6 +207,9 @@ pub(crate) fn expand_presets(paths: &[PathBuf]) -> Result<Vec<PathBuf>, Failure>
 
 /// Runs `sylva batch`.
 pub(crate) fn run(a: &BatchArgs) -> Result<(), Failure> {
+    if let Some(scene) = &a.scene {
+        return scene::run(a, scene);
+    }
     let t0 = Instant::now();
     let seeds = parse_seeds(&a.seeds)?;
     let (shard, shards) = a.shard.as_deref().map(parse_shard).transpose()?.unwrap_or((0, 1));

@@ -1,6 +1,9 @@
 //! `sylva bench`: growth speed (internodes per second) and peak memory, growing a tree until it
 //! holds a target number of internodes: the benchmark tree of either environment, or a preset
-//! grown on past its own age (`--preset`).
+//! grown on past its own age (`--preset`); or what tiling costs a scene in accuracy
+//! (`--scene`, [`tiles`]).
+
+mod tiles;
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -66,6 +69,23 @@ pub struct BenchArgs {
     /// Print one JSON object.
     #[arg(long)]
     pub json: bool,
+    /// Measure what tiling costs a scene in accuracy: grow this scene whole, then tile by tile
+    /// at each --tile-margins, and compare every plant with its whole-scene self.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["preset", "internodes", "export"])]
+    pub scene: Option<PathBuf>,
+    /// With --scene: the tile margins to measure (m, comma-separated).
+    #[arg(
+        long,
+        requires = "scene",
+        value_delimiter = ',',
+        default_value = "0,5,10,20",
+        value_name = "M,M,…",
+        allow_hyphen_values = true
+    )]
+    pub tile_margins: Vec<f32>,
+    /// With --scene: the tiles' side (m; default: the scene file's `tiles.size_m`).
+    #[arg(long, requires = "scene", value_name = "M", allow_hyphen_values = true)]
+    pub tile_size_m: Option<f32>,
 }
 
 /// One measurement.
@@ -125,6 +145,9 @@ fn proc_status_bytes(key: &str) -> u64 {
 
 /// Runs `sylva bench`.
 pub(crate) fn run(a: &BenchArgs) -> Result<(), Failure> {
+    if let Some(scene) = &a.scene {
+        return with_threads(a.threads, || tiles::run(a, scene))?;
+    }
     let (preset, seed, target) = match &a.preset {
         None => {
             let kind = match a.env {

@@ -22,5 +22,6 @@ mod quantize;
 mod render;
 mod sky;
 mod species;
+mod stand_tiles;
 mod stands;
 mod stands_render;

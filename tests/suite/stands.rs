@@ -141,7 +141,8 @@ fn a_stand_of_one_at_the_origin_is_the_plant_alone() {
         let options = StandOptions {
             voxel_size_m: shadow.voxel_size_m,
             max_grid_voxels: shadow.max_grid_voxels,
-            ground_half_size_m: 5.0,
+            ground_min_m: [-5.0; 2],
+            ground_max_m: [5.0; 2],
             obstacles: Vec::new(),
         };
         let plant = StandPlant {
@@ -634,4 +635,38 @@ fn a_scene_camera_exports_each_plant_for_its_own_distance() {
     assert_eq!(bad.status.code(), Some(2));
     let err = String::from_utf8_lossy(&bad.stderr);
     assert!(err.contains("--camera"), "{err}");
+}
+
+#[test]
+fn the_scene_docs_name_every_field_of_the_format() {
+    // A file that sets every field, read and written back: every key the format has.
+    let text = r#"(format_version: 1, name: "n", description: "d", ground_half_size_m: 10,
+        iterations: Some(5), set: ["growth.iterations=5"],
+        shadow: (voxel_size_m: Some(0.2), max_grid_voxels: 1000), competition: true, variants: 2, seed: 1,
+        plants: [(preset: "p.ron", seed: 1, position_m: (0, 0), yaw_deg: 0, start_iteration: 0)],
+        scatter: [(seed: 1, density_per_ha: 1, min_spacing_m: 1, start_iteration: 0, margin_m: 0,
+                   species: [(preset: "p.ron", weight: 1)])],
+        obstacles: [Box(centre_m: (0, 1, 0), half_extents_m: (1, 1, 1))],
+        camera: Some((position_m: (0, 1, -5), target_m: (0, 1, 0), fov_deg: 45, screen_height_px: 720)),
+        tiles: (size_m: 5, margin_m: 1))"#;
+    let file = Scene::parse(text, Path::new("all.ron")).unwrap_or_else(|e| panic!("{e}"));
+    let ron = ron::to_string(&file).unwrap();
+    let docs = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/scenes.md")).unwrap();
+    let mut keys = std::collections::BTreeSet::new();
+    let bytes = ron.as_bytes();
+    for (k, _) in ron.match_indices(':') {
+        let start = ron[..k]
+            .rfind(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+            .map_or(0, |s| s + 1);
+        if start < k && bytes[start].is_ascii_lowercase() {
+            keys.insert(&ron[start..k]);
+        }
+    }
+    assert!(keys.len() >= 30, "{keys:?}");
+    // Shapes are documented with the growth volumes, in presets.md.
+    for shape_key in ["centre_m", "half_extents_m"] {
+        keys.remove(shape_key);
+    }
+    let missing: Vec<&&str> = keys.iter().filter(|k| !docs.contains(&format!("`{k}`"))).collect();
+    assert!(missing.is_empty(), "docs/scenes.md does not name {missing:?}");
 }

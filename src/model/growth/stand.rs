@@ -105,8 +105,11 @@ pub struct StandOptions {
     pub voxel_size_m: f32,
     /// The grid's voxel budget.
     pub max_grid_voxels: u64,
-    /// Half the ground's side (m): the grid is laid out over it from the start.
-    pub ground_half_size_m: f32,
+    /// The ground's corner of least `(x, z)` (m): the grid is laid out over the ground from the
+    /// start (a tile of a scene lays it out over the tile and its margin).
+    pub ground_min_m: [f32; 2],
+    /// The ground's corner of greatest `(x, z)` (m).
+    pub ground_max_m: [f32; 2],
     /// Solids no bud grows into, whose surfaces shade (scene space).
     pub obstacles: Vec<Shape>,
 }
@@ -168,8 +171,11 @@ impl StandGrower {
                 plant: None,
             })
             .collect();
-        let h = options.ground_half_size_m;
-        grid.reserve(Vec3::new(-h, 0.0, -h), Vec3::new(h, options.voxel_size_m, h))?;
+        let (lo, hi) = (options.ground_min_m, options.ground_max_m);
+        grid.reserve(
+            Vec3::new(lo[0], 0.0, lo[1]),
+            Vec3::new(hi[0], options.voxel_size_m, hi[1]),
+        )?;
         if !options.obstacles.is_empty() {
             let walls = caster_of(&mut grid, &ShadowOptions::default());
             for o in &options.obstacles {

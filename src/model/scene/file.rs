@@ -73,6 +73,58 @@ pub struct SceneFile {
     /// every plant keeps its whole chain. `sylva grow --camera` overrides it.
     #[serde(default)]
     pub camera: Option<SceneCamera>,
+    /// How `sylva batch --scene FILE --tiles` cuts the ground into tiles that grow apart.
+    #[serde(default)]
+    pub tiles: SceneTiles,
+}
+
+/// Tiles of a scene grown apart (a landscape spread over machines): square tiles laid from the
+/// ground's corner of least `(x, z)`; each grows the plants whose trunk stands on it together
+/// with those within `margin_m` of it (its neighbours' influence), and keeps only its own.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SceneTiles {
+    /// A tile's side (m).
+    pub size_m: f32,
+    /// How far beyond its edges a tile grows its neighbours' plants too (m): the farther, the
+    /// closer each plant is to the scene grown whole, and the more each tile grows.
+    pub margin_m: f32,
+}
+
+impl Default for SceneTiles {
+    fn default() -> Self {
+        Self {
+            size_m: 40.0,
+            margin_m: 15.0,
+        }
+    }
+}
+
+/// Most tiles a scene may be cut into.
+pub const MAX_SCENE_TILES: u64 = 100_000;
+
+impl SceneTiles {
+    /// Every problem of the tiling's values on ground of half-side `ground_half_size_m`,
+    /// fields named under `at` (`tiles`, or a command line's flags).
+    pub fn check(&self, at: &str, ground_half_size_m: f32) -> Vec<FieldProblem> {
+        let mut out = Vec::new();
+        in_range(&mut out, &format!("{at}.size_m"), self.size_m as f64, 1.0, 10_000.0);
+        in_range(&mut out, &format!("{at}.margin_m"), self.margin_m as f64, 0.0, 10_000.0);
+        if out.is_empty() {
+            let per_side = (2.0 * ground_half_size_m as f64 / self.size_m as f64).ceil();
+            if per_side * per_side > MAX_SCENE_TILES as f64 {
+                out.push(FieldProblem {
+                    path: format!("{at}.size_m"),
+                    value: self.size_m.to_string(),
+                    expected: format!(
+                        "tiles large enough that at most {MAX_SCENE_TILES} cover the ground ({:.0} would)",
+                        per_side * per_side
+                    ),
+                });
+            }
+        }
+        out
+    }
 }
 
 /// The camera a scene is seen from (scene space, metres, Y up).
@@ -356,6 +408,7 @@ impl SceneFile {
         if let Some(c) = &self.camera {
             out.extend(c.check("camera"));
         }
+        out.extend(self.tiles.check("tiles", on_ground as f32));
         out
     }
 }

@@ -8,6 +8,7 @@ pub mod camera;
 pub mod file;
 pub mod measure;
 mod scatter;
+pub mod tiles;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -16,7 +17,7 @@ use glam::Vec3;
 use thiserror::Error;
 
 pub use camera::PlantView;
-pub use file::{PlacedPlant, SCENE_FORMAT_VERSION, Scatter, SceneCamera, SceneFile, SceneShadow, Species};
+pub use file::{PlacedPlant, SCENE_FORMAT_VERSION, Scatter, SceneCamera, SceneFile, SceneShadow, SceneTiles, Species};
 
 use crate::model::environment::volume::Shape;
 use crate::model::growth::stand::{GrownStand, Placement, StandGrower, StandOptions, StandPlant};
@@ -125,6 +126,8 @@ pub struct Scene {
     pub seed: Seed,
     /// The camera each plant's detail is chosen for (`None`: whole chains).
     pub camera: Option<SceneCamera>,
+    /// How the scene is cut into tiles grown apart.
+    pub tiles: SceneTiles,
 }
 
 /// One variant of a species, grown alone.
@@ -223,7 +226,8 @@ impl Scene {
         StandOptions {
             voxel_size_m: self.voxel_size_m,
             max_grid_voxels: self.max_grid_voxels,
-            ground_half_size_m: self.ground_half_size_m,
+            ground_min_m: [-self.ground_half_size_m; 2],
+            ground_max_m: [self.ground_half_size_m; 2],
             obstacles: self.obstacles.clone(),
         }
     }
@@ -434,6 +438,7 @@ impl Scene {
             variants: file.variants,
             seed: Seed(file.seed),
             camera: file.camera,
+            tiles: file.tiles,
         })
     }
 }
