@@ -5,6 +5,8 @@
 //! `sylva grow --scene` prints its summary and writes one valid glTF.
 
 use std::path::{Path, PathBuf};
+
+use glam::Vec3;
 use std::process::Command;
 
 use crate::support;
@@ -135,7 +137,8 @@ fn stand_trees_lift_and_narrow_edges_lean_out_and_walls_push_away() {
 
 #[test]
 fn a_stand_of_one_at_the_origin_is_the_plant_alone() {
-    for stem in ["oak", "birch"] {
+    // Shadow propagation in a grid, and space colonisation in a marker set of its own volume.
+    for stem in ["oak", "birch", "topiary"] {
         let preset = support::preset(stem);
         let shadow = &preset.environment.shadow;
         let options = StandOptions {
@@ -144,6 +147,8 @@ fn a_stand_of_one_at_the_origin_is_the_plant_alone() {
             ground_min_m: [-5.0; 2],
             ground_max_m: [5.0; 2],
             obstacles: Vec::new(),
+            volume: None,
+            marker_seed: Seed(0),
         };
         let plant = StandPlant {
             preset: preset.clone(),
@@ -669,4 +674,146 @@ fn the_scene_docs_name_every_field_of_the_format() {
     }
     let missing: Vec<&&str> = keys.iter().filter(|k| !docs.contains(&format!("`{k}`"))).collect();
     assert!(missing.is_empty(), "docs/scenes.md does not name {missing:?}");
+}
+
+/// A scene of box plants (space colonisation) from `presets/box_topiary.ron`: `(seed, x)` each.
+fn box_scene(name: &str, plants: &[(u64, f32)], extra: &str) -> Result<Scene, String> {
+    let rows: Vec<String> = plants
+        .iter()
+        .map(|(seed, x)| {
+            format!(
+                "(preset: {:?}, seed: {seed}, position_m: ({x}, 0)),",
+                species_file("box_topiary")
+            )
+        })
+        .collect();
+    scene_of(
+        name,
+        &format!(
+            "(format_version: 1, ground_half_size_m: 4, {extra}\n plants: [\n{}\n])",
+            rows.join("\n")
+        ),
+    )
+}
+
+#[test]
+fn space_colonisation_plants_share_their_markers() {
+    // Two box balls (0.6 m radius) 0.9 m apart: their volumes overlap by 0.3 m, and each
+    // marker there goes to the nearer bud of either plant.
+    let (mut left, mut right, mut alone_x, mut fewer) = (Vec::new(), Vec::new(), Vec::new(), 0);
+    for seed in SEEDS {
+        let pair = box_scene(&format!("box-pair{seed}"), &[(seed, -0.45), (seed + 10, 0.45)], "").unwrap();
+        let together = grow_scene(&pair).unwrap();
+        let alone = box_scene(&format!("box-alone{seed}"), &[(seed, 0.0)], "").unwrap();
+        let by_itself = grow_scene(&alone).unwrap();
+        let crown = |s: &Scene, g: &GrownStand, k: usize| {
+            let p = &s.plants[k];
+            measure_crown(&g.plants[k].skeleton, &p.preset, p.seed, &p.placement())
+        };
+        left.push(crown(&pair, &together, 0).crown_offset_m[0]);
+        right.push(crown(&pair, &together, 1).crown_offset_m[0]);
+        alone_x.push(crown(&alone, &by_itself, 0).crown_offset_m[0]);
+        fewer += usize::from(together.plants[0].skeleton.len() < by_itself.plants[0].skeleton.len());
+        // Alone in a scene, a plant is the preset grown alone, bit for bit.
+        let preset = &alone.plants[0].preset;
+        assert_eq!(
+            by_itself.plants[0].skeleton.hash(),
+            grow(preset, Seed(seed)).unwrap().skeleton.hash()
+        );
+        assert!(together.markers_initial > 0 && together.markers_left < together.markers_initial);
+    }
+    let (l, r, a) = (
+        mean(left.into_iter()),
+        mean(right.into_iter()),
+        mean(alone_x.into_iter()),
+    );
+    eprintln!("box balls 0.9 m apart, crown offset x: left {l:.3} m, right {r:.3} m, alone {a:.3} m");
+    assert_eq!(fewer, SEEDS.len(), "a plant sharing its markers grows less than alone");
+    assert!(
+        l < a - 0.01 && r > a + 0.01,
+        "each leans away from the other: {l} {r} vs {a}"
+    );
+}
+
+#[test]
+fn a_scene_volume_holds_every_plant_and_its_markers() {
+    let scene = Scene::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/box_hedge.ron")).unwrap();
+    let volume = scene.volume.clone().expect("the hedge's shape");
+    let one = grown_on(1, &scene);
+    let two = grown_on(2, &scene);
+    let hashes = |g: &GrownStand| g.plants.iter().map(|p| p.skeleton.hash()).collect::<Vec<_>>();
+    assert_eq!(hashes(&one), hashes(&two), "the same bits on 1 and 2 threads");
+    let (lo, hi) = volume.bounds_m().unwrap();
+    for (p, g) in scene.plants.iter().zip(&one.plants) {
+        let placement = p.placement();
+        // A bud outside the volume never grows, but the internode that carries it may end
+        // there: within one internode (2.5 cm) of the hedge's faces.
+        let slack = Vec3::splat(0.026);
+        for n in &g.skeleton.internodes {
+            let tip = placement.point(n.tip_plant_m());
+            assert!(
+                tip.cmpge(lo - slack).all() && tip.cmple(hi + slack).all(),
+                "{}: a tip at {tip} outside the hedge",
+                p.label
+            );
+        }
+        assert!(g.skeleton.len() > 1000, "{}: {} internodes", p.label, g.skeleton.len());
+    }
+    // The row closes: every stretch of the hedge a plant stands in has branches of both sides'
+    // neighbours, and the hedge is filled from end to end.
+    let reach: Vec<(f32, f32)> = scene
+        .plants
+        .iter()
+        .zip(&one.plants)
+        .map(|(p, g)| {
+            let xs = g
+                .skeleton
+                .internodes
+                .iter()
+                .map(|n| p.placement().point(n.tip_plant_m()).x);
+            xs.fold((f32::MAX, f32::MIN), |(a, b), x| (a.min(x), b.max(x)))
+        })
+        .collect();
+    for w in reach.windows(2) {
+        assert!(w[0].1 > w[1].0, "neighbours' branches meet: {w:?}");
+    }
+    assert!(
+        reach[0].0 < lo.x + 0.1 && reach[reach.len() - 1].1 > hi.x - 0.1,
+        "{reach:?}"
+    );
+    assert!(
+        one.markers_left * 5 < one.markers_initial,
+        "{} of {}",
+        one.markers_left,
+        one.markers_initial
+    );
+}
+
+#[test]
+fn a_scene_mixing_environments_or_marker_radii_fails_naming_the_plant() {
+    let dir = support::fresh_dir("stands-mixed-kinds");
+    let text = format!(
+        "(format_version: 1, ground_half_size_m: 4, plants: [\n(preset: {:?}, seed: 1, position_m: (0, 0)),\n(preset: {:?}, seed: 1, position_m: (2, 0)),\n])",
+        species_file("box_topiary"),
+        species_file(SPECIES)
+    );
+    let path = dir.join("mixed.ron");
+    std::fs::write(&path, text).unwrap();
+    let e = Scene::load(&path).unwrap_err().to_string();
+    assert!(
+        e.contains("plants[1]") && e.contains("environment.kind") && e.contains("mixed.ron"),
+        "{e}"
+    );
+    assert_eq!(e.lines().count(), 1, "{e}");
+    // Two space-colonisation presets whose markers' radii differ in metres.
+    let text = format!(
+        "(format_version: 1, ground_half_size_m: 4, plants: [\n(preset: {:?}, seed: 1, position_m: (0, 0)),\n(preset: {:?}, seed: 1, position_m: (2, 0)),\n])",
+        species_file("box_topiary"),
+        support::presets_dir().join("topiary.ron")
+    );
+    let path = dir.join("radii.ron");
+    std::fs::write(&path, text).unwrap();
+    let e = Scene::load(&path).unwrap_err().to_string();
+    assert!(e.contains("plants[1]") && e.contains("marker radii") && e.contains("radii.ron"), "{e}");
+    assert_eq!(e.lines().count(), 1, "{e}");
 }

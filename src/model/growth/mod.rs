@@ -23,7 +23,7 @@ use thiserror::Error;
 
 use crate::model::environment::markers::MarkerSet;
 use crate::model::environment::shadow_grid::ShadowGrid;
-use crate::model::environment::volume::Shape;
+use crate::model::environment::volume::{GrowthVolume, Shape};
 use crate::model::environment::{CasterId, Environment, EnvironmentError};
 use crate::model::preset::{AllocationModel, EnvironmentKind, Preset};
 use crate::model::seed::Seed;
@@ -60,6 +60,9 @@ pub enum GrowthError {
         /// Height of the seedling's tip (m).
         tip_height_m: f32,
     },
+    /// A stand of shadow-propagation and space-colonisation plants: they share one environment.
+    #[error("a stand grows plants of one environment.kind: shadow propagation or space colonisation, not both")]
+    MixedStand,
 }
 
 /// Why the loop ended.
@@ -137,6 +140,8 @@ pub(crate) struct Slot<'a> {
     pub(crate) placement: &'a stand::Placement,
     /// Solids no bud may grow into (environment space).
     pub(crate) obstacles: &'a [Shape],
+    /// Where buds may grow (environment space; `None`: anywhere), on top of the preset's own.
+    pub(crate) volume: Option<&'a GrowthVolume>,
 }
 
 impl Slot<'_> {
@@ -145,15 +150,16 @@ impl Slot<'_> {
         caster: 0,
         placement: &stand::Placement::IDENTITY,
         obstacles: &[],
+        volume: None,
     };
 
-    /// True unless `tip` (plant space) lies inside an obstacle.
+    /// True unless `tip` (plant space) lies inside an obstacle or outside the slot's volume.
     fn clear_of_obstacles(&self, tip: Vec3) -> bool {
-        if self.obstacles.is_empty() {
+        if self.obstacles.is_empty() && self.volume.is_none() {
             return true;
         }
         let at = self.placement.point(tip);
-        self.obstacles.iter().all(|o| o.signed_distance_m(at) > 0.0)
+        self.obstacles.iter().all(|o| o.signed_distance_m(at) > 0.0) && self.volume.is_none_or(|v| v.contains(at))
     }
 }
 
@@ -176,6 +182,16 @@ struct Scratch {
 }
 
 impl Scratch {
+    /// The buds' positions and directions in the environment's space (`placed`: the plant is
+    /// not at the origin, so its buds were moved there by [`Plant::begin_step`]).
+    fn perceived_at(&self, placed: bool) -> (&[Vec3], &[Vec3]) {
+        if placed {
+            (&self.placed_pos, &self.placed_dir)
+        } else {
+            (&self.buds.pos, &self.buds.dir)
+        }
+    }
+
     /// Step 5: radii by the pipe model, reusing the cached `r^n`.
     fn update_radii(&mut self, skel: &mut Skeleton, p: &Preset) {
         pipe::update_radii(
@@ -348,17 +364,38 @@ impl Plant {
     /// flushing them (the caller flushes once every plant sharing `env` has stepped); returns
     /// false (and does nothing) once growth has stopped.
     pub(crate) fn step(&mut self, env: &mut Environment, slot: &Slot<'_>) -> Result<bool, GrowthError> {
+        if !self.begin_step(matches!(env, Environment::Markers(_)), slot) {
+            return Ok(false);
+        }
+        let markers_before = env.marker_count();
+        let s = &mut self.scratch;
+        // Field by field: the buds are read while `q` and `v` are written.
+        let at = if slot.placement.is_identity() {
+            (&s.buds.pos[..], &s.buds.dir[..])
+        } else {
+            (&s.placed_pos[..], &s.placed_dir[..])
+        };
+        env.evaluate(at, &s.fresh, slot.caster, &mut s.q, &mut s.v);
+        let markers_consumed = markers_before != env.marker_count();
+        self.end_step(env, slot, markers_consumed)
+    }
+
+    /// The first part of [`Self::step`]: collects the buds and where the environment sees them
+    /// (`markers`: which buds are fresh, for space colonisation); false (and nothing done) once
+    /// growth has stopped. A stand sharing markers evaluates every plant's buds at once between
+    /// this and [`Self::end_step`] ([`Self::perceived_buds`], [`Self::exposure_mut`]).
+    pub(crate) fn begin_step(&mut self, markers: bool, slot: &Slot<'_>) -> bool {
         if self.stop.is_none() && self.iteration >= self.preset.growth.iterations {
             self.stop = Some(StopReason::Completed);
         }
         if self.stop.is_some() {
-            return Ok(false);
+            return false;
         }
         self.iteration += 1;
         let iter = self.iteration;
         let p = &self.preset;
         let s = &mut self.scratch;
-        let skel = &mut self.skeleton;
+        let skel = &self.skeleton;
         let placement = slot.placement;
 
         // 1. Environment, for all buds at once.
@@ -370,7 +407,7 @@ impl Plant {
         s.v.clear();
         s.v.resize(buds.len(), Vec3::ZERO);
         s.fresh.clear();
-        if let Environment::Markers(_) = env {
+        if markers {
             let fresh = buds
                 .ids
                 .iter()
@@ -378,21 +415,49 @@ impl Plant {
             s.fresh.extend(fresh);
         }
         // A placed plant's buds, in the environment's space (a plant alone is already there).
-        let placed = !placement.is_identity();
-        if placed {
+        if !placement.is_identity() {
             s.placed_pos.clear();
             s.placed_pos.extend(buds.pos.iter().map(|&b| placement.point(b)));
             s.placed_dir.clear();
             s.placed_dir.extend(buds.dir.iter().map(|&d| placement.direction(d)));
         }
+        true
+    }
+
+    /// The buds [`Self::begin_step`] collected as the environment sees them: positions,
+    /// directions (`slot`'s space) and which are fresh (space colonisation only).
+    pub(crate) fn perceived_buds(&self, slot: &Slot<'_>) -> (&[Vec3], &[Vec3], &[bool]) {
+        let (pos, dir) = self.scratch.perceived_at(!slot.placement.is_identity());
+        (pos, dir, &self.scratch.fresh)
+    }
+
+    /// Each bud's exposure `Q` and direction `V`, for the environment to fill between
+    /// [`Self::begin_step`] and [`Self::end_step`].
+    pub(crate) fn exposure_mut(&mut self) -> (&mut [f32], &mut [Vec3]) {
+        (&mut self.scratch.q, &mut self.scratch.v)
+    }
+
+    /// The rest of [`Self::step`], once the environment has filled each bud's `Q` and `V`:
+    /// bud fate, shoots, shedding, radii (`markers_consumed`: whether this iteration's evaluation
+    /// removed any marker).
+    pub(crate) fn end_step(
+        &mut self,
+        env: &mut Environment,
+        slot: &Slot<'_>,
+        markers_consumed: bool,
+    ) -> Result<bool, GrowthError> {
+        let iter = self.iteration;
+        let p = &self.preset;
+        let s = &mut self.scratch;
+        let skel = &mut self.skeleton;
+        let placement = slot.placement;
+        let buds = &s.buds;
+        let placed = !placement.is_identity();
         let at = if placed {
             (&s.placed_pos[..], &s.placed_dir[..])
         } else {
             (&buds.pos[..], &buds.dir[..])
         };
-        let markers_before = env.marker_count();
-        env.evaluate(at, &s.fresh, slot.caster, &mut s.q, &mut s.v);
-        let markers_consumed = markers_before != env.marker_count();
         // Space colonisation stops once no bud perceives a marker: the volume is full.
         if let Environment::Markers(m) = &*env
             && s.q.iter().all(|&q| q == 0.0)

@@ -18,10 +18,11 @@
 use glam::{IVec3, Quat, Vec3};
 
 use super::{Grown, GrowthError, Plant, Slot};
+use crate::model::environment::markers::MarkerSet;
 use crate::model::environment::shadow_grid::ShadowGrid;
-use crate::model::environment::volume::Shape;
+use crate::model::environment::volume::{GrowthVolume, Shape};
 use crate::model::environment::{CasterId, Environment, EnvironmentError, ShadowOptions};
-use crate::model::preset::Preset;
+use crate::model::preset::{EnvironmentKind, Preset};
 use crate::model::seed::Seed;
 
 /// Where a plant stands: plant space (origin at its trunk base) to scene space, a rotation
@@ -83,6 +84,12 @@ impl Placement {
     pub fn direction_to_plant(&self, d: Vec3) -> Vec3 {
         self.rotation.inverse() * d
     }
+
+    /// A scene-space point in plant space.
+    #[inline]
+    pub fn point_to_plant(&self, p: Vec3) -> Vec3 {
+        self.rotation.inverse() * (p - self.translation_m)
+    }
 }
 
 /// One plant of a stand.
@@ -112,6 +119,29 @@ pub struct StandOptions {
     pub ground_max_m: [f32; 2],
     /// Solids no bud grows into, whose surfaces shade (scene space).
     pub obstacles: Vec<Shape>,
+    /// Where every plant's buds may grow (scene space), on top of each preset's own volume;
+    /// plants sharing markers take theirs from it in place of their own volumes.
+    pub volume: Option<GrowthVolume>,
+    /// Seed of the markers sampled in `volume`.
+    pub marker_seed: Seed,
+}
+
+/// What every plant of a stand grows among: the obstacles and the stand's volume.
+struct World {
+    obstacles: Vec<Shape>,
+    volume: Option<GrowthVolume>,
+}
+
+impl World {
+    /// Where a plant with `caster` at `placement` grows.
+    fn slot<'a>(&'a self, caster: CasterId, placement: &'a Placement) -> Slot<'a> {
+        Slot {
+            caster,
+            placement,
+            obstacles: &self.obstacles,
+            volume: self.volume.as_ref(),
+        }
+    }
 }
 
 /// A plant of the stand and, once it has started, its growth.
@@ -124,7 +154,8 @@ struct Member {
 /// Many plants in one environment, stepped one stand iteration at a time.
 pub struct StandGrower {
     env: Environment,
-    obstacles: Vec<Shape>,
+    markers_initial: u64,
+    world: World,
     members: Vec<Member>,
     iteration: u32,
     end: u32,
@@ -141,12 +172,62 @@ pub struct GrownStand {
     pub grid_voxels: u64,
     /// Bytes the shared grid holds.
     pub grid_bytes: u64,
+    /// Markers the shared set started with (space colonisation; 0 in a grid).
+    pub markers_initial: u64,
+    /// Markers left at the end.
+    pub markers_left: u64,
 }
 
 impl StandGrower {
-    /// Lays out the shared grid over the ground, casts the obstacles' shade, and plans every
-    /// plant (none has started yet: the first [`Self::step`] plants those starting at 0).
+    /// Lays out the shared environment and plans every plant (none has started yet: the first
+    /// [`Self::step`] plants those starting at 0). Shadow-propagation plants share a grid over
+    /// the ground, with the obstacles' shade cast; space-colonisation plants share one marker
+    /// set ([`shared_markers`]). A stand holds plants of one kind.
     pub fn new(options: &StandOptions, plants: Vec<StandPlant>) -> Result<Self, GrowthError> {
+        let markers = plants
+            .iter()
+            .filter(|p| p.preset.environment.kind == EnvironmentKind::SpaceColonisation)
+            .count();
+        if markers == 0 {
+            return Self::in_shadow(options, plants);
+        }
+        if markers < plants.len() {
+            return Err(GrowthError::MixedStand);
+        }
+        let env = Environment::Markers(shared_markers(&plants, options)?);
+        let members = plants
+            .into_iter()
+            .map(|plan| Member {
+                caster: 0,
+                plan,
+                plant: None,
+            })
+            .collect();
+        Ok(Self::of(env, options, members))
+    }
+
+    /// The stand's end and state, all plants planned, none started.
+    fn of(env: Environment, options: &StandOptions, members: Vec<Member>) -> Self {
+        let end = members
+            .iter()
+            .map(|m| m.plan.start_iteration.saturating_add(m.plan.preset.growth.iterations))
+            .max()
+            .unwrap_or(0);
+        Self {
+            markers_initial: env.marker_count() as u64,
+            env,
+            world: World {
+                obstacles: options.obstacles.clone(),
+                volume: options.volume.clone(),
+            },
+            members,
+            iteration: 0,
+            end,
+        }
+    }
+
+    /// [`Self::new`] for shadow-propagation plants: one grid, one caster per distinct shade.
+    fn in_shadow(options: &StandOptions, plants: Vec<StandPlant>) -> Result<Self, GrowthError> {
         let mut grid = ShadowGrid::shared(options.voxel_size_m, options.max_grid_voxels);
         // One caster per distinct shade: a stand of one species holds one.
         let mut kinds: Vec<(ShadowOptions, CasterId)> = Vec::new();
@@ -182,20 +263,9 @@ impl StandGrower {
                 queue_surface(&mut grid, o, walls, options.max_grid_voxels)?;
             }
         }
-        let end = members
-            .iter()
-            .map(|m| m.plan.start_iteration.saturating_add(m.plan.preset.growth.iterations))
-            .max()
-            .unwrap_or(0);
         let mut env = Environment::Shadow(grid);
         env.flush()?;
-        Ok(Self {
-            env,
-            obstacles: options.obstacles.clone(),
-            members,
-            iteration: 0,
-            end,
-        })
+        Ok(Self::of(env, options, members))
     }
 
     /// Stand iterations run so far.
@@ -212,30 +282,61 @@ impl StandGrower {
         let t = self.iteration;
         for m in &mut self.members {
             if m.plant.is_none() && m.plan.start_iteration == t {
-                let slot = Slot {
-                    caster: m.caster,
-                    placement: &m.plan.placement,
-                    obstacles: &self.obstacles,
-                };
+                let slot = self.world.slot(m.caster, &m.plan.placement);
                 let plant = Plant::new(&m.plan.preset, m.plan.seed, &slot)?;
                 plant.seedling_added(&mut self.env, &slot);
                 m.plant = Some(plant);
             }
         }
         self.env.flush()?;
-        for m in &mut self.members {
-            if let Some(plant) = &mut m.plant {
-                let slot = Slot {
-                    caster: m.caster,
-                    placement: &m.plan.placement,
-                    obstacles: &self.obstacles,
-                };
-                plant.step(&mut self.env, &slot)?;
+        if let Environment::Markers(_) = self.env {
+            self.step_sharing_markers()?;
+        } else {
+            for m in &mut self.members {
+                if let Some(plant) = &mut m.plant {
+                    let slot = self.world.slot(m.caster, &m.plan.placement);
+                    plant.step(&mut self.env, &slot)?;
+                }
             }
         }
         self.env.flush()?;
         self.iteration += 1;
         Ok(true)
+    }
+
+    /// One iteration of space-colonisation plants sharing markers: every plant's buds are
+    /// evaluated at once, so each marker goes to the nearest bud of any plant (ties to the lower
+    /// plant, then the lower bud) and every occupancy sphere removes markers for all; then each
+    /// plant grows from what its buds got. Plant order fixes the ties only, so the stand is the
+    /// same bits for any thread count.
+    fn step_sharing_markers(&mut self) -> Result<(), GrowthError> {
+        let (mut pos, mut dir, mut fresh) = (Vec::new(), Vec::new(), Vec::new());
+        let mut spans = Vec::new();
+        for (k, m) in self.members.iter_mut().enumerate() {
+            let Some(plant) = &mut m.plant else { continue };
+            let slot = self.world.slot(m.caster, &m.plan.placement);
+            if plant.begin_step(true, &slot) {
+                let (p, d, f) = plant.perceived_buds(&slot);
+                spans.push((k, pos.len(), p.len()));
+                pos.extend_from_slice(p);
+                dir.extend_from_slice(d);
+                fresh.extend_from_slice(f);
+            }
+        }
+        let (mut q, mut v) = (vec![0.0; pos.len()], vec![Vec3::ZERO; pos.len()]);
+        let before = self.env.marker_count();
+        self.env.evaluate((&pos, &dir), &fresh, 0, &mut q, &mut v);
+        let consumed = before != self.env.marker_count();
+        for (k, start, len) in spans {
+            let m = &mut self.members[k];
+            let Some(plant) = &mut m.plant else { continue };
+            let (pq, pv) = plant.exposure_mut();
+            pq.copy_from_slice(&q[start..start + len]);
+            pv.copy_from_slice(&v[start..start + len]);
+            let slot = self.world.slot(m.caster, &m.plan.placement);
+            plant.end_step(&mut self.env, &slot, consumed)?;
+        }
+        Ok(())
     }
 
     /// The skeleton of plant `k` as grown so far (`None` before it starts).
@@ -249,28 +350,94 @@ impl StandGrower {
             Environment::Shadow(g) => (g.voxel_count() as u64, g.bytes() as u64),
             Environment::Markers(_) => (0, 0),
         };
+        let (markers_initial, markers_left) = (self.markers_initial, self.env.marker_count() as u64);
         let mut plants = Vec::with_capacity(self.members.len());
         for m in self.members {
             let plant = match m.plant {
                 Some(p) => p,
                 None => {
-                    let slot = Slot {
-                        caster: m.caster,
-                        placement: &m.plan.placement,
-                        obstacles: &self.obstacles,
-                    };
+                    let slot = self.world.slot(m.caster, &m.plan.placement);
                     Plant::new(&m.plan.preset, m.plan.seed, &slot)?
                 }
             };
-            plants.push(plant.finish(grid_bytes));
+            let mut grown = plant.finish(grid_bytes.max(self.env.bytes() as u64));
+            grown.report.markers_initial = markers_initial;
+            grown.report.markers_left = markers_left;
+            plants.push(grown);
         }
         Ok(GrownStand {
             plants,
             iterations: self.iteration,
             grid_voxels,
             grid_bytes,
+            markers_initial,
+            markers_left,
         })
     }
+}
+
+/// The markers space-colonisation plants share: the stand's volume sampled at the first plant's
+/// density from the stand's marker seed; or, without one, each plant's own growth volume,
+/// placed, sampled from its own seed at its preset's density (a plant alone at the origin gets
+/// exactly its own markers), where no plant before it (by place, then seed) has the point in its
+/// volume (so overlapping crowns see one density, not the sum). None inside an obstacle. The radii are the
+/// first plant's (a scene checks that every plant's are the same in metres).
+fn shared_markers(plants: &[StandPlant], options: &StandOptions) -> Result<MarkerSet, GrowthError> {
+    let first = plants.first().ok_or(GrowthError::NeedsVolume)?;
+    let obstacles = &options.obstacles;
+    let mut positions = Vec::new();
+    if let Some(volume) = &options.volume {
+        let m = &first.preset.environment.markers;
+        positions = MarkerSet::sample_positions(volume, m.density_per_m3, m.max_markers, options.marker_seed)?;
+        positions.retain(|&at| obstacles.iter().all(|o| o.signed_distance_m(at) > 0.0));
+    }
+    // Where volumes overlap, the plant first by place (then seed) samples the point: an order
+    // of the plants themselves, not of the list, so a tile of a scene samples as the scene does.
+    let key = |p: &StandPlant| (p.placement.translation_m.x, p.placement.translation_m.z, p.seed.0);
+    let before = |a: &StandPlant, b: &StandPlant| {
+        let (ka, kb) = (key(a), key(b));
+        ka.0.total_cmp(&kb.0)
+            .then(ka.1.total_cmp(&kb.1))
+            .then(ka.2.cmp(&kb.2))
+            .is_lt()
+    };
+    for p in plants.iter().filter(|_| options.volume.is_none()) {
+        let m = &p.preset.environment.markers;
+        let volume = p.preset.volume.as_ref().ok_or(GrowthError::NeedsVolume)?;
+        let own = MarkerSet::sample_positions(volume, m.density_per_m3, m.max_markers, p.seed)?;
+        positions.extend(own.into_iter().map(|q| p.placement.point(q)).filter(|&at| {
+            let taken = plants.iter().any(|e| {
+                before(e, p)
+                    && e.preset
+                        .volume
+                        .as_ref()
+                        .is_some_and(|v| v.contains(e.placement.point_to_plant(at)))
+            });
+            !taken && obstacles.iter().all(|o| o.signed_distance_m(at) > 0.0)
+        }));
+        if positions.len() as u64 > m.max_markers {
+            return Err(EnvironmentError::TooManyMarkers {
+                markers: positions.len() as f64,
+                max: m.max_markers,
+            }
+            .into());
+        }
+    }
+    if positions.is_empty() {
+        return Err(GrowthError::EmptyVolume {
+            density_per_m3: first.preset.environment.markers.density_per_m3,
+        });
+    }
+    let (m, l) = (
+        &first.preset.environment.markers,
+        first.preset.growth.internode_length_m,
+    );
+    Ok(MarkerSet::new(
+        positions,
+        m.occupancy_radius_internodes * l,
+        m.perception_radius_internodes * l,
+        m.perception_half_angle_rad,
+    ))
 }
 
 /// Queues the surface voxels of obstacle `o` (those whose centre lies inside, less than a voxel

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
-use crate::model::environment::volume::{Shape, check_shape};
+use crate::model::environment::volume::{GrowthVolume, Shape, check_shape};
 use crate::model::options::FieldProblem;
 
 /// Version of the scene format written by this build.
@@ -68,6 +68,11 @@ pub struct SceneFile {
     /// growth volumes write them) for walls and buildings; every volume shape is accepted.
     #[serde(default)]
     pub obstacles: Vec<Shape>,
+    /// Where every plant may grow (scene space), on top of each preset's own volume: a hedge's
+    /// clipped shape, an espalier's wall. Space-colonisation plants share markers sampled in it
+    /// (at the first plant's density) in place of their own volumes'. `None`: anywhere.
+    #[serde(default)]
+    pub volume: Option<GrowthVolume>,
     /// Where the scene will be seen from: each plant is exported with the detail its distance
     /// to this camera needs (as `sylva grow --view-distance` would export it alone). `None`:
     /// every plant keeps its whole chain. `sylva grow --camera` overrides it.
@@ -405,6 +410,7 @@ impl SceneFile {
         for (i, o) in self.obstacles.iter().enumerate() {
             check_shape(&mut out, &format!("obstacles[{i}]"), o);
         }
+        crate::model::options::OptionValue::check(&self.volume, "volume", None, &mut out);
         if let Some(c) = &self.camera {
             out.extend(c.check("camera"));
         }

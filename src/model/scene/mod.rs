@@ -19,7 +19,7 @@ use thiserror::Error;
 pub use camera::PlantView;
 pub use file::{PlacedPlant, SCENE_FORMAT_VERSION, Scatter, SceneCamera, SceneFile, SceneShadow, SceneTiles, Species};
 
-use crate::model::environment::volume::Shape;
+use crate::model::environment::volume::{GrowthVolume, Shape};
 use crate::model::growth::stand::{GrownStand, Placement, StandGrower, StandOptions, StandPlant};
 use crate::model::growth::{Grown, GrowthError};
 use crate::model::options::FieldProblem;
@@ -128,6 +128,8 @@ pub struct Scene {
     pub camera: Option<SceneCamera>,
     /// How the scene is cut into tiles grown apart.
     pub tiles: SceneTiles,
+    /// Where every plant may grow (scene space; space-colonisation plants share its markers).
+    pub volume: Option<GrowthVolume>,
 }
 
 /// One variant of a species, grown alone.
@@ -229,6 +231,8 @@ impl Scene {
             ground_min_m: [-self.ground_half_size_m; 2],
             ground_max_m: [self.ground_half_size_m; 2],
             obstacles: self.obstacles.clone(),
+            volume: self.volume.clone(),
+            marker_seed: Seed(mix64(self.seed.0 ^ 0x3A2C_E125)),
         }
     }
 
@@ -296,17 +300,6 @@ impl Scene {
             let mut p = Preset::load(&full).map_err(|e| preset_error(field.into(), e.to_string()))?;
             for (i, o) in file.set.iter().enumerate() {
                 p = apply_override(&p, o).map_err(|e| preset_error(format!("set[{i}]"), override_message(e)))?;
-            }
-            if p.environment.kind != EnvironmentKind::ShadowPropagation {
-                return Err(preset_error(
-                    field.into(),
-                    format!(
-                        "environment.kind = {:?}: a scene grows shadow-propagation plants only (shared \
-                         markers are not written yet): {}",
-                        p.environment.kind,
-                        full.display()
-                    ),
-                ));
             }
             presets.insert(full.clone(), p.clone());
             Ok((full, p))
@@ -390,6 +383,41 @@ impl Scene {
                 });
             }
         }
+        // One environment for all: a grid, or one marker set whose radii every plant reads.
+        if let Some(first) = plants.first() {
+            let radii = |p: &Preset| {
+                let (m, l) = (&p.environment.markers, p.growth.internode_length_m);
+                [
+                    m.occupancy_radius_internodes * l,
+                    m.perception_radius_internodes * l,
+                    m.perception_half_angle_rad,
+                ]
+            };
+            for p in &plants {
+                let kind = p.preset.environment.kind;
+                let expected = if kind != first.preset.environment.kind {
+                    Some(format!(
+                        "the environment.kind of {} ({:?}): a scene's plants share one environment",
+                        first.label, first.preset.environment.kind
+                    ))
+                } else if kind == EnvironmentKind::SpaceColonisation && radii(&p.preset) != radii(&first.preset) {
+                    Some(format!(
+                        "the marker radii of {} in metres (occupancy, perception: {:?} m and angle): plants \
+                         sharing markers perceive and occupy them alike",
+                        first.label,
+                        &radii(&first.preset)[..2]
+                    ))
+                } else {
+                    None
+                };
+                if let Some(expected) = expected {
+                    return Err(preset_error(
+                        format!("{} ({})", p.label, file_name(&p.preset_file)),
+                        format!("environment.kind = {kind:?}: expected {expected}"),
+                    ));
+                }
+            }
+        }
         // Each plant's own length of growth, then the shared grid's voxel.
         let mut problems = Vec::new();
         for p in &mut plants {
@@ -439,6 +467,7 @@ impl Scene {
             seed: Seed(file.seed),
             camera: file.camera,
             tiles: file.tiles,
+            volume: file.volume.clone(),
         })
     }
 }
