@@ -814,6 +814,31 @@ fn a_scene_mixing_environments_or_marker_radii_fails_naming_the_plant() {
     let path = dir.join("radii.ron");
     std::fs::write(&path, text).unwrap();
     let e = Scene::load(&path).unwrap_err().to_string();
-    assert!(e.contains("plants[1]") && e.contains("marker radii") && e.contains("radii.ron"), "{e}");
+    assert!(
+        e.contains("plants[1]") && e.contains("marker radii") && e.contains("radii.ron"),
+        "{e}"
+    );
     assert_eq!(e.lines().count(), 1, "{e}");
+}
+
+#[test]
+fn a_scene_volume_bounds_shadow_propagation_plants_too() {
+    let one = [(SPECIES, 1, 0.0, 0.0, 0.0)];
+    let free = crowns("volume-free", &scene_text(&one, ITERATIONS, ""));
+    let capped = scene_text(&one, ITERATIONS, "").replacen(
+        "obstacles: [])",
+        "obstacles: [], volume: Some((shapes: [Box(centre_m: (0, 1.5, 0), half_extents_m: (3, 1.5, 3))])))",
+        1,
+    );
+    let capped = crowns("volume-capped", &capped);
+    eprintln!(
+        "height alone {:.2} m, under a 3 m volume {:.2} m",
+        free[0].height_m, capped[0].height_m
+    );
+    assert!(free[0].height_m > 4.0, "{}", free[0].height_m);
+    // Buds above the volume never grow; the internode carrying one may end above it, by less
+    // than its length (up to twice the base length: a shoot's resource stretches its metamers).
+    let preset = sylva::model::preset::Preset::load(&species_file(SPECIES)).unwrap();
+    let most_m = 3.0 + 2.0 * preset.growth.internode_length_m;
+    assert!(capped[0].height_m < most_m, "{} vs {most_m}", capped[0].height_m);
 }
