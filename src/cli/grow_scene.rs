@@ -99,6 +99,12 @@ struct StandSummary {
     grid_voxels: u64,
     /// Bytes the shared grid holds (virtual: pages never shaded are not resident).
     grid_bytes: u64,
+    /// Markers the shared set started with (space-colonisation plants; absent in a grid).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    markers_initial: Option<u64>,
+    /// Markers left at the end.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    markers_left: Option<u64>,
     /// Internodes of all plants.
     internodes: usize,
     /// Mean height (m).
@@ -389,6 +395,10 @@ fn print_summary(
 ) -> Result<(), Failure> {
     let n = plants.len().max(1) as f32;
     let mean = |f: fn(&PlantSummary) -> f32| plants.iter().map(f).sum::<f32>() / n;
+    let markers = match grown {
+        Grown::Stand(s) if s.markers_initial > 0 => Some((s.markers_initial, s.markers_left)),
+        _ => None,
+    };
     let (iterations, grid_voxels, grid_bytes, variants) = match grown {
         Grown::Stand(s) => (s.iterations, s.grid_voxels, s.grid_bytes, None),
         Grown::Variants(v) => (
@@ -414,6 +424,8 @@ fn print_summary(
             voxel_size_m: scene.voxel_size_m,
             grid_voxels,
             grid_bytes,
+            markers_initial: markers.map(|m| m.0),
+            markers_left: markers.map(|m| m.1),
             internodes: plants.iter().map(|p| p.internodes).sum(),
             mean_height_m: mean(|p| p.crown.height_m),
             mean_crown_base_m: mean(|p| p.crown.crown_base_m),
