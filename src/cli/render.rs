@@ -55,17 +55,17 @@ pub struct RenderArgs {
     /// (default: the middle of the plant's bounds).
     #[arg(long, allow_negative_numbers = true)]
     pub camera_target_height: Option<f32>,
-    /// Camera direction from the plant, clockwise from north (degrees; 200 = from the
+    /// Camera direction from the plant, clockwise from north (degrees; default 200, from the
     /// south-south-west).
-    #[arg(long, default_value_t = 200.0, allow_negative_numbers = true)]
-    pub camera_azimuth_deg: f32,
+    #[arg(long, allow_negative_numbers = true)]
+    pub camera_azimuth_deg: Option<f32>,
     /// Camera height above the horizon of the point it looks at (degrees, −89–89; default 8,
     /// or 22 over a scene).
     #[arg(long, allow_negative_numbers = true)]
     pub camera_elevation_deg: Option<f32>,
-    /// Vertical field of view (degrees, 1–170).
-    #[arg(long, default_value_t = 40.0, allow_negative_numbers = true)]
-    pub fov_deg: f32,
+    /// Vertical field of view (degrees, 1–170; default 40, or a scene camera's).
+    #[arg(long, allow_negative_numbers = true)]
+    pub fov_deg: Option<f32>,
     /// Sun elevation above the horizon (degrees, −90–90; negative = below it, twilight).
     #[arg(
         long,
@@ -191,6 +191,32 @@ pub(super) fn compass_deg(deg: f64) -> f64 {
 /// Camera elevation of a single plant unless given (degrees).
 const DEFAULT_ELEVATION_DEG: f32 = 8.0;
 
+/// Camera azimuth unless given (degrees clockwise from north: from the south-south-west).
+const DEFAULT_AZIMUTH_DEG: f32 = 200.0;
+
+/// Vertical field of view unless given (degrees).
+const DEFAULT_FOV_DEG: f32 = 40.0;
+
+impl RenderArgs {
+    /// `--camera-azimuth-deg`, or its default.
+    pub(super) fn azimuth_deg(&self) -> f32 {
+        self.camera_azimuth_deg.unwrap_or(DEFAULT_AZIMUTH_DEG)
+    }
+
+    /// `--fov-deg`, or its default.
+    pub(super) fn fov_y_deg(&self) -> f32 {
+        self.fov_deg.unwrap_or(DEFAULT_FOV_DEG)
+    }
+
+    /// True when any flag places the camera (distance, target, azimuth, elevation).
+    pub(super) fn places_camera(&self) -> bool {
+        self.camera_distance.is_some()
+            || self.camera_target_height.is_some()
+            || self.camera_azimuth_deg.is_some()
+            || self.camera_elevation_deg.is_some()
+    }
+}
+
 /// Checks the flags a plant and a scene share; returns the sun's elevation and azimuth (rad).
 pub(super) fn check_common(a: &RenderArgs) -> Result<(f64, f64), Failure> {
     crate::model::sketch::check_png_path("--out", &a.out).map_err(Failure::input)?;
@@ -201,11 +227,15 @@ pub(super) fn check_common(a: &RenderArgs) -> Result<(f64, f64), Failure> {
         Some((zenith, azimuth)) => (std::f64::consts::FRAC_PI_2 - zenith, azimuth),
         None => (a.sun_elevation_deg.to_radians(), a.sun_azimuth_deg.to_radians()),
     };
-    check_finite("--camera-azimuth-deg", a.camera_azimuth_deg as f64)?;
+    if let Some(z) = a.camera_azimuth_deg {
+        check_finite("--camera-azimuth-deg", z as f64)?;
+    }
     if let Some(e) = a.camera_elevation_deg {
         check_range("--camera-elevation-deg", e as f64, -89.0, 89.0)?;
     }
-    check_range("--fov-deg", a.fov_deg as f64, 1.0, 170.0)?;
+    if let Some(f) = a.fov_deg {
+        check_range("--fov-deg", f as f64, 1.0, 170.0)?;
+    }
     check_range("--exposure-ev", a.exposure_ev as f64, -20.0, 20.0)?;
     if let Some(ev) = a.ev100 {
         check_range("--ev100", ev as f64, -10.0, 25.0)?;
@@ -285,9 +315,9 @@ pub(crate) fn run(a: &RenderArgs) -> Result<(), Failure> {
     let mut camera = OrbitCamera::framing_box(
         draw.lo_m,
         draw.hi_m,
-        a.camera_azimuth_deg.to_radians(),
+        a.azimuth_deg().to_radians(),
         camera_elevation_deg.to_radians(),
-        a.fov_deg.to_radians(),
+        a.fov_y_deg().to_radians(),
         a.width as f32 / a.height as f32,
     );
     if let Some(d) = a.camera_distance {
@@ -348,9 +378,9 @@ pub(crate) fn run(a: &RenderArgs) -> Result<(), Failure> {
         adapter: offscreen.gpu.adapter_info.name.clone(),
         camera_distance_m: camera.distance_m,
         camera_target_height_m: camera.target_m.y,
-        camera_azimuth_deg: compass_deg(a.camera_azimuth_deg as f64) as f32,
+        camera_azimuth_deg: compass_deg(a.azimuth_deg() as f64) as f32,
         camera_elevation_deg,
-        fov_deg: a.fov_deg,
+        fov_deg: a.fov_y_deg(),
         sun_elevation_deg: sun_elevation_rad.to_degrees(),
         sun_azimuth_deg: compass_deg(sun_azimuth_rad.to_degrees()),
         turbidity: a.turbidity,

@@ -11,6 +11,7 @@ use serde::Serialize;
 use super::render::{RenderArgs, check_common, check_eye_above_ground, compass_deg, sky_settings};
 use super::{Failure, render_failure};
 use crate::model::mesh::plant::build_plant_mesh;
+use crate::model::scene::SceneCamera;
 use crate::render::offscreen::Offscreen;
 use crate::render::{OrbitCamera, PlantDrawData, RenderSettings};
 
@@ -53,6 +54,9 @@ struct SceneRenderSummary {
     width: u32,
     height: u32,
     adapter: String,
+    /// Where the camera came from: "scene file" (its `camera`) or "framed" (the stand framed
+    /// whole from the --camera-* flags).
+    camera_source: &'static str,
     camera_distance_m: f32,
     camera_target_m: [f32; 3],
     camera_azimuth_deg: f32,
@@ -86,7 +90,6 @@ struct SceneRenderSummary {
 pub(super) fn run(a: &RenderArgs) -> Result<(), Failure> {
     let (sun_elevation_rad, sun_azimuth_rad) = check_common(a)?;
     let path: &Path = a.scene.as_deref().expect("render --scene runs with a scene");
-    let elevation_deg = a.camera_elevation_deg.unwrap_or(SCENE_ELEVATION_DEG);
     // The device first: a machine without one fails at once, before any growing.
     let t1 = Instant::now();
     let offscreen = Offscreen::new().map_err(render_failure)?;
@@ -121,44 +124,11 @@ pub(super) fn run(a: &RenderArgs) -> Result<(), Failure> {
         lo = lo.min(d.lo_m);
         hi = hi.max(d.hi_m);
     }
-    let mut camera = OrbitCamera::framing_box(
-        lo,
-        hi,
-        a.camera_azimuth_deg.to_radians(),
-        elevation_deg.to_radians(),
-        a.fov_deg.to_radians(),
-        a.width as f32 / a.height as f32,
-    );
-    // Closer until the box's corners fill the frame (a raised view sees a flat stand smaller
-    // than the box's side view that framing_box sizes for).
-    let aspect = a.width as f32 / a.height as f32;
-    let corners: Vec<Vec3> = (0..8)
-        .map(|k| Vec3::new([lo.x, hi.x][k & 1], [lo.y, hi.y][(k >> 1) & 1], [lo.z, hi.z][k >> 2]))
-        .collect();
-    let fits = |c: &OrbitCamera| {
-        let clip = c.clip_from_world(aspect, 1e-3, 1.0);
-        corners.iter().all(|p| {
-            let q = clip * p.extend(1.0);
-            q.w > 1e-3 && q.x.abs() <= 0.92 * q.w && q.y.abs() <= 0.92 * q.w
-        })
+    // The scene file's camera unless a flag places one; else the stand framed whole.
+    let (camera, camera_source) = match scene.camera.filter(|_| !a.places_camera()) {
+        Some(c) => (from_scene_camera(&c, a.fov_deg, path)?, "scene file"),
+        None => (frame_stand(a, lo, hi)?, "framed"),
     };
-    for _ in 0..100 {
-        let closer = OrbitCamera {
-            distance_m: camera.distance_m * 0.97,
-            ..camera
-        };
-        if !fits(&closer) {
-            break;
-        }
-        camera = closer;
-    }
-    if let Some(d) = a.camera_distance {
-        camera.distance_m = d;
-    }
-    if let Some(h) = a.camera_target_height {
-        camera.target_m.y = h;
-    }
-    check_eye_above_ground(&camera, elevation_deg)?;
     let settings = RenderSettings {
         // Any value: each plant's own distance picks its level.
         lod_distance_m: (!a.full_detail).then_some(camera.distance_m),
@@ -199,9 +169,10 @@ pub(super) fn run(a: &RenderArgs) -> Result<(), Failure> {
         adapter: offscreen.gpu.adapter_info.name.clone(),
         camera_distance_m: camera.distance_m,
         camera_target_m: camera.target_m.to_array(),
-        camera_azimuth_deg: compass_deg(a.camera_azimuth_deg as f64) as f32,
-        camera_elevation_deg: elevation_deg,
-        fov_deg: a.fov_deg,
+        camera_source,
+        camera_azimuth_deg: compass_deg(camera.azimuth_rad.to_degrees() as f64) as f32,
+        camera_elevation_deg: camera.elevation_rad.to_degrees(),
+        fov_deg: camera.fov_y_rad.to_degrees(),
         sun_elevation_deg: sun_elevation_rad.to_degrees(),
         sun_azimuth_deg: compass_deg(sun_azimuth_rad.to_degrees()),
         turbidity: a.turbidity,
@@ -242,4 +213,71 @@ pub(super) fn run(a: &RenderArgs) -> Result<(), Failure> {
         );
     }
     Ok(())
+}
+
+/// The camera of a scene file's `camera` (its eye and target; `fov_deg`: --fov-deg in place of
+/// its field of view).
+fn from_scene_camera(c: &SceneCamera, fov_deg: Option<f32>, path: &Path) -> Result<OrbitCamera, Failure> {
+    let (eye, target) = (Vec3::from(c.position_m), Vec3::from(c.target_m));
+    if eye.y <= 0.0 {
+        return Err(Failure::input(format!(
+            "camera.position_m = {:?}: the eye is not above the ground (y > 0 expected): {}",
+            c.position_m,
+            path.display()
+        )));
+    }
+    let d = eye - target;
+    let distance_m = d.length();
+    Ok(OrbitCamera {
+        target_m: target,
+        distance_m,
+        // OrbitCamera::eye_m: the direction to the eye is (cos e · sin a, sin e, −cos e · cos a).
+        azimuth_rad: d.x.atan2(-d.z),
+        elevation_rad: (d.y / distance_m).clamp(-1.0, 1.0).asin(),
+        fov_y_rad: fov_deg.unwrap_or(c.fov_deg).to_radians(),
+    })
+}
+
+/// A camera framing the stand's box `lo`–`hi` from the --camera-* flags (raised by default).
+fn frame_stand(a: &RenderArgs, lo: Vec3, hi: Vec3) -> Result<OrbitCamera, Failure> {
+    let elevation_deg = a.camera_elevation_deg.unwrap_or(SCENE_ELEVATION_DEG);
+    let aspect = a.width as f32 / a.height as f32;
+    let mut camera = OrbitCamera::framing_box(
+        lo,
+        hi,
+        a.azimuth_deg().to_radians(),
+        elevation_deg.to_radians(),
+        a.fov_y_deg().to_radians(),
+        aspect,
+    );
+    // Closer until the box's corners fill the frame (a raised view sees a flat stand smaller
+    // than the box's side view that framing_box sizes for).
+    let corners: Vec<Vec3> = (0..8)
+        .map(|k| Vec3::new([lo.x, hi.x][k & 1], [lo.y, hi.y][(k >> 1) & 1], [lo.z, hi.z][k >> 2]))
+        .collect();
+    let fits = |c: &OrbitCamera| {
+        let clip = c.clip_from_world(aspect, 1e-3, 1.0);
+        corners.iter().all(|p| {
+            let q = clip * p.extend(1.0);
+            q.w > 1e-3 && q.x.abs() <= 0.92 * q.w && q.y.abs() <= 0.92 * q.w
+        })
+    };
+    for _ in 0..100 {
+        let closer = OrbitCamera {
+            distance_m: camera.distance_m * 0.97,
+            ..camera
+        };
+        if !fits(&closer) {
+            break;
+        }
+        camera = closer;
+    }
+    if let Some(d) = a.camera_distance {
+        camera.distance_m = d;
+    }
+    if let Some(h) = a.camera_target_height {
+        camera.target_m.y = h;
+    }
+    check_eye_above_ground(&camera, elevation_deg)?;
+    Ok(camera)
 }

@@ -35,12 +35,17 @@ fn scene_text() -> String {
 }
 
 fn render(scene: &Path, out: &Path) -> Value {
+    render_with(scene, out, &[])
+}
+
+fn render_with(scene: &Path, out: &Path, extra: &[&str]) -> Value {
     let o = Command::new(env!("CARGO_BIN_EXE_sylva"))
         .args(["render", "--scene"])
         .arg(scene)
         .arg("--out")
         .arg(out)
         .args(["--width", &WIDTH.to_string(), "--height", &HEIGHT.to_string(), "--json"])
+        .args(extra)
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -149,4 +154,36 @@ fn a_rendered_stand_shows_every_plant_nearer_ones_in_more_detail() {
             }
         }
     }
+}
+
+#[test]
+fn a_scene_camera_is_the_render_camera_unless_a_flag_places_one() {
+    let dir = support::fresh_dir("stands-render-camera");
+    let scene = dir.join("seen.ron");
+    let text = scene_text().replacen(
+        "iterations: Some(20),",
+        "iterations: Some(8), camera: Some((position_m: (3, 2, -20), target_m: (0, 1.5, 0), fov_deg: 30, \
+         screen_height_px: 270)),",
+        1,
+    );
+    std::fs::write(&scene, text).unwrap();
+    let seen = render(&scene, &dir.join("seen.png"));
+    assert_eq!(seen["camera_source"], "scene file");
+    let camera = OrbitCamera {
+        target_m: vec3_of(&seen["camera_target_m"]),
+        distance_m: f32_of(&seen["camera_distance_m"]),
+        azimuth_rad: f32_of(&seen["camera_azimuth_deg"]).to_radians(),
+        elevation_rad: f32_of(&seen["camera_elevation_deg"]).to_radians(),
+        fov_y_rad: f32_of(&seen["fov_deg"]).to_radians(),
+    };
+    assert!(
+        camera.eye_m().distance(Vec3::new(3.0, 2.0, -20.0)) < 1e-3,
+        "{}",
+        camera.eye_m()
+    );
+    assert!(camera.target_m.distance(Vec3::new(0.0, 1.5, 0.0)) < 1e-4);
+    assert!((f32_of(&seen["fov_deg"]) - 30.0).abs() < 1e-4);
+    let framed = render_with(&scene, &dir.join("framed.png"), &["--camera-elevation-deg", "30"]);
+    assert_eq!(framed["camera_source"], "framed");
+    assert!((f32_of(&framed["camera_elevation_deg"]) - 30.0).abs() < 1e-4);
 }
