@@ -324,7 +324,7 @@ impl FileDialog {
         export: &mut ExportSettings,
     ) -> DialogResult {
         let (title, action) = match self.kind {
-            DialogKind::Open => ("Open preset", "Open"),
+            DialogKind::Open => ("Open preset or scene", "Open"),
             DialogKind::SaveAs => ("Save preset as", "Save"),
             DialogKind::Export => ("Export glTF", "Export"),
             DialogKind::Screenshot => ("Screenshot", "Save PNG"),
@@ -365,6 +365,7 @@ impl FileDialog {
                     field.on_hover_text(match self.kind {
                         DialogKind::Export => "NAME.glb (one file) or NAME.gltf (with NAME.bin beside it)",
                         DialogKind::Screenshot => "NAME.png",
+                        DialogKind::Open => "a .ron preset, or a scene file (scenes/*.ron)",
                         _ => "a .ron preset file",
                     });
                 });

@@ -12,6 +12,8 @@ use super::browser::PresetBrowser;
 use super::dialogs::{DialogResult, ExportSettings, FileDialog};
 use super::paint::PaintTool;
 use super::panels;
+use super::scene_doc::{SceneState, is_scene_file};
+use super::scene_panel::{self, SceneTool, SceneTools};
 use super::state::{EditorState, Notice};
 use super::viewport::{RESOLUTION_SCALE, Viewport};
 use crate::model::preset::Preset;
@@ -22,6 +24,8 @@ use crate::render::{Exposure, RenderSettings};
 pub struct EditorOptions {
     /// Preset to open (`None`: presets/english_oak.ron when present, else the built-in default).
     pub preset: Option<PathBuf>,
+    /// Scene file to open instead of a preset (`scenes/*.ron`).
+    pub scene: Option<PathBuf>,
     /// Folder the preset browser lists.
     pub presets_dir: PathBuf,
     /// Measure frame times (idle, orbiting, orbiting during a regrowth) and quit, printing a report.
@@ -86,6 +90,10 @@ pub struct EditorApp {
     bench: Option<FrameBench>,
     /// The export dialog's settings.
     pub export: ExportSettings,
+    /// The scene being edited, when a scene file is open (the preset document waits behind it).
+    pub scene: Option<SceneState>,
+    /// The scene tools (select, place, move).
+    pub scene_tools: SceneTools,
 }
 
 impl EditorApp {
@@ -97,7 +105,7 @@ impl EditorApp {
         if let Some(scale) = options.resolution_scale {
             viewport.resolution_scale = scale.clamp(*RESOLUTION_SCALE.start(), *RESOLUTION_SCALE.end());
         }
-        Self {
+        let mut app = Self {
             state,
             viewport,
             paint: PaintTool::default(),
@@ -113,20 +121,60 @@ impl EditorApp {
                 .bench_frames
                 .map(|n| FrameBench::new(n, options.bench_regrow_iterations)),
             export: ExportSettings::default(),
+            scene: None,
+            scene_tools: SceneTools::new(options.presets_dir.clone()),
+        };
+        if let Some(scene) = &options.scene {
+            let _ = app.open_now(scene);
+        }
+        app
+    }
+
+    /// Whether the open document (the scene when one is open, else the preset) has unsaved
+    /// changes.
+    pub fn is_dirty(&self) -> bool {
+        match &self.scene {
+            Some(s) => s.is_dirty(),
+            None => self.state.is_dirty(),
         }
     }
 
-    /// Opens `path` if nothing unsaved would be lost, else asks first.
+    /// Opens `path` (a preset or a scene file) if nothing unsaved would be lost, else asks first.
     pub fn request_open(&mut self, path: PathBuf) {
-        if self.state.is_dirty() {
+        if self.is_dirty() {
             self.guard = Some(Guarded::Open(path));
         } else {
             let _ = self.open_now(&path);
         }
     }
 
+    /// Opens a scene file in place of the document; on failure nothing changes.
+    fn open_scene(&mut self, path: &Path) -> Result<(), String> {
+        let mut scene = SceneState::open(path)?;
+        scene.set_notify(self.notify.clone());
+        scene.set_device(self.viewport.device());
+        // The preset behind the scene need not grow while it is not shown.
+        self.state.cancel_growth();
+        self.viewport.set_stand(None, 0, 0.0);
+        self.viewport.clear_plant();
+        self.viewport.reset_framing();
+        let h = scene.doc.ground_half_size_m;
+        self.viewport
+            .frame_box(glam::Vec3::new(-h, 0.0, -h), glam::Vec3::new(h, 0.5 * h, h));
+        self.scene = Some(scene);
+        self.scene_tools.tool = SceneTool::Select;
+        Ok(())
+    }
+
     fn open_now(&mut self, path: &Path) -> Result<(), String> {
-        let opened = self.state.open_in_place(path, self.notify.clone());
+        let opened = if is_scene_file(path) {
+            self.open_scene(path)
+        } else {
+            self.state.open_in_place(path, self.notify.clone()).map(|()| {
+                self.scene = None;
+                self.viewport.set_stand(None, 0, 0.0);
+            })
+        };
         match &opened {
             Ok(()) => {
                 self.viewport.reset_framing();
@@ -159,13 +207,32 @@ impl EditorApp {
             let repaint = ctx.clone();
             self.notify = Arc::new(move || repaint.request_repaint());
             self.state.set_notify(self.notify.clone());
+            if let Some(s) = self.scene.as_mut() {
+                s.set_notify(self.notify.clone());
+            }
             self.notify_installed = true;
         }
         self.frame_times.tick();
         self.shortcuts(&ctx);
         self.close_guard(&ctx);
-        self.state.update();
-        if let Some(shown) = &self.state.shown {
+        if let Some(scene) = self.scene.as_mut() {
+            // A drag (a field's value or the Move tool) regrows once, when it ends.
+            let held = std::mem::replace(&mut scene.hold_regrowth, ctx.input(|i| i.pointer.any_down()));
+            if held && !scene.hold_regrowth {
+                ctx.request_repaint();
+            }
+            scene.update();
+            let version = scene.grown_version;
+            if let Some(draws) = &scene.draws {
+                self.viewport
+                    .set_stand(Some(draws), version, scene.doc.ground_half_size_m);
+            }
+        } else {
+            self.state.update();
+        }
+        if self.scene.is_none()
+            && let Some(shown) = &self.state.shown
+        {
             let version = self.state.shown_version;
             self.viewport
                 .set_plant(&shown.mesh, &shown.preset, version, shown.preview, &self.notify);
@@ -177,8 +244,13 @@ impl EditorApp {
             .resizable(true)
             .default_size(340.0)
             .show(ui, |ui| {
-                egui::ScrollArea::vertical().show(ui, |ui| {
-                    panels::parameters(ui, &mut self.state);
+                egui::ScrollArea::vertical().show(ui, |ui| match self.scene.as_mut() {
+                    Some(scene) => {
+                        if let Some(e) = scene_panel::scene_panel(ui, scene, &mut self.scene_tools, &self.viewport) {
+                            self.state.notice = Some(Notice::Error(e));
+                        }
+                    }
+                    None => panels::parameters(ui, &mut self.state),
                 });
             });
         egui::Panel::right("tools")
@@ -186,11 +258,15 @@ impl EditorApp {
             .default_size(300.0)
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| {
-                    self.paint.tools_ui(ui, &mut self.state);
-                    ui.separator();
+                    if self.scene.is_none() {
+                        self.paint.tools_ui(ui, &mut self.state);
+                        ui.separator();
+                    }
                     panels::view_panel(ui, &mut self.viewport);
-                    ui.separator();
-                    panels::stats(ui, &self.state, &self.viewport, self.frame_times.median_ms());
+                    if self.scene.is_none() {
+                        ui.separator();
+                        panels::stats(ui, &self.state, &self.viewport, self.frame_times.median_ms());
+                    }
                 });
             });
         egui::CentralPanel::default()
@@ -207,9 +283,17 @@ impl EditorApp {
         // typed in (a slider drag, a stroke or a typed value is one step).
         let busy = ctx.input(|i| i.pointer.any_down()) || ctx.egui_wants_keyboard_input();
         if !busy {
-            self.state.commit();
+            match self.scene.as_mut() {
+                Some(s) => {
+                    s.commit();
+                }
+                None => {
+                    self.state.commit();
+                }
+            }
         }
-        if self.state.growth_progress().is_some()
+        if self.scene.as_ref().is_some_and(|s| s.growth_progress().is_some())
+            || self.state.growth_progress().is_some()
             || self.state.meshing()
             || self.state.exporting()
             || self.viewport.uploading()
@@ -223,6 +307,32 @@ impl EditorApp {
     fn central(&mut self, ui: &mut egui::Ui) {
         let rect = ui.available_rect_before_wrap();
         let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
+        if let Some(scene) = self.scene.as_mut() {
+            let tool_drags = match scene_panel::handle_input(&response, scene, &self.scene_tools, &self.viewport) {
+                Ok(d) => d,
+                Err(e) => {
+                    self.state.notice = Some(Notice::Error(e));
+                    self.scene_tools.tool == SceneTool::Move
+                }
+            };
+            navigate(ui, &response, &mut self.viewport, tool_drags);
+            let settings = self.render_settings();
+            self.viewport.show(ui, rect, settings);
+            if let Some(scene) = &self.scene {
+                scene_panel::overlay(ui, scene, &self.viewport);
+                if let (Some(p), Some(t)) = (scene.growth_progress(), scene.progress_text()) {
+                    let bar =
+                        egui::Rect::from_min_size(rect.left_top() + egui::vec2(12.0, 12.0), egui::vec2(300.0, 22.0));
+                    ui.put(
+                        bar,
+                        egui::ProgressBar::new(p)
+                            .text(format!("growing the stand… {t}"))
+                            .animate(true),
+                    );
+                }
+            }
+            return;
+        }
         let painting = self.paint.handle_input(ui, &response, &mut self.state, &self.viewport);
         if !painting {
             navigate(ui, &response, &mut self.viewport, self.paint.active());
@@ -251,7 +361,8 @@ impl EditorApp {
                     self.save();
                 }
                 if ui.button("Save as…").clicked() {
-                    self.file_dialog = Some(FileDialog::save_as(self.state.path.as_deref(), &self.browser));
+                    let current = self.scene.as_ref().map(|s| s.path.clone()).or(self.state.path.clone());
+                    self.file_dialog = Some(FileDialog::save_as(current.as_deref(), &self.browser));
                 }
                 ui.separator();
                 if ui.button("Export glTF…").clicked() {
@@ -266,15 +377,18 @@ impl EditorApp {
                 }
             });
             ui.menu_button("Edit", |ui| {
-                let (can_undo, can_redo) = self.state.can_undo_redo();
+                let (can_undo, can_redo) = match &self.scene {
+                    Some(s) => s.can_undo_redo(),
+                    None => self.state.can_undo_redo(),
+                };
                 if ui.add_enabled(can_undo, egui::Button::new("Undo  (Ctrl+Z)")).clicked() {
-                    self.state.undo();
+                    self.undo();
                 }
                 if ui
                     .add_enabled(can_redo, egui::Button::new("Redo  (Ctrl+Shift+Z / Ctrl+Y)"))
                     .clicked()
                 {
-                    self.state.redo();
+                    self.redo();
                 }
             });
             ui.menu_button("View", |ui| {
@@ -283,20 +397,36 @@ impl EditorApp {
                 }
             });
             ui.separator();
-            let name = self
-                .state
-                .path
-                .as_ref()
-                .map(|p| p.display().to_string())
-                .unwrap_or_else(|| "unsaved preset".into());
-            let dirty = if self.state.is_dirty() { " •" } else { "" };
+            let name = match &self.scene {
+                Some(s) => format!("scene {}", s.path.display()),
+                None => self
+                    .state
+                    .path
+                    .as_ref()
+                    .map(|p| p.display().to_string())
+                    .unwrap_or_else(|| "unsaved preset".into()),
+            };
+            let dirty = if self.is_dirty() { " •" } else { "" };
             ui.label(format!("{}{dirty}", name));
         });
     }
 
     fn status_bar(&mut self, ui: &mut egui::Ui) {
         ui.horizontal(|ui| {
-            if let Some(p) = self.state.growth_progress() {
+            if let Some(scene) = self.scene.as_mut() {
+                if let (Some(p), Some(t)) = (scene.growth_progress(), scene.progress_text()) {
+                    ui.add(egui::ProgressBar::new(p).desired_width(160.0).text(t));
+                    if ui.button("Cancel growth").clicked() {
+                        scene.cancel_growth();
+                    }
+                }
+                if let Some(e) = &scene.growth_error {
+                    ui.colored_label(egui::Color32::from_rgb(255, 110, 90), format!("growth: {e}"));
+                }
+                if !scene.problems.is_empty() {
+                    ui.colored_label(egui::Color32::from_rgb(255, 180, 80), scene.problems.join("; "));
+                }
+            } else if let Some(p) = self.state.growth_progress() {
                 ui.add(egui::ProgressBar::new(p).desired_width(160.0).show_percentage());
                 if ui.button("Cancel growth").clicked() {
                     self.state.cancel_growth();
@@ -308,7 +438,7 @@ impl EditorApp {
             if let Some(e) = &self.state.growth_error {
                 ui.colored_label(egui::Color32::from_rgb(255, 110, 90), format!("growth: {e}"));
             }
-            if !self.state.problems.is_empty() {
+            if self.scene.is_none() && !self.state.problems.is_empty() {
                 ui.colored_label(egui::Color32::from_rgb(255, 180, 80), self.state.problems.join("; "));
             }
             match &self.state.notice {
@@ -326,7 +456,48 @@ impl EditorApp {
         });
     }
 
+    fn undo(&mut self) {
+        match self.scene.as_mut() {
+            Some(s) => {
+                s.undo();
+            }
+            None => {
+                self.state.undo();
+            }
+        }
+    }
+
+    fn redo(&mut self) {
+        match self.scene.as_mut() {
+            Some(s) => {
+                s.redo();
+            }
+            None => {
+                self.state.redo();
+            }
+        }
+    }
+
+    /// Saves the document to `path`: the scene when one is open, else the preset.
+    fn save_document(scene: &mut Option<SceneState>, state: &mut EditorState, path: &Path) -> Result<(), String> {
+        match scene.as_mut() {
+            Some(s) => {
+                s.save_as(path)?;
+                state.notice = Some(Notice::Info(format!("saved {}", path.display())));
+                Ok(())
+            }
+            None => state.save_as(path),
+        }
+    }
+
     fn save(&mut self) {
+        if let Some(s) = self.scene.as_ref() {
+            let path = s.path.clone();
+            if let Err(e) = Self::save_document(&mut self.scene, &mut self.state, &path) {
+                self.state.notice = Some(Notice::Error(e));
+            }
+            return;
+        }
         if self.state.path.is_none() {
             self.file_dialog = Some(FileDialog::save_as(None, &self.browser));
             return;
@@ -337,7 +508,7 @@ impl EditorApp {
     }
 
     fn request_quit(&mut self, ctx: &egui::Context) {
-        if self.state.is_dirty() {
+        if self.is_dirty() {
             self.guard = Some(Guarded::Quit);
         } else {
             self.allow_close = true;
@@ -346,7 +517,7 @@ impl EditorApp {
     }
 
     fn close_guard(&mut self, ctx: &egui::Context) {
-        if ctx.input(|i| i.viewport().close_requested()) && !self.allow_close && self.state.is_dirty() {
+        if ctx.input(|i| i.viewport().close_requested()) && !self.allow_close && self.is_dirty() {
             ctx.send_viewport_cmd(egui::ViewportCommand::CancelClose);
             self.guard = Some(Guarded::Quit);
         }
@@ -367,10 +538,10 @@ impl EditorApp {
                 i.consume_shortcut(&cmd(shift_cmd, Key::Z)) || i.consume_shortcut(&cmd(Modifiers::COMMAND, Key::Y))
             })
         {
-            self.state.redo();
+            self.redo();
         }
         if !typing && ctx.input_mut(|i| i.consume_shortcut(&cmd(Modifiers::COMMAND, Key::Z))) {
-            self.state.undo();
+            self.undo();
         }
         if ctx.input_mut(|i| i.consume_shortcut(&cmd(Modifiers::COMMAND, Key::S))) {
             self.save();
@@ -385,6 +556,16 @@ impl EditorApp {
         let pressed = |k: Key| ctx.input_mut(|i| i.consume_key(Modifiers::NONE, k));
         if pressed(Key::F) {
             self.viewport.frame_plant();
+        }
+        if let Some(scene) = self.scene.as_mut() {
+            if (pressed(Key::Delete) || pressed(Key::Backspace))
+                && scene.selected.is_some()
+                && let Err(e) = scene.delete_selected()
+            {
+                self.state.notice = Some(Notice::Error(e));
+            }
+            // The brush paints a preset's volume: not a scene's.
+            return;
         }
         if pressed(Key::B) {
             self.paint
@@ -401,9 +582,10 @@ impl EditorApp {
     }
 
     fn dialogs(&mut self, ctx: &egui::Context) {
+        let dirty = self.is_dirty();
         if let Some(dialog) = self.file_dialog.as_mut() {
             match dialog.show(ctx, &mut self.browser, &mut self.export) {
-                DialogResult::Open(p) if self.state.is_dirty() => {
+                DialogResult::Open(p) if dirty => {
                     self.file_dialog = None;
                     self.guard = Some(Guarded::Open(p));
                 }
@@ -412,7 +594,7 @@ impl EditorApp {
                         self.file_dialog = None;
                     }
                 }
-                DialogResult::SaveAs(p) => match self.state.save_as(&p) {
+                DialogResult::SaveAs(p) => match Self::save_document(&mut self.scene, &mut self.state, &p) {
                     Ok(()) => {
                         self.file_dialog = None;
                         self.browser.refresh();
@@ -475,13 +657,13 @@ impl EditorApp {
             });
             match modal.inner {
                 Some(0) => {
-                    let untitled = self.state.path.is_none();
+                    let untitled = self.scene.is_none() && self.state.path.is_none();
                     self.save();
                     self.guard = None;
                     if untitled {
                         // Save opened Save as: carry on once the preset has a name.
                         self.after_save_as = Some(guard);
-                    } else if !self.state.is_dirty() {
+                    } else if !self.is_dirty() {
                         self.proceed(guard, ctx);
                     }
                 }

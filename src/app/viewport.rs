@@ -37,8 +37,29 @@ struct FrameKey {
     camera: OrbitCamera,
     settings: RenderSettings,
     draw_version: u64,
+    /// The stand drawn instead of the plant (its version), if any.
+    stand_version: Option<u64>,
     width: u32,
     height: u32,
+}
+
+/// A grown stand the viewport draws instead of the single plant: every plant in scene space.
+#[derive(Clone)]
+struct StandView {
+    draws: Arc<Vec<PlantDrawData>>,
+    version: u64,
+    ground_half_m: f32,
+}
+
+/// Figures of the last stand frame drawn, for the Scene panel.
+#[derive(Clone, Debug)]
+pub struct StandReport {
+    /// Triangles drawn, every plant's level for its distance.
+    pub triangles: u64,
+    /// Leaf cards drawn.
+    pub leaves_drawn: u64,
+    /// CPU time of prepare and submit (ms).
+    pub encode_ms: f64,
 }
 
 /// Figures of the last rendered frame, for the stats panel.
@@ -71,6 +92,8 @@ struct ViewportGpu {
     upload: Option<Upload>,
     /// Whether the plant uploaded is a growing preview.
     draw_preview: bool,
+    stand: Option<StandView>,
+    stand_report: Arc<Mutex<Option<Result<StandReport, String>>>>,
 }
 
 /// The range of [`Viewport::resolution_scale`]: the flag, the slider and the renderer use it.
@@ -100,6 +123,8 @@ pub struct Viewport {
     pub rect: egui::Rect,
     /// Last frame's figures.
     pub report: Option<FrameReport>,
+    /// Last stand frame's figures.
+    pub stand_report: Option<StandReport>,
     /// The camera moved (orbit, pan, zoom) since the view was last shown: the frame drawn then
     /// has [`MOVING_LEAF_SHARE`] of its leaves.
     moved_since_shown: bool,
@@ -136,6 +161,7 @@ impl Viewport {
             framed_for: None,
             rect: egui::Rect::NOTHING,
             report: None,
+            stand_report: None,
             moved_since_shown: false,
         };
         match render_state {
@@ -163,10 +189,17 @@ impl Viewport {
                     report: Arc::new(Mutex::new(None)),
                     upload: None,
                     draw_preview: false,
+                    stand: None,
+                    stand_report: Arc::new(Mutex::new(None)),
                 });
             }
         }
         v
+    }
+
+    /// The device the view draws with (a stand's plants are uploaded to it), if any.
+    pub fn device(&self) -> Option<wgpu::Device> {
+        self.gpu.as_ref().map(|g| g.gpu.device.clone())
     }
 
     /// The adapter drawing the view ("llvmpipe (LLVM …)" on lavapipe), if any.
@@ -266,24 +299,82 @@ impl Viewport {
         self.framed_for = None;
     }
 
-    /// The plant's bounding box (m), when one is uploaded.
+    /// The plant's bounding box (m), when one is uploaded; with a stand shown, the box of all
+    /// its plants.
     pub fn plant_bounds_m(&self) -> Option<(Vec3, Vec3)> {
-        let d = self.gpu.as_ref()?.draw.as_ref()?;
+        let g = self.gpu.as_ref()?;
+        if let Some(s) = &g.stand {
+            let lo = s.draws.iter().fold(Vec3::splat(f32::INFINITY), |a, d| a.min(d.lo_m));
+            let hi = s
+                .draws
+                .iter()
+                .fold(Vec3::splat(f32::NEG_INFINITY), |a, d| a.max(d.hi_m));
+            return (lo.x <= hi.x).then_some((lo, hi));
+        }
+        let d = g.draw.as_ref()?;
         Some((d.lo_m, d.hi_m))
     }
 
-    /// Points the camera at the whole plant (F).
+    /// Points the camera at the whole plant, or the whole stand (F).
     pub fn frame_plant(&mut self) {
+        if let Some((lo, hi)) = self.plant_bounds_m() {
+            self.frame_box(lo, hi);
+        }
+        self.keep_above_ground();
+    }
+
+    /// Points the camera at the box `lo`–`hi` (m) from where it looks now.
+    pub fn frame_box(&mut self, lo: Vec3, hi: Vec3) {
         let aspect = if self.rect.is_positive() {
             self.rect.aspect_ratio()
         } else {
             16.0 / 9.0
         };
-        if let Some((lo, hi)) = self.plant_bounds_m() {
-            let c = self.camera;
-            self.camera = OrbitCamera::framing_box(lo, hi, c.azimuth_rad, c.elevation_rad, c.fov_y_rad, aspect);
-        }
+        let c = self.camera;
+        self.camera = OrbitCamera::framing_box(lo, hi, c.azimuth_rad, c.elevation_rad, c.fov_y_rad, aspect);
         self.keep_above_ground();
+    }
+
+    /// Draws `draws` (a stand's plants in scene space, on a ground square reaching
+    /// `ground_half_m`) instead of the single plant; `None` goes back to the plant. The first
+    /// stand after [`Self::reset_framing`] is framed.
+    pub fn set_stand(&mut self, draws: Option<&Arc<Vec<PlantDrawData>>>, version: u64, ground_half_m: f32) {
+        let Some(g) = self.gpu.as_mut() else { return };
+        match draws {
+            None => {
+                if g.stand.take().is_some() {
+                    g.invalidate();
+                }
+            }
+            Some(d) => {
+                if g.stand.as_ref().is_some_and(|s| s.version == version) {
+                    return;
+                }
+                g.stand = Some(StandView {
+                    draws: d.clone(),
+                    version,
+                    ground_half_m,
+                });
+                if self.framed_for.is_none() {
+                    self.frame_plant();
+                    self.framed_for = Some(u64::MAX);
+                }
+            }
+        }
+    }
+
+    /// Drops the plant on screen (a scene opens: nothing is drawn until its stand is grown).
+    pub fn clear_plant(&mut self) {
+        let Some(g) = self.gpu.as_mut() else { return };
+        g.draw = None;
+        g.draw_version = 0;
+        g.upload = None;
+        g.invalidate();
+    }
+
+    /// Whether a stand is drawn, and its version.
+    pub fn stand_version(&self) -> Option<u64> {
+        self.gpu.as_ref()?.stand.as_ref().map(|s| s.version)
     }
 
     /// The camera's eye kept above the ground after every move.
@@ -330,6 +421,10 @@ impl Viewport {
     /// Clip from world as the renderer draws it for the current rect.
     pub fn clip_from_world(&self) -> Mat4 {
         let aspect = self.rect.aspect_ratio().max(1e-3);
+        if self.gpu.as_ref().is_some_and(|g| g.stand.is_some()) {
+            // Picking and overlays use x and y only: any near and far planes do.
+            return self.camera.clip_from_world(aspect, 0.1, 1.0e4);
+        }
         match self.gpu.as_ref().and_then(|g| g.draw.as_ref()) {
             Some(d) => scene_clip_from_world(&self.camera, d, aspect),
             None => self.camera.clip_from_world(aspect, 5.0, 100.0),
@@ -401,6 +496,15 @@ impl Viewport {
             );
             return;
         };
+        if let Some(r) = g.stand_report.lock().ok().and_then(|mut r| r.take()) {
+            match r {
+                Ok(r) => {
+                    self.stand_report = Some(r);
+                    self.gpu_error = None;
+                }
+                Err(e) => self.gpu_error = Some(e),
+            }
+        }
         if let Some(r) = g.report.lock().ok().and_then(|mut r| r.take()) {
             match r {
                 Ok(r) => {
@@ -445,6 +549,38 @@ impl Viewport {
         let (Some(target), Some(texture)) = (g.target.clone(), g.texture) else {
             return;
         };
+        if let Some(stand) = g.stand.clone() {
+            let key = FrameKey {
+                camera: self.camera,
+                settings: settings.clone(),
+                draw_version: 0,
+                stand_version: Some(stand.version),
+                width,
+                height,
+            };
+            if !g.rendered.lock().is_ok_and(|r| r.as_ref() == Some(&key)) {
+                ui.painter().add(egui_wgpu::Callback::new_paint_callback(
+                    rect,
+                    StandCallback {
+                        key,
+                        rendered: g.rendered.clone(),
+                        renderer: g.renderer.clone(),
+                        stand,
+                        target: target.clone(),
+                        camera: self.camera,
+                        settings,
+                        report: g.stand_report.clone(),
+                    },
+                ));
+            }
+            ui.painter().image(
+                texture,
+                rect,
+                egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)),
+                egui::Color32::WHITE,
+            );
+            return;
+        }
         let Some(draw) = g.draw.clone() else {
             ui.painter().rect_filled(rect, 0.0, egui::Color32::from_gray(40));
             return;
@@ -453,6 +589,7 @@ impl Viewport {
             camera: self.camera,
             settings: settings.clone(),
             draw_version: g.draw_version,
+            stand_version: None,
             width,
             height,
         };
@@ -547,6 +684,76 @@ impl CallbackTrait for SceneCallback {
                     frame,
                     encode_ms: t0.elapsed().as_secs_f64() * 1e3,
                     size_px: [self.target.width, self.target.height],
+                }
+            })
+            .map_err(|e| e.to_string());
+        if result.is_ok()
+            && let Ok(mut r) = self.rendered.lock()
+        {
+            *r = Some(self.key.clone());
+        }
+        if let Ok(mut r) = self.report.lock() {
+            *r = Some(result);
+        }
+        Vec::new()
+    }
+
+    fn paint(
+        &self,
+        _info: egui::PaintCallbackInfo,
+        _pass: &mut wgpu::RenderPass<'static>,
+        _resources: &egui_wgpu::CallbackResources,
+    ) {
+        // The image is drawn by egui's own textured quad right after this callback.
+    }
+}
+
+/// Renders a stand into the viewport's own target before egui's pass: one shadow map around
+/// every plant, each plant's level for its own distance ([`PlantRenderer::prepare_stand`]). Each
+/// plant's passes are submitted after its own uniform is written, so this callback submits on
+/// the queue itself rather than returning command buffers.
+struct StandCallback {
+    key: FrameKey,
+    rendered: Arc<Mutex<Option<FrameKey>>>,
+    renderer: Arc<PlantRenderer>,
+    stand: StandView,
+    target: Arc<RenderTarget>,
+    camera: OrbitCamera,
+    settings: RenderSettings,
+    report: Arc<Mutex<Option<Result<StandReport, String>>>>,
+}
+
+impl CallbackTrait for StandCallback {
+    fn prepare(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        _screen: &egui_wgpu::ScreenDescriptor,
+        _encoder: &mut wgpu::CommandEncoder,
+        _resources: &mut egui_wgpu::CallbackResources,
+    ) -> Vec<wgpu::CommandBuffer> {
+        let t0 = Instant::now();
+        let draws = &self.stand.draws;
+        let result = self
+            .renderer
+            .prepare_stand(
+                draws,
+                &self.camera,
+                self.target.aspect(),
+                self.target.height,
+                self.stand.ground_half_m,
+                &self.settings,
+            )
+            .map(|frame| {
+                self.renderer.submit_stand(device, queue, draws, &frame, &self.target);
+                StandReport {
+                    triangles: draws.iter().zip(&frame.plants).map(|(d, f)| f.triangles(d)).sum(),
+                    leaves_drawn: draws
+                        .iter()
+                        .zip(&frame.plants)
+                        .map(|(d, f)| f.leaves_drawn.min(d.leaf_count) as u64)
+                        .sum(),
+                    encode_ms: t0.elapsed().as_secs_f64() * 1e3,
                 }
             })
             .map_err(|e| e.to_string());

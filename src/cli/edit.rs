@@ -9,9 +9,15 @@ use super::Failure;
 /// Arguments of `sylva edit`.
 #[derive(Debug, Args)]
 pub struct EditArgs {
+    /// Preset or scene file to open (a scene names its ground: `ground_half_size_m`).
+    #[arg(conflicts_with_all = ["preset", "scene"])]
+    pub file: Option<PathBuf>,
     /// Preset to open (default: presets/english_oak.ron when present, else the built-in default).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "scene")]
     pub preset: Option<PathBuf>,
+    /// Scene file to open instead of a preset (scenes/*.ron).
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
     /// Folder the preset browser lists.
     #[arg(long, default_value = DEFAULT_PRESETS_DIR)]
     pub presets_dir: PathBuf,
@@ -34,7 +40,9 @@ pub(crate) const DEFAULT_PRESETS_DIR: &str = "presets";
 impl Default for EditArgs {
     fn default() -> Self {
         Self {
+            file: None,
             preset: None,
+            scene: None,
             presets_dir: DEFAULT_PRESETS_DIR.into(),
             bench_frames: None,
             bench_regrow_iterations: None,
@@ -48,12 +56,24 @@ pub(crate) fn run(a: &EditArgs) -> Result<(), Failure> {
     if let Some(r) = a.resolution {
         super::check_range("--resolution", r as f64, 0.25, 1.0)?;
     }
-    if let Some(p) = &a.preset {
+    let (mut preset, mut scene) = (a.preset.clone(), a.scene.clone());
+    if let Some(f) = &a.file {
+        if crate::app::scene_doc::is_scene_file(f) {
+            scene = Some(f.clone());
+        } else {
+            preset = Some(f.clone());
+        }
+    }
+    if let Some(p) = &preset {
         // Fail on the command line, before a window opens, for a file that cannot be read.
         crate::model::preset::Preset::load(p).map_err(Failure::input)?;
     }
+    if let Some(s) = &scene {
+        crate::model::scene::Scene::load(s).map_err(Failure::input)?;
+    }
     crate::app::run(crate::app::EditorOptions {
-        preset: a.preset.clone(),
+        preset,
+        scene,
         presets_dir: a.presets_dir.clone(),
         bench_frames: a.bench_frames,
         bench_regrow_iterations: a.bench_regrow_iterations,

@@ -8,6 +8,7 @@ mod budget;
 mod cli;
 mod determinism;
 mod editor;
+mod editor_scenes;
 mod export;
 mod extremes;
 mod impostor;

@@ -7,6 +7,7 @@
 pub mod camera;
 pub mod file;
 pub mod measure;
+mod save;
 mod scatter;
 pub mod tiles;
 
@@ -18,6 +19,7 @@ use thiserror::Error;
 
 pub use camera::PlantView;
 pub use file::{PlacedPlant, SCENE_FORMAT_VERSION, Scatter, SceneCamera, SceneFile, SceneShadow, SceneTiles, Species};
+pub use save::relative_path;
 
 use crate::model::environment::volume::{GrowthVolume, Shape};
 use crate::model::growth::stand::{GrownStand, Placement, StandGrower, StandOptions, StandPlant};
@@ -62,6 +64,9 @@ pub enum SceneError {
         /// The scene file.
         path: PathBuf,
     },
+    /// The scene could not be written as RON (an internal error).
+    #[error("internal error writing the scene as RON (please report): {0}")]
+    Serialise(String),
     /// A preset the scene names failed to load, or does not suit a scene.
     #[error("{field}: {message}: {path}")]
     Preset {
