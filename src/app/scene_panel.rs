@@ -306,7 +306,7 @@ pub(crate) fn scene_panel(
                                     .speed(0.05)
                                     .prefix("weight "),
                             );
-                            if ui.small_button("✖").on_hover_text("remove this species").clicked() {
+                            if ui.small_button("remove").on_hover_text("remove this species").clicked() {
                                 drop_species = Some(k);
                             }
                         });

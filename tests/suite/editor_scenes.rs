@@ -359,6 +359,8 @@ fn save_as_then_reopen_round_trips_the_scene_and_the_guard_keeps_unsaved_work() 
     h.state_mut().scene.as_mut().unwrap().doc.plants[0].yaw_deg = 45.0;
     h.run_steps(2);
     assert!(h.state().is_dirty());
+    settle(&mut h);
+    let version = scene(&h).grown_version;
     // File → Save as… into another folder: the preset paths follow the move.
     let other = path
         .parent()
@@ -388,7 +390,9 @@ fn save_as_then_reopen_round_trips_the_scene_and_the_guard_keeps_unsaved_work() 
     assert_eq!(loaded.plants.len(), scene(&h).layout.as_ref().unwrap().plants.len());
     assert_eq!(loaded.plants[0].yaw_deg, 45.0);
     // Saving moved no plant: the stand is not regrown.
-    assert!(scene(&h).is_current());
+    h.run_steps(2);
+    assert!(scene(&h).is_current() && scene(&h).growth_progress().is_none());
+    assert_eq!(scene(&h).grown_version, version);
     // An unsaved edit, then Open: the guard asks; Cancel keeps the edit.
     h.state_mut().scene.as_mut().unwrap().doc.plants[0].seed = 99;
     h.run_steps(2);
@@ -443,17 +447,17 @@ fn a_broken_scene_file_is_reported_in_one_line_and_loses_nothing() {
         }
         other => panic!("expected an error, got {other:?}"),
     }
-    // A value out of range is shown and not grown; fixing it regrows.
-    h.state_mut().scene.as_mut().unwrap().doc.scatter[0].min_spacing_m = 0.0;
+    // A scatter denser than its spacing allows is refused in one line, the stand kept; fixing
+    // it regrows.
+    let version = scene(&h).grown_version;
+    h.state_mut().scene.as_mut().unwrap().doc.scatter[0].density_per_ha = 9000.0;
     h.run_steps(2);
-    assert!(
-        scene(&h)
-            .problems
-            .iter()
-            .any(|p| p.contains("scatter[0].min_spacing_m"))
-    );
+    let e = scene(&h).layout_error.clone().expect("refused");
+    assert!(e.contains("scatter[0].density_per_ha") && !e.contains('\n'), "{e}");
     assert!(scene(&h).growth_progress().is_none());
-    h.state_mut().scene.as_mut().unwrap().doc.scatter[0].min_spacing_m = 2.0;
+    assert_eq!(h.state().viewport.stand_version(), Some(version), "the stand stays on screen");
+    h.get_by_label_contains("scatter[0].density_per_ha");
+    h.state_mut().scene.as_mut().unwrap().doc.scatter[0].density_per_ha = 300.0;
     settle(&mut h);
-    assert!(scene(&h).problems.is_empty());
+    assert!(scene(&h).layout_error.is_none());
 }
