@@ -222,6 +222,12 @@ impl EditorApp {
                 ctx.request_repaint();
             }
             scene.update();
+            if let Some(done) = scene.export_done.take() {
+                self.state.notice = Some(match done {
+                    Ok(t) => Notice::Info(t),
+                    Err(e) => Notice::Error(format!("export failed: {e}")),
+                });
+            }
             let version = scene.grown_version;
             if let Some(draws) = &scene.draws {
                 self.viewport
@@ -292,7 +298,10 @@ impl EditorApp {
                 }
             }
         }
-        if self.scene.as_ref().is_some_and(|s| s.growth_progress().is_some())
+        if self
+            .scene
+            .as_ref()
+            .is_some_and(|s| s.growth_progress().is_some() || s.exporting())
             || self.state.growth_progress().is_some()
             || self.state.meshing()
             || self.state.exporting()
@@ -604,6 +613,25 @@ impl EditorApp {
                     }
                     Err(e) => dialog.error = Some(e),
                 },
+                DialogResult::Export(p) if self.scene.is_some() => {
+                    let budgeted =
+                        self.export.budget().is_some() || self.export.max_triangles.is_some() || self.export.per_level;
+                    let started = match self.scene.as_mut() {
+                        // Each plant's detail comes from the scene's camera, as `grow --scene` does.
+                        Some(_) if budgeted => {
+                            Err("a scene is exported without an error or triangle budget: clear them".to_string())
+                        }
+                        Some(scene) => scene.export(&p, self.export.options()),
+                        None => Ok(()),
+                    };
+                    match started {
+                        Ok(()) => {
+                            self.file_dialog = None;
+                            self.state.notice = Some(Notice::Info(format!("exporting {}…", p.display())));
+                        }
+                        Err(e) => dialog.error = Some(e),
+                    }
+                }
                 DialogResult::Export(p) => {
                     let started = self.export.triangle_budget().and_then(|triangles| {
                         self.state.export(

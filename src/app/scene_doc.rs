@@ -13,6 +13,7 @@ use std::sync::Arc;
 use super::history::History;
 use super::jobs::Worker;
 use super::scene_grow::{GrownScene, StandProgress, grow_stand_job, stand_end};
+use crate::model::export::{ExportOptions, Origin, PlacedExport, SceneExportReport, export_scene};
 use crate::model::scene::{PlacedPlant, Scene, SceneFile, relative_path};
 use crate::model::seed::mix64;
 use crate::render::PlantDrawData;
@@ -83,6 +84,9 @@ pub struct SceneState {
     /// The last growth's error (the stand before stays on screen).
     pub growth_error: Option<String>,
     device: Option<wgpu::Device>,
+    export_worker: Worker<SceneExportReport>,
+    /// The last export's outcome (a line for the status bar), taken by the UI.
+    pub export_done: Option<Result<String, String>>,
 }
 
 /// What of a scene file its growth depends on: everything but its name, description and camera.
@@ -131,6 +135,8 @@ impl SceneState {
             grown_version: 0,
             growth_error: None,
             device: None,
+            export_worker: Worker::new("sylva-export"),
+            export_done: None,
             doc,
         })
     }
@@ -142,7 +148,8 @@ impl SceneState {
 
     /// Wakes the UI from the worker thread.
     pub fn set_notify(&mut self, notify: Arc<dyn Fn() + Send + Sync>) {
-        self.worker.set_notify(notify);
+        self.worker.set_notify(notify.clone());
+        self.export_worker.set_notify(notify);
     }
 
     /// The scene file's folder (preset paths are relative to it).
@@ -428,6 +435,20 @@ impl SceneState {
     /// Polls the worker; reloads the layout and regrows the stand when the document changed
     /// (not while a drag holds it). Call once per frame.
     pub fn update(&mut self) {
+        if let Some(result) = self.export_worker.poll() {
+            self.export_done = Some(result.map(|r| {
+                format!(
+                    "exported {} ({} plants, {} bytes, {} triangles in the finest levels)",
+                    r.out,
+                    r.triangles_per_plant.len(),
+                    r.bytes,
+                    r.triangles_per_plant
+                        .iter()
+                        .map(|t| t.first().copied().unwrap_or(0))
+                        .sum::<usize>()
+                )
+            }));
+        }
         if let Some(result) = self.worker.poll() {
             match result {
                 Ok(mut out) => {
@@ -506,6 +527,54 @@ impl SceneState {
         } else {
             format!("iteration {it} / {}", self.growing_to)
         })
+    }
+
+    /// Whether an export is running.
+    pub fn exporting(&self) -> bool {
+        self.export_worker.is_running()
+    }
+
+    /// Writes the grown stand as one glTF (`.glb` or `.gltf`) in the background, as `sylva
+    /// grow --scene --out` writes it: a node per plant at its place, each with its levels of
+    /// detail (`options`: encoding and layout), for the scene camera's view of it when the
+    /// scene has one (else `options.view`).
+    pub fn export(&mut self, path: &Path, options: ExportOptions<'static>) -> Result<(), String> {
+        if self.export_worker.is_running() {
+            return Err("an export is still running".into());
+        }
+        if !self.is_current() {
+            return Err("the stand on screen is not grown from the scene as it is yet: let growth finish".into());
+        }
+        crate::model::export::check_destination(path).map_err(|e| e.to_string())?;
+        let grown = self.grown.clone().ok_or("nothing grown yet")?;
+        let out = path.to_path_buf();
+        self.export_worker.start(move |_| {
+            let scene = &grown.scene;
+            let placed: Vec<PlacedExport<'_>> = scene
+                .plants
+                .iter()
+                .zip(&grown.plants)
+                .map(|(p, g)| {
+                    let placement = p.placement();
+                    PlacedExport {
+                        name: &p.label,
+                        skeleton: &g.grown.skeleton,
+                        preset: &p.preset,
+                        origin: Origin {
+                            preset_file: Some(&p.preset_file),
+                            seed: g.seed,
+                        },
+                        translation_m: placement.translation_m,
+                        rotation: placement.rotation(),
+                        view: scene
+                            .camera
+                            .map(|c| c.view_of_plant(&g.grown.skeleton, &placement).view),
+                    }
+                })
+                .collect();
+            Some(export_scene(&scene.name, &placed, &options, &out).map_err(|e| e.to_string()))
+        })?;
+        Ok(())
     }
 
     /// Whether the stand on screen is grown from the document as it is.

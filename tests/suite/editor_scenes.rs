@@ -455,9 +455,66 @@ fn a_broken_scene_file_is_reported_in_one_line_and_loses_nothing() {
     let e = scene(&h).layout_error.clone().expect("refused");
     assert!(e.contains("scatter[0].density_per_ha") && !e.contains('\n'), "{e}");
     assert!(scene(&h).growth_progress().is_none());
-    assert_eq!(h.state().viewport.stand_version(), Some(version), "the stand stays on screen");
+    assert_eq!(
+        h.state().viewport.stand_version(),
+        Some(version),
+        "the stand stays on screen"
+    );
     h.get_by_label_contains("scatter[0].density_per_ha");
     h.state_mut().scene.as_mut().unwrap().doc.scatter[0].density_per_ha = 300.0;
     settle(&mut h);
     assert!(scene(&h).layout_error.is_none());
+}
+
+#[test]
+fn export_writes_the_stand_as_one_valid_gltf_with_a_node_per_plant() {
+    let path = test_scene("editor-scene-export");
+    let glb = path.parent().unwrap().join("stand.glb");
+    let mut h = editor();
+    h.state_mut().request_open(path);
+    h.run_steps(2);
+    settle(&mut h);
+    h.get_by_label("File").click();
+    h.run_steps(3);
+    h.get_by_label("Export glTF…").click();
+    h.run_steps(3);
+    h.get_by_role_and_label(egui::accesskit::Role::TextInput, "File:")
+        .set_text_value_accesskit(glb.to_str().unwrap());
+    h.step();
+    h.get_by_label("Export").click();
+    h.run_steps(3);
+    let t0 = Instant::now();
+    while scene(&h).exporting() {
+        assert!(t0.elapsed() < WAIT, "the export did not end");
+        h.step();
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    h.run_steps(2);
+    assert!(glb.is_file(), "{:?}", h.state().state.notice);
+    assert!(
+        matches!(&h.state().state.notice, Some(Notice::Info(t)) if t.starts_with("exported")),
+        "{:?}",
+        h.state().state.notice
+    );
+    support::assert_clean(&support::validate(std::slice::from_ref(&glb))[0]);
+    let plants = scene(&h).layout.as_ref().unwrap().plants.len();
+    // The GLB's JSON chunk: its length at byte 12, its text from byte 20.
+    let bytes = std::fs::read(&glb).unwrap();
+    let len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+    let json: serde_json::Value = serde_json::from_slice(&bytes[20..20 + len]).unwrap();
+    let named: Vec<String> = json["nodes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|n| n["name"].as_str().map(str::to_string))
+        .collect();
+    assert!(named.iter().any(|n| n == "plants[0]"), "{named:?}");
+    assert_eq!(
+        named
+            .iter()
+            .filter(|n| n.starts_with("plants[") || n.starts_with("scatter["))
+            .count(),
+        plants,
+        "{named:?}"
+    );
 }
