@@ -317,14 +317,13 @@ impl EditorApp {
         let rect = ui.available_rect_before_wrap();
         let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
         if let Some(scene) = self.scene.as_mut() {
-            let tool_drags = match scene_panel::handle_input(&response, scene, &self.scene_tools, &self.viewport) {
-                Ok(d) => d,
-                Err(e) => {
-                    self.state.notice = Some(Notice::Error(e));
-                    self.scene_tools.tool == SceneTool::Move
-                }
-            };
-            navigate(ui, &response, &mut self.viewport, tool_drags);
+            let outcome = scene_panel::handle_input(&response, scene, &self.scene_tools, &self.viewport);
+            match outcome.said {
+                Some(Ok(t)) => self.state.notice = Some(Notice::Info(t)),
+                Some(Err(e)) => self.state.notice = Some(Notice::Error(e)),
+                None => {}
+            }
+            navigate(ui, &response, &mut self.viewport, outcome.drags);
             let settings = self.render_settings();
             self.viewport.show(ui, rect, settings);
             if let Some(scene) = &self.scene {

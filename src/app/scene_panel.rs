@@ -38,7 +38,9 @@ const PICK_MIN_M: f32 = 1.5;
 const LIST_HELP: &str = "plants[i] are placed one by one in the file: select to edit their preset, seed, \
     place and yaw, move them (Move tool) or delete them (Delete). scatter[i] #k are generated \
     from their scatter entry (seed, density, spacing, species): edit the entry, or press Bake \
-    scatter to plants to turn them into plants[] entries that can be edited one by one.";
+    scatter to plants to turn them into plants[] entries that can be edited one by one. A scatter \
+    keeps its spacing from the plants[] entries, so placing, moving or deleting one samples the \
+    scatter again around it: bake first to keep every scattered plant where it is.";
 
 impl SceneTools {
     /// Tools over the presets in `presets_dir`.
@@ -172,7 +174,10 @@ pub(crate) fn scene_panel(
         ui.selectable_value(&mut tools.tool, SceneTool::Select, "Select")
             .on_hover_text("click a plant (or its trunk's place on the ground) to select it; drag to orbit");
         ui.selectable_value(&mut tools.tool, SceneTool::Place, "Place")
-            .on_hover_text("click the ground to plant the preset below there");
+            .on_hover_text(
+                "click the ground to plant the preset below there (a scatter is sampled again around it: \
+                 bake it first to keep its plants where they are)",
+            );
         ui.selectable_value(&mut tools.tool, SceneTool::Move, "Move")
             .on_hover_text("click or drag on the ground to move the selected plant; right drag orbits");
     });
@@ -377,16 +382,24 @@ pub(crate) fn ground_point(viewport: &Viewport, pos: egui::Pos2) -> Option<[f32;
     p.is_finite().then_some([p.x, p.z])
 }
 
-/// The scene tools' clicks and drags in the viewport. Returns whether the primary drag was the
-/// tool's (the Move tool), so the caller orbits with the right button instead; `Err` is a
-/// refusal for the status bar.
+/// What a scene tool did with this frame's input.
+pub(crate) struct ToolOutcome {
+    /// The primary drag was the tool's (the Move tool): the caller orbits with the right button.
+    pub drags: bool,
+    /// A line for the status bar: what was done, or (`Err`) why it was refused.
+    pub said: Option<Result<String, String>>,
+}
+
+/// The scene tools' clicks and drags in the viewport.
 pub(crate) fn handle_input(
     response: &egui::Response,
     scene: &mut SceneState,
     tools: &SceneTools,
     viewport: &Viewport,
-) -> Result<bool, String> {
+) -> ToolOutcome {
     let at = response.interact_pointer_pos().and_then(|p| ground_point(viewport, p));
+    let mut said = None;
+    let drags = tools.tool == SceneTool::Move;
     match tools.tool {
         SceneTool::Select => {
             if response.clicked()
@@ -394,23 +407,33 @@ pub(crate) fn handle_input(
             {
                 scene.selected = scene.pick_at(at, PICK_MIN_M);
             }
-            Ok(false)
         }
         SceneTool::Place => {
             if response.clicked() {
-                let at = at.ok_or("click the ground to place a plant")?;
-                scene.place(at)?;
+                said = Some(match at {
+                    None => Err("click the ground to place a plant".to_string()),
+                    Some(at) => scene.place(at).map(|()| {
+                        format!(
+                            "placed plants[{}] at ({:.2}, {:.2}) m",
+                            scene.doc.plants.len() - 1,
+                            at[0],
+                            at[1]
+                        )
+                    }),
+                });
             }
-            Ok(false)
         }
         SceneTool::Move => {
             let moving = response.clicked() || response.dragged_by(egui::PointerButton::Primary);
-            if moving && let Some(at) = at {
-                scene.move_selected(at)?;
+            if moving
+                && let Some(at) = at
+                && let Err(e) = scene.move_selected(at)
+            {
+                said = Some(Err(e));
             }
-            Ok(true)
         }
     }
+    ToolOutcome { drags, said }
 }
 
 /// A ring on the ground at every plant's trunk (the selected one filled), so placements show
@@ -418,6 +441,22 @@ pub(crate) fn handle_input(
 pub(crate) fn overlay(ui: &egui::Ui, scene: &SceneState, viewport: &Viewport) {
     let clip = viewport.clip_from_world();
     let painter = ui.painter().with_clip_rect(viewport.rect);
+    // The scene's ground square (the renderer's ground reaches further, for shadows and the
+    // horizon): plants are placed inside it.
+    let h = scene.doc.ground_half_size_m;
+    let corners = [(-h, -h), (h, -h), (h, h), (-h, h)];
+    let edge = egui::Stroke::new(1.0, egui::Color32::from_rgba_unmultiplied(255, 255, 255, 120));
+    for k in 0..4 {
+        let (a, b) = (corners[k], corners[(k + 1) % 4]);
+        // Each edge in pieces, so a camera inside the square still draws the parts before it.
+        for j in 0..16 {
+            let at = |t: f32| Vec3::new(a.0 + (b.0 - a.0) * t, 0.0, a.1 + (b.1 - a.1) * t);
+            let (t0, t1) = (j as f32 / 16.0, (j + 1) as f32 / 16.0);
+            if let (Some(p), Some(q)) = (viewport.project(&clip, at(t0)), viewport.project(&clip, at(t1))) {
+                painter.line_segment([p, q], edge);
+            }
+        }
+    }
     for r in scene.rows() {
         let Some(p) = viewport.project(&clip, Vec3::new(r.position_m[0], 0.0, r.position_m[1])) else {
             continue;
