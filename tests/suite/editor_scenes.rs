@@ -518,3 +518,28 @@ fn export_writes_the_stand_as_one_valid_gltf_with_a_node_per_plant() {
         "{named:?}"
     );
 }
+
+#[test]
+fn sylva_edit_refuses_a_bad_scene_in_one_line_before_a_window_opens() {
+    let dir = fresh_dir("editor-scene-cli");
+    let broken = dir.join("broken.ron");
+    std::fs::write(&broken, "(format_version: 1, ground_half_size_m: -5)").unwrap();
+    for args in [
+        vec!["edit", "--scene", broken.to_str().unwrap()],
+        // A file named alone is routed by what it holds: this one names a ground, so a scene.
+        vec!["edit", broken.to_str().unwrap()],
+    ] {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_sylva"))
+            .args(&args)
+            .env_remove("DISPLAY")
+            .env_remove("WAYLAND_DISPLAY")
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains("ground_half_size_m") && err.trim().lines().count() == 1,
+            "{err}"
+        );
+    }
+}
