@@ -9,6 +9,7 @@ use glam::Vec3;
 
 use super::scene_doc::{Pick, SCATTERED_READ_ONLY, SceneState};
 use super::viewport::Viewport;
+use crate::model::environment::volume::Shape;
 use crate::model::scene::{Scatter, Species};
 
 /// What a left click (or drag) on the ground does in a scene.
@@ -457,6 +458,16 @@ pub(crate) fn overlay(ui: &egui::Ui, scene: &SceneState, viewport: &Viewport) {
             }
         }
     }
+    // Obstacles as wireframes: the stand renderer draws plants and ground only, and a wall's
+    // place is what a user places trees beside.
+    let wire = egui::Stroke::new(1.5, egui::Color32::from_rgb(235, 150, 90));
+    for o in &scene.doc.obstacles {
+        for (a, b) in shape_edges(o) {
+            if let (Some(p), Some(q)) = (viewport.project(&clip, a), viewport.project(&clip, b)) {
+                painter.line_segment([p, q], wire);
+            }
+        }
+    }
     for r in scene.rows() {
         let Some(p) = viewport.project(&clip, Vec3::new(r.position_m[0], 0.0, r.position_m[1])) else {
             continue;
@@ -471,5 +482,90 @@ pub(crate) fn overlay(ui: &egui::Ui, scene: &SceneState, viewport: &Viewport) {
             painter.circle_filled(p, 6.0, colour);
         }
         painter.circle_stroke(p, 8.0, egui::Stroke::new(1.5, colour));
+    }
+}
+
+/// Line segments outlining `shape` (m): a box's twelve edges; a cylinder's or cone's rims and
+/// sides; a ball's or ellipsoid's three axis circles.
+fn shape_edges(shape: &Shape) -> Vec<(Vec3, Vec3)> {
+    const N: usize = 32;
+    // A closed ring of N segments: centre plus `u` cos t plus `v` sin t.
+    let ring = |c: Vec3, u: Vec3, v: Vec3| -> Vec<(Vec3, Vec3)> {
+        let at = |k: usize| {
+            let t = k as f32 / N as f32 * std::f32::consts::TAU;
+            c + u * t.cos() + v * t.sin()
+        };
+        (0..N).map(|k| (at(k), at(k + 1))).collect()
+    };
+    match *shape {
+        Shape::Box {
+            centre_m,
+            half_extents_m: h,
+        } => {
+            let corner = |k: usize| {
+                centre_m
+                    + Vec3::new(
+                        if k & 1 == 0 { -h.x } else { h.x },
+                        if k & 2 == 0 { -h.y } else { h.y },
+                        if k & 4 == 0 { -h.z } else { h.z },
+                    )
+            };
+            // Corners differing in one bit share an edge.
+            (0..8)
+                .flat_map(|a| [1, 2, 4].map(move |bit| (a, a | bit)))
+                .filter(|&(a, b)| a != b)
+                .map(|(a, b)| (corner(a), corner(b)))
+                .collect()
+        }
+        Shape::Cylinder {
+            base_centre_m: c,
+            radius_m: r,
+            height_m: ht,
+        } => {
+            let up = Vec3::Y * ht;
+            let mut e = ring(c, Vec3::X * r, Vec3::Z * r);
+            e.extend(ring(c + up, Vec3::X * r, Vec3::Z * r));
+            e.extend([Vec3::X, Vec3::Z, -Vec3::X, -Vec3::Z].map(|d| (c + d * r, c + d * r + up)));
+            e
+        }
+        Shape::Cone {
+            base_centre_m: c,
+            radius_m: r,
+            height_m: ht,
+        } => {
+            let apex = c + Vec3::Y * ht;
+            let mut e = ring(c, Vec3::X * r, Vec3::Z * r);
+            e.extend([Vec3::X, Vec3::Z, -Vec3::X, -Vec3::Z].map(|d| (c + d * r, apex)));
+            e
+        }
+        Shape::Sphere { centre_m, radius_m } => ellipsoid_edges(centre_m, Vec3::splat(radius_m), ring),
+        Shape::Ellipsoid { centre_m, radii_m } => ellipsoid_edges(centre_m, radii_m, ring),
+    }
+}
+
+/// An ellipsoid's three axis circles, drawn by `ring`.
+fn ellipsoid_edges(c: Vec3, r: Vec3, ring: impl Fn(Vec3, Vec3, Vec3) -> Vec<(Vec3, Vec3)>) -> Vec<(Vec3, Vec3)> {
+    let (x, y, z) = (Vec3::X * r.x, Vec3::Y * r.y, Vec3::Z * r.z);
+    let mut e = ring(c, x, z);
+    e.extend(ring(c, x, y));
+    e.extend(ring(c, y, z));
+    e
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_box_has_twelve_edges_each_along_one_axis() {
+        let edges = shape_edges(&Shape::Box {
+            centre_m: Vec3::new(0.0, 5.0, 0.0),
+            half_extents_m: Vec3::new(6.0, 5.0, 4.0),
+        });
+        assert_eq!(edges.len(), 12);
+        for (a, b) in edges {
+            let d = (b - a).abs();
+            assert_eq!([d.x > 0.0, d.y > 0.0, d.z > 0.0].iter().filter(|&&m| m).count(), 1);
+        }
     }
 }
