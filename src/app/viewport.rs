@@ -135,6 +135,11 @@ pub struct Viewport {
 /// kept ones grow to keep the crown's leaf area) and the still view is drawn in full after it.
 pub(crate) const MOVING_LEAF_SHARE: f32 = 0.5;
 
+/// Share of a stand's leaves drawn while the camera moves: a stand's leaf cards are most of its
+/// triangles (the mixed stand draws about 460k at its framing) and a software driver takes
+/// seconds over them, so a moving stand draws a quarter.
+pub(crate) const STAND_MOVING_LEAF_SHARE: f32 = 0.25;
+
 /// How long after a moving frame the still one is drawn when nothing else asks for a frame (a
 /// drag held still sends no events).
 pub(crate) const MOVING_HOLD: Duration = Duration::from_millis(250);
@@ -470,7 +475,12 @@ impl Viewport {
         base.ground_grid_m = self.grid_m;
         base.leaf_contrast_correction = self.contrast_correction;
         if self.moved_since_shown && !self.full_detail {
-            base.moving_leaf_share = MOVING_LEAF_SHARE;
+            let stand = self.gpu.as_ref().is_some_and(|g| g.stand.is_some());
+            base.moving_leaf_share = if stand {
+                STAND_MOVING_LEAF_SHARE
+            } else {
+                MOVING_LEAF_SHARE
+            };
         }
         base
     }

@@ -196,6 +196,21 @@ fn the_building_and_plantation_scenes_open_and_grow_in_the_editor() {
         assert_eq!(scene(&h).path, shipped(name));
         assert!(!h.state().is_dirty());
     }
+    // Orbiting draws a share of the stand's leaves; the still view after it draws them all.
+    let still = h.state().viewport.stand_report.clone().unwrap();
+    h.state_mut().viewport.orbit(egui::vec2(40.0, 0.0));
+    h.step();
+    h.render().expect("render");
+    h.run_steps(2);
+    let moving = h.state().viewport.stand_report.clone().unwrap();
+    assert!(
+        moving.leaves_drawn < still.leaves_drawn / 2,
+        "moving {moving:?}, still {still:?}"
+    );
+    eprintln!(
+        "orbiting the plantation: {} leaves in {:.0} ms (still: {} in {:.0} ms)",
+        moving.leaves_drawn, moving.encode_ms, still.leaves_drawn, still.encode_ms
+    );
 }
 
 #[test]
