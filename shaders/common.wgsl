@@ -36,6 +36,10 @@ struct Frame {
     leaf_contrast: vec4<f32>,
     // x: billboards of the impostor drawn (0: none); yzw unused.
     impostor: vec4<f32>,
+    // x: wind strength (0 = still); y: time (s); z: gust frequency (Hz); w unused.
+    wind: vec4<f32>,
+    // xyz: unit horizontal direction the wind blows toward; w unused.
+    wind_direction: vec4<f32>,
 }
 
 @group(0) @binding(0) var<uniform> frame: Frame;

@@ -56,11 +56,17 @@ struct BarkOut {
     @location(4) colour: vec3<f32>,
 }
 
+// Where the wind moves this vertex this frame (wind.wgsl; still without wind).
+fn wind_position(position: vec3<f32>, normal: vec3<f32>, wind: WindIn) -> vec3<f32> {
+    return wind_displace(position, normal, wind, frame.wind, frame.wind_direction.xyz);
+}
+
 @vertex
-fn vs_bark(in: BarkIn) -> BarkOut {
+fn vs_bark(in: BarkIn, wind: WindIn) -> BarkOut {
     var out: BarkOut;
-    out.clip = frame.clip_from_world * vec4<f32>(in.position, 1.0);
-    out.world = in.position;
+    let world = wind_position(in.position, in.normal, wind);
+    out.clip = frame.clip_from_world * vec4<f32>(world, 1.0);
+    out.world = world;
     out.normal = in.normal;
     out.tangent = in.tangent;
     out.uv = in.uv;
@@ -83,9 +89,10 @@ fn fs_bark(in: BarkOut) -> @location(0) vec4<f32> {
     return display(radiance, 1.0);
 }
 
+// The casters move with the wind as the bark does.
 @vertex
-fn vs_bark_shadow(@location(0) position: vec3<f32>) -> @builtin(position) vec4<f32> {
-    return frame.light_clip_from_world * vec4<f32>(position, 1.0);
+fn vs_bark_shadow(in: BarkIn, wind: WindIn) -> @builtin(position) vec4<f32> {
+    return frame.light_clip_from_world * vec4<f32>(wind_position(in.position, in.normal, wind), 1.0);
 }
 
 // ---- leaves ----
@@ -131,7 +138,7 @@ fn pruned_side_scale(rank: u32) -> f32 {
     return sqrt(prune_weight(rank) * frame.pruning.w);
 }
 
-fn leaf_corner(in: LeafIn, vertex: u32, rank: u32) -> LeafOut {
+fn leaf_corner(in: LeafIn, wind: WindIn, vertex: u32, rank: u32) -> LeafOut {
     // Corners as leaf_cards writes them; two triangles (0,1,2) (0,2,3).
     var corner_l = array<f32, 4>(-1.0, -1.0, 1.0, 1.0);
     var corner_w = array<f32, 4>(1.0, -1.0, -1.0, 1.0);
@@ -139,7 +146,12 @@ fn leaf_corner(in: LeafIn, vertex: u32, rank: u32) -> LeafOut {
     var order = array<u32, 6>(0u, 1u, 2u, 0u, 2u, 3u);
     let k = order[vertex];
     let s = pruned_side_scale(rank);
-    let world = in.centre + s * (corner_l[k] * in.half_length + corner_w[k] * in.half_width);
+    let rest = in.centre + s * (corner_l[k] * in.half_length + corner_w[k] * in.half_width);
+    // The instance carries the tip's wind data: petiole corners are attached (no flutter), the
+    // tip's reach shrinks with the card.
+    var corner_wind = wind;
+    corner_wind.params.y = select(0.0, s * wind.params.y, k >= 2u);
+    let world = wind_position(rest, in.normal, corner_wind);
     var out: LeafOut;
     out.world = world;
     out.normal = in.normal;
@@ -149,8 +161,8 @@ fn leaf_corner(in: LeafIn, vertex: u32, rank: u32) -> LeafOut {
 }
 
 @vertex
-fn vs_leaf(in: LeafIn, @builtin(vertex_index) vertex: u32, @builtin(instance_index) rank: u32) -> LeafOut {
-    var out = leaf_corner(in, vertex, rank);
+fn vs_leaf(in: LeafIn, wind: WindIn, @builtin(vertex_index) vertex: u32, @builtin(instance_index) rank: u32) -> LeafOut {
+    var out = leaf_corner(in, wind, vertex, rank);
     out.clip = frame.clip_from_world * vec4<f32>(out.world, 1.0);
     return out;
 }
@@ -214,8 +226,8 @@ fn shade_leaf(in: LeafOut, front: bool, texel: vec4<f32>, coverage: f32) -> Leaf
 }
 
 @vertex
-fn vs_leaf_shadow(in: LeafIn, @builtin(vertex_index) vertex: u32, @builtin(instance_index) rank: u32) -> LeafOut {
-    var out = leaf_corner(in, vertex, rank);
+fn vs_leaf_shadow(in: LeafIn, wind: WindIn, @builtin(vertex_index) vertex: u32, @builtin(instance_index) rank: u32) -> LeafOut {
+    var out = leaf_corner(in, wind, vertex, rank);
     out.clip = frame.light_clip_from_world * vec4<f32>(out.world, 1.0);
     return out;
 }

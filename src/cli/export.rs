@@ -6,7 +6,7 @@ use std::path::Path;
 use clap::Args;
 
 use super::Failure;
-use crate::model::export::{ExportError, ExportOptions, LodLayout, VertexEncoding, check_destination};
+use crate::model::export::{ExportError, ExportOptions, LodLayout, VertexEncoding, WindData, check_destination};
 use crate::model::lod::ViewSpec;
 use crate::model::mesh::plant::ImpostorBake;
 use crate::model::preset::{ImpostorKind, Preset};
@@ -62,6 +62,12 @@ pub struct LodArgs {
         value_parser = clap::value_parser!(u64).range(1..=1_000_000_000)
     )]
     pub lod_triangles: Vec<u64>,
+    /// Wind data for engines' wind shaders (docs/wind.md): attributes (default: _WIND_ANCHOR_1,
+    /// _WIND_ANCHOR_2, _WIND_BRANCH, _WIND_PARAMS on every bark and leaf vertex), colour (those,
+    /// and COLOR_0 packed for engines that read only vertex colours, replacing bark tints and
+    /// leaf colours) or off. Scenes (--scene) always carry the attributes.
+    #[arg(long, value_name = "KIND", value_parser = WindData::parse)]
+    pub wind_data: Option<WindData>,
 }
 
 /// `--impostor off|billboards`.
@@ -106,6 +112,7 @@ impl LodArgs {
             || self.impostor.is_some()
             || self.max_triangles.is_some()
             || !self.lod_triangles.is_empty()
+            || self.wind_data.is_some()
     }
 
     /// The export options for `view` (from [`Self::view`]).
@@ -203,18 +210,14 @@ pub(crate) fn export_budgeted(
     out: &Path,
 ) -> Result<(crate::model::mesh::plant::PlantMesh, crate::model::export::ExportReport), Failure> {
     let options = lod.export_options(budgeted.view, impostor);
-    match budgeted.meshed {
-        None => crate::model::export::export_plant(skeleton, &budgeted.preset, origin, &options, out),
-        Some(plant) => crate::model::export::export_meshed_plant(
-            plant,
-            &budgeted.preset,
-            origin,
-            &options,
-            std::time::Instant::now(),
-            out,
-        ),
-    }
-    .map_err(export_failure)
+    let start = std::time::Instant::now();
+    let plant = match budgeted.meshed {
+        None => crate::model::mesh::plant::build_plant_mesh(skeleton, &budgeted.preset, origin.seed, budgeted.view),
+        Some(plant) => plant,
+    };
+    let plant = lod.wind_data.unwrap_or_default().apply(plant);
+    crate::model::export::export_meshed_plant(plant, &budgeted.preset, origin, &options, start, out)
+        .map_err(export_failure)
 }
 
 /// With `--max-triangles` or `--lod-triangles`: the detail that brings `grown`'s levels within

@@ -187,7 +187,7 @@ pub(crate) fn run(a: &GrowArgs) -> Result<(), Failure> {
         None if a.lod.is_set() => {
             return Err(Failure::input(
                 "--lods, --view-distance, --screen-height-px, --fov-deg, --quantize, --lod-layout, --max-triangles, \
-                 --lod-triangles and --impostor shape the export: add --out FILE",
+                 --lod-triangles, --impostor and --wind-data shape the export: add --out FILE",
             ));
         }
         None => {}

@@ -28,7 +28,7 @@ pub struct RenderArgs {
     #[arg(
         long,
         value_name = "FILE",
-        conflicts_with_all = ["preset", "seed", "overrides", "error_budget", "lod_distance"]
+        conflicts_with_all = ["preset", "seed", "overrides", "error_budget", "lod_distance", "wind", "frames"]
     )]
     pub scene: Option<PathBuf>,
     /// Seed (default: the preset's).
@@ -37,9 +37,37 @@ pub struct RenderArgs {
     /// Override a preset field, e.g. `--set leaves.transmission=0.5` (repeatable).
     #[arg(long = "set", value_name = "PATH=VALUE")]
     pub overrides: Vec<String>,
-    /// Output PNG.
+    /// Output PNG; with --frames, a folder (DIR/) the numbered frames go into
+    /// (frame_0000.png, …).
     #[arg(long)]
     pub out: PathBuf,
+    /// Wind strength, 0–1 (1 = a gale): bark and leaves move as the exported _WIND_*
+    /// attributes say (docs/wind.md); 0 draws the still plant.
+    #[arg(long, value_name = "STRENGTH", allow_negative_numbers = true)]
+    pub wind: Option<f32>,
+    /// Direction the wind blows toward (degrees about the vertical, 0 = +X, 90 = +Z).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, requires = "wind")]
+    pub wind_direction_deg: f32,
+    /// Gusts per second (Hz), 0–5.
+    #[arg(long, default_value_t = 0.2, allow_negative_numbers = true, requires = "wind")]
+    pub gust_hz: f32,
+    /// Time (s) of the first frame.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub time_s: f32,
+    /// Render N frames, 1–3600, 1/--fps seconds apart, into the folder --out names: a numbered
+    /// PNG sequence (the same bytes for the same arguments).
+    #[arg(long, value_name = "N", allow_negative_numbers = true,
+          value_parser = clap::value_parser!(u32).range(1..=MAX_FRAMES as i64))]
+    pub frames: Option<u32>,
+    /// Frames per second of --frames, 1–240.
+    #[arg(
+        long,
+        value_name = "F",
+        default_value_t = 24.0,
+        allow_negative_numbers = true,
+        requires = "frames"
+    )]
+    pub fps: f32,
     /// Image width (px), 16–8192 (4× multisampled: about 40 bytes of GPU memory per pixel).
     #[arg(long, default_value_t = 1280, allow_negative_numbers = true,
           value_parser = clap::value_parser!(u32).range(16..=8192))]
@@ -188,12 +216,60 @@ pub(super) fn compass_deg(deg: f64) -> f64 {
     }
 }
 
+/// Most frames one `sylva render --frames` writes.
+const MAX_FRAMES: u32 = 3600;
+
+/// The wind the flags ask for, checked (still without --wind).
+pub(super) fn wind_settings(a: &RenderArgs) -> Result<crate::model::wind::WindSettings, Failure> {
+    let Some(strength) = a.wind else {
+        return Ok(Default::default());
+    };
+    check_range(
+        "--wind",
+        strength as f64,
+        0.0,
+        crate::model::wind::bend::MAX_STRENGTH as f64,
+    )?;
+    check_finite("--wind-direction-deg", a.wind_direction_deg as f64)?;
+    check_range("--gust-hz", a.gust_hz as f64, 0.0, 5.0)?;
+    check_range("--time-s", a.time_s as f64, -1e6, 1e6)?;
+    Ok(crate::model::wind::WindSettings {
+        strength,
+        direction_rad: a.wind_direction_deg.to_radians(),
+        gust_frequency_hz: a.gust_hz,
+        time_s: a.time_s,
+    })
+}
+
+/// With --frames: --fps checked and the folder the frames go into (made if missing).
+fn frames_dir(a: &RenderArgs) -> Result<Option<(u32, PathBuf)>, Failure> {
+    let Some(frames) = a.frames else {
+        return Ok(None);
+    };
+    check_range("--fps", a.fps as f64, 1.0, 240.0)?;
+    if a.out
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("png") || e.eq_ignore_ascii_case("gif"))
+    {
+        return Err(Failure::input(format!(
+            "--out = {}: with --frames, expected a folder for the numbered PNGs (animated GIF needs the image \
+             crate's gif encoder, which this build leaves out)",
+            a.out.display()
+        )));
+    }
+    std::fs::create_dir_all(&a.out)
+        .map_err(|e| Failure::input(format!("--out = {}: cannot make the folder: {e}", a.out.display())))?;
+    Ok(Some((frames, a.out.clone())))
+}
+
 /// Camera elevation of a single plant unless given (degrees).
 const DEFAULT_ELEVATION_DEG: f32 = 8.0;
 
 /// Checks the flags a plant and a scene share; returns the sun's elevation and azimuth (rad).
 pub(super) fn check_common(a: &RenderArgs) -> Result<(f64, f64), Failure> {
-    crate::model::sketch::check_png_path("--out", &a.out).map_err(Failure::input)?;
+    if a.frames.is_none() {
+        crate::model::sketch::check_png_path("--out", &a.out).map_err(Failure::input)?;
+    }
     check_range("--turbidity", a.turbidity, 2.0, 10.0)?;
     check_range("--sun-elevation-deg", a.sun_elevation_deg, -90.0, 90.0)?;
     check_finite("--sun-azimuth-deg", a.sun_azimuth_deg)?;
@@ -256,6 +332,32 @@ pub(super) fn sky_settings(a: &RenderArgs, sun_elevation_rad: f64, sun_azimuth_r
     }
 }
 
+/// Renders `count` frames 1/--fps s apart from the settings' wind time into `dir`
+/// (frame_0000.png, …); returns the last frame's decisions.
+fn render_frames(
+    offscreen: &Offscreen,
+    draw: &crate::render::PlantDrawData,
+    camera: &OrbitCamera,
+    a: &RenderArgs,
+    settings: &RenderSettings,
+    count: u32,
+    dir: &std::path::Path,
+) -> Result<crate::render::PreparedFrame, Failure> {
+    let mut last = None;
+    for k in 0..count {
+        let mut s = settings.clone();
+        // Times from the frame number (not accumulated), so every frame is the same bits again.
+        s.wind.time_s = settings.wind.time_s + k as f32 / a.fps;
+        let (image, frame) = offscreen
+            .render(draw, camera, a.width, a.height, &s)
+            .map_err(render_failure)?;
+        let rgb = image::DynamicImage::ImageRgba8(image).to_rgb8();
+        crate::model::sketch::write_png(&rgb, &dir.join(format!("frame_{k:04}.png"))).map_err(Failure::other)?;
+        last = Some(frame);
+    }
+    last.ok_or_else(|| Failure::input("--frames = 0: expected 1 to 3600"))
+}
+
 /// Runs `sylva render --preset` (`--scene` is [`super::render_scene::run`]).
 pub(crate) fn run(a: &RenderArgs) -> Result<(), Failure> {
     let (sun_elevation_rad, sun_azimuth_rad) = check_common(a)?;
@@ -264,6 +366,8 @@ pub(crate) fn run(a: &RenderArgs) -> Result<(), Failure> {
     if let Some(d) = a.lod_distance {
         check_range("--lod-distance", d as f64, 1e-3, 1e7)?;
     }
+    let wind = wind_settings(a)?;
+    let frames = frames_dir(a)?;
     let preset = load_with_overrides(preset_path, None, &a.overrides)?;
     let seed = Seed(a.seed.unwrap_or(preset.seed));
     // The device first: a machine without one fails at once, before any growing.
@@ -331,13 +435,20 @@ pub(crate) fn run(a: &RenderArgs) -> Result<(), Failure> {
         } else {
             Some(a.lod_distance.unwrap_or(camera.distance_m))
         },
+        wind,
         ..sky_settings(a, sun_elevation_rad, sun_azimuth_rad)
     };
-    let (image, frame) = offscreen
-        .render(&draw, &camera, a.width, a.height, &settings)
-        .map_err(render_failure)?;
-    let rgb = image::DynamicImage::ImageRgba8(image).to_rgb8();
-    crate::model::sketch::write_png(&rgb, &a.out).map_err(Failure::other)?;
+    let frame = match frames {
+        None => {
+            let (image, frame) = offscreen
+                .render(&draw, &camera, a.width, a.height, &settings)
+                .map_err(render_failure)?;
+            let rgb = image::DynamicImage::ImageRgba8(image).to_rgb8();
+            crate::model::sketch::write_png(&rgb, &a.out).map_err(Failure::other)?;
+            frame
+        }
+        Some((count, dir)) => render_frames(&offscreen, &draw, &camera, a, &settings, count, &dir)?,
+    };
     let summary = RenderSummary {
         out: a.out.display().to_string(),
         preset: preset_path.display().to_string(),

@@ -18,3 +18,4 @@ pub mod skeleton;
 pub(crate) mod sketch;
 pub mod sky;
 pub(crate) mod textures;
+pub mod wind;

@@ -27,6 +27,10 @@ pub(crate) enum Stream {
     LeafOrder = 4,
     /// Where a scene scatters its plants, which species and seed each gets.
     Scatter = 5,
+    /// Each branch's wind phase (by the branch's first internode).
+    Wind = 6,
+    /// Each leaf's wind phase (by its rank in the pruning order).
+    LeafWind = 7,
 }
 
 /// One SplitMix64 step: a bijective 64-bit mixer with good avalanche.

@@ -24,6 +24,9 @@ pub(super) struct LeafInstance {
     pub normal: [f32; 3],
     /// The leaf's colour, the export's COLOR_0 (normalised bytes multiplying the base colour).
     pub colour: [u8; 4],
+    /// The wind data of the card's tip corners (the export's `_WIND_*`; the petiole corners
+    /// differ only in their flutter reach, 0).
+    pub wind: [[f32; 4]; 4],
 }
 
 /// Leaf instances for every leaf in rank order, taken from the export's own cards (so the
@@ -41,7 +44,8 @@ pub(super) fn leaf_instances(plant: &PlantMesh, leaves: &LeafOptions) -> Vec<Lea
         .chunks_exact(4)
         .zip(cards.normals.chunks_exact(4))
         .zip(&plant.leaves)
-        .map(|((p, n), leaf)| {
+        .enumerate()
+        .map(|(i, ((p, n), leaf))| {
             let [p0, p1, p2, p3] = [p[0], p[1], p[2], p[3]].map(Vec3::from);
             // Corners are c − l + w, c − l − w, c + l − w, c + l + w.
             LeafInstance {
@@ -50,6 +54,10 @@ pub(super) fn leaf_instances(plant: &PlantMesh, leaves: &LeafOptions) -> Vec<Lea
                 half_width_m: ((p0 + p3 - p1 - p2) * 0.25).to_array(),
                 normal: n[0],
                 colour: leaf.colour,
+                wind: cards
+                    .wind
+                    .get(4 * i + 2)
+                    .map_or([[0.0; 4]; 4], |w| [w.anchor_1, w.anchor_2, w.branch, w.params]),
             }
         })
         .collect()
@@ -58,8 +66,9 @@ pub(super) fn leaf_instances(plant: &PlantMesh, leaves: &LeafOptions) -> Vec<Lea
 /// A bark level's buffers.
 pub struct BarkBuffers {
     /// POSITION, NORMAL, TANGENT, TEXCOORD_0 and COLOR_0 streams (white where the mesh has no
-    /// colours, so one pipeline draws every bark).
-    pub streams: [wgpu::Buffer; 5],
+    /// colours, so one pipeline draws every bark), then the four wind attributes interleaved
+    /// (zero, still, where it has no wind data: the impostor).
+    pub streams: [wgpu::Buffer; 6],
     /// Triangle indices.
     pub indices: wgpu::Buffer,
     /// Number of indices.
@@ -144,6 +153,13 @@ fn bark_buffers(device: &wgpu::Device, mesh: &CpuMesh) -> Option<BarkBuffers> {
     } else {
         &mesh.colours
     };
+    let wind: Vec<[[f32; 4]; 4]> = (0..mesh.positions.len())
+        .map(|i| {
+            mesh.wind
+                .get(i)
+                .map_or([[0.0; 4]; 4], |w| [w.anchor_1, w.anchor_2, w.branch, w.params])
+        })
+        .collect();
     Some(BarkBuffers {
         streams: [
             stream(device, "bark positions", &mesh.positions, v),
@@ -151,6 +167,7 @@ fn bark_buffers(device: &wgpu::Device, mesh: &CpuMesh) -> Option<BarkBuffers> {
             stream(device, "bark tangents", &mesh.tangents, v),
             stream(device, "bark uvs", &mesh.uvs, v),
             stream(device, "bark colours", colours, v),
+            stream(device, "bark wind", &wind, v),
         ],
         indices: stream(device, "bark indices", &mesh.indices, wgpu::BufferUsages::INDEX),
         index_count: mesh.indices.len() as u32,

@@ -40,6 +40,11 @@ pub(crate) struct FrameUniform {
     pub leaf_contrast: [f32; 4],
     /// x billboards of the impostor drawn (0 when none is); yzw unused.
     pub impostor: [f32; 4],
+    /// x wind strength (0 = still); y time (s); z gust frequency (Hz); w unused
+    /// ([`crate::model::wind::WindSettings::uniform`]).
+    pub wind: [f32; 4],
+    /// xyz unit horizontal direction the wind blows toward; w unused.
+    pub wind_direction: [f32; 4],
 }
 
 /// Size of the block on the GPU (bytes).

@@ -191,6 +191,9 @@ impl ImpostorBaker {
             sky: [0.0; 4],
             leaf_contrast: [1.0, 0.0, 0.0, 0.0],
             impostor: [0.0; 4],
+            // The atlas is baked still: an impostor does not move with the wind.
+            wind: [0.0; 4],
+            wind_direction: [1.0, 0.0, 0.0, 0.0],
         };
         self.gpu
             .queue

@@ -33,7 +33,7 @@ pub use camera::OrbitCamera;
 pub use draw_data::PlantDrawData;
 pub use gpu::GpuContext;
 pub use lighting::{Exposure, Lighting};
-pub use renderer::{PlantRenderer, RenderSettings, StandFrame};
+pub use renderer::{PlantRenderer, PreparedFrame, RenderSettings, StandFrame};
 pub use target::RenderTarget;
 
 /// Why rendering failed.

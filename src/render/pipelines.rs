@@ -21,7 +21,10 @@ pub(crate) struct Pipelines {
     pub(crate) impostor_shadow: wgpu::RenderPipeline,
 }
 
-pub(super) const BARK_LAYOUTS: [wgpu::VertexBufferLayout<'static>; 5] = [
+/// The bark's streams: POSITION, NORMAL, TANGENT, TEXCOORD_0, COLOR_0, then the four wind
+/// attributes interleaved in one (shaders/wind.wgsl's `WindIn`, locations 9–12; devices may
+/// bind only 8 vertex buffers).
+pub(super) const BARK_LAYOUTS: [wgpu::VertexBufferLayout<'static>; 6] = [
     wgpu::VertexBufferLayout {
         array_stride: 12,
         step_mode: wgpu::VertexStepMode::Vertex,
@@ -47,12 +50,20 @@ pub(super) const BARK_LAYOUTS: [wgpu::VertexBufferLayout<'static>; 5] = [
         step_mode: wgpu::VertexStepMode::Vertex,
         attributes: &wgpu::vertex_attr_array![4 => Unorm8x4],
     },
+    wgpu::VertexBufferLayout {
+        array_stride: 64,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &wgpu::vertex_attr_array![9 => Float32x4, 10 => Float32x4, 11 => Float32x4, 12 => Float32x4],
+    },
 ];
 
 pub(super) const LEAF_LAYOUT: [wgpu::VertexBufferLayout<'static>; 1] = [wgpu::VertexBufferLayout {
     array_stride: std::mem::size_of::<LeafInstance>() as u64,
     step_mode: wgpu::VertexStepMode::Instance,
-    attributes: &wgpu::vertex_attr_array![4 => Float32x3, 5 => Float32x3, 6 => Float32x3, 7 => Float32x3, 8 => Unorm8x4],
+    attributes: &wgpu::vertex_attr_array![
+        4 => Float32x3, 5 => Float32x3, 6 => Float32x3, 7 => Float32x3, 8 => Unorm8x4,
+        9 => Float32x4, 10 => Float32x4, 11 => Float32x4, 12 => Float32x4
+    ],
 }];
 
 /// One pipeline's varying parts.
@@ -285,7 +296,7 @@ impl Pipelines {
                 PipelineSpec {
                     label: "bark shadow",
                     vertex: "vs_bark_shadow",
-                    buffers: &BARK_LAYOUTS[..1],
+                    buffers: &BARK_LAYOUTS,
                     ..caster.clone()
                 },
             ),

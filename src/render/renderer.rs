@@ -11,6 +11,7 @@ use super::target::{MSAA_SAMPLES, RenderTarget};
 use crate::model::lod::ViewSpec;
 use crate::model::lod::pruning::{TRANSITION, ViewLod, area_factor, contrast_factor, mean_leaf_orientation, view_lod};
 use crate::model::sky::{SkyError, SkyParams};
+use crate::model::wind::WindSettings;
 use std::sync::Mutex;
 
 /// What a frame shows besides the plant and camera: sky, exposure, level of detail, material
@@ -44,6 +45,9 @@ pub struct RenderSettings {
     /// camera moves, so orbiting a mature crown stays interactive on a software driver; the
     /// kept leaves grow to keep the crown's leaf area, as for any pruning.
     pub moving_leaf_share: f32,
+    /// The wind moving bark and leaves (strength 0, the default, draws the still plant); the
+    /// shadows move with it. docs/wind.md.
+    pub wind: WindSettings,
 }
 
 impl Default for RenderSettings {
@@ -61,6 +65,7 @@ impl Default for RenderSettings {
             leaf_area_compensation: true,
             leaf_contrast_correction: false,
             moving_leaf_share: 1.0,
+            wind: WindSettings::default(),
         }
     }
 }
@@ -80,6 +85,9 @@ pub struct PreparedFrame {
     pub light: LightFit,
     /// The plant is drawn as its impostor (it is smaller on screen than the impostor's size).
     pub impostor: bool,
+    /// The wind's uniform ([`WindSettings::uniform`]): the shadow map is drawn again when it
+    /// changes.
+    pub wind: [[f32; 4]; 2],
 }
 
 impl PreparedFrame {
@@ -405,6 +413,7 @@ impl PlantRenderer {
             0.0
         };
         let v4 = |c: [f32; 3], w: f32| [c[0], c[1], c[2], w];
+        let wind = settings.wind.uniform();
         let uniform = FrameUniform {
             clip_from_world: clip_from_world.to_cols_array_2d(),
             world_from_clip: clip_from_world.inverse().to_cols_array_2d(),
@@ -443,6 +452,8 @@ impl PlantRenderer {
                 0.0,
                 0.0,
             ],
+            wind: wind[0],
+            wind_direction: wind[1],
         };
         (
             uniform,
@@ -453,6 +464,7 @@ impl PlantRenderer {
                 leaf_area_factor,
                 light,
                 impostor,
+                wind,
             },
         )
     }
@@ -479,6 +491,7 @@ impl PlantRenderer {
             kept_fraction: frame.lod.kept_fraction,
             leaf_area_factor: frame.leaf_area_factor,
             impostor: frame.impostor,
+            wind: frame.wind,
         };
         let shadow_current = {
             let mut held = self.shadow.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
@@ -581,9 +594,7 @@ impl PlantRenderer {
         pass.set_bind_group(1, &material, &[]);
         if let Some(b) = bark {
             pass.set_pipeline(&self.pipelines.bark_shadow);
-            pass.set_vertex_buffer(0, b.streams[0].slice(..));
-            pass.set_index_buffer(b.indices.slice(..), wgpu::IndexFormat::Uint32);
-            pass.draw_indexed(0..b.index_count, 0, 0..1);
+            draw_bark_streams(&mut pass, b);
         }
         if let Some(leaves) = &draw.leaves {
             pass.set_pipeline(&self.pipelines.leaf_shadow);

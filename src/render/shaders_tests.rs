@@ -73,6 +73,8 @@ fn the_frame_uniform_matches_its_wgsl_struct() {
             ("sky", offset_of!(FrameUniform, sky)),
             ("leaf_contrast", offset_of!(FrameUniform, leaf_contrast)),
             ("impostor", offset_of!(FrameUniform, impostor)),
+            ("wind", offset_of!(FrameUniform, wind)),
+            ("wind_direction", offset_of!(FrameUniform, wind_direction)),
         ];
         let wgsl: Vec<(&str, usize)> = members
             .iter()

@@ -34,6 +34,8 @@ pub(crate) struct ShadowKey {
     pub leaf_area_factor: f32,
     /// The impostor is drawn instead of bark and leaves.
     pub impostor: bool,
+    /// The wind's uniform: moving casters need the map drawn again.
+    pub wind: [[f32; 4]; 2],
 }
 
 /// Radii are rounded up to steps of 2^(1/4) (about 19 %): the texel size then stays the same while

@@ -65,6 +65,7 @@ fn leaves_on(s: &Skeleton, internode: usize, count: usize) -> Vec<Leaf> {
             width_m: 0.05,
             internode: internode as u32,
             colour: [255; 4],
+            wind: Default::default(),
         })
         .collect()
 }

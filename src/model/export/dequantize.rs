@@ -172,6 +172,7 @@ mod tests {
             uvs: vec![[0.0, 0.0], [0.5, 13.37], [1.0, 27.1]],
             colours: vec![[200, 180, 160, 255]; 3],
             indices: vec![0, 1, 2],
+            wind: Default::default(),
         };
         let leaves = CpuMesh {
             positions: vec![[0.1, 5.0, 0.1], [0.1, 5.1, 0.1], [0.2, 5.1, 0.1]],

@@ -1,7 +1,8 @@
 //! The glTF 2.0 document for a meshed plant: JSON plus one binary buffer.
 //!
 //! Layout: per level, bark (POSITION, NORMAL, TANGENT, TEXCOORD_0, indices) and leaves
-//! (POSITION, NORMAL, TEXCOORD_0, indices, and COLOR_0 when leaf colours vary), then the PNG
+//! (POSITION, NORMAL, TEXCOORD_0, indices, and COLOR_0 when leaf colours vary), each with the
+//! `_WIND_*` attributes when the mesh carries wind data (docs/wind.md), then the PNG
 //! textures of the preset's bark kind and leaf shape. Every view starts on a
 //! 4-byte boundary. In the default [`DocumentLevels::Chain`] the top level's node is the only one
 //! in the scene; it names the coarser levels' nodes in `MSFT_lod.ids` and carries switch hints in
@@ -28,6 +29,7 @@ use crate::model::mesh::impostor::Impostor;
 use crate::model::mesh::plant::PlantMesh;
 use crate::model::preset::{LeafOptions, Preset};
 use crate::model::textures::{bark_file_names, bark_pngs, leaf_albedo_png, leaf_file_name};
+use crate::model::wind::WindStreams;
 
 /// glTF `ARRAY_BUFFER` and `ELEMENT_ARRAY_BUFFER` buffer-view targets.
 const ARRAY_BUFFER: u32 = 34962;
@@ -223,6 +225,12 @@ impl<'a> Builder<'a> {
         });
         if !mesh.colours.is_empty() {
             attributes["COLOR_0"] = json!(self.colours(&mesh.colours));
+        }
+        // Wind data stays f32 in every encoding (plant metres: docs/wind.md).
+        if !mesh.wind.is_empty() {
+            for (name, stream) in WindStreams::ATTRIBUTES.into_iter().zip(mesh.wind.streams()) {
+                attributes[name] = json!(self.floats(stream, "VEC4"));
+            }
         }
         Some(
             json!({ "attributes": attributes, "indices": self.indices(&mesh.indices), "material": material, "mode": 4 }),

@@ -24,7 +24,7 @@ pub use document::{
 };
 pub use glb::{glb_head, to_glb};
 pub use layout::LodLayout;
-pub use plant::{ExportOptions, ExportReport, Origin, export_meshed_plant, export_plant};
+pub use plant::{ExportOptions, ExportReport, Origin, WindData, export_meshed_plant, export_plant};
 pub use quantize::{QuantizationReport, VertexEncoding};
 pub use scene::{InstanceExport, PlacedExport, SceneExportReport, VariantExport, export_instanced_scene, export_scene};
 

@@ -19,6 +19,41 @@ use crate::model::preset::{ImpostorKind, Preset};
 use crate::model::seed::Seed;
 use crate::model::skeleton::Skeleton;
 
+/// Which wind data an export writes (`--wind-data`, docs/wind.md).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum WindData {
+    /// The `_WIND_ANCHOR_1`, `_WIND_ANCHOR_2`, `_WIND_BRANCH` and `_WIND_PARAMS` attributes.
+    #[default]
+    Attributes,
+    /// Those, and COLOR_0 holding the packed form instead of bark tints and leaf colours.
+    Colour,
+    /// None.
+    Off,
+}
+
+impl WindData {
+    /// `--wind-data attributes|colour|off`.
+    pub fn parse(name: &str) -> Result<Self, String> {
+        match name {
+            "attributes" => Ok(Self::Attributes),
+            "colour" | "color" => Ok(Self::Colour),
+            "off" => Ok(Self::Off),
+            _ => Err(format!(
+                "--wind-data = {name:?}: expected one of attributes, colour, off"
+            )),
+        }
+    }
+
+    /// `plant` carrying what this asks for (meshes carry the attributes as built).
+    pub fn apply(self, plant: PlantMesh) -> PlantMesh {
+        match self {
+            Self::Attributes => plant,
+            Self::Colour => plant.with_wind_colours(),
+            Self::Off => plant.without_wind(),
+        }
+    }
+}
+
 /// What an export meshed and wrote.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ExportReport {

@@ -33,6 +33,10 @@ pub struct Leaf {
     /// The card's colour: a linear RGBA multiplier of the leaf material's base colour as
     /// normalised bytes (glTF COLOR_0); white, `[255; 4]`, without colour variation.
     pub colour: [u8; 4],
+    /// The leaf's wind data: its branch's anchors, stiffness and phases and its own phase
+    /// (`params.y`, the flutter reach, is set per corner by [`leaf_cards`]); all zero (it does
+    /// not move) until the mesher fills it in.
+    pub wind: crate::model::wind::WindVertex,
 }
 
 impl Leaf {
@@ -102,6 +106,7 @@ pub fn place_leaves(skeleton: &Skeleton, offsets_m: &[Vec3], options: &LeafOptio
             width_m: length_m * options.width_ratio,
             internode: index as u32,
             colour,
+            wind: Default::default(),
         }
     };
     // Per node: how many leaves and the roll between them. Leaf k of internode i draws its
@@ -185,6 +190,16 @@ pub fn leaf_cards(leaves: &[Leaf], kept: usize, side_scale: f32, outward_normals
             (corners.map(|p| p.to_array()), [bent; 4])
         })
         .unzip();
+    // The petiole corners are attached (no flutter); the tip corners reach the blade's length.
+    let mut wind = crate::model::wind::WindStreams::default();
+    for (leaf, corners) in leaves[..kept].iter().zip(&positions) {
+        let reach_m = Vec3::from(corners[2]).distance(Vec3::from(corners[1]));
+        for k in 0..4 {
+            let mut v = leaf.wind;
+            v.params[1] = if k < 2 { 0.0 } else { reach_m };
+            wind.push(v);
+        }
+    }
     // Upper-left of the image is the blade tip's left side: v = 1 at the petiole.
     const UVS: [[f32; 2]; 4] = [[0.0, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]];
     CpuMesh {
@@ -205,6 +220,7 @@ pub fn leaf_cards(leaves: &[Leaf], kept: usize, side_scale: f32, outward_normals
                 [b, b + 1, b + 2, b, b + 2, b + 3]
             })
             .collect(),
+        wind,
     }
 }
 
@@ -249,6 +265,7 @@ mod tests {
             width_m: 0.05,
             internode: 0,
             colour: [255; 4],
+            wind: Default::default(),
         };
         let m = leaf_cards(&[leaf], 1, 1.0, 0.0, Vec3::ZERO);
         assert_eq!(m.sanity_check(), Ok(()));

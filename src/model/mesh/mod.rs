@@ -11,6 +11,7 @@ pub mod impostor;
 pub mod leaves;
 pub mod plant;
 mod sanity;
+pub(crate) mod wind;
 
 pub use sanity::MeshError;
 
@@ -31,6 +32,9 @@ pub struct CpuMesh {
     pub colours: Vec<[u8; 4]>,
     /// Triangle list, counter-clockwise seen from the side the normals face.
     pub indices: Vec<u32>,
+    /// Per-vertex wind data (the `_WIND_*` attributes, docs/wind.md); empty when the mesh has
+    /// none (the impostor, or an export with `--no-wind-data`).
+    pub wind: crate::model::wind::WindStreams,
 }
 
 impl CpuMesh {
@@ -48,6 +52,7 @@ impl CpuMesh {
             let v = rotation * Vec3::new(t[0], t[1], t[2]);
             *t = [v.x, v.y, v.z, t[3]];
         }
+        self.wind.transform(rotation, translation_m);
         self
     }
 

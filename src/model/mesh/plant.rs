@@ -12,6 +12,7 @@ use super::impostor::{
     Impostor, ImpostorLayout, billboard_count, billboard_layout, bleed_into_cut_away, encode_png, keep_true_coverage,
 };
 use super::leaves::{Leaf, crown_centre, leaf_cards, place_leaves};
+use super::wind::WindHierarchy;
 use crate::model::lod::pruning::prefix_side_scale;
 use crate::model::lod::twigs::{TwigAreas, compensate_twigs};
 use crate::model::lod::{LodLevel, ViewSpec, kept_count, lod_chain};
@@ -82,10 +83,48 @@ impl PlantMesh {
             leaf.length_axis = rotation * leaf.length_axis;
             leaf.width_axis = rotation * leaf.width_axis;
             leaf.normal = rotation * leaf.normal;
+            let mut streams = crate::model::wind::WindStreams::default();
+            streams.push(leaf.wind);
+            streams.transform(rotation, translation_m);
+            leaf.wind = streams.get(0).unwrap_or(leaf.wind);
         }
         self.crown_centre_m = rotation * self.crown_centre_m + translation_m;
         if let Some(i) = &mut self.impostor {
             i.mesh = mesh(std::mem::take(&mut i.mesh));
+        }
+        self
+    }
+
+    /// The plant with no wind data on any level (an export with `--wind-data off`).
+    pub fn without_wind(mut self) -> Self {
+        for l in &mut self.lods {
+            l.bark.wind = Default::default();
+            l.leaves.wind = Default::default();
+        }
+        self
+    }
+
+    /// The plant with every level's COLOR_0 replaced by its packed wind data
+    /// ([`crate::model::wind::WindVertex::packed_colour`], for engines that read only vertex
+    /// colours): bark tints and leaf colour variation give way to it. Levels without wind data
+    /// keep their colours.
+    pub fn with_wind_colours(mut self) -> Self {
+        for l in &mut self.lods {
+            for (mesh, corners) in [(&mut l.bark, 0), (&mut l.leaves, 4)] {
+                if mesh.wind.is_empty() {
+                    continue;
+                }
+                mesh.colours = (0..mesh.wind.len())
+                    .map(|i| {
+                        // A card's tip corners (2, 3 of each four) reach the blade's length.
+                        let leaf_length_m = match corners {
+                            0 => 0.0,
+                            n => mesh.wind.params[i - i % n + 2][1],
+                        };
+                        mesh.wind.get(i).unwrap_or_default().packed_colour(leaf_length_m)
+                    })
+                    .collect();
+            }
         }
         self
     }
@@ -254,7 +293,12 @@ pub fn plant_leaves(skeleton: &Skeleton, options: &LeafOptions, seed: Seed) -> V
 /// [`plant_leaves`] for axes already decomposed.
 fn leaves_on_axes(skeleton: &Skeleton, axes: &[Axis], options: &LeafOptions, seed: Seed) -> Vec<Leaf> {
     let offsets_m = internode_offsets_m(axes, skeleton.internodes.len());
-    place_leaves(skeleton, &offsets_m, options, seed)
+    let mut leaves = place_leaves(skeleton, &offsets_m, options, seed);
+    let wind = WindHierarchy::new(skeleton, axes, seed);
+    for (rank, leaf) in leaves.iter_mut().enumerate() {
+        leaf.wind = wind.leaf(leaf.internode, rank);
+    }
+    leaves
 }
 
 /// Meshes `skeleton` as `preset` says, for `view` (or for every size, when `None`).
@@ -264,6 +308,7 @@ pub fn build_plant_mesh(skeleton: &Skeleton, preset: &Preset, seed: Seed, view: 
     // Leaves move with the tubes they grow on, so they follow the axes' offsets.
     let axes = decompose(skeleton);
     let leaves = leaves_on_axes(skeleton, &axes, &preset.leaves, seed);
+    let wind = WindHierarchy::new(skeleton, &axes, seed);
     let centre = crown_centre(&leaves);
     let total_area: f64 = leaves.iter().map(|l| l.area_m2() as f64).sum();
     let lods = chain
@@ -279,9 +324,11 @@ pub fn build_plant_mesh(skeleton: &Skeleton, preset: &Preset, seed: Seed, view: 
                 || level_branches(skeleton, &axes, preset, level, kept > 0),
                 || leaf_cards(&leaves, kept, side_scale, preset.leaves.outward_normals, centre),
             );
+            let mut bark_mesh = bark.branches.mesh;
+            bark_mesh.wind = wind.bark(&bark_mesh, &bark.branches.rings, &bark.axes);
             LodMesh {
                 level: *level,
-                bark: bark.branches.mesh,
+                bark: bark_mesh,
                 leaves: cards,
                 leaves_kept: kept,
                 leaf_side_scale: side_scale,

@@ -77,6 +77,10 @@ impl CpuMesh {
             ("uvs", self.uvs.len(), false),
             ("tangents", self.tangents.len(), true),
             ("colours", self.colours.len(), true),
+            ("wind anchor 1", self.wind.anchor_1.len(), true),
+            ("wind anchor 2", self.wind.anchor_2.len(), true),
+            ("wind branch", self.wind.branch.len(), true),
+            ("wind params", self.wind.params.len(), true),
         ];
         for (attribute, len, optional) in lens {
             if len != n && !(optional && len == 0) {
@@ -117,6 +121,14 @@ impl CpuMesh {
             ("position", self.positions[v].iter().all(|x| x.is_finite())),
             ("normal", self.normals[v].iter().all(|x| x.is_finite())),
             ("uv", self.uvs[v].iter().all(|x| x.is_finite())),
+            (
+                "wind",
+                self.wind.get(v).is_none_or(|w| {
+                    [w.anchor_1, w.anchor_2, w.branch, w.params]
+                        .iter()
+                        .all(|a| a.iter().all(|x| x.is_finite()))
+                }),
+            ),
         ];
         for (attribute, ok) in finite {
             if !ok {
@@ -191,6 +203,7 @@ mod tests {
             uvs: vec![[0.0, 0.0]; 3],
             colours: Vec::new(),
             indices: vec![0, 1, 2],
+            wind: Default::default(),
         }
     }
 
