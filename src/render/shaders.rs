@@ -35,3 +35,7 @@ pub(crate) fn modules() -> [(&'static str, String); 2] {
 #[cfg(test)]
 #[path = "shaders_tests.rs"]
 mod tests;
+
+#[cfg(test)]
+#[path = "wind_tests.rs"]
+mod wind_tests;

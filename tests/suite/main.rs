@@ -24,3 +24,4 @@ mod sky;
 mod species;
 mod stands;
 mod stands_render;
+mod wind;

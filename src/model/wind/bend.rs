@@ -102,15 +102,21 @@ pub fn gust(cycles: f32) -> f32 {
     0.5 + 0.5 * (0.7 * (TAU * cycles).sin() + 0.3 * (TAU * 2.37 * cycles + 1.0).sin())
 }
 
-/// `p` turned about `centre` toward `p + push`, keeping its distance to `centre`; unchanged when
-/// either vanishes.
+/// `p` bent about `centre` toward `p + push` on a circular arc: only the push across the radius
+/// counts; the chord from `centre` turns by θ = atan(|push⊥| / r) and shortens to r·sin θ / θ,
+/// as the chord of an arc of length r whose tangent turns by 2θ (a bent branch keeps its length;
+/// pushes that grow as distance² give every point of a straight branch the same curvature).
+/// Unchanged at the centre.
 fn turn_about(p: Vec3, centre: Vec3, push: Vec3) -> Vec3 {
     let v = p - centre;
     let r = v.length();
-    let moved = v + push;
-    let len = moved.length();
-    if r > 1e-9 && len > 1e-9 {
-        centre + moved * (r / len)
+    if r > 1e-9 {
+        let radial = v / r;
+        let across = push - radial * push.dot(radial);
+        let moved = v + across;
+        let theta = (across.length() / r).atan();
+        let chord = if theta > 1e-6 { theta.sin() / theta } else { 1.0 };
+        centre + moved * (r * chord / moved.length())
     } else {
         p
     }
@@ -132,9 +138,13 @@ pub fn flutter(p: Vec3, normal: Vec3, reach_m: f32, leaf_phase: f32, wind: &Wind
 
 /// One branch level's bend: `p` turned about `anchor` (the branch's base) by a push downwind
 /// (gusting) plus a sway across the wind and up and down (the branch's own phase), of size
-/// strength × [`BRANCH_BEND`] × (1 − stiffness) × length × x², x = distance ÷ length (≤ 1).
+/// strength × [`BRANCH_BEND`] × (1 − stiffness) × length × x², x = the distance of `reach` from
+/// the anchor ÷ length (≤ 1). `reach` is `p` itself on the branch; a child branch's vertices
+/// pass the child's anchor, so the whole child takes the push of the point it grows from (it
+/// moves with its parent there, and is not sheared across its thickness).
 pub fn bend_about_anchor(
     p: Vec3,
+    reach: Vec3,
     anchor: Vec3,
     length_m: f32,
     stiffness: f32,
@@ -148,7 +158,7 @@ pub fn bend_about_anchor(
     let t = wind.time_s;
     let d = wind.direction();
     let across = Vec3::new(-d.z, 0.0, d.x);
-    let x = ((p - anchor).length() / length_m).min(1.0);
+    let x = ((reach - anchor).length() / length_m).min(1.0);
     let amount = s * BRANCH_BEND * (1.0 - stiffness.clamp(0.0, 1.0)) * length_m * x * x;
     let push = 0.4 + 0.6 * gust(wind.gust_frequency_hz * t + 0.37 * phase);
     let frequency = BRANCH_FREQUENCY_HZ * (0.75 + 0.5 * phase);
@@ -158,14 +168,15 @@ pub fn bend_about_anchor(
 }
 
 /// The main bend: the whole plant turned about the trunk base (the origin) downwind by
-/// strength × [`TRUNK_BEND`] × height × h², h = the vertex's height ÷ the plant's (0–1), so the
-/// trunk base never moves and the top moves most.
-pub fn main_bend(p: Vec3, plant_height_m: f32, wind: &WindSettings) -> Vec3 {
+/// strength × [`TRUNK_BEND`] × height × h², h = `reach_height_m` ÷ the plant's height (0–1):
+/// the vertex's own height on the trunk, its limb's anchor's on a limb (limbs move with the
+/// trunk where they grow from). The trunk base never moves and the top moves most.
+pub fn main_bend(p: Vec3, reach_height_m: f32, plant_height_m: f32, wind: &WindSettings) -> Vec3 {
     let s = wind.clamped_strength();
     if plant_height_m <= 0.0 || s <= 0.0 {
         return p;
     }
-    let h = (p.y / plant_height_m).clamp(0.0, 1.0);
+    let h = (reach_height_m / plant_height_m).clamp(0.0, 1.0);
     let amount = s * TRUNK_BEND * plant_height_m * h * h * (0.4 + 0.6 * gust(wind.gust_frequency_hz * wind.time_s));
     if amount <= 0.0 {
         return p;
@@ -175,16 +186,20 @@ pub fn main_bend(p: Vec3, plant_height_m: f32, wind: &WindSettings) -> Vec3 {
 
 /// Where the wind moves a vertex at rest at `p` (mesh space, m) with unit normal `normal` and
 /// wind data `v`: flutter, then the level-2 bend, the level-1 bend and the main bend (outermost
-/// first, so each vertex carries its ancestors' bends). With no wind it is `p` exactly.
+/// first, so each vertex carries its ancestors' bends; each ancestor's bend is the one at the
+/// point the vertex's branch grows from). With no wind it is `p` exactly.
 pub fn displace(p: Vec3, normal: Vec3, v: &WindVertex, wind: &WindSettings) -> Vec3 {
     if !wind.is_on() {
         return p;
     }
     let anchor = |a: [f32; 4]| Vec3::new(a[0], a[1], a[2]);
-    let p = flutter(p, normal, v.params[1], v.params[2], wind);
-    let p = bend_about_anchor(p, anchor(v.anchor_2), v.anchor_2[3], v.branch[2], v.branch[3], wind);
-    let p = bend_about_anchor(p, anchor(v.anchor_1), v.anchor_1[3], v.branch[0], v.branch[1], wind);
-    main_bend(p, v.params[3], wind)
+    let (a1, a2) = (anchor(v.anchor_1), anchor(v.anchor_2));
+    let q = flutter(p, normal, v.params[1], v.params[2], wind);
+    let q = bend_about_anchor(q, q, a2, v.anchor_2[3], v.branch[2], v.branch[3], wind);
+    let reach_1 = if v.anchor_2[3] > 0.0 { a2 } else { q };
+    let q = bend_about_anchor(q, reach_1, a1, v.anchor_1[3], v.branch[0], v.branch[1], wind);
+    let reach_height_m = if v.anchor_1[3] > 0.0 { a1.y } else { q.y };
+    main_bend(q, reach_height_m, v.params[3], wind)
 }
 
 /// The constants above as WGSL declarations, prepended to `shaders/wind.wgsl` so the shader
@@ -230,15 +245,17 @@ mod tests {
     }
 
     #[test]
-    fn bends_keep_the_distance_to_the_anchor() {
+    fn bends_keep_the_branch_length_on_an_arc() {
         let w = wind(1.0, 1.7);
         let (p, a) = (Vec3::new(2.0, 3.0, 0.5), Vec3::new(0.0, 2.5, 0.0));
-        let q = bend_about_anchor(p, a, 2.0, 0.1, 0.3, &w);
-        assert!(((q - a).length() - (p - a).length()).abs() < 1e-5);
+        let q = bend_about_anchor(p, p, a, 2.0, 0.1, 0.3, &w);
+        // On an arc: the chord shortens a little (sin θ / θ), never grows.
+        let (r0, r1) = ((p - a).length(), (q - a).length());
+        assert!(r1 <= r0 && r1 > 0.98 * r0, "{r0} {r1}");
         assert_ne!(p, q);
         let top = Vec3::new(0.1, 10.0, 0.0);
-        let bent = main_bend(top, 10.0, &w);
-        assert!((bent.length() - top.length()).abs() < 1e-4);
+        let bent = main_bend(top, top.y, 10.0, &w);
+        assert!(bent.length() <= top.length() && bent.length() > 0.99 * top.length());
         assert!(bent.x > top.x);
     }
 
