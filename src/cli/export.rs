@@ -29,7 +29,8 @@ pub struct LodArgs {
     #[arg(long, value_name = "DEG", requires = "view_distance")]
     pub fov_deg: Option<f32>,
     /// Write 16- and 8-bit vertex attributes (KHR_mesh_quantization, a required extension)
-    /// instead of f32: about 40 % smaller, every position within the chord tolerance.
+    /// instead of f32: about 40 % smaller (20 % with the wind data, which stays f32), every
+    /// position within the chord tolerance.
     #[arg(long)]
     pub quantize: bool,
     /// Where the levels of detail go: msft (one file, the coarser levels chained by MSFT_lod;

@@ -204,6 +204,13 @@ pub(crate) struct RenderSummary {
     pub model_secs: f64,
     /// GPU setup, upload, render and readback time (s).
     pub render_secs: f64,
+    /// With --frames: the frames written, and the mean time (s) of one frame's render and
+    /// readback (PNG writing left out), what the wind's cost is measured by.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub frames: Option<u32>,
+    /// See `frames`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub frame_secs: Option<f64>,
 }
 
 /// An angle in degrees as 0–360, with −0 and rounding dust read as 0.
@@ -333,7 +340,7 @@ pub(super) fn sky_settings(a: &RenderArgs, sun_elevation_rad: f64, sun_azimuth_r
 }
 
 /// Renders `count` frames 1/--fps s apart from the settings' wind time into `dir`
-/// (frame_0000.png, …); returns the last frame's decisions.
+/// (frame_0000.png, …); returns the last frame's decisions and the mean render time (s).
 fn render_frames(
     offscreen: &Offscreen,
     draw: &crate::render::PlantDrawData,
@@ -342,20 +349,24 @@ fn render_frames(
     settings: &RenderSettings,
     count: u32,
     dir: &std::path::Path,
-) -> Result<crate::render::PreparedFrame, Failure> {
+) -> Result<(crate::render::PreparedFrame, f64), Failure> {
     let mut last = None;
+    let mut render_secs = 0.0;
     for k in 0..count {
         let mut s = settings.clone();
         // Times from the frame number (not accumulated), so every frame is the same bits again.
         s.wind.time_s = settings.wind.time_s + k as f32 / a.fps;
+        let t = Instant::now();
         let (image, frame) = offscreen
             .render(draw, camera, a.width, a.height, &s)
             .map_err(render_failure)?;
+        render_secs += t.elapsed().as_secs_f64();
         let rgb = image::DynamicImage::ImageRgba8(image).to_rgb8();
         crate::model::sketch::write_png(&rgb, &dir.join(format!("frame_{k:04}.png"))).map_err(Failure::other)?;
         last = Some(frame);
     }
-    last.ok_or_else(|| Failure::input("--frames = 0: expected 1 to 3600"))
+    let last = last.ok_or_else(|| Failure::input("--frames = 0: expected 1 to 3600"))?;
+    Ok((last, render_secs / count as f64))
 }
 
 /// Runs `sylva render --preset` (`--scene` is [`super::render_scene::run`]).
@@ -438,16 +449,19 @@ pub(crate) fn run(a: &RenderArgs) -> Result<(), Failure> {
         wind,
         ..sky_settings(a, sun_elevation_rad, sun_azimuth_rad)
     };
-    let frame = match frames {
+    let (frame, frame_secs) = match frames {
         None => {
             let (image, frame) = offscreen
                 .render(&draw, &camera, a.width, a.height, &settings)
                 .map_err(render_failure)?;
             let rgb = image::DynamicImage::ImageRgba8(image).to_rgb8();
             crate::model::sketch::write_png(&rgb, &a.out).map_err(Failure::other)?;
-            frame
+            (frame, None)
         }
-        Some((count, dir)) => render_frames(&offscreen, &draw, &camera, a, &settings, count, &dir)?,
+        Some((count, dir)) => {
+            let (frame, secs) = render_frames(&offscreen, &draw, &camera, a, &settings, count, &dir)?;
+            (frame, Some(secs))
+        }
     };
     let summary = RenderSummary {
         out: a.out.display().to_string(),
@@ -480,6 +494,8 @@ pub(crate) fn run(a: &RenderArgs) -> Result<(), Failure> {
         triangles: frame.triangles(&draw),
         model_secs,
         render_secs: gpu_setup_secs + t1.elapsed().as_secs_f64(),
+        frames: frames.as_ref().map(|(n, _)| *n),
+        frame_secs,
     };
     if a.json {
         println!("{}", serde_json::to_string(&summary).map_err(Failure::other)?);
@@ -488,7 +504,7 @@ pub(crate) fn run(a: &RenderArgs) -> Result<(), Failure> {
         println!(
             "{} seed {}: {}×{} px on {}; camera {:.1} m at {:.0}°/{:.0}°; sun {:.1}° up at {:.0}°, turbidity {}; \
              EV₁₀₀ {:.1} (metered {:.1}); λ {:.3}: {} of {} leaves, bark level {}, {} triangles; \
-             model {:.2} s, render {:.2} s → {}",
+             model {:.2} s, render {:.2} s{} → {}",
             s.name,
             s.seed,
             s.width,
@@ -509,6 +525,10 @@ pub(crate) fn run(a: &RenderArgs) -> Result<(), Failure> {
             s.triangles,
             s.model_secs,
             s.render_secs,
+            match (s.frames, s.frame_secs) {
+                (Some(n), Some(secs)) => format!(" ({n} frames, {:.1} ms each)", 1000.0 * secs),
+                _ => String::new(),
+            },
             s.out
         );
     }

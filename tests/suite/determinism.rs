@@ -102,8 +102,32 @@ fn pinned_export_bytes() {
 
 /// Per preset: the default, then without twig area compensation. Both changed when coarse levels
 /// that keep leaves began to keep the whole trunk, and the defaults again when compensation came
-/// (it thickens the coarser levels' tubes); the full-detail levels never changed.
+/// (it thickens the coarser levels' tubes); the full-detail levels never changed. All changed
+/// again when every bark and leaf vertex gained the `_WIND_*` attributes (docs/wind.md; the
+/// other attributes' bytes are as before).
 const PINNED_GLB: [[&str; 2]; 2] = [
-    ["c151a07504b183c0", "f14c76aca4d98991"],
-    ["933d54002037ac25", "1d265cbbc86bbbae"],
+    ["c73fd81ef80797cb", "95fec4df0d68fe8b"],
+    ["be692f37211f6838", "5bf309f6c262dd75"],
 ];
+
+#[test]
+fn without_wind_data_an_export_is_the_bytes_it_was_before_wind() {
+    // `--wind-data off`: the files the pins above held before the `_WIND_*` attributes.
+    use sylva::model::export::{Provenance, build_document, to_glb};
+    use sylva::model::mesh::plant::build_plant_mesh;
+    let got: Vec<String> = [("birch", 9), ("weeping", 2)]
+        .iter()
+        .map(|&(stem, seed)| {
+            let p = support::preset(stem);
+            let skeleton = grow(&p, Seed(seed)).unwrap().skeleton;
+            let plant = build_plant_mesh(&skeleton, &p, Seed(seed), None).without_wind();
+            let provenance = Provenance {
+                preset_name: p.name.clone(),
+                preset_file: format!("tests/fixtures/presets/{stem}.ron"),
+                seed,
+            };
+            format!("{:016x}", fnv(&to_glb(&build_document(&plant, &p, &provenance))))
+        })
+        .collect();
+    assert_eq!(got, ["c151a07504b183c0", "933d54002037ac25"]);
+}

@@ -325,17 +325,21 @@ fn dequantised_attributes_are_within_their_bounds() {
     }
 }
 
-/// Measured on the fixture oak (seed 1, four levels): 21,561,300 bytes plain, 12,428,100
-/// quantised, a ratio of 0.576 (the three embedded PNGs, about 0.5 MB, are in both).
+/// Measured on the fixture oak (seed 1, four levels) without wind data: 21,561,300 bytes plain,
+/// 12,428,100 quantised, a ratio of 0.576 (the three embedded PNGs, about 0.5 MB, are in both).
+/// The `_WIND_*` attributes (64 bytes a vertex) stay f32 in both, so with them (the default) the
+/// ratio is about 0.81.
 #[test]
 fn quantized_files_are_smaller() {
     let p = preset("oak");
-    let plant = plant_of(&p, p.seed);
-    let plain = to_glb(&build_document(&plant, &p, &provenance(&p, p.seed))).len();
-    let quantized = quantized_glb(&plant, &p, p.seed).len();
-    let ratio = quantized as f64 / plain as f64;
-    eprintln!("plain {plain} B, quantised {quantized} B, ratio {ratio:.3}");
-    assert!(ratio < 0.65, "{ratio}");
+    let with_wind = plant_of(&p, p.seed);
+    for (plant, most) in [(with_wind.clone().without_wind(), 0.65), (with_wind, 0.85)] {
+        let plain = to_glb(&build_document(&plant, &p, &provenance(&p, p.seed))).len();
+        let quantized = quantized_glb(&plant, &p, p.seed).len();
+        let ratio = quantized as f64 / plain as f64;
+        eprintln!("plain {plain} B, quantised {quantized} B, ratio {ratio:.3}");
+        assert!(ratio < most, "{ratio}");
+    }
 }
 
 #[test]

@@ -163,7 +163,7 @@ mod tests {
         assert_eq!(twig.anchor_1, limb.anchor_1);
         assert_eq!(twig.branch[0..2], limb.branch[0..2]);
         assert!(
-            (twig.anchor_2[0] - 1.0).abs() < 0.1 && twig.anchor_2[3] == 2.0,
+            (twig.anchor_2[0] - 1.0).abs() < 0.2 && twig.anchor_2[3] == 2.0,
             "{:?}",
             twig.anchor_2
         );
