@@ -449,6 +449,7 @@ pub(crate) fn run(a: &RenderArgs) -> Result<(), Failure> {
         wind,
         ..sky_settings(a, sun_elevation_rad, sun_azimuth_rad)
     };
+    let frame_count = frames.as_ref().map(|(n, _)| *n);
     let (frame, frame_secs) = match frames {
         None => {
             let (image, frame) = offscreen
@@ -494,7 +495,7 @@ pub(crate) fn run(a: &RenderArgs) -> Result<(), Failure> {
         triangles: frame.triangles(&draw),
         model_secs,
         render_secs: gpu_setup_secs + t1.elapsed().as_secs_f64(),
-        frames: frames.as_ref().map(|(n, _)| *n),
+        frames: frame_count,
         frame_secs,
     };
     if a.json {
