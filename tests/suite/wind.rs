@@ -167,6 +167,7 @@ fn wind_data_survives_the_lod_chain() {
     );
 }
 
+#[cfg(feature = "render")]
 #[test]
 fn the_impostor_level_carries_no_wind() {
     use sylva::model::mesh::plant::add_impostor;
@@ -428,6 +429,7 @@ fn wind_data_is_the_same_bytes_for_any_thread_count() {
 }
 
 /// `sylva` with `args`.
+#[cfg(feature = "render")]
 fn sylva(args: &[&str]) -> std::process::Output {
     std::process::Command::new(env!("CARGO_BIN_EXE_sylva"))
         .args(args)
@@ -436,6 +438,7 @@ fn sylva(args: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
+#[cfg(feature = "render")]
 #[test]
 fn render_frames_are_deterministic_and_still_without_wind() {
     let dir = fresh_dir("wind_frames");
@@ -474,6 +477,7 @@ fn render_frames_are_deterministic_and_still_without_wind() {
     assert!(pixels(&still) == pixels(&calm.join("frame_0000.png")));
 }
 
+#[cfg(feature = "render")]
 #[test]
 fn bad_wind_flags_are_refused_in_one_line_naming_the_flag() {
     let dir = fresh_dir("wind_flags");
