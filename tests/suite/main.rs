@@ -26,3 +26,4 @@ mod species;
 mod stand_tiles;
 mod stands;
 mod stands_render;
+mod wind;
