@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use super::browser::PresetBrowser;
 use super::state::TriangleBudget;
-use crate::model::export::{ExportOptions, LodLayout, VertexEncoding};
+use crate::model::export::{ExportOptions, LodLayout, VertexEncoding, WindData};
 use crate::model::lod::ViewSpec;
 
 /// Export options: levels, the view the export is for, and how attributes are stored.
@@ -33,6 +33,8 @@ pub struct ExportSettings {
     pub per_level: bool,
     /// The per-level budgets as typed: comma-separated triangle counts, finest first.
     pub lod_triangles: String,
+    /// The wind data written for engines' wind shaders (docs/wind.md).
+    pub wind: WindData,
 }
 
 impl Default for ExportSettings {
@@ -49,6 +51,7 @@ impl Default for ExportSettings {
             max_triangles: None,
             per_level: false,
             lod_triangles: "15000,5000,1500".into(),
+            wind: WindData::Off,
         }
     }
 }
@@ -111,6 +114,7 @@ impl ExportSettings {
             encoding: self.encoding(),
             layout: self.layout,
             impostor: None,
+            wind: self.wind,
         }
     }
 
@@ -186,6 +190,18 @@ pub(crate) fn export_options(ui: &mut egui::Ui, e: &mut ExportSettings) {
         "KHR_mesh_quantization: 16-bit positions and UVs, 8-bit normals; about 40 % smaller, every position within \
          the chord tolerance. Viewers must support the extension (three.js, Babylon.js and Blender do).",
     );
+    egui::ComboBox::from_label("wind data")
+        .selected_text(wind_data_name(e.wind))
+        .show_ui(ui, |ui| {
+            for wind in [WindData::Off, WindData::Attributes, WindData::Colour] {
+                ui.selectable_value(&mut e.wind, wind, wind_data_name(wind));
+            }
+        })
+        .response
+        .on_hover_text(
+            "What an engine's wind shader reads (docs/wind.md): _WIND_* attributes on every vertex (64 bytes each: \
+             about twice the file), optionally packed into COLOR_0 too for engines that read only vertex colours.",
+        );
     ui.checkbox(&mut e.for_view, "model only what this view requires")
         .on_hover_text("Leave out detail that would not show from this distance on this screen.");
     ui.add_enabled_ui(e.for_view, |ui| {
@@ -399,5 +415,14 @@ impl FileDialog {
             return DialogResult::Cancel;
         }
         result
+    }
+}
+
+/// A wind-data choice as the export dialog lists it.
+fn wind_data_name(w: WindData) -> &'static str {
+    match w {
+        WindData::Off => "none",
+        WindData::Attributes => "attributes",
+        WindData::Colour => "attributes and COLOR_0",
     }
 }

@@ -12,6 +12,7 @@ use glam::{Mat4, Vec3};
 use super::upload::{Upload, UploadPoll, uploads_in_background};
 use crate::model::mesh::plant::PlantMesh;
 use crate::model::preset::Preset;
+use crate::model::wind::WindSettings;
 use crate::render::renderer::{DEFAULT_SHADOW_MAP_PX, PreparedFrame, scene_clip_from_world};
 use crate::render::target::read_texture;
 use crate::render::{GpuContext, OrbitCamera, PlantDrawData, PlantRenderer, RenderSettings, RenderTarget};
@@ -128,7 +129,21 @@ pub struct Viewport {
     /// The camera moved (orbit, pan, zoom) since the view was last shown: the frame drawn then
     /// has [`MOVING_LEAF_SHARE`] of its leaves.
     moved_since_shown: bool,
+    /// The wind the view animates (its `time_s` unused: the clock gives it).
+    pub wind: WindSettings,
+    /// Whether the wind blows: time runs and frames are drawn only while it does.
+    pub wind_on: bool,
+    /// When the wind was turned on (the animation's time 0).
+    wind_clock: Option<Instant>,
 }
+
+/// The wind the View panel starts with when turned on: a fresh breeze from the west.
+pub(crate) const DEFAULT_WIND: WindSettings = WindSettings {
+    strength: 0.4,
+    direction_rad: 0.0,
+    gust_frequency_hz: 0.2,
+    time_s: 0.0,
+};
 
 /// Share of the view's leaves drawn while the camera moves: on a software driver each leaf card
 /// costs microseconds, and a mature crown draws ~10⁵ of them, so a moving view draws half (the
@@ -168,6 +183,9 @@ impl Viewport {
             report: None,
             stand_report: None,
             moved_since_shown: false,
+            wind: DEFAULT_WIND,
+            wind_on: false,
+            wind_clock: None,
         };
         match render_state {
             None => v.gpu_error = Some("no wgpu device: the 3D view is off".into()),
@@ -473,6 +491,15 @@ impl Viewport {
             Some(self.lod_distance_m)
         };
         base.ground_grid_m = self.grid_m;
+        // A stand is drawn still: the main bend would need each plant's own base.
+        let stand = self.gpu.as_ref().is_some_and(|g| g.stand.is_some());
+        base.wind = match self.wind_clock {
+            Some(t0) if self.wind_on && !stand => WindSettings {
+                time_s: t0.elapsed().as_secs_f32(),
+                ..self.wind
+            },
+            _ => WindSettings::default(),
+        };
         base.leaf_contrast_correction = self.contrast_correction;
         if self.moved_since_shown && !self.full_detail {
             let stand = self.gpu.as_ref().is_some_and(|g| g.stand.is_some());
@@ -492,6 +519,13 @@ impl Viewport {
         // stops (the next frame without a move).
         if std::mem::take(&mut self.moved_since_shown) {
             ui.ctx().request_repaint_after(MOVING_HOLD);
+        }
+        // Time runs only while the wind blows: a still view asks for no frames.
+        if self.wind_on && self.wind.is_on() {
+            self.wind_clock.get_or_insert_with(Instant::now);
+            ui.ctx().request_repaint();
+        } else {
+            self.wind_clock = None;
         }
         let ppp = ui.ctx().pixels_per_point();
         let Some(g) = self.gpu.as_mut() else {

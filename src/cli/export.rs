@@ -63,10 +63,10 @@ pub struct LodArgs {
         value_parser = clap::value_parser!(u64).range(1..=1_000_000_000)
     )]
     pub lod_triangles: Vec<u64>,
-    /// Wind data for engines' wind shaders (docs/wind.md): attributes (default: _WIND_ANCHOR_1,
-    /// _WIND_ANCHOR_2, _WIND_BRANCH, _WIND_PARAMS on every bark and leaf vertex), colour (those,
-    /// and COLOR_0 packed for engines that read only vertex colours, replacing bark tints and
-    /// leaf colours) or off. Scenes (--scene) always carry the attributes.
+    /// Wind data for engines' wind shaders (docs/wind.md): off (default: the attributes double a
+    /// file), attributes (_WIND_ANCHOR_1, _WIND_ANCHOR_2, _WIND_BRANCH, _WIND_PARAMS on every bark
+    /// and leaf vertex) or colour (those, and COLOR_0 packed for engines that read only vertex
+    /// colours, replacing bark tints and leaf colours). Scenes take it too.
     #[arg(long, value_name = "KIND", value_parser = WindData::parse)]
     pub wind_data: Option<WindData>,
 }
@@ -127,6 +127,7 @@ impl LodArgs {
             encoding: self.encoding(),
             layout: self.lod_layout.unwrap_or_default(),
             impostor,
+            wind: self.wind_data.unwrap_or_default(),
         }
     }
 
@@ -216,7 +217,6 @@ pub(crate) fn export_budgeted(
         None => crate::model::mesh::plant::build_plant_mesh(skeleton, &budgeted.preset, origin.seed, budgeted.view),
         Some(plant) => plant,
     };
-    let plant = lod.wind_data.unwrap_or_default().apply(plant);
     crate::model::export::export_meshed_plant(plant, &budgeted.preset, origin, &options, start, out)
         .map_err(export_failure)
 }

@@ -152,14 +152,6 @@ pub(super) fn run(
             "--max-triangles and --lod-triangles fit one plant: a scene exports each plant's own chain",
         ));
     }
-    if lod
-        .wind_data
-        .is_some_and(|w| w != crate::model::export::WindData::Attributes)
-    {
-        return Err(Failure::input(
-            "--wind-data shapes one plant's export: a scene always carries the wind attributes",
-        ));
-    }
     let view = lod.view()?;
     let GrownScene {
         mut scene,

@@ -1049,8 +1049,7 @@ fn tradeoff_writes_a_report_with_a_plot_per_sweep_and_refuses_bad_input() {
             .parse()
             .unwrap_or(f64::NAN)
     };
-    // The `_WIND_*` attributes stay f32 in both files (0.58 without them, 0.81 with them).
-    assert!(value("÷ f32") < 0.85, "quantised file size: {row}");
+    assert!(value("÷ f32") < 0.8, "quantised file size: {row}");
     assert!(value("ΔE mean") < 1.0, "quantised image error: {row}");
     assert!(value("Hausdorff mm") <= value("max position error mm") * 1.01, "{row}");
     let sweeps = md.split("## Model only").next().unwrap();

@@ -699,3 +699,32 @@ fn export_fits_each_level_to_its_own_triangle_budget() {
         assert!(*n > 0 && *n <= max, "{levels:?} against {budgets:?}");
     }
 }
+
+#[test]
+fn wind_in_the_view_panel_animates_the_view_only_while_on() {
+    let mut h = harness(small_preset(14), None);
+    assert!(!h.state().viewport.wind_on, "the view starts still");
+    // The 3D view's pixels (the panels' figures, e.g. frame times, change on their own).
+    let frame = |h: &mut Harness<'static, EditorApp>| {
+        std::thread::sleep(Duration::from_millis(300));
+        h.step();
+        h.step();
+        let image = h.render().expect("the UI renders");
+        let r = h.state().viewport.rect;
+        let (x, y) = (r.min.x.max(0.0) as u32, r.min.y.max(0.0) as u32);
+        let (w, hgt) = (r.width() as u32, r.height() as u32);
+        image::imageops::crop_imm(&image, x, y, w.min(image.width() - x), hgt.min(image.height() - y)).to_image()
+    };
+    let still = frame(&mut h);
+    assert!(still == frame(&mut h), "nothing moves without wind");
+    h.get_by_label("wind").click();
+    let a = frame(&mut h);
+    let b = frame(&mut h);
+    assert!(h.state().viewport.wind_on);
+    assert!(a != b, "the plant moves in the wind");
+    h.get_by_label("wind").click();
+    let c = frame(&mut h);
+    assert!(!h.state().viewport.wind_on);
+    assert!(c == frame(&mut h), "time stops with the wind");
+    assert!(c == still, "and the plant stands as it did");
+}

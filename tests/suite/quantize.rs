@@ -327,8 +327,8 @@ fn dequantised_attributes_are_within_their_bounds() {
 
 /// Measured on the fixture oak (seed 1, four levels) without wind data: 21,561,300 bytes plain,
 /// 12,428,100 quantised, a ratio of 0.576 (the three embedded PNGs, about 0.5 MB, are in both).
-/// The `_WIND_*` attributes (64 bytes a vertex) stay f32 in both, so with them (the default) the
-/// ratio is about 0.81.
+/// The `_WIND_*` attributes (64 bytes a vertex) stay f32 in both, so with them (`--wind-data
+/// attributes`) the ratio is about 0.81.
 #[test]
 fn quantized_files_are_smaller() {
     let p = preset("oak");

@@ -1,6 +1,7 @@
-//! The view panel: level of detail, contrast correction, ground grid, resolution.
+//! The view panel: level of detail, contrast correction, ground grid, wind, resolution.
 
 use crate::app::viewport::{RESOLUTION_SCALE, Viewport};
+use crate::model::wind::bend::MAX_STRENGTH;
 
 /// View options: level of detail distance, grid, resolution.
 pub(crate) fn view_panel(ui: &mut egui::Ui, viewport: &mut Viewport) {
@@ -40,7 +41,37 @@ pub(crate) fn view_panel(ui: &mut egui::Ui, viewport: &mut Viewport) {
         );
         viewport.grid_m = grid.then_some(spacing);
     });
+    wind_controls(ui, viewport);
     ui.add(egui::Slider::new(&mut viewport.resolution_scale, RESOLUTION_SCALE).text("resolution"))
         .on_hover_text("Fraction of the window's pixels rendered; lower is faster on software drivers.");
     ui.label(format!("camera distance {:.1} m", viewport.camera.distance_m));
+}
+
+/// Wind on or off, its strength, direction and gusts (docs/wind.md): the preview bends bark,
+/// leaves and shadows as an engine reading the exported `_WIND_*` attributes would.
+fn wind_controls(ui: &mut egui::Ui, viewport: &mut Viewport) {
+    ui.checkbox(&mut viewport.wind_on, "wind").on_hover_text(
+        "Animate the plant in wind: the trunk sways, branches bend about where they grow from, leaves flutter. \
+         Time runs only while this is on. A stand is drawn still.",
+    );
+    ui.add_enabled_ui(viewport.wind_on, |ui| {
+        let w = &mut viewport.wind;
+        ui.add(egui::Slider::new(&mut w.strength, 0.0..=MAX_STRENGTH).text("strength"))
+            .on_hover_text("0 still, 1 a gale: every bend grows in proportion.");
+        let mut toward_deg = w.direction_rad.to_degrees().rem_euclid(360.0);
+        ui.add(
+            egui::Slider::new(&mut toward_deg, 0.0..=360.0)
+                .text("blows toward")
+                .suffix("°"),
+        )
+        .on_hover_text("Direction the wind blows toward, about +Y from +X (east) toward +Z (south).");
+        w.direction_rad = toward_deg.to_radians();
+        ui.add(
+            egui::Slider::new(&mut w.gust_frequency_hz, 0.01..=2.0)
+                .logarithmic(true)
+                .text("gusts")
+                .suffix(" Hz"),
+        )
+        .on_hover_text("How often the wind swells and eases.");
+    });
 }

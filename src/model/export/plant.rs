@@ -19,15 +19,17 @@ use crate::model::preset::{ImpostorKind, Preset};
 use crate::model::seed::Seed;
 use crate::model::skeleton::Skeleton;
 
-/// Which wind data an export writes (`--wind-data`, docs/wind.md).
+/// Which wind data an export writes (`--wind-data`, docs/wind.md). Off unless asked for: the
+/// attributes are 64 bytes a vertex in f32, which doubles a file, and only an engine with a wind
+/// shader reads them.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum WindData {
     /// The `_WIND_ANCHOR_1`, `_WIND_ANCHOR_2`, `_WIND_BRANCH` and `_WIND_PARAMS` attributes.
-    #[default]
     Attributes,
     /// Those, and COLOR_0 holding the packed form instead of bark tints and leaf colours.
     Colour,
     /// None.
+    #[default]
     Off,
 }
 
@@ -108,6 +110,8 @@ pub struct ExportOptions<'a> {
     /// `render::impostor::ImpostorBaker`, which the model cannot name; `None` refuses such a
     /// preset ([`ExportError::NoImpostorBaker`]).
     pub impostor: Option<&'a dyn ImpostorBake>,
+    /// The wind data written (docs/wind.md).
+    pub wind: WindData,
 }
 
 impl PartialEq for ExportOptions<'_> {
@@ -118,7 +122,8 @@ impl PartialEq for ExportOptions<'_> {
             (Some(a), Some(b)) => std::ptr::addr_eq(a, b),
             _ => false,
         };
-        (self.view, self.encoding, self.layout) == (other.view, other.encoding, other.layout) && same_baker
+        (self.view, self.encoding, self.layout, self.wind) == (other.view, other.encoding, other.layout, other.wind)
+            && same_baker
     }
 }
 
@@ -154,7 +159,9 @@ pub fn export_meshed_plant(
         encoding,
         layout,
         impostor,
+        wind,
     } = *options;
+    let plant = wind.apply(plant);
     let baker = match (preset.lod.impostor, impostor) {
         (ImpostorKind::Off, _) => None,
         (_, Some(baker)) => Some(baker),

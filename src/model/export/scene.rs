@@ -179,7 +179,9 @@ fn mesh_one(
     options: &ExportOptions<'_>,
     out: &Path,
 ) -> Result<PlantMesh, ExportError> {
-    let mut plant = build_plant_mesh(skeleton, preset, origin.seed, options.view);
+    let mut plant = options
+        .wind
+        .apply(build_plant_mesh(skeleton, preset, origin.seed, options.view));
     match (preset.lod.impostor, options.impostor) {
         (ImpostorKind::Off, _) => {}
         (_, Some(baker)) => {

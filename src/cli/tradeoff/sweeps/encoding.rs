@@ -42,7 +42,8 @@ pub(crate) fn vertex_encoding(scene: &Scene, preset: &Preset, plan: Plan) -> Res
     let mut rows = Vec::new();
     let mut f32_bytes = f64::NAN;
     for (label, encoding) in [("f32", VertexEncoding::Float), ("quantized", VertexEncoding::Quantized)] {
-        let (bytes, secs, report) = export(&mesh, &full, &provenance, encoding, runs);
+        // As `sylva grow` writes it by default: without the wind attributes (f32 in both).
+        let (bytes, secs, report) = export(&mesh.clone().without_wind(), &full, &provenance, encoding, runs);
         if encoding == VertexEncoding::Float {
             f32_bytes = bytes as f64;
         }
