@@ -731,14 +731,7 @@ impl CallbackTrait for SceneCallback {
                 }
             })
             .map_err(|e| e.to_string());
-        if result.is_ok()
-            && let Ok(mut r) = self.rendered.lock()
-        {
-            *r = Some(self.key.clone());
-        }
-        if let Ok(mut r) = self.report.lock() {
-            *r = Some(result);
-        }
+        publish(&self.rendered, &self.key, &self.report, result);
         Vec::new()
     }
 
@@ -801,14 +794,7 @@ impl CallbackTrait for StandCallback {
                 }
             })
             .map_err(|e| e.to_string());
-        if result.is_ok()
-            && let Ok(mut r) = self.rendered.lock()
-        {
-            *r = Some(self.key.clone());
-        }
-        if let Ok(mut r) = self.report.lock() {
-            *r = Some(result);
-        }
+        publish(&self.rendered, &self.key, &self.report, result);
         Vec::new()
     }
 
@@ -819,6 +805,24 @@ impl CallbackTrait for StandCallback {
         _resources: &egui_wgpu::CallbackResources,
     ) {
         // The image is drawn by egui's own textured quad right after this callback.
+    }
+}
+
+/// Records a frame's outcome for the UI thread: the key it was drawn for, once drawn (so it is
+/// not drawn again), and its report or error.
+fn publish<R>(
+    rendered: &Mutex<Option<FrameKey>>,
+    key: &FrameKey,
+    report: &Mutex<Option<Result<R, String>>>,
+    result: Result<R, String>,
+) {
+    if result.is_ok()
+        && let Ok(mut r) = rendered.lock()
+    {
+        *r = Some(key.clone());
+    }
+    if let Ok(mut r) = report.lock() {
+        *r = Some(result);
     }
 }
 

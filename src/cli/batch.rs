@@ -296,15 +296,7 @@ pub(crate) fn run(a: &BatchArgs) -> Result<(), Failure> {
         items,
         secs: t0.elapsed().as_secs_f64(),
     };
-    let name = if shards == 1 {
-        "batch.json".to_string()
-    } else {
-        format!("batch-shard-{shard}-of-{shards}.json")
-    };
-    let json_path = a.out_dir.join(name);
-    let json = serde_json::to_vec_pretty(&report).map_err(Failure::other)?;
-    crate::model::atomic_write::write_atomically(&json_path, &json)
-        .map_err(|(what, e)| Failure::other(format!("{what} failed: {e}: {}", json_path.display())))?;
+    let json_path = write_report(&a.out_dir, (shard, shards), &report)?;
     println!(
         "{} of {} items done in {:.2} s, {failed} failed; report: {}",
         report.items.len() - failed,
@@ -319,6 +311,25 @@ pub(crate) fn run(a: &BatchArgs) -> Result<(), Failure> {
         )));
     }
     Ok(())
+}
+
+/// Writes `report` as `batch.json` in `out_dir` (`batch-shard-I-of-N.json` for shard I of N),
+/// atomically; returns its path.
+pub(crate) fn write_report(
+    out_dir: &Path,
+    (shard, shards): (usize, usize),
+    report: &impl Serialize,
+) -> Result<PathBuf, Failure> {
+    let name = if shards == 1 {
+        "batch.json".to_string()
+    } else {
+        format!("batch-shard-{shard}-of-{shards}.json")
+    };
+    let json_path = out_dir.join(name);
+    let json = serde_json::to_vec_pretty(report).map_err(Failure::other)?;
+    crate::model::atomic_write::write_atomically(&json_path, &json)
+        .map_err(|(what, e)| Failure::other(format!("{what} failed: {e}: {}", json_path.display())))?;
+    Ok(json_path)
 }
 
 /// Progress on stderr: indicatif's bar on a terminal, one line per finished item otherwise (logs

@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use super::{BatchArgs, parse_shard};
+use super::{BatchArgs, parse_shard, write_report};
 use crate::cli::Failure;
 use crate::cli::grow_scene::placed_export;
 use crate::cli::preset_input::with_threads;
@@ -254,15 +254,7 @@ pub(super) fn run(a: &BatchArgs, path: &Path) -> Result<(), Failure> {
         items,
         secs: t0.elapsed().as_secs_f64(),
     };
-    let name = if shards == 1 {
-        "batch.json".to_string()
-    } else {
-        format!("batch-shard-{shard}-of-{shards}.json")
-    };
-    let json_path = a.out_dir.join(name);
-    let json = serde_json::to_vec_pretty(&report).map_err(Failure::other)?;
-    crate::model::atomic_write::write_atomically(&json_path, &json)
-        .map_err(|(what, e)| Failure::other(format!("{what} failed: {e}: {}", json_path.display())))?;
+    let json_path = write_report(&a.out_dir, (shard, shards), &report)?;
     println!(
         "{} of {} tiles done in {:.2} s, {failed} failed; report: {}",
         report.items.len() - failed,

@@ -182,7 +182,7 @@ impl StandGrower {
     /// Lays out the shared environment and plans every plant (none has started yet: the first
     /// [`Self::step`] plants those starting at 0). Shadow-propagation plants share a grid over
     /// the ground, with the obstacles' shade cast; space-colonisation plants share one marker
-    /// set ([`shared_markers`]). A stand holds plants of one kind.
+    /// set (sampled as `shared_markers` says). A stand holds plants of one kind.
     pub fn new(options: &StandOptions, plants: Vec<StandPlant>) -> Result<Self, GrowthError> {
         let markers = plants
             .iter()
