@@ -38,7 +38,7 @@ pub struct RenderArgs {
     #[arg(long = "set", value_name = "PATH=VALUE")]
     pub overrides: Vec<String>,
     /// Output PNG; with --frames, a folder (DIR/) the numbered frames go into
-    /// (frame_0000.png, …).
+    /// (frame_0000.png, …), or an animated GIF (`tree.gif`, looping).
     #[arg(long)]
     pub out: PathBuf,
     /// Wind strength, 0–1 (1 = a gale): bark and leaves move as the exported _WIND_*
@@ -54,8 +54,8 @@ pub struct RenderArgs {
     /// Time (s) of the first frame.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub time_s: f32,
-    /// Render N frames, 1–3600, 1/--fps seconds apart, into the folder --out names: a numbered
-    /// PNG sequence (the same bytes for the same arguments).
+    /// Render N frames, 1–3600, 1/--fps seconds apart, into the folder --out names (a numbered
+    /// PNG sequence) or the GIF it names (looping); the same bytes for the same arguments.
     #[arg(long, value_name = "N", allow_negative_numbers = true,
           value_parser = clap::value_parser!(u32).range(1..=MAX_FRAMES as i64))]
     pub frames: Option<u32>,
@@ -248,25 +248,47 @@ pub(super) fn wind_settings(a: &RenderArgs) -> Result<crate::model::wind::WindSe
     })
 }
 
-/// With --frames: --fps checked and the folder the frames go into (made if missing).
-fn frames_dir(a: &RenderArgs) -> Result<Option<(u32, PathBuf)>, Failure> {
+/// Where --frames go.
+enum FramesOut {
+    /// A folder of numbered PNGs.
+    Folder(PathBuf),
+    /// One looping animated GIF.
+    Gif(PathBuf),
+}
+
+/// Most pixels of all a GIF's frames together: it is encoded in memory before it is written.
+const MAX_GIF_PIXELS: u64 = 400_000_000;
+
+/// With --frames: --fps checked and where the frames go (a folder, made if missing, or a GIF).
+fn frames_out(a: &RenderArgs) -> Result<Option<(u32, FramesOut)>, Failure> {
     let Some(frames) = a.frames else {
         return Ok(None);
     };
     check_range("--fps", a.fps as f64, 1.0, 240.0)?;
-    if a.out
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("png") || e.eq_ignore_ascii_case("gif"))
-    {
-        return Err(Failure::input(format!(
-            "--out = {}: with --frames, expected a folder for the numbered PNGs (animated GIF needs the image \
-             crate's gif encoder, which this build leaves out)",
-            a.out.display()
-        )));
+    let ext = a.out.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
+    match ext.as_deref() {
+        Some("gif") => {
+            let pixels = frames as u64 * a.width as u64 * a.height as u64;
+            if pixels > MAX_GIF_PIXELS {
+                return Err(Failure::input(format!(
+                    "--frames = {frames}: {pixels} pixels of GIF frames at {}×{}, expected at most {MAX_GIF_PIXELS} \
+                     (fewer frames or a smaller image; or a folder for numbered PNGs)",
+                    a.width, a.height
+                )));
+            }
+            return Ok(Some((frames, FramesOut::Gif(a.out.clone()))));
+        }
+        Some("png") => {
+            return Err(Failure::input(format!(
+                "--out = {}: with --frames, expected a folder for the numbered PNGs or a .gif",
+                a.out.display()
+            )));
+        }
+        _ => {}
     }
     std::fs::create_dir_all(&a.out)
         .map_err(|e| Failure::input(format!("--out = {}: cannot make the folder: {e}", a.out.display())))?;
-    Ok(Some((frames, a.out.clone())))
+    Ok(Some((frames, FramesOut::Folder(a.out.clone()))))
 }
 
 /// Camera elevation of a single plant unless given (degrees).
@@ -369,8 +391,9 @@ pub(super) fn sky_settings(a: &RenderArgs, sun_elevation_rad: f64, sun_azimuth_r
     }
 }
 
-/// Renders `count` frames 1/--fps s apart from the settings' wind time into `dir`
-/// (frame_0000.png, …); returns the last frame's decisions and the mean render time (s).
+/// Renders `count` frames 1/--fps s apart from the settings' wind time into `out` (a folder's
+/// frame_0000.png, …, or one GIF, written atomically once every frame is in); returns the last
+/// frame's decisions and the mean render time (s).
 fn render_frames(
     offscreen: &Offscreen,
     draw: &crate::render::PlantDrawData,
@@ -378,10 +401,22 @@ fn render_frames(
     a: &RenderArgs,
     settings: &RenderSettings,
     count: u32,
-    dir: &std::path::Path,
+    out: &FramesOut,
 ) -> Result<(crate::render::PreparedFrame, f64), Failure> {
     let mut last = None;
     let mut render_secs = 0.0;
+    let mut gif_bytes = Vec::new();
+    let mut gif = match out {
+        FramesOut::Gif(_) => {
+            let mut encoder = image::codecs::gif::GifEncoder::new_with_speed(&mut gif_bytes, 10);
+            encoder
+                .set_repeat(image::codecs::gif::Repeat::Infinite)
+                .map_err(Failure::other)?;
+            Some(encoder)
+        }
+        FramesOut::Folder(_) => None,
+    };
+    let delay = image::Delay::from_numer_denom_ms(1000, a.fps.round().max(1.0) as u32);
     for k in 0..count {
         let mut s = settings.clone();
         // Times from the frame number (not accumulated), so every frame is the same bits again.
@@ -391,9 +426,26 @@ fn render_frames(
             .render(draw, camera, a.width, a.height, &s)
             .map_err(render_failure)?;
         render_secs += t.elapsed().as_secs_f64();
-        let rgb = image::DynamicImage::ImageRgba8(image).to_rgb8();
-        crate::model::sketch::write_png(&rgb, &dir.join(format!("frame_{k:04}.png"))).map_err(Failure::other)?;
+        match (gif.as_mut(), out) {
+            (Some(encoder), _) => {
+                // Opaque: the sky fills every pixel, and a GIF's one transparent index would cut holes.
+                let mut image = image;
+                image.pixels_mut().for_each(|p| p.0[3] = 255);
+                let frame = image::Frame::from_parts(image, 0, 0, delay);
+                encoder.encode_frame(frame).map_err(Failure::other)?;
+            }
+            (None, FramesOut::Folder(dir)) | (None, FramesOut::Gif(dir)) => {
+                let rgb = image::DynamicImage::ImageRgba8(image).to_rgb8();
+                crate::model::sketch::write_png(&rgb, &dir.join(format!("frame_{k:04}.png")))
+                    .map_err(Failure::other)?;
+            }
+        }
         last = Some(frame);
+    }
+    drop(gif);
+    if let FramesOut::Gif(path) = out {
+        crate::model::atomic_write::write_atomically(path, &gif_bytes)
+            .map_err(|(what, e)| Failure::other(format!("{what} failed: {e}: {}", path.display())))?;
     }
     let last = last.ok_or_else(|| Failure::input("--frames = 0: expected 1 to 3600"))?;
     Ok((last, render_secs / count as f64))
@@ -408,7 +460,7 @@ pub(crate) fn run(a: &RenderArgs) -> Result<(), Failure> {
         check_range("--lod-distance", d as f64, 1e-3, 1e7)?;
     }
     let wind = wind_settings(a)?;
-    let frames = frames_dir(a)?;
+    let frames = frames_out(a)?;
     let preset = load_with_overrides(preset_path, None, &a.overrides)?;
     let seed = Seed(a.seed.unwrap_or(preset.seed));
     // The device first: a machine without one fails at once, before any growing.
@@ -489,8 +541,8 @@ pub(crate) fn run(a: &RenderArgs) -> Result<(), Failure> {
             crate::model::sketch::write_png(&rgb, &a.out).map_err(Failure::other)?;
             (frame, None)
         }
-        Some((count, dir)) => {
-            let (frame, secs) = render_frames(&offscreen, &draw, &camera, a, &settings, count, &dir)?;
+        Some((count, out)) => {
+            let (frame, secs) = render_frames(&offscreen, &draw, &camera, a, &settings, count, &out)?;
             (frame, Some(secs))
         }
     };

@@ -475,6 +475,35 @@ fn render_frames_are_deterministic_and_still_without_wind() {
     run(&["--wind", "0", "--frames", "1", "--out", calm.to_str().unwrap()]);
     let pixels = |f: &std::path::Path| image::open(f).unwrap().to_rgb8().into_raw();
     assert!(pixels(&still) == pixels(&calm.join("frame_0000.png")));
+    // `--out tree.gif`: the same frames as one looping GIF, the same bytes every time.
+    let gif = |name: &str| {
+        let out = dir.join(name);
+        run(&[
+            "--wind",
+            "1",
+            "--frames",
+            "3",
+            "--fps",
+            "8",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        std::fs::read(out).unwrap()
+    };
+    let (g1, g2) = (gif("a.gif"), gif("b.gif"));
+    assert!(g1 == g2, "the same GIF bytes for the same arguments");
+    use image::AnimationDecoder;
+    let frames = image::codecs::gif::GifDecoder::new(std::io::Cursor::new(&g1))
+        .unwrap()
+        .into_frames()
+        .collect_frames()
+        .unwrap();
+    assert_eq!(frames.len(), 3);
+    assert_eq!(frames[0].buffer().dimensions(), (96, 64));
+    // GIF keeps delays in hundredths of a second: 1/8 s is 0.12 s.
+    let (n, d) = frames[0].delay().numer_denom_ms();
+    assert!((n as f64 / d as f64 - 125.0).abs() <= 10.0, "1/8 s a frame: {n}/{d} ms");
+    assert!(frames[1].buffer() != frames[2].buffer(), "the GIF moves");
 }
 
 #[cfg(feature = "render")]
@@ -497,6 +526,7 @@ fn bad_wind_flags_are_refused_in_one_line_naming_the_flag() {
         assert_eq!(o.status.code(), Some(2), "{extra:?}: {e}");
         assert!(e.contains(needle) && e.trim().lines().count() == 1, "{extra:?}: {e}");
     }
+    // A GIF is encoded in memory: one too large for it is refused before anything renders.
     let gif = dir.join("tree.gif");
     let o = sylva(&[
         "render",
@@ -505,11 +535,14 @@ fn bad_wind_flags_are_refused_in_one_line_naming_the_flag() {
         "--wind",
         "1",
         "--frames",
-        "2",
+        "3600",
         "--out",
         gif.to_str().unwrap(),
     ]);
-    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(e.contains("--frames") && e.trim().lines().count() == 1, "{e}");
+    assert!(!gif.exists());
     let o = sylva(&[
         "grow",
         "--preset",
