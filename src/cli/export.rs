@@ -214,7 +214,13 @@ pub(crate) fn export_budgeted(
     let options = lod.export_options(budgeted.view, impostor);
     let start = std::time::Instant::now();
     let plant = match budgeted.meshed {
-        None => crate::model::mesh::plant::build_plant_mesh(skeleton, &budgeted.preset, origin.seed, budgeted.view),
+        None => crate::model::mesh::plant::build_plant_mesh_with(
+            skeleton,
+            &budgeted.preset,
+            origin.seed,
+            budgeted.view,
+            options.wind.mesh_wind(),
+        ),
         Some(plant) => plant,
     };
     crate::model::export::export_meshed_plant(plant, &budgeted.preset, origin, &options, start, out)

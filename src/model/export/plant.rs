@@ -14,7 +14,7 @@ use super::{
 };
 use crate::model::atomic_write::StagedFile;
 use crate::model::lod::ViewSpec;
-use crate::model::mesh::plant::{ImpostorBake, PlantMesh, add_impostor, build_plant_mesh};
+use crate::model::mesh::plant::{ImpostorBake, MeshWind, PlantMesh, add_impostor, build_plant_mesh_with};
 use crate::model::preset::{ImpostorKind, Preset};
 use crate::model::seed::Seed;
 use crate::model::skeleton::Skeleton;
@@ -43,6 +43,14 @@ impl WindData {
             _ => Err(format!(
                 "--wind-data = {name:?}: expected one of attributes, colour, off"
             )),
+        }
+    }
+
+    /// What the meshes must be built with for this: nothing is built for `Off`.
+    pub fn mesh_wind(self) -> MeshWind {
+        match self {
+            Self::Attributes | Self::Colour => MeshWind::Streams,
+            Self::Off => MeshWind::Omitted,
         }
     }
 
@@ -140,7 +148,7 @@ pub fn export_plant(
     out: &Path,
 ) -> Result<(PlantMesh, ExportReport), ExportError> {
     let t0 = Instant::now();
-    let plant = build_plant_mesh(skeleton, preset, origin.seed, options.view);
+    let plant = build_plant_mesh_with(skeleton, preset, origin.seed, options.view, options.wind.mesh_wind());
     export_meshed_plant(plant, preset, origin, options, t0, out)
 }
 

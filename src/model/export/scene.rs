@@ -31,7 +31,7 @@ use super::{
 };
 use crate::model::atomic_write::StagedWriter;
 use crate::model::lod::ViewSpec;
-use crate::model::mesh::plant::{PlantMesh, add_impostor, build_plant_mesh};
+use crate::model::mesh::plant::{PlantMesh, add_impostor, build_plant_mesh_with};
 use crate::model::preset::{ImpostorKind, Preset};
 use crate::model::skeleton::Skeleton;
 
@@ -179,9 +179,13 @@ fn mesh_one(
     options: &ExportOptions<'_>,
     out: &Path,
 ) -> Result<PlantMesh, ExportError> {
-    let mut plant = options
-        .wind
-        .apply(build_plant_mesh(skeleton, preset, origin.seed, options.view));
+    let mut plant = options.wind.apply(build_plant_mesh_with(
+        skeleton,
+        preset,
+        origin.seed,
+        options.view,
+        options.wind.mesh_wind(),
+    ));
     match (preset.lod.impostor, options.impostor) {
         (ImpostorKind::Off, _) => {}
         (_, Some(baker)) => {

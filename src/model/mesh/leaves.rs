@@ -162,6 +162,18 @@ pub(crate) fn crown_centre(leaves: &[Leaf]) -> Vec3 {
 /// direction away from `crown_centre`; blades are first flipped to face outward so front face,
 /// winding and normals agree. Winding is counter-clockwise seen from the normal side.
 pub fn leaf_cards(leaves: &[Leaf], kept: usize, side_scale: f32, outward_normals: f32, crown_centre: Vec3) -> CpuMesh {
+    cards(leaves, kept, side_scale, outward_normals, crown_centre, true)
+}
+
+/// [`leaf_cards`], with the wind data of each corner only when `with_wind`.
+pub(crate) fn cards(
+    leaves: &[Leaf],
+    kept: usize,
+    side_scale: f32,
+    outward_normals: f32,
+    crown_centre: Vec3,
+    with_wind: bool,
+) -> CpuMesh {
     let kept = kept.min(leaves.len());
     type Corners = [[f32; 3]; 4];
     let (positions, normals): (Vec<Corners>, Vec<Corners>) = leaves[..kept]
@@ -192,12 +204,15 @@ pub fn leaf_cards(leaves: &[Leaf], kept: usize, side_scale: f32, outward_normals
         .unzip();
     // The petiole corners are attached (no flutter); the tip corners reach the blade's length.
     let mut wind = crate::model::wind::WindStreams::default();
-    for (leaf, corners) in leaves[..kept].iter().zip(&positions) {
-        let reach_m = Vec3::from(corners[2]).distance(Vec3::from(corners[1]));
-        for k in 0..4 {
+    if with_wind {
+        wind.reserve(4 * kept);
+        for (leaf, corners) in leaves[..kept].iter().zip(&positions) {
+            let reach_m = Vec3::from(corners[2]).distance(Vec3::from(corners[1]));
             let mut v = leaf.wind;
-            v.params[1] = if k < 2 { 0.0 } else { reach_m };
-            wind.push(v);
+            v.params[1] = 0.0;
+            wind.push_repeated(v, 2);
+            v.params[1] = reach_m;
+            wind.push_repeated(v, 2);
         }
     }
     // Upper-left of the image is the blade tip's left side: v = 1 at the petiole.

@@ -11,7 +11,7 @@ use super::branches::{BranchMesh, TubeParams, build_branches};
 use super::impostor::{
     Impostor, ImpostorLayout, billboard_count, billboard_layout, bleed_into_cut_away, encode_png, keep_true_coverage,
 };
-use super::leaves::{Leaf, crown_centre, leaf_cards, place_leaves};
+use super::leaves::{Leaf, cards, crown_centre, place_leaves};
 use super::wind::WindHierarchy;
 use crate::model::lod::pruning::prefix_side_scale;
 use crate::model::lod::twigs::{TwigAreas, compensate_twigs};
@@ -287,28 +287,66 @@ impl PlantMesh {
 /// The plant's leaves as its mesh places them: on the tubes the mesher moved off the centre
 /// lines (see [`internode_offsets_m`]), in the mesh's order.
 pub fn plant_leaves(skeleton: &Skeleton, options: &LeafOptions, seed: Seed) -> Vec<Leaf> {
-    leaves_on_axes(skeleton, &decompose(skeleton), options, seed)
+    let axes = decompose(skeleton);
+    leaves_on_axes(
+        skeleton,
+        &axes,
+        options,
+        seed,
+        Some(&WindHierarchy::new(skeleton, &axes, seed)),
+    )
 }
 
-/// [`plant_leaves`] for axes already decomposed.
-fn leaves_on_axes(skeleton: &Skeleton, axes: &[Axis], options: &LeafOptions, seed: Seed) -> Vec<Leaf> {
+/// [`plant_leaves`] for axes already decomposed, with each leaf's wind data from `wind`
+/// (default without).
+fn leaves_on_axes(
+    skeleton: &Skeleton,
+    axes: &[Axis],
+    options: &LeafOptions,
+    seed: Seed,
+    wind: Option<&WindHierarchy>,
+) -> Vec<Leaf> {
     let offsets_m = internode_offsets_m(axes, skeleton.internodes.len());
     let mut leaves = place_leaves(skeleton, &offsets_m, options, seed);
-    let wind = WindHierarchy::new(skeleton, axes, seed);
-    for (rank, leaf) in leaves.iter_mut().enumerate() {
-        leaf.wind = wind.leaf(leaf.internode, rank);
+    if let Some(wind) = wind {
+        for (rank, leaf) in leaves.iter_mut().enumerate() {
+            leaf.wind = wind.leaf(leaf.internode, rank);
+        }
     }
     leaves
 }
 
-/// Meshes `skeleton` as `preset` says, for `view` (or for every size, when `None`).
+/// Whether a mesh carries per-vertex wind data ([`crate::model::wind::WindStreams`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MeshWind {
+    /// Every bark and leaf vertex carries it: what the preview animates and an export with wind
+    /// data writes.
+    Streams,
+    /// None (64 bytes a vertex less to build): an export that writes no wind data.
+    Omitted,
+}
+
+/// Meshes `skeleton` as `preset` says, for `view` (or for every size, when `None`), with wind
+/// data on every vertex.
 pub fn build_plant_mesh(skeleton: &Skeleton, preset: &Preset, seed: Seed, view: Option<ViewSpec>) -> PlantMesh {
+    build_plant_mesh_with(skeleton, preset, seed, view, MeshWind::Streams)
+}
+
+/// [`build_plant_mesh`], with wind data only when `wind` asks for it. Everything else is the
+/// same bytes either way.
+pub fn build_plant_mesh_with(
+    skeleton: &Skeleton,
+    preset: &Preset,
+    seed: Seed,
+    view: Option<ViewSpec>,
+    wind: MeshWind,
+) -> PlantMesh {
     let extent_m = skeleton.stats().extent_m();
     let chain = lod_chain(extent_m, &preset.geometry, &preset.lod, view);
     // Leaves move with the tubes they grow on, so they follow the axes' offsets.
     let axes = decompose(skeleton);
-    let leaves = leaves_on_axes(skeleton, &axes, &preset.leaves, seed);
-    let wind = WindHierarchy::new(skeleton, &axes, seed);
+    let wind = (wind == MeshWind::Streams).then(|| WindHierarchy::new(skeleton, &axes, seed));
+    let leaves = leaves_on_axes(skeleton, &axes, &preset.leaves, seed, wind.as_ref());
     let centre = crown_centre(&leaves);
     let total_area: f64 = leaves.iter().map(|l| l.area_m2() as f64).sum();
     let lods = chain
@@ -322,10 +360,21 @@ pub fn build_plant_mesh(skeleton: &Skeleton, preset: &Preset, seed: Seed, view: 
             let (bark, cards) = rayon::join(
                 // The kept leaves hang from the trunk: a level with leaves keeps it whole.
                 || level_branches(skeleton, &axes, preset, level, kept > 0),
-                || leaf_cards(&leaves, kept, side_scale, preset.leaves.outward_normals, centre),
+                || {
+                    cards(
+                        &leaves,
+                        kept,
+                        side_scale,
+                        preset.leaves.outward_normals,
+                        centre,
+                        wind.is_some(),
+                    )
+                },
             );
             let mut bark_mesh = bark.branches.mesh;
-            bark_mesh.wind = wind.bark(&bark_mesh, &bark.branches.rings, &bark.axes);
+            if let Some(wind) = &wind {
+                bark_mesh.wind = wind.bark(&bark_mesh, &bark.branches.rings, &bark.axes);
+            }
             LodMesh {
                 level: *level,
                 bark: bark_mesh,

@@ -93,13 +93,11 @@ impl WindHierarchy {
     pub(crate) fn bark(&self, mesh: &CpuMesh, rings: &[RingSpan], level_axes: &[Axis]) -> WindStreams {
         let mut out = WindStreams::default();
         let n = mesh.vertex_count();
+        out.reserve(n);
         for (k, ring) in rings.iter().enumerate() {
             let end = rings.get(k + 1).map_or(n, |r| r.first_vertex as usize);
             let first = level_axes[ring.axis as usize].internodes[0];
-            let v = self.of_internode(first);
-            for _ in out.len()..end {
-                out.push(v);
-            }
+            out.push_repeated(self.of_internode(first), end.saturating_sub(out.len()));
         }
         // Vertices before the first ring (none are made) would be the trunk's.
         debug_assert_eq!(out.len(), n);

@@ -87,6 +87,22 @@ impl WindStreams {
         self.params.push(v.params);
     }
 
+    /// Room for `additional` more vertices in every stream.
+    pub fn reserve(&mut self, additional: usize) {
+        self.anchor_1.reserve(additional);
+        self.anchor_2.reserve(additional);
+        self.branch.reserve(additional);
+        self.params.reserve(additional);
+    }
+
+    /// Appends `count` vertices with the same data (a ring's, a card edge's).
+    pub fn push_repeated(&mut self, v: WindVertex, count: usize) {
+        self.anchor_1.extend(std::iter::repeat_n(v.anchor_1, count));
+        self.anchor_2.extend(std::iter::repeat_n(v.anchor_2, count));
+        self.branch.extend(std::iter::repeat_n(v.branch, count));
+        self.params.extend(std::iter::repeat_n(v.params, count));
+    }
+
     /// Vertex `i`.
     pub fn get(&self, i: usize) -> Option<WindVertex> {
         Some(WindVertex {
