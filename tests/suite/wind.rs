@@ -12,7 +12,7 @@ use serde_json::Value;
 use support::{assert_clean, fresh_dir, grown, plant_of, preset, provenance, threejs_load, validate};
 use sylva::model::export::{VertexEncoding, WindData, build_encoded_document, to_glb};
 use sylva::model::mesh::CpuMesh;
-use sylva::model::mesh::plant::{PlantMesh, build_plant_mesh};
+use sylva::model::mesh::plant::{MeshWind, PlantMesh, build_plant_mesh, build_plant_mesh_with};
 use sylva::model::seed::Seed;
 use sylva::model::wind::bend::{
     LEAF_FLUTTER_RAD, MAX_BRANCH_DISPLACEMENT_FRACTION, MAX_TRUNK_DISPLACEMENT_FRACTION, bend_about_anchor, flutter,
@@ -157,14 +157,16 @@ fn wind_data_survives_the_lod_chain() {
         levels.contains(&0) && levels.contains(&1) && levels.contains(&2),
         "{levels:?}"
     );
+    let still = plant.clone().without_wind();
     assert!(
-        plant
-            .clone()
-            .without_wind()
+        still
             .lods
             .iter()
             .all(|l| l.bark.wind.is_empty() && l.leaves.wind.is_empty())
     );
+    // Meshed without wind data (an export that writes none), every level is the same but for it.
+    let omitted = build_plant_mesh_with(&grown(&p, p.seed).skeleton, &p, Seed(p.seed), None, MeshWind::Omitted);
+    assert!(omitted.lods == still.lods, "meshing without wind data changed a level");
 }
 
 #[cfg(feature = "render")]
