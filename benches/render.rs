@@ -101,6 +101,7 @@ fn frames(c: &mut Criterion) {
         leaves: Vec::new(),
         crown_centre_m: plant.crown_centre_m,
         extent_m: plant.extent_m,
+        trunk_base_m: plant.trunk_base_m,
         impostor: None,
     };
     let mut empty_draw = gpu.upload(&empty, &preset);

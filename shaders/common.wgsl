@@ -40,6 +40,8 @@ struct Frame {
     wind: vec4<f32>,
     // xyz: unit horizontal direction the wind blows toward; w unused.
     wind_direction: vec4<f32>,
+    // xyz: the drawn plant's trunk base (m), which the main bend turns about; w unused.
+    wind_origin: vec4<f32>,
 }
 
 @group(0) @binding(0) var<uniform> frame: Frame;

@@ -56,9 +56,18 @@ struct BarkOut {
     @location(4) colour: vec3<f32>,
 }
 
-// Where the wind moves this vertex this frame (wind.wgsl; still without wind).
+// Where the wind moves this vertex this frame (wind.wgsl; still without wind), bent in the
+// plant's own space: a stand's plants are drawn where they stand, and each trunk bends about its
+// own base (for one plant the base is the origin and this is the formula as it stands).
 fn wind_position(position: vec3<f32>, normal: vec3<f32>, wind: WindIn) -> vec3<f32> {
-    return wind_displace(position, normal, wind, frame.wind, frame.wind_direction.xyz);
+    if (!(frame.wind.x > 0.0)) {
+        return position;
+    }
+    let o = frame.wind_origin.xyz;
+    var w = wind;
+    w.anchor_1 = vec4<f32>(wind.anchor_1.xyz - o, wind.anchor_1.w);
+    w.anchor_2 = vec4<f32>(wind.anchor_2.xyz - o, wind.anchor_2.w);
+    return o + wind_displace(position - o, normal, w, frame.wind, frame.wind_direction.xyz);
 }
 
 @vertex

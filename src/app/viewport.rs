@@ -491,10 +491,9 @@ impl Viewport {
             Some(self.lod_distance_m)
         };
         base.ground_grid_m = self.grid_m;
-        // A stand is drawn still: the main bend would need each plant's own base.
-        let stand = self.gpu.as_ref().is_some_and(|g| g.stand.is_some());
+        // A stand's plants each bend about their own trunk base (the frame uniform's origin).
         base.wind = match self.wind_clock {
-            Some(t0) if self.wind_on && !stand => WindSettings {
+            Some(t0) if self.wind_on => WindSettings {
                 time_s: t0.elapsed().as_secs_f32(),
                 ..self.wind
             },

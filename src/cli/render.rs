@@ -15,6 +15,7 @@ use crate::model::seed::Seed;
 use crate::model::sky::SkyParams;
 use crate::render::offscreen::Offscreen;
 use crate::render::{Exposure, OrbitCamera, RenderSettings};
+use image::RgbaImage;
 
 /// Arguments of `sylva render`.
 #[derive(Debug, Args)]
@@ -28,7 +29,7 @@ pub struct RenderArgs {
     #[arg(
         long,
         value_name = "FILE",
-        conflicts_with_all = ["preset", "seed", "overrides", "error_budget", "lod_distance", "wind", "frames"]
+        conflicts_with_all = ["preset", "seed", "overrides", "error_budget", "lod_distance"]
     )]
     pub scene: Option<PathBuf>,
     /// Seed (default: the preset's).
@@ -249,7 +250,7 @@ pub(super) fn wind_settings(a: &RenderArgs) -> Result<crate::model::wind::WindSe
 }
 
 /// Where --frames go.
-enum FramesOut {
+pub(super) enum FramesOut {
     /// A folder of numbered PNGs.
     Folder(PathBuf),
     /// One looping animated GIF.
@@ -260,7 +261,7 @@ enum FramesOut {
 const MAX_GIF_PIXELS: u64 = 400_000_000;
 
 /// With --frames: --fps checked and where the frames go (a folder, made if missing, or a GIF).
-fn frames_out(a: &RenderArgs) -> Result<Option<(u32, FramesOut)>, Failure> {
+pub(super) fn frames_out(a: &RenderArgs) -> Result<Option<(u32, FramesOut)>, Failure> {
     let Some(frames) = a.frames else {
         return Ok(None);
     };
@@ -391,18 +392,39 @@ pub(super) fn sky_settings(a: &RenderArgs, sun_elevation_rad: f64, sun_azimuth_r
     }
 }
 
+/// The still image (`frames` None: one PNG at --out) or the frames `frames` asks for, each
+/// drawn by `render_one` with the settings of its time; returns the last frame's decisions and,
+/// for frames, the mean render time of one (s).
+pub(super) fn render_still_or_frames<T>(
+    a: &RenderArgs,
+    settings: &RenderSettings,
+    frames: Option<(u32, FramesOut)>,
+    mut render_one: impl FnMut(&RenderSettings) -> Result<(RgbaImage, T), Failure>,
+) -> Result<(T, Option<f64>), Failure> {
+    match frames {
+        None => {
+            let (image, frame) = render_one(settings)?;
+            let rgb = image::DynamicImage::ImageRgba8(image).to_rgb8();
+            crate::model::sketch::write_png(&rgb, &a.out).map_err(Failure::other)?;
+            Ok((frame, None))
+        }
+        Some((count, out)) => {
+            let (frame, secs) = render_frames(a, settings, count, &out, render_one)?;
+            Ok((frame, Some(secs)))
+        }
+    }
+}
+
 /// Renders `count` frames 1/--fps s apart from the settings' wind time into `out` (a folder's
 /// frame_0000.png, …, or one GIF, written atomically once every frame is in); returns the last
 /// frame's decisions and the mean render time (s).
-fn render_frames(
-    offscreen: &Offscreen,
-    draw: &crate::render::PlantDrawData,
-    camera: &OrbitCamera,
+fn render_frames<T>(
     a: &RenderArgs,
     settings: &RenderSettings,
     count: u32,
     out: &FramesOut,
-) -> Result<(crate::render::PreparedFrame, f64), Failure> {
+    mut render_one: impl FnMut(&RenderSettings) -> Result<(RgbaImage, T), Failure>,
+) -> Result<(T, f64), Failure> {
     let mut last = None;
     let mut render_secs = 0.0;
     let mut gif_bytes = Vec::new();
@@ -422,9 +444,7 @@ fn render_frames(
         // Times from the frame number (not accumulated), so every frame is the same bits again.
         s.wind.time_s = settings.wind.time_s + k as f32 / a.fps;
         let t = Instant::now();
-        let (image, frame) = offscreen
-            .render(draw, camera, a.width, a.height, &s)
-            .map_err(render_failure)?;
+        let (image, frame) = render_one(&s)?;
         render_secs += t.elapsed().as_secs_f64();
         match (gif.as_mut(), out) {
             (Some(encoder), _) => {
@@ -532,20 +552,11 @@ pub(crate) fn run(a: &RenderArgs) -> Result<(), Failure> {
         ..sky_settings(a, sun_elevation_rad, sun_azimuth_rad)
     };
     let frame_count = frames.as_ref().map(|(n, _)| *n);
-    let (frame, frame_secs) = match frames {
-        None => {
-            let (image, frame) = offscreen
-                .render(&draw, &camera, a.width, a.height, &settings)
-                .map_err(render_failure)?;
-            let rgb = image::DynamicImage::ImageRgba8(image).to_rgb8();
-            crate::model::sketch::write_png(&rgb, &a.out).map_err(Failure::other)?;
-            (frame, None)
-        }
-        Some((count, out)) => {
-            let (frame, secs) = render_frames(&offscreen, &draw, &camera, a, &settings, count, &out)?;
-            (frame, Some(secs))
-        }
-    };
+    let (frame, frame_secs) = render_still_or_frames(a, &settings, frames, |s| {
+        offscreen
+            .render(&draw, &camera, a.width, a.height, s)
+            .map_err(render_failure)
+    })?;
     let summary = RenderSummary {
         out: a.out.display().to_string(),
         preset: preset_path.display().to_string(),

@@ -8,7 +8,10 @@ use std::time::Instant;
 use glam::Vec3;
 use serde::Serialize;
 
-use super::render::{RenderArgs, check_common, check_eye_above_ground, compass_deg, sky_settings};
+use super::render::{
+    RenderArgs, check_common, check_eye_above_ground, compass_deg, frames_out, render_still_or_frames, sky_settings,
+    wind_settings,
+};
 use super::{Failure, render_failure};
 use crate::model::mesh::plant::build_plant_mesh;
 use crate::model::scene::SceneCamera;
@@ -84,11 +87,19 @@ struct SceneRenderSummary {
     mesh_secs: f64,
     /// GPU setup, render and readback time (s).
     render_secs: f64,
+    /// With --frames: the frames written and the mean time (s) of one (as for one plant).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    frames: Option<u32>,
+    /// See `frames`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    frame_secs: Option<f64>,
 }
 
 /// Runs `sylva render --scene`.
 pub(super) fn run(a: &RenderArgs) -> Result<(), Failure> {
     let (sun_elevation_rad, sun_azimuth_rad) = check_common(a)?;
+    let wind = wind_settings(a)?;
+    let frames = frames_out(a)?;
     let path: &Path = a.scene.as_deref().expect("render --scene runs with a scene");
     // The device first: a machine without one fails at once, before any growing.
     let t1 = Instant::now();
@@ -132,13 +143,15 @@ pub(super) fn run(a: &RenderArgs) -> Result<(), Failure> {
     let settings = RenderSettings {
         // Any value: each plant's own distance picks its level.
         lod_distance_m: (!a.full_detail).then_some(camera.distance_m),
+        wind,
         ..sky_settings(a, sun_elevation_rad, sun_azimuth_rad)
     };
-    let (image, frame) = offscreen
-        .render_stand(&draws, &camera, a.width, a.height, scene.ground_half_size_m, &settings)
-        .map_err(render_failure)?;
-    let rgb = image::DynamicImage::ImageRgba8(image).to_rgb8();
-    crate::model::sketch::write_png(&rgb, &a.out).map_err(Failure::other)?;
+    let frame_count = frames.as_ref().map(|(n, _)| *n);
+    let (frame, frame_secs) = render_still_or_frames(a, &settings, frames, |s| {
+        offscreen
+            .render_stand(&draws, &camera, a.width, a.height, scene.ground_half_size_m, s)
+            .map_err(render_failure)
+    })?;
     let render_secs = gpu_setup_secs + t1.elapsed().as_secs_f64();
     let eye = camera.eye_m();
     let plants: Vec<PlantRender> = scene
@@ -187,6 +200,8 @@ pub(super) fn run(a: &RenderArgs) -> Result<(), Failure> {
         grow_secs: grown.grow_secs,
         mesh_secs,
         render_secs,
+        frames: frame_count,
+        frame_secs,
     };
     if a.json {
         println!("{}", serde_json::to_string(&summary).map_err(Failure::other)?);

@@ -119,6 +119,9 @@ pub struct PlantDrawData {
     pub radius_m: f32,
     /// Larger of height and width (m): what level sizes refer to.
     pub extent_m: f32,
+    /// Where the trunk meets the ground (m, the mesh's space): what the wind's main bend turns
+    /// about.
+    pub trunk_base_m: Vec3,
     /// The level chain's sizes and the preset's LOD options, to choose λ and a level per view.
     pub lod: LodOptions,
     /// Plant height on screen (px) each level is for.
@@ -227,6 +230,7 @@ impl PlantDrawData {
             centre_m,
             radius_m,
             extent_m: plant.extent_m,
+            trunk_base_m: plant.trunk_base_m,
             lod: lod.clone(),
             level_heights_px: plant.lods.iter().map(|l| l.level.plant_height_px).collect(),
             leaf_material: leaves.clone(),

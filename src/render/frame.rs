@@ -45,6 +45,9 @@ pub(crate) struct FrameUniform {
     pub wind: [f32; 4],
     /// xyz unit horizontal direction the wind blows toward; w unused.
     pub wind_direction: [f32; 4],
+    /// xyz: the drawn plant's trunk base (m), which the wind's main bend turns about (the origin
+    /// but for a stand's plants, drawn where they stand); w unused.
+    pub wind_origin: [f32; 4],
 }
 
 /// Size of the block on the GPU (bytes).

@@ -194,6 +194,7 @@ impl ImpostorBaker {
             // The atlas is baked still: an impostor does not move with the wind.
             wind: [0.0; 4],
             wind_direction: [1.0, 0.0, 0.0, 0.0],
+            wind_origin: [0.0; 4],
         };
         self.gpu
             .queue

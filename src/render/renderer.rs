@@ -454,6 +454,7 @@ impl PlantRenderer {
             ],
             wind: wind[0],
             wind_direction: wind[1],
+            wind_origin: draw.trunk_base_m.extend(0.0).to_array(),
         };
         (
             uniform,

@@ -75,6 +75,7 @@ fn the_frame_uniform_matches_its_wgsl_struct() {
             ("impostor", offset_of!(FrameUniform, impostor)),
             ("wind", offset_of!(FrameUniform, wind)),
             ("wind_direction", offset_of!(FrameUniform, wind_direction)),
+            ("wind_origin", offset_of!(FrameUniform, wind_origin)),
         ];
         let wgsl: Vec<(&str, usize)> = members
             .iter()

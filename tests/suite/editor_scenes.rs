@@ -211,6 +211,21 @@ fn the_building_and_plantation_scenes_open_and_grow_in_the_editor() {
         "orbiting the plantation: {} leaves in {:.0} ms (still: {} in {:.0} ms)",
         moving.leaves_drawn, moving.encode_ms, still.leaves_drawn, still.encode_ms
     );
+    // Wind blows through a stand too (each plant bends about its own trunk base).
+    let frame = |h: &mut Harness<'static, EditorApp>| {
+        std::thread::sleep(Duration::from_millis(300));
+        h.run_steps(2);
+        let image = h.render().expect("the UI renders");
+        let r = h.state().viewport.rect;
+        let (x, y) = (r.min.x.max(0.0) as u32, r.min.y.max(0.0) as u32);
+        let (w, hgt) = (r.width() as u32, r.height() as u32);
+        image::imageops::crop_imm(&image, x, y, w.min(image.width() - x), hgt.min(image.height() - y)).to_image()
+    };
+    h.get_by_label("wind").click();
+    let (a, b) = (frame(&mut h), frame(&mut h));
+    assert!(h.state().viewport.wind_on);
+    assert!(a != b, "the stand moves in the wind");
+    h.get_by_label("wind").click();
 }
 
 #[test]

@@ -187,3 +187,94 @@ fn a_scene_camera_is_the_render_camera_unless_a_flag_places_one() {
     assert_eq!(framed["camera_source"], "framed");
     assert!((f32_of(&framed["camera_elevation_deg"]) - 30.0).abs() < 1e-4);
 }
+
+/// In wind, a stand's plant bends about its own trunk base: the oak drawn 150 m from the origin
+/// in a stand of one, seen from the same place relative to it, is the picture of the oak at the
+/// origin in the same wind (same pixels but for rounding), and the wind does move it.
+#[test]
+fn in_wind_a_stand_plant_bends_about_its_own_trunk_base() {
+    use sylva::model::mesh::plant::build_plant_mesh;
+    use sylva::model::seed::Seed;
+    use sylva::model::wind::WindSettings;
+    use sylva::render::RenderSettings;
+    use sylva::render::offscreen::Offscreen;
+    let p = support::preset("oak");
+    let mesh = build_plant_mesh(&support::grown(&p, p.seed).skeleton, &p, Seed(p.seed), None);
+    let off = Offscreen::new().unwrap();
+    let place = Vec3::new(120.0, 0.0, -90.0);
+    let home = off.upload(&mesh, &p);
+    let moved = off.upload(&mesh.clone().transformed(glam::Quat::IDENTITY, place), &p);
+    let camera = |target: Vec3| OrbitCamera {
+        target_m: target + Vec3::new(0.0, 0.5 * (home.lo_m.y + home.hi_m.y), 0.0),
+        distance_m: 3.0 * home.radius_m,
+        azimuth_rad: 200f32.to_radians(),
+        elevation_rad: 10f32.to_radians(),
+        fov_y_rad: 40f32.to_radians(),
+    };
+    let settings = |strength: f32| RenderSettings {
+        wind: WindSettings {
+            strength,
+            time_s: 1.3,
+            direction_rad: 0.3,
+            gust_frequency_hz: 0.2,
+        },
+        ..RenderSettings::default()
+    };
+    let shot = |draw: &sylva::render::PlantDrawData, target: Vec3, strength: f32| {
+        // The ground reaches as far either way, so only the plant's place differs.
+        off.render_stand(
+            std::slice::from_ref(draw),
+            &camera(target),
+            WIDTH,
+            HEIGHT,
+            60.0,
+            &settings(strength),
+        )
+        .unwrap()
+        .0
+    };
+    let mean_difference = |a: &image::RgbaImage, b: &image::RgbaImage| {
+        let sum: u64 = a
+            .as_raw()
+            .iter()
+            .zip(b.as_raw())
+            .map(|(x, y)| x.abs_diff(*y) as u64)
+            .sum();
+        sum as f64 / a.as_raw().len() as f64
+    };
+    let at_home = shot(&home, Vec3::ZERO, 1.0);
+    let there = shot(&moved, place, 1.0);
+    let still = shot(&home, Vec3::ZERO, 0.0);
+    let still_there = shot(&moved, place, 0.0);
+    let moved_by_wind = mean_difference(&at_home, &still);
+    // Still, the two differ by rounding alone (the shadow map is fitted round each); in wind no
+    // more than that. Bent about the scene's origin instead, the placed oak differed by 0.08
+    // more, 6 % of what the wind moves.
+    let rounding = mean_difference(&still, &still_there);
+    let in_wind = mean_difference(&at_home, &there);
+    assert!(moved_by_wind > 1.0, "the wind barely moved the oak: {moved_by_wind}");
+    assert!(
+        in_wind - rounding < 0.01 * moved_by_wind,
+        "the placed oak bends differently: {in_wind} against {rounding} still (the wind moves {moved_by_wind})"
+    );
+}
+
+/// `sylva render --scene --wind --frames` writes the stand's frames, moving, the same bytes for
+/// the same arguments.
+#[test]
+fn a_stand_renders_frames_in_wind() {
+    let dir = support::fresh_dir("stands-wind");
+    let scene = dir.join("four.ron");
+    std::fs::write(&scene, scene_text()).unwrap();
+    let args = ["--wind", "0.8", "--frames", "2", "--fps", "2"];
+    let (a, b) = (dir.join("a"), dir.join("b"));
+    let summary = render_with(&scene, &a, &args);
+    render_with(&scene, &b, &args);
+    assert_eq!(summary["frames"], 2, "{summary}");
+    let frame = |d: &Path, k: u32| std::fs::read(d.join(format!("frame_{k:04}.png"))).unwrap();
+    assert!(
+        frame(&a, 0) == frame(&b, 0) && frame(&a, 1) == frame(&b, 1),
+        "frames differ between runs"
+    );
+    assert!(frame(&a, 0) != frame(&a, 1), "the stand does not move in wind");
+}

@@ -193,6 +193,7 @@ mod tests {
             }],
             leaves: Vec::new(),
             crown_centre_m: glam::Vec3::ZERO,
+            trunk_base_m: glam::Vec3::ZERO,
             extent_m: 5.1,
             impostor: None,
         };

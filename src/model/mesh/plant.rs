@@ -63,6 +63,9 @@ pub struct PlantMesh {
     pub crown_centre_m: Vec3,
     /// The plant's larger on-screen extent (m) that level sizes refer to.
     pub extent_m: f32,
+    /// Where the trunk meets the ground (m): the origin, until [`Self::transformed`] places the
+    /// plant in a stand. The wind's main bend turns about it.
+    pub trunk_base_m: Vec3,
     /// The last level, after `lods`, when the preset asks for one and a renderer baked it
     /// ([`crate::model::mesh::plant::add_impostor`]).
     pub impostor: Option<Impostor>,
@@ -89,6 +92,7 @@ impl PlantMesh {
             leaf.wind = streams.get(0).unwrap_or(leaf.wind);
         }
         self.crown_centre_m = rotation * self.crown_centre_m + translation_m;
+        self.trunk_base_m = rotation * self.trunk_base_m + translation_m;
         if let Some(i) = &mut self.impostor {
             i.mesh = mesh(std::mem::take(&mut i.mesh));
         }
@@ -172,6 +176,7 @@ impl PlantMesh {
             leaves: Vec::new(),
             crown_centre_m: self.crown_centre_m,
             extent_m: self.extent_m,
+            trunk_base_m: self.trunk_base_m,
             impostor: None,
         }
     }
@@ -203,6 +208,7 @@ impl PlantMesh {
                 .collect(),
             crown_centre_m: self.crown_centre_m,
             extent_m: self.extent_m,
+            trunk_base_m: self.trunk_base_m,
             impostor: None,
         }
     }
@@ -213,7 +219,12 @@ impl PlantMesh {
     pub fn from_finest_levels(parts: Vec<PlantMesh>, screen_coverage: &[f32]) -> Option<PlantMesh> {
         let mut parts = parts.into_iter();
         let first = parts.next()?;
-        let (leaves, crown_centre_m, extent_m) = (first.leaves.clone(), first.crown_centre_m, first.extent_m);
+        let (leaves, crown_centre_m, extent_m, trunk_base_m) = (
+            first.leaves.clone(),
+            first.crown_centre_m,
+            first.extent_m,
+            first.trunk_base_m,
+        );
         let lods = std::iter::once(first)
             .chain(parts)
             .enumerate()
@@ -229,6 +240,7 @@ impl PlantMesh {
             leaves,
             crown_centre_m,
             extent_m,
+            trunk_base_m,
             impostor: None,
         })
     }
@@ -392,6 +404,7 @@ pub fn build_plant_mesh_with(
         leaves,
         crown_centre_m: centre,
         extent_m,
+        trunk_base_m: Vec3::ZERO,
         impostor: None,
     }
 }
