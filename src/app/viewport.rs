@@ -500,8 +500,12 @@ impl Viewport {
             _ => WindSettings::default(),
         };
         base.leaf_contrast_correction = self.contrast_correction;
-        if self.moved_since_shown && !self.full_detail {
-            let stand = self.gpu.as_ref().is_some_and(|g| g.stand.is_some());
+        let stand = self.gpu.as_ref().is_some_and(|g| g.stand.is_some());
+        // A stand in wind is a moving picture too, every frame: it draws the moving share of
+        // its leaves for as long as the wind blows (a frame of a whole stand takes seconds on a
+        // software driver), and all of them again once it stops.
+        let stand_in_wind = stand && base.wind.is_on();
+        if (self.moved_since_shown || stand_in_wind) && !self.full_detail {
             base.moving_leaf_share = if stand {
                 STAND_MOVING_LEAF_SHARE
             } else {

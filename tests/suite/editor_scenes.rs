@@ -225,7 +225,18 @@ fn the_building_and_plantation_scenes_open_and_grow_in_the_editor() {
     let (a, b) = (frame(&mut h), frame(&mut h));
     assert!(h.state().viewport.wind_on);
     assert!(a != b, "the stand moves in the wind");
+    // While the wind blows, a stand draws the moving share of its leaves; all once it stops.
+    // (A frame's report reaches the viewport at the next step.)
+    h.step();
+    let windy = h.state().viewport.stand_report.clone().unwrap();
     h.get_by_label("wind").click();
+    frame(&mut h);
+    h.step();
+    let calm = h.state().viewport.stand_report.clone().unwrap();
+    assert!(
+        windy.leaves_drawn < calm.leaves_drawn / 2,
+        "in wind {windy:?}, calm {calm:?}"
+    );
 }
 
 #[test]
