@@ -140,7 +140,7 @@ pub struct Viewport {
 /// The wind the View panel starts with when turned on: a fresh breeze from the west.
 pub(crate) const DEFAULT_WIND: WindSettings = WindSettings {
     strength: 0.4,
-    direction_rad: 0.0,
+    direction_rad: std::f32::consts::FRAC_PI_2,
     gust_frequency_hz: 0.2,
     time_s: 0.0,
 };

@@ -144,7 +144,7 @@ pub(super) fn run(
         super::export::check_out_path(out)?;
     } else if lod.is_set() {
         return Err(Failure::input(
-            "the level-of-detail flags shape the export: add --out FILE",
+            "--lods, --quantize, --impostor, --wind-data and the other export flags shape the export: add --out FILE",
         ));
     }
     if lod.max_triangles.is_some() || !lod.lod_triangles.is_empty() {

@@ -46,8 +46,9 @@ pub struct RenderArgs {
     /// attributes say (docs/wind.md); 0 draws the still plant.
     #[arg(long, value_name = "STRENGTH", allow_negative_numbers = true)]
     pub wind: Option<f32>,
-    /// Direction the wind blows toward (degrees about the vertical, 0 = +X, 90 = +Z).
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, requires = "wind")]
+    /// Direction the wind blows toward, clockwise from north as the other azimuths (degrees;
+    /// 90 = toward the east).
+    #[arg(long, default_value_t = 90.0, allow_negative_numbers = true, requires = "wind")]
     pub wind_direction_deg: f32,
     /// Gusts per second (Hz), 0–5.
     #[arg(long, default_value_t = 0.2, allow_negative_numbers = true, requires = "wind")]

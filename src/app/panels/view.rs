@@ -52,7 +52,7 @@ pub(crate) fn view_panel(ui: &mut egui::Ui, viewport: &mut Viewport) {
 fn wind_controls(ui: &mut egui::Ui, viewport: &mut Viewport) {
     ui.checkbox(&mut viewport.wind_on, "wind").on_hover_text(
         "Animate the plant in wind: the trunk sways, branches bend about where they grow from, leaves flutter. \
-         Time runs only while this is on. A stand is drawn still.",
+         Time runs only while this is on; a stand in wind draws a quarter of its leaves.",
     );
     ui.add_enabled_ui(viewport.wind_on, |ui| {
         let w = &mut viewport.wind;
@@ -64,7 +64,7 @@ fn wind_controls(ui: &mut egui::Ui, viewport: &mut Viewport) {
                 .text("blows toward")
                 .suffix("°"),
         )
-        .on_hover_text("Direction the wind blows toward, about +Y from +X (east) toward +Z (south).");
+        .on_hover_text("Direction the wind blows toward, clockwise from north as the sun's azimuth (90° = east).");
         w.direction_rad = toward_deg.to_radians();
         ui.add(
             egui::Slider::new(&mut w.gust_frequency_hz, 0.01..=2.0)

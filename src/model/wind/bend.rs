@@ -45,7 +45,8 @@ const TAU: f32 = std::f32::consts::TAU;
 pub struct WindSettings {
     /// 0 (no wind: nothing moves, the frame is the still one) to [`MAX_STRENGTH`] (a gale).
     pub strength: f32,
-    /// Direction the wind blows toward (rad, about +Y from +X toward +Z).
+    /// Direction the wind blows toward (rad), clockwise from north seen from above, as the sun's
+    /// and the camera's azimuths are (north = −Z, π/2 = toward the east, +X).
     pub direction_rad: f32,
     /// Gusts per second (Hz): how often the wind swells and eases.
     pub gust_frequency_hz: f32,
@@ -92,7 +93,7 @@ impl WindSettings {
     /// The unit horizontal direction the wind blows toward.
     pub fn direction(&self) -> Vec3 {
         let (s, c) = self.direction_rad.sin_cos();
-        Vec3::new(c, 0.0, s)
+        Vec3::new(s, 0.0, -c)
     }
 }
 
@@ -224,10 +225,12 @@ pub fn wgsl_constants() -> String {
 mod tests {
     use super::*;
 
+    /// Wind toward the east (+X).
     fn wind(strength: f32, time_s: f32) -> WindSettings {
         WindSettings {
             strength,
             time_s,
+            direction_rad: std::f32::consts::FRAC_PI_2,
             ..Default::default()
         }
     }
@@ -257,6 +260,24 @@ mod tests {
         let bent = main_bend(top, top.y, 10.0, &w);
         assert!(bent.length() <= top.length() && bent.length() > 0.99 * top.length());
         assert!(bent.x > top.x);
+    }
+
+    #[test]
+    fn direction_is_a_compass_azimuth_like_the_suns() {
+        let toward = |deg: f32| {
+            WindSettings {
+                direction_rad: deg.to_radians(),
+                ..Default::default()
+            }
+            .direction()
+        };
+        // North is −Z and east +X, as for the sun and the camera.
+        assert!(toward(0.0).abs_diff_eq(Vec3::NEG_Z, 1e-6));
+        assert!(toward(90.0).abs_diff_eq(Vec3::X, 1e-6));
+        assert!(toward(180.0).abs_diff_eq(Vec3::Z, 1e-6));
+        let sun = crate::model::sky::direction_from_angles(std::f64::consts::FRAC_PI_2, 1.0);
+        let wind = toward(1f32.to_degrees());
+        assert!((wind.x as f64 - sun.x).abs() < 1e-6 && (wind.z as f64 - sun.z).abs() < 1e-6);
     }
 
     #[test]
