@@ -77,7 +77,7 @@ pub struct SceneState {
     growing_to: u32,
     /// The last grown stand (its draws moved to [`Self::draws`]).
     pub grown: Option<Arc<GrownScene>>,
-    /// The last grown stand's plants uploaded, in scene space.
+    /// The last grown stand's plants uploaded, in scene space (then its obstacles, as one).
     pub draws: Option<Arc<Vec<PlantDrawData>>>,
     /// Bumped whenever `draws` changes (the viewport re-binds).
     pub grown_version: u64,

@@ -14,6 +14,7 @@ use super::jobs::{JobContext, JobResult};
 use crate::model::growth::Grown;
 use crate::model::growth::stand::StandGrower;
 use crate::model::mesh::plant::build_plant_mesh;
+use crate::model::mesh::solids::obstacles_as_plant;
 use crate::model::scene::{Scene, grow_variants};
 use crate::model::seed::Seed;
 use crate::render::PlantDrawData;
@@ -48,7 +49,8 @@ pub struct GrownScene {
     pub scene: Scene,
     /// Each plant, in the scene's order.
     pub plants: Vec<GrownScenePlant>,
-    /// Each plant uploaded, in scene space (empty without a device).
+    /// Each plant uploaded, in scene space, then the obstacles as one draw when there are any
+    /// (empty without a device).
     pub draws: Vec<PlantDrawData>,
     /// Stand iterations run.
     pub iterations: u32,
@@ -158,6 +160,10 @@ pub(crate) fn grow_stand_job(
         }
         progress.meshed.store(i as u32 + 1, Ordering::Relaxed);
         ctx.set_progress(0.8 + 0.2 * (i + 1) as f32 / n);
+    }
+    // The obstacles the plants grew against, drawn after them (the draws past the plants').
+    if let (Some(device), Some((mesh, preset))) = (&device, obstacles_as_plant(&scene.obstacles)) {
+        draws.push(PlantDrawData::new(device, &mesh, &preset));
     }
     Some(Ok(GrownScene {
         scene,

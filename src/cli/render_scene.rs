@@ -14,6 +14,7 @@ use super::render::{
 };
 use super::{Failure, render_failure};
 use crate::model::mesh::plant::build_plant_mesh;
+use crate::model::mesh::solids::obstacles_as_plant;
 use crate::model::scene::SceneCamera;
 use crate::render::offscreen::Offscreen;
 use crate::render::{OrbitCamera, PlantDrawData, RenderSettings};
@@ -127,6 +128,12 @@ pub(super) fn run(a: &RenderArgs) -> Result<(), Failure> {
                 .transformed(placement.rotation(), placement.translation_m);
             offscreen.upload(&mesh, &p.preset)
         })
+        .collect();
+    // The obstacles the plants grew against, drawn and shadowed with them (after the plants, so
+    // the per-plant figures below keep their order).
+    let draws: Vec<PlantDrawData> = draws
+        .into_iter()
+        .chain(obstacles_as_plant(&scene.obstacles).map(|(mesh, preset)| offscreen.upload(&mesh, &preset)))
         .collect();
     let mesh_secs = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();

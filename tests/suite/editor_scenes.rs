@@ -165,7 +165,9 @@ fn opens_and_grows(h: &mut Harness<'static, EditorApp>, path: &Path) -> f64 {
     let grown = s.grown.as_ref().unwrap();
     assert!(saw_progress, "no progress was shown");
     assert_eq!(grown.plants.len(), expected);
-    assert_eq!(s.draws.as_ref().unwrap().len(), expected);
+    // Each plant, then the obstacles (one draw) when the scene has any.
+    let obstacles = !Scene::load(path).unwrap().obstacles.is_empty();
+    assert_eq!(s.draws.as_ref().unwrap().len(), expected + obstacles as usize);
     assert!(grown.plants.iter().all(|p| p.grown.skeleton.len() > 10));
     let (grow_secs, mesh_secs) = (grown.grow_secs, grown.mesh_secs);
     // One frame of the whole stand, each plant at its distance's level.

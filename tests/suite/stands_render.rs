@@ -278,3 +278,61 @@ fn a_stand_renders_frames_in_wind() {
     );
     assert!(frame(&a, 0) != frame(&a, 1), "the stand does not move in wind");
 }
+
+/// The scene's obstacles are drawn with the plants: a building's block shows where the scene puts
+/// it (grey, not the ground's green), and the per-plant figures still list only the plants.
+#[test]
+fn a_rendered_scene_shows_its_obstacles() {
+    let dir = support::fresh_dir("stands-obstacles");
+    let beech = support::species_dir().join("european_beech.ron");
+    let with = |obstacles: &str| {
+        format!(
+            "(format_version: 1, ground_half_size_m: 14, iterations: Some(12),\n plants: [(preset: {beech:?}, seed: 1, position_m: (-6, 0))],\n obstacles: [{obstacles}])"
+        )
+    };
+    let block = "Box(centre_m: (4, 2.5, 0), half_extents_m: (2, 2.5, 2))";
+    let (scene, bare) = (dir.join("block.ron"), dir.join("bare.ron"));
+    std::fs::write(&scene, with(block)).unwrap();
+    std::fs::write(&bare, with("")).unwrap();
+    // The same camera for both (the framing follows the bounds, which the block widens).
+    let camera = [
+        "--camera-distance",
+        "30",
+        "--camera-target-height",
+        "2",
+        "--camera-azimuth-deg",
+        "180",
+        "--camera-elevation-deg",
+        "15",
+    ];
+    let (a, b) = (dir.join("block.png"), dir.join("bare.png"));
+    let summary = render_with(&scene, &a, &camera);
+    render_with(&bare, &b, &camera);
+    assert_eq!(summary["plants"].as_array().unwrap().len(), 1, "{summary}");
+    let view = OrbitCamera {
+        target_m: vec3_of(&summary["camera_target_m"]),
+        distance_m: f32_of(&summary["camera_distance_m"]),
+        azimuth_rad: f32_of(&summary["camera_azimuth_deg"]).to_radians(),
+        elevation_rad: f32_of(&summary["camera_elevation_deg"]).to_radians(),
+        fov_y_rad: f32_of(&summary["fov_deg"]).to_radians(),
+    };
+    let c: Vec4 = view.clip_from_world(WIDTH as f32 / HEIGHT as f32, 1.0, 100.0) * Vec3::new(4.0, 2.5, 0.0).extend(1.0);
+    let ndc = c.truncate() / c.w;
+    let (x, y) = (
+        ((ndc.x * 0.5 + 0.5) * WIDTH as f32) as u32,
+        ((0.5 - ndc.y * 0.5) * HEIGHT as f32) as u32,
+    );
+    let (img, bare_img) = (image::open(&a).unwrap().to_rgb8(), image::open(&b).unwrap().to_rgb8());
+    let [r, g, bl] = img.get_pixel(x, y).0.map(|c| c as i32);
+    let [_, g0, _] = bare_img.get_pixel(x, y).0.map(|c| c as i32);
+    // The ground is clearly green; the block a near-neutral grey.
+    assert!(
+        g0 > bare_img.get_pixel(x, y).0[0] as i32 + 10,
+        "the bare scene shows ground there"
+    );
+    assert!(
+        (g - r).abs() <= 8 && (g - bl).abs() <= 12,
+        "no grey block at ({x}, {y}): {:?}",
+        img.get_pixel(x, y).0
+    );
+}

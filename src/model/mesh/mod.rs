@@ -11,6 +11,7 @@ pub mod impostor;
 pub mod leaves;
 pub mod plant;
 mod sanity;
+pub mod solids;
 pub(crate) mod wind;
 
 pub use sanity::MeshError;
