@@ -439,7 +439,9 @@ fn render_frames<T>(
         }
         FramesOut::Folder(_) => None,
     };
-    let delay = image::Delay::from_numer_denom_ms(1000, a.fps.round().max(1.0) as u32);
+    // GIF keeps delays in whole hundredths of a second: the nearest to 1/--fps (at least one).
+    let delay_cs = (100.0 / a.fps).round().max(1.0) as u32;
+    let delay = image::Delay::from_numer_denom_ms(10 * delay_cs, 1);
     for k in 0..count {
         let mut s = settings.clone();
         // Times from the frame number (not accumulated), so every frame is the same bits again.

@@ -502,9 +502,9 @@ fn render_frames_are_deterministic_and_still_without_wind() {
         .unwrap();
     assert_eq!(frames.len(), 3);
     assert_eq!(frames[0].buffer().dimensions(), (96, 64));
-    // GIF keeps delays in hundredths of a second: 1/8 s is 0.12 s.
+    // GIF keeps delays in hundredths of a second: 1/8 s is written as the nearest, 0.13 s.
     let (n, d) = frames[0].delay().numer_denom_ms();
-    assert!((n as f64 / d as f64 - 125.0).abs() <= 10.0, "1/8 s a frame: {n}/{d} ms");
+    assert!((n as f64 / d as f64 - 130.0).abs() < 1.0, "1/8 s a frame: {n}/{d} ms");
     assert!(frames[1].buffer() != frames[2].buffer(), "the GIF moves");
 }
 
