@@ -572,7 +572,7 @@ impl SceneState {
                     }
                 })
                 .collect();
-            Some(export_scene(&scene.name, &placed, &options, &out).map_err(|e| e.to_string()))
+            Some(export_scene(&scene.name, &placed, &scene.obstacles, &options, &out).map_err(|e| e.to_string()))
         })?;
         Ok(())
     }

@@ -257,7 +257,7 @@ pub(super) fn run(
                         })
                         .collect();
                     let report = with_threads(threads, || {
-                        export_instanced_scene(name, &variants, &instances, instancing, &options, out)
+                        export_instanced_scene(name, &variants, &instances, instancing, &scene.obstacles, &options, out)
                     })?
                     .map_err(super::export::export_failure)?;
                     add_export(&mut plants, &report);
@@ -279,7 +279,7 @@ pub(super) fn run(
                 .enumerate()
                 .map(|(i, (p, g))| placed_export(p, g, view_of(i)))
                 .collect();
-            let report = with_threads(threads, || export_scene(name, &placed, &options, out))?
+            let report = with_threads(threads, || export_scene(name, &placed, &scene.obstacles, &options, out))?
                 .map_err(super::export::export_failure)?;
             add_export(&mut plants, &report);
             Some(report)

@@ -47,7 +47,10 @@ fn sylva(args: &[&str], paths: &[(&str, &Path)]) -> Output {
 #[test]
 fn every_plant_stands_on_one_tile_and_margins_hold_those_within_reach() {
     let dir = support::fresh_dir("tiles-cut");
-    let scene = Scene::load(&scene_file(&dir, "")).unwrap();
+    // Two posts, each written by the one tile its centre stands on.
+    let posts = "obstacles: [Cylinder(base_centre_m: (-3.5, 0, -3.5), radius_m: 0.1, height_m: 2), \
+                 Cylinder(base_centre_m: (1.2, 0, 3.1), radius_m: 0.1, height_m: 2)],";
+    let scene = Scene::load(&scene_file(&dir, posts)).unwrap();
     let tiling = SceneTiles {
         size_m: 2.0,
         margin_m: 1.5,
@@ -75,6 +78,12 @@ fn every_plant_stands_on_one_tile_and_margins_hold_those_within_reach() {
         }
     }
     assert!(owners.iter().all(|&n| n == 1), "{owners:?}");
+    let with_posts: Vec<(usize, &Vec<usize>)> = tiles
+        .iter()
+        .filter(|t| !t.obstacles.is_empty())
+        .map(|t| (t.index, &t.obstacles))
+        .collect();
+    assert_eq!(with_posts, vec![(0, &vec![0]), (14, &vec![1])]);
     // A corner tile's margin holds its three neighbours' trees (1 m, 1 m and 1.41 m off it).
     assert_eq!(tiles[0].own, vec![0]);
     assert_eq!(tiles[0].margin, vec![1, 4, 5]);

@@ -207,7 +207,7 @@ fn export_on(threads: usize, scene: &Scene, grown: &GrownStand, out: &Path) -> V
             view: None,
         })
         .collect();
-    pool.install(|| export_scene("mixed", &placed, &ExportOptions::default(), out).unwrap());
+    pool.install(|| export_scene("mixed", &placed, &[], &ExportOptions::default(), out).unwrap());
     std::fs::read(out).unwrap()
 }
 
@@ -351,8 +351,24 @@ fn grow_scene_prints_a_summary_and_writes_one_valid_gltf() {
     assert_eq!(summary["stand"]["plants"], 2);
     support::assert_clean(&support::validate(std::slice::from_ref(&out))[0]);
     let gltf = gltf::Gltf::open(&out).unwrap();
-    let scene_nodes: Vec<_> = gltf.default_scene().unwrap().nodes().collect();
-    assert_eq!(scene_nodes.len(), 2, "a node per plant");
+    let mut scene_nodes: Vec<_> = gltf.default_scene().unwrap().nodes().collect();
+    // A node per plant, then the wall as one more: its box, in scene space.
+    assert_eq!(scene_nodes.len(), 3, "a node per plant and one for the obstacles");
+    let wall = scene_nodes.pop().unwrap();
+    assert_eq!(
+        glb_json(&std::fs::read(&out).unwrap())["nodes"][wall.index()]["name"],
+        "obstacles"
+    );
+    let wall_mesh = wall.children().next().unwrap().mesh().unwrap();
+    let bounds = wall_mesh.primitives().next().unwrap().bounding_box();
+    for (got, want) in bounds
+        .min
+        .iter()
+        .chain(&bounds.max)
+        .zip([-3.0, 0.0, -3.3, 3.0, 4.0, -2.7])
+    {
+        assert!((got - want).abs() < 1e-4, "the wall's box: {bounds:?}");
+    }
     let (t, r, _) = scene_nodes[1].transform().decomposed();
     assert_eq!(t, [1.5, 0.0, 0.5]);
     assert!(

@@ -202,7 +202,8 @@ pub(super) fn run(a: &BatchArgs, path: &Path) -> Result<(), Failure> {
                 if scene.name.is_empty() { &stem } else { &scene.name },
                 item.tile
             );
-            let report = with_threads(a.threads, || export_scene(&name, &placed, &options, &out))?
+            let obstacles: Vec<_> = tile.obstacles.iter().map(|&i| scene.obstacles[i].clone()).collect();
+            let report = with_threads(a.threads, || export_scene(&name, &placed, &obstacles, &options, &out))?
                 .map_err(crate::cli::export::export_failure)?;
             item.file = report.out;
             item.bytes = report.bytes;

@@ -30,8 +30,10 @@ use super::{
     StagedDocument, io_error,
 };
 use crate::model::atomic_write::StagedWriter;
+use crate::model::environment::volume::Shape;
 use crate::model::lod::ViewSpec;
 use crate::model::mesh::plant::{PlantMesh, add_impostor, build_plant_mesh_with};
+use crate::model::mesh::solids::obstacles_as_plant;
 use crate::model::preset::{ImpostorKind, Preset};
 use crate::model::skeleton::Skeleton;
 
@@ -220,6 +222,36 @@ fn provenance_of(preset: &Preset, origin: Origin<'_>) -> Provenance {
     }
 }
 
+/// The scene's obstacles (walls, buildings) as one more node, `obstacles`, after the plants: one
+/// level, bark only, in the grey the renderer draws them in ([`obstacles_as_plant`]). None
+/// without obstacles.
+fn add_obstacles(
+    merged: &mut Merged,
+    obstacles: &[Shape],
+    options: &ExportOptions<'_>,
+    levels: DocumentLevels,
+) -> Result<(), ExportError> {
+    let Some((plant, preset)) = obstacles_as_plant(obstacles) else {
+        return Ok(());
+    };
+    let provenance = Provenance {
+        preset_name: preset.name.clone(),
+        preset_file: String::new(),
+        seed: 0,
+    };
+    let doc = build_levels_document(&plant, &preset, &provenance, options.encoding, levels);
+    let proto = merged.add_document(&doc)?;
+    let children = merged.instantiate(&proto);
+    merged.place(
+        "obstacles",
+        children,
+        Vec3::ZERO,
+        Quat::IDENTITY,
+        json!({ "obstacles": obstacles.len() }),
+    );
+    Ok(())
+}
+
 /// The `extras` of a plant's or variant's node.
 fn provenance_extras(provenance: &Provenance) -> Value {
     json!({
@@ -238,6 +270,7 @@ fn provenance_extras(provenance: &Provenance) -> Value {
 pub fn export_scene(
     scene_name: &str,
     plants: &[PlacedExport<'_>],
+    obstacles: &[Shape],
     options: &ExportOptions<'_>,
     out: &Path,
 ) -> Result<SceneExportReport, ExportError> {
@@ -271,6 +304,7 @@ pub fn export_scene(
         export_secs += t1.elapsed().as_secs_f64();
     }
     let t2 = Instant::now();
+    add_obstacles(&mut merged, obstacles, options, levels)?;
     let (images, meshes) = (merged.images.len(), merged.meshes.len());
     let bytes = merged.finish(scene_name, out)?.commit()?;
     Ok(SceneExportReport {
@@ -297,6 +331,7 @@ pub fn export_instanced_scene(
     variants: &[VariantExport<'_>],
     instances: &[InstanceExport<'_>],
     instancing: bool,
+    obstacles: &[Shape],
     options: &ExportOptions<'_>,
     out: &Path,
 ) -> Result<SceneExportReport, ExportError> {
@@ -351,6 +386,7 @@ pub fn export_instanced_scene(
             merged.place(i.name, children, i.translation_m, i.rotation, extras);
         }
     }
+    add_obstacles(&mut merged, obstacles, options, levels)?;
     let (images, meshes) = (merged.images.len(), merged.meshes.len());
     let bytes = merged.finish(scene_name, out)?.commit()?;
     Ok(SceneExportReport {

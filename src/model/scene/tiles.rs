@@ -35,6 +35,9 @@ pub struct Tile {
     pub own: Vec<usize>,
     /// The plants within the margin of its edges, not its own: grown for their shade, not kept.
     pub margin: Vec<usize>,
+    /// The obstacles whose box's centre stands on it (indices into the scene's obstacles): the
+    /// tile's file writes them, so each is written once.
+    pub obstacles: Vec<usize>,
 }
 
 impl Tile {
@@ -84,9 +87,15 @@ pub fn cut_into_tiles(scene: &Scene, tiling: &SceneTiles) -> Vec<Tile> {
                 max_m,
                 own: Vec::new(),
                 margin: Vec::new(),
+                obstacles: Vec::new(),
             }
         })
         .collect();
+    for (i, o) in scene.obstacles.iter().enumerate() {
+        let (lo, hi) = o.bounds_m();
+        let c = (lo + hi) * 0.5;
+        tiles[(cell(c.z) * n + cell(c.x)) as usize].obstacles.push(i);
+    }
     let m = tiling.margin_m;
     for (i, p) in scene.plants.iter().enumerate() {
         let [x, z] = p.position_m;
