@@ -70,6 +70,73 @@ impl<T> History<T> {
     }
 }
 
+/// A document's edits: the state last committed and the history before it. The document itself
+/// stays with its owner, which edits it freely and commits when an edit is done (a drag released),
+/// so each commit is one undo step.
+#[derive(Clone, Debug)]
+pub(crate) struct Edits<T> {
+    committed: T,
+    history: History<T>,
+}
+
+impl<T: Clone + PartialEq> Edits<T> {
+    /// No history, with `doc` as the committed state.
+    pub(crate) fn new(doc: &T) -> Self {
+        Self {
+            committed: doc.clone(),
+            history: History::default(),
+        }
+    }
+
+    /// The committed state, for a change that is not an edit (carried over, never undone).
+    pub(crate) fn committed_mut(&mut self) -> &mut T {
+        &mut self.committed
+    }
+
+    /// Records `doc`'s edits since the last commit as one undo step; returns whether there were
+    /// any.
+    pub(crate) fn commit(&mut self, doc: &T) -> bool {
+        if *doc == self.committed {
+            return false;
+        }
+        let before = std::mem::replace(&mut self.committed, doc.clone());
+        self.history.record(before);
+        true
+    }
+
+    /// Sets `doc` to the state before its last edit (committing a pending one first); returns
+    /// whether there was one.
+    pub(crate) fn undo(&mut self, doc: &mut T) -> bool {
+        self.commit(doc);
+        self.step(doc, History::undo)
+    }
+
+    /// Sets `doc` to the state the last undo left; returns whether there was one.
+    pub(crate) fn redo(&mut self, doc: &mut T) -> bool {
+        self.commit(doc);
+        self.step(doc, History::redo)
+    }
+
+    fn step(&mut self, doc: &mut T, go: fn(&mut History<T>, T) -> Result<T, T>) -> bool {
+        match go(&mut self.history, self.committed.clone()) {
+            Ok(state) => {
+                self.committed = state.clone();
+                *doc = state;
+                true
+            }
+            Err(_) => false,
+        }
+    }
+
+    /// Whether undo / redo would change `doc`.
+    pub(crate) fn can_undo_redo(&self, doc: &T) -> (bool, bool) {
+        (
+            self.history.can_undo() || *doc != self.committed,
+            self.history.can_redo(),
+        )
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -104,5 +171,27 @@ mod tests {
         assert_eq!(h.undo(5), Ok(4));
         assert_eq!(h.undo(4), Ok(3));
         assert_eq!(h.undo(3), Err(3));
+    }
+
+    #[test]
+    fn edits_commit_once_per_change_and_undo_a_pending_edit() {
+        let mut doc = 1;
+        let mut e = Edits::new(&doc);
+        assert!(!e.commit(&doc), "nothing changed");
+        assert_eq!(e.can_undo_redo(&doc), (false, false));
+        doc = 2;
+        assert_eq!(e.can_undo_redo(&doc), (true, false), "a pending edit can be undone");
+        assert!(e.commit(&doc));
+        doc = 3;
+        // Undo commits the pending 3 first, then goes back from it to 2.
+        assert!(e.undo(&mut doc));
+        assert_eq!(doc, 2);
+        assert!(e.undo(&mut doc));
+        assert_eq!(doc, 1);
+        assert!(!e.undo(&mut doc));
+        assert_eq!(doc, 1);
+        assert!(e.redo(&mut doc) && e.redo(&mut doc));
+        assert_eq!(doc, 3);
+        assert!(!e.redo(&mut doc));
     }
 }

@@ -10,7 +10,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use super::history::History;
+use super::history::Edits;
 use super::jobs::Worker;
 use super::scene_grow::{GrownScene, StandProgress, grow_stand_job, stand_end};
 use crate::model::export::{ExportOptions, Origin, PlacedExport, SceneExportReport, export_scene};
@@ -51,8 +51,8 @@ pub struct PlantRow {
 pub struct SceneState {
     /// The scene file as the UI edits it (ahead of the last undo step while a drag runs).
     pub doc: SceneFile,
-    committed: SceneFile,
-    history: History<SceneFile>,
+    /// Committed state and undo history of `doc`.
+    edits: Edits<SceneFile>,
     saved: SceneFile,
     /// The file it was opened from or last saved to.
     pub path: PathBuf,
@@ -114,8 +114,7 @@ impl SceneState {
                 .next()
         });
         Ok(Self {
-            committed: doc.clone(),
-            history: History::default(),
+            edits: Edits::new(&doc),
             saved: doc.clone(),
             path: path.to_path_buf(),
             layout: Some(scene),
@@ -159,48 +158,30 @@ impl SceneState {
 
     /// Records the edits since the last call as one undo step; returns whether there were any.
     pub fn commit(&mut self) -> bool {
-        if self.doc == self.committed {
-            return false;
-        }
-        let before = std::mem::replace(&mut self.committed, self.doc.clone());
-        self.history.record(before);
-        true
+        self.edits.commit(&self.doc)
     }
 
     /// Undoes the last edit (committing any pending one first).
     pub fn undo(&mut self) -> bool {
-        self.commit();
-        match self.history.undo(self.committed.clone()) {
-            Ok(before) => {
-                self.committed = before.clone();
-                self.doc = before;
-                self.keep_selection();
-                true
-            }
-            Err(_) => false,
+        let undone = self.edits.undo(&mut self.doc);
+        if undone {
+            self.keep_selection();
         }
+        undone
     }
 
     /// Redoes the last undone edit.
     pub fn redo(&mut self) -> bool {
-        self.commit();
-        match self.history.redo(self.committed.clone()) {
-            Ok(after) => {
-                self.committed = after.clone();
-                self.doc = after;
-                self.keep_selection();
-                true
-            }
-            Err(_) => false,
+        let redone = self.edits.redo(&mut self.doc);
+        if redone {
+            self.keep_selection();
         }
+        redone
     }
 
     /// Whether undo / redo would do anything.
     pub fn can_undo_redo(&self) -> (bool, bool) {
-        (
-            self.history.can_undo() || self.doc != self.committed,
-            self.history.can_redo(),
-        )
+        self.edits.can_undo_redo(&self.doc)
     }
 
     /// True when the scene differs from its file.
@@ -233,9 +214,8 @@ impl SceneState {
                 .place_preset
                 .as_ref()
                 .map(|p| relative_path(&from_dir.join(p), &to_dir));
-            self.history = History::default();
+            self.edits = Edits::new(&doc);
             self.doc = doc.clone();
-            self.committed = doc.clone();
             // The same plants, named from the new folder: no regrowth.
             for key in [&mut self.layout_of, &mut self.requested] {
                 if key.is_some() {

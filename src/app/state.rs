@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use super::history::History;
+use super::history::Edits;
 use super::jobs::Worker;
 use super::plant::{
     GrowOutput, GrowSettings, GrownPlant, ImpostorBakerSlot, MeshedPlant, export_job, export_meshed_job, grow_job,
@@ -79,8 +79,8 @@ const MAX_LIVE_GROWTHS: usize = 2;
 pub struct EditorState {
     /// The document as the UI edits it (may be ahead of the last undo step while a slider drags).
     pub doc: Document,
-    committed: Document,
-    history: History<Document>,
+    /// Committed state and undo history of `doc`.
+    edits: Edits<Document>,
     saved: Preset,
     /// The file the preset was opened from or saved to.
     pub path: Option<PathBuf>,
@@ -126,9 +126,8 @@ impl EditorState {
             sky: SkySettings::default(),
         };
         Self {
-            committed: doc.clone(),
+            edits: Edits::new(&doc),
             doc,
-            history: History::default(),
             saved: preset,
             path,
             grow_worker: Worker::new("sylva-regrow"),
@@ -173,7 +172,7 @@ impl EditorState {
         fresh.snapshot_budget_bytes = self.snapshot_budget_bytes;
         fresh.preview_interval = self.preview_interval;
         fresh.doc.sky = self.doc.sky.clone();
-        fresh.committed.sky = self.doc.sky.clone();
+        fresh.edits.committed_mut().sky = self.doc.sky.clone();
         // Versions keep counting up, so the viewport never mistakes the new plant for the old.
         fresh.shown_version = self.shown_version;
         // The baker's device outlives the document.
@@ -185,46 +184,22 @@ impl EditorState {
     /// Records the edits made to `doc` since the last call as one undo step; returns whether
     /// there were any. The UI calls it when no drag is in progress, so a slider drag is one step.
     pub fn commit(&mut self) -> bool {
-        if self.doc == self.committed {
-            return false;
-        }
-        let before = std::mem::replace(&mut self.committed, self.doc.clone());
-        self.history.record(before);
-        true
+        self.edits.commit(&self.doc)
     }
 
     /// Undoes the last edit (committing any pending one first).
     pub fn undo(&mut self) -> bool {
-        self.commit();
-        match self.history.undo(self.committed.clone()) {
-            Ok(before) => {
-                self.committed = before.clone();
-                self.doc = before;
-                true
-            }
-            Err(_) => false,
-        }
+        self.edits.undo(&mut self.doc)
     }
 
     /// Redoes the last undone edit.
     pub fn redo(&mut self) -> bool {
-        self.commit();
-        match self.history.redo(self.committed.clone()) {
-            Ok(after) => {
-                self.committed = after.clone();
-                self.doc = after;
-                true
-            }
-            Err(_) => false,
-        }
+        self.edits.redo(&mut self.doc)
     }
 
     /// Whether undo / redo would do anything.
     pub fn can_undo_redo(&self) -> (bool, bool) {
-        (
-            self.history.can_undo() || self.doc != self.committed,
-            self.history.can_redo(),
-        )
+        self.edits.can_undo_redo(&self.doc)
     }
 
     /// True when the preset differs from the file it was opened from or last saved to (sky

@@ -296,30 +296,43 @@ pub(crate) fn run(a: &BatchArgs) -> Result<(), Failure> {
         items,
         secs: t0.elapsed().as_secs_f64(),
     };
-    let json_path = write_report(&a.out_dir, (shard, shards), &report)?;
-    println!(
-        "{} of {} items done in {:.2} s, {failed} failed; report: {}",
-        report.items.len() - failed,
+    finish(
+        &a.out_dir,
+        (shard, shards),
+        &report,
+        "items",
         report.items.len(),
+        failed,
         report.secs,
+    )
+}
+
+/// Writes a batch's `report` ([`write_report`]), prints its one-line outcome (`done` `what` in
+/// `secs`, `failed` of them failed) and fails the run when any did.
+pub(super) fn finish<R: Serialize>(
+    out_dir: &Path,
+    shard: (usize, usize),
+    report: &R,
+    what: &str,
+    done: usize,
+    failed: usize,
+    secs: f64,
+) -> Result<(), Failure> {
+    let json_path = write_report(out_dir, shard, report)?;
+    println!(
+        "{} of {done} {what} done in {secs:.2} s, {failed} failed; report: {}",
+        done - failed,
         json_path.display()
     );
     if failed > 0 {
-        return Err(Failure::other(format!(
-            "{failed} of {} items failed",
-            report.items.len()
-        )));
+        return Err(Failure::other(format!("{failed} of {done} {what} failed")));
     }
     Ok(())
 }
 
 /// Writes `report` as `batch.json` in `out_dir` (`batch-shard-I-of-N.json` for shard I of N),
 /// atomically; returns its path.
-pub(crate) fn write_report(
-    out_dir: &Path,
-    (shard, shards): (usize, usize),
-    report: &impl Serialize,
-) -> Result<PathBuf, Failure> {
+fn write_report(out_dir: &Path, (shard, shards): (usize, usize), report: &impl Serialize) -> Result<PathBuf, Failure> {
     let name = if shards == 1 {
         "batch.json".to_string()
     } else {

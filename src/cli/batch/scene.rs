@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use super::{BatchArgs, parse_shard, write_report};
+use super::{BatchArgs, finish, parse_shard};
 use crate::cli::Failure;
 use crate::cli::grow_scene::placed_export;
 use crate::cli::preset_input::with_threads;
@@ -255,19 +255,13 @@ pub(super) fn run(a: &BatchArgs, path: &Path) -> Result<(), Failure> {
         items,
         secs: t0.elapsed().as_secs_f64(),
     };
-    let json_path = write_report(&a.out_dir, (shard, shards), &report)?;
-    println!(
-        "{} of {} tiles done in {:.2} s, {failed} failed; report: {}",
-        report.items.len() - failed,
+    finish(
+        &a.out_dir,
+        (shard, shards),
+        &report,
+        "tiles",
         report.items.len(),
+        failed,
         report.secs,
-        json_path.display()
-    );
-    if failed > 0 {
-        return Err(Failure::other(format!(
-            "{failed} of {} tiles failed",
-            report.items.len()
-        )));
-    }
-    Ok(())
+    )
 }
