@@ -13,7 +13,7 @@ use std::sync::Arc;
 use super::history::Edits;
 use super::jobs::Worker;
 use super::scene_grow::{GrownScene, StandProgress, grow_stand_job, stand_end};
-use crate::model::export::{ExportOptions, Origin, PlacedExport, SceneExportReport, export_scene};
+use crate::model::export::{ExportOptions, PlacedExport, SceneExportReport, export_scene};
 use crate::model::scene::{PlacedPlant, Scene, SceneFile, relative_path};
 use crate::model::seed::mix64;
 use crate::render::PlantDrawData;
@@ -535,21 +535,10 @@ impl SceneState {
                 .iter()
                 .zip(&grown.plants)
                 .map(|(p, g)| {
-                    let placement = p.placement();
-                    PlacedExport {
-                        name: &p.label,
-                        skeleton: &g.grown.skeleton,
-                        preset: &p.preset,
-                        origin: Origin {
-                            preset_file: Some(&p.preset_file),
-                            seed: g.seed,
-                        },
-                        translation_m: placement.translation_m,
-                        rotation: placement.rotation(),
-                        view: scene
-                            .camera
-                            .map(|c| c.view_of_plant(&g.grown.skeleton, &placement).view),
-                    }
+                    let view = scene
+                        .camera
+                        .map(|c| c.view_of_plant(&g.grown.skeleton, &p.placement()).view);
+                    PlacedExport::of_scene_plant(p, &g.grown.skeleton, g.seed, view)
                 })
                 .collect();
             Some(export_scene(&scene.name, &placed, &scene.obstacles, &options, &out).map_err(|e| e.to_string()))

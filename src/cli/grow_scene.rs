@@ -16,7 +16,7 @@ use crate::model::export::{
 use crate::model::growth::StopReason;
 use crate::model::growth::stand::GrownStand;
 use crate::model::scene::measure::{Crown, measure_crown};
-use crate::model::scene::{GrownVariants, PlantView, Scene, SceneCamera, ScenePlant, grow_scene, grow_variants};
+use crate::model::scene::{GrownVariants, PlantView, Scene, SceneCamera, grow_scene, grow_variants};
 use crate::model::seed::Seed;
 
 /// One plant of the summary.
@@ -277,7 +277,7 @@ pub(super) fn run(
                 .iter()
                 .zip(&stand.plants)
                 .enumerate()
-                .map(|(i, (p, g))| placed_export(p, g, view_of(i)))
+                .map(|(i, (p, g))| PlacedExport::of_scene_plant(p, &g.skeleton, p.seed, view_of(i)))
                 .collect();
             let report = with_threads(threads, || export_scene(name, &placed, &scene.obstacles, &options, out))?
                 .map_err(super::export::export_failure)?;
@@ -287,28 +287,6 @@ pub(super) fn run(
         None => None,
     };
     print_summary(path, &scene, &grown, plants, grow_secs, grow_peak_heap_bytes, export)
-}
-
-/// A plant of a scene, grown as `g`, as the scene export takes it: named by its label, at its
-/// place, meshed for `view` (`None`: the export options' view).
-pub(super) fn placed_export<'a>(
-    p: &'a ScenePlant,
-    g: &'a crate::model::growth::Grown,
-    view: Option<crate::model::lod::ViewSpec>,
-) -> PlacedExport<'a> {
-    let placement = p.placement();
-    PlacedExport {
-        name: &p.label,
-        skeleton: &g.skeleton,
-        preset: &p.preset,
-        origin: Origin {
-            preset_file: Some(&p.preset_file),
-            seed: p.seed,
-        },
-        translation_m: placement.translation_m,
-        rotation: placement.rotation(),
-        view,
-    }
 }
 
 /// Each plant's triangles and what was left out, from the export, into its view's summary.

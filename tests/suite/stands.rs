@@ -194,18 +194,7 @@ fn export_on(threads: usize, scene: &Scene, grown: &GrownStand, out: &Path) -> V
         .plants
         .iter()
         .zip(&grown.plants)
-        .map(|(p, g)| PlacedExport {
-            name: &p.label,
-            skeleton: &g.skeleton,
-            preset: &p.preset,
-            origin: Origin {
-                preset_file: Some(&p.preset_file),
-                seed: p.seed,
-            },
-            translation_m: p.placement().translation_m,
-            rotation: p.placement().rotation(),
-            view: None,
-        })
+        .map(|(p, g)| PlacedExport::of_scene_plant(p, &g.skeleton, p.seed, None))
         .collect();
     pool.install(|| export_scene("mixed", &placed, &[], &ExportOptions::default(), out).unwrap());
     std::fs::read(out).unwrap()

@@ -11,7 +11,6 @@ use serde::Serialize;
 
 use super::{BatchArgs, finish, parse_shard};
 use crate::cli::Failure;
-use crate::cli::grow_scene::placed_export;
 use crate::cli::preset_input::with_threads;
 use crate::model::export::{PlacedExport, export_scene};
 use crate::model::scene::tiles::{Tile, cut_into_tiles, grow_tile};
@@ -192,7 +191,7 @@ pub(super) fn run(a: &BatchArgs, path: &Path) -> Result<(), Failure> {
                     item.internodes += g.skeleton.len();
                     hash = mix64(hash ^ g.skeleton.hash());
                     let seen = scene.camera.map(|c| c.view_of_plant(&g.skeleton, &p.placement()).view);
-                    placed_export(p, g, seen)
+                    PlacedExport::of_scene_plant(p, &g.skeleton, p.seed, seen)
                 })
                 .collect();
             item.hash = format!("{hash:016x}");

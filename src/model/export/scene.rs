@@ -35,6 +35,8 @@ use crate::model::lod::ViewSpec;
 use crate::model::mesh::plant::{PlantMesh, add_impostor, build_plant_mesh_with};
 use crate::model::mesh::solids::obstacles_as_plant;
 use crate::model::preset::{ImpostorKind, Preset};
+use crate::model::scene::ScenePlant;
+use crate::model::seed::Seed;
 use crate::model::skeleton::Skeleton;
 
 /// One plant of a scene export.
@@ -55,6 +57,26 @@ pub struct PlacedExport<'a> {
     /// The view it is meshed for, in place of the options' (a scene camera's view of this
     /// plant: its distance, the screen); `None`: the options' view.
     pub view: Option<ViewSpec>,
+}
+
+impl<'a> PlacedExport<'a> {
+    /// Scene plant `p`, grown as `skeleton` from `seed`, as the scene export takes it: named by
+    /// its label, at its place, meshed for `view` (`None`: the export options' view).
+    pub fn of_scene_plant(p: &'a ScenePlant, skeleton: &'a Skeleton, seed: Seed, view: Option<ViewSpec>) -> Self {
+        let placement = p.placement();
+        Self {
+            name: &p.label,
+            skeleton,
+            preset: &p.preset,
+            origin: Origin {
+                preset_file: Some(&p.preset_file),
+                seed,
+            },
+            translation_m: placement.translation_m,
+            rotation: placement.rotation(),
+            view,
+        }
+    }
 }
 
 /// One variant of a scene of variants: a plant grown once and drawn at many places.
